@@ -1,0 +1,139 @@
+//! The time loop: forces, breaks, effects, integration, the energy ledger and the stability
+//! watch, with an observer deciding when the measurement is complete.
+
+use crate::effects::{Effect, Effects};
+use crate::integrator::{forces, integrate, lambda_for};
+use crate::ledger::Ledger;
+use crate::system::System;
+
+/// What the observer sees after each step.
+pub struct StepInfo<'a> {
+    /// Step number n (0-based).
+    pub step: u64,
+    /// Time t_n = n·Δt at which the forces were evaluated, s.
+    pub t_s: f64,
+    /// Lattice indices of the bonds that broke in this step.
+    pub broken: &'a [u32],
+    /// The ledger after this step.
+    pub ledger: &'a Ledger,
+    /// The system after this step.
+    pub system: &'a System,
+}
+
+/// The observer's answer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Control {
+    /// Keep stepping.
+    Continue,
+    /// The measurement is complete.
+    Stop,
+}
+
+/// How the time loop ended.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
+    /// Steps taken.
+    pub steps: u64,
+    /// Final ledger.
+    pub ledger: Ledger,
+    /// Ledger closure at the last step.
+    pub closure: f64,
+    /// Largest ledger closure seen.
+    pub max_closure: f64,
+    /// Set when the run went unstable: what, where and when.
+    pub unstable: Option<String>,
+    /// True when the observer stopped the run (false: `max_steps` reached).
+    pub stopped: bool,
+}
+
+/// Time loop settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepConfig {
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Effects switched on.
+    pub effects: Effects,
+    /// Hard limit on steps.
+    pub max_steps: u64,
+    /// A ledger closure above this marks the run unstable.
+    pub ledger_bound: f64,
+}
+
+/// Step `s` until the observer stops, `max_steps` is reached, or the state goes non-finite or
+/// breaks the ledger bound.
+pub fn simulate(
+    s: &mut System,
+    cfg: &StepConfig,
+    extra: &mut [Box<dyn Effect>],
+    observer: &mut dyn FnMut(&StepInfo) -> Control,
+) -> Outcome {
+    let damping = cfg.effects.damping_rate_per_s > 0.0;
+    match (cfg.effects.fracture, damping) {
+        (true, true) => run_loop::<true, true>(s, cfg, extra, observer),
+        (true, false) => run_loop::<true, false>(s, cfg, extra, observer),
+        (false, true) => run_loop::<false, true>(s, cfg, extra, observer),
+        (false, false) => run_loop::<false, false>(s, cfg, extra, observer),
+    }
+}
+
+fn run_loop<const FRACTURE: bool, const DAMPING: bool>(
+    s: &mut System,
+    cfg: &StepConfig,
+    extra: &mut [Box<dyn Effect>],
+    observer: &mut dyn FnMut(&StepInfo) -> Control,
+) -> Outcome {
+    let dt = cfg.dt_s;
+    let lambda = if DAMPING { lambda_for(cfg.effects.damping_rate_per_s, dt) } else { 0.0 };
+    let mut broken = Vec::with_capacity(256);
+    let mut broken_ids = Vec::with_capacity(256);
+    let mut ledger = Ledger::default();
+    let mut max_closure: f64 = 0.0;
+    let mut closure = 0.0;
+    for step in 0..cfg.max_steps {
+        let t = step as f64 * dt;
+        let (v, eb) = forces::<FRACTURE>(s, &mut broken);
+        broken_ids.clear();
+        if FRACTURE {
+            for &k in broken.iter().rev() {
+                broken_ids.push(s.bid[k as usize]);
+                s.remove_bond(k as usize);
+            }
+            broken_ids.reverse();
+        }
+        for e in extra.iter_mut() {
+            e.before_integrate(s, t, dt);
+        }
+        let (ke, loss) = integrate::<DAMPING>(s, dt, lambda);
+        for e in extra.iter_mut() {
+            e.after_integrate(s, t, dt);
+        }
+        ledger.strain_j = v;
+        ledger.kinetic_j = ke;
+        ledger.broken_j += eb;
+        ledger.external_j = extra.iter().map(|e| e.external_work_j()).sum();
+        if step == 0 {
+            ledger.initial_j = v + ke + eb - ledger.external_j;
+        }
+        closure = ledger.closure();
+        max_closure = max_closure.max(closure);
+        if !(closure <= cfg.ledger_bound) {
+            let what = match first_non_finite(s) {
+                Some(p) => format!("particle {p} has a non-finite state at step {step} (t = {t:.4e} s)"),
+                None => format!("energy ledger closure {closure:.3e} exceeds {:.1e} at step {step} (t = {t:.4e} s)", cfg.ledger_bound),
+            };
+            return Outcome { steps: step + 1, ledger, closure, max_closure, unstable: Some(what), stopped: true };
+        }
+        ledger.damped_j += loss;
+        let info = StepInfo { step, t_s: t, broken: &broken_ids, ledger: &ledger, system: s };
+        if observer(&info) == Control::Stop {
+            return Outcome { steps: step + 1, ledger, closure, max_closure, unstable: None, stopped: true };
+        }
+    }
+    Outcome { steps: cfg.max_steps, ledger, closure, max_closure, unstable: None, stopped: false }
+}
+
+fn first_non_finite(s: &System) -> Option<usize> {
+    (0..s.particles()).find(|&p| {
+        ![s.ux[p], s.uy[p], s.phi[p], s.vx[p], s.vy[p], s.vphi[p]].iter().all(|v| v.is_finite())
+    })
+}

@@ -1,0 +1,396 @@
+//! Lattices: where the particles sit and which pairs are joined by beams.
+//!
+//! A lattice is built in two stages so that perturbed grids can come from outside `core`:
+//! a [`Grid`] (nodes, walls, cells, edge and clamp flags, the pre-crack cut) is generated
+//! regular, may get new node positions (checked by [`Grid::with_positions`]), and is then
+//! turned into a [`Lattice`] of particles and bonds (walls split into `wall_segments` beams).
+
+pub mod honeycomb;
+pub mod square;
+
+use crate::error::CoreError;
+
+/// Which family of grid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LatticeKind {
+    /// Rectangular continuum grid, bonds along grid lines.
+    Square,
+    /// Pointy-top regular hexagons, vertical walls.
+    Honeycomb,
+}
+
+impl LatticeKind {
+    /// Lower-case name used in files and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            LatticeKind::Square => "square",
+            LatticeKind::Honeycomb => "honeycomb",
+        }
+    }
+}
+
+/// One wall (grid edge) between two nodes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wall {
+    /// First node.
+    pub i: u32,
+    /// Second node.
+    pub j: u32,
+    /// In-plane width h of the beam, m.
+    pub width_m: f64,
+    /// True when this wall lies on the crack line and is cut by the pre-crack.
+    pub cut: bool,
+    /// True when the wall crosses the crack line (a candidate for the pre-crack).
+    pub crosses_crack_line: bool,
+}
+
+/// Generated grid before segmentation, with its topology and boundary information.
+#[derive(Clone, Debug)]
+pub struct Grid {
+    /// Grid family.
+    pub kind: LatticeKind,
+    /// Node x positions, m.
+    pub x: Vec<f64>,
+    /// Node y positions, m.
+    pub y: Vec<f64>,
+    /// Walls between nodes.
+    pub walls: Vec<Wall>,
+    /// Cells as counter-clockwise node loops, flattened: `cell_nodes[cell_start[c]..cell_start[c+1]]`.
+    pub cell_start: Vec<u32>,
+    /// Node indices of all cells.
+    pub cell_nodes: Vec<u32>,
+    /// Per node: true for nodes on the clamped bottom edge.
+    pub clamped_bottom: Vec<bool>,
+    /// Per node: true for nodes on the clamped top edge.
+    pub clamped_top: Vec<bool>,
+    /// Nominal spacing: l0 for square grids, the wall length L for honeycombs, m.
+    pub spacing_m: f64,
+    /// y of the crack line, m.
+    pub crack_y_m: f64,
+    /// Modelled height (2h), m.
+    pub height_m: f64,
+    /// Modelled width, m.
+    pub width_m: f64,
+    /// x of the initial crack tip (first intact wall crossing the crack line), m.
+    pub tip0_x_m: f64,
+    /// Pre-crack length a0, m.
+    pub a0_m: f64,
+    /// Number of walls cut by the pre-crack.
+    pub cut_walls: usize,
+}
+
+impl Grid {
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// True for an empty grid.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Nodes of cell `c`.
+    pub fn cell(&self, c: usize) -> &[u32] {
+        &self.cell_nodes[self.cell_start[c] as usize..self.cell_start[c + 1] as usize]
+    }
+
+    /// Number of cells.
+    pub fn cells(&self) -> usize {
+        self.cell_start.len() - 1
+    }
+
+    /// Signed area of cell `c` (positive when counter-clockwise), m².
+    pub fn cell_area(&self, c: usize) -> f64 {
+        polygon_area(self.cell(c), &self.x, &self.y)
+    }
+
+    /// The same topology with new node positions, checked: no cell may invert and no wall may be
+    /// shorter than 0.25 of the nominal spacing.
+    pub fn with_positions(&self, x: Vec<f64>, y: Vec<f64>) -> Result<Grid, CoreError> {
+        if x.len() != self.len() || y.len() != self.len() {
+            return Err(CoreError::Topology(format!(
+                "{} positions given for a grid of {} nodes",
+                x.len().min(y.len()),
+                self.len()
+            )));
+        }
+        let mut g = self.clone();
+        g.x = x;
+        g.y = y;
+        g.check_topology()?;
+        Ok(g)
+    }
+
+    /// Check that every cell keeps its orientation and no wall is too short.
+    pub fn check_topology(&self) -> Result<(), CoreError> {
+        if let Some(p) = (0..self.len()).find(|&p| !(self.x[p].is_finite() && self.y[p].is_finite())) {
+            return Err(CoreError::Topology(format!("node {p} has a non-finite position")));
+        }
+        let min_len = 0.25 * self.spacing_m;
+        for (k, w) in self.walls.iter().enumerate() {
+            let l = (self.x[w.j as usize] - self.x[w.i as usize]).hypot(self.y[w.j as usize] - self.y[w.i as usize]);
+            if l < min_len {
+                return Err(CoreError::Topology(format!(
+                    "wall {k} is {:.3} of the spacing long, below the 0.25 limit",
+                    l / self.spacing_m
+                )));
+            }
+        }
+        for c in 0..self.cells() {
+            if self.cell_area(c) <= 0.0 || !is_simple_convexish(self.cell(c), &self.x, &self.y) {
+                return Err(CoreError::Topology(format!("cell {c} is inverted")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Shoelace area of a polygon given by node indices.
+pub fn polygon_area(nodes: &[u32], x: &[f64], y: &[f64]) -> f64 {
+    let n = nodes.len();
+    let mut a = 0.0;
+    for k in 0..n {
+        let p = nodes[k] as usize;
+        let q = nodes[(k + 1) % n] as usize;
+        a += x[p] * y[q] - x[q] * y[p];
+    }
+    0.5 * a
+}
+
+/// Every corner of the loop turns the same way (counter-clockwise): no inverted corner.
+/// Perturbed cells of the levels in use stay convex; a reflex corner means a wall has crossed
+/// over its neighbour, which changes the topology.
+fn is_simple_convexish(nodes: &[u32], x: &[f64], y: &[f64]) -> bool {
+    let n = nodes.len();
+    (0..n).all(|k| {
+        let a = nodes[k] as usize;
+        let b = nodes[(k + 1) % n] as usize;
+        let c = nodes[(k + 2) % n] as usize;
+        let cross = (x[b] - x[a]) * (y[c] - y[b]) - (y[b] - y[a]) * (x[c] - x[b]);
+        cross > 0.0
+    })
+}
+
+/// How particle masses are lumped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MassRule {
+    /// Continuum grids: ¼ of each adjacent cell's area × ρ·B (exact specimen mass).
+    /// Honeycombs: half of each wall's mass to each end.
+    Cell,
+    /// Paper eq. (6) as printed: m_i = ½ Σ ρ·A·l over the bonds of i.
+    Paper,
+}
+
+/// Rotational inertia factor: J_i = α·m_i.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum Alpha {
+    /// A fixed α in m² (the paper: 1e-3).
+    Fixed(f64),
+    /// l0²/6 for continuum grids, L²/12 for walls.
+    Physical,
+}
+
+/// A lattice of particles joined by beams, ready for the solver.
+#[derive(Clone, Debug)]
+pub struct Lattice {
+    /// Grid family.
+    pub kind: LatticeKind,
+    /// Particle reference x, m.
+    pub x: Vec<f64>,
+    /// Particle reference y, m.
+    pub y: Vec<f64>,
+    /// Bond first particle.
+    pub bi: Vec<u32>,
+    /// Bond second particle.
+    pub bj: Vec<u32>,
+    /// Bond in-plane width h, m.
+    pub bh: Vec<f64>,
+    /// Per particle: clamped bottom edge.
+    pub clamped_bottom: Vec<bool>,
+    /// Per particle: clamped top edge.
+    pub clamped_top: Vec<bool>,
+    /// Particle mass, kg.
+    pub mass_kg: Vec<f64>,
+    /// Rotational inertia factor actually used, m² per particle (J = α·m).
+    pub alpha_m2: Vec<f64>,
+    /// Geometry summary copied from the grid.
+    pub spacing_m: f64,
+    /// y of the crack line, m.
+    pub crack_y_m: f64,
+    /// Modelled height 2h, m.
+    pub height_m: f64,
+    /// Modelled width, m.
+    pub width_m: f64,
+    /// x of the initial crack tip, m.
+    pub tip0_x_m: f64,
+    /// Pre-crack length a0, m.
+    pub a0_m: f64,
+    /// Width of the crack-tip band (half), m.
+    pub row_pitch_m: f64,
+}
+
+impl Lattice {
+    /// Build particles and bonds from a grid: cut walls are left out, every wall is split into
+    /// `segments` equal beams, masses follow `mass_rule`.
+    pub fn from_grid(
+        grid: &Grid,
+        segments: u32,
+        thickness_m: f64,
+        rho_kg_m3: f64,
+        mass_rule: MassRule,
+        alpha: Alpha,
+    ) -> Result<Lattice, CoreError> {
+        if segments == 0 {
+            return Err(CoreError::Invalid("wall_segments must be at least 1".into()));
+        }
+        if grid.kind == LatticeKind::Square && segments != 1 {
+            return Err(CoreError::Invalid("wall_segments applies to honeycombs only".into()));
+        }
+        let mut x = grid.x.clone();
+        let mut y = grid.y.clone();
+        let mut cb = grid.clamped_bottom.clone();
+        let mut ct = grid.clamped_top.clone();
+        let (mut bi, mut bj, mut bh) = (Vec::new(), Vec::new(), Vec::new());
+        for w in &grid.walls {
+            let (xi, yi, xj, yj) = (grid.x[w.i as usize], grid.y[w.i as usize], grid.x[w.j as usize], grid.y[w.j as usize]);
+            let mut prev = w.i;
+            for s in 0..segments {
+                let next = if s + 1 == segments {
+                    w.j
+                } else {
+                    let t = (s + 1) as f64 / segments as f64;
+                    x.push(xi + t * (xj - xi));
+                    y.push(yi + t * (yj - yi));
+                    cb.push(false);
+                    ct.push(false);
+                    (x.len() - 1) as u32
+                };
+                // A cut wall loses its middle segment, so the crack separates it once.
+                if !(w.cut && s == segments / 2) {
+                    bi.push(prev);
+                    bj.push(next);
+                    bh.push(w.width_m);
+                }
+                prev = next;
+            }
+        }
+        let n = x.len();
+        let mut mass = vec![0.0; n];
+        match (grid.kind, mass_rule) {
+            (LatticeKind::Square, MassRule::Cell) => {
+                for c in 0..grid.cells() {
+                    let quarter = 0.25 * grid.cell_area(c) * thickness_m * rho_kg_m3;
+                    for &p in grid.cell(c) {
+                        mass[p as usize] += quarter;
+                    }
+                }
+            }
+            _ => {
+                // Eq. (6): each beam gives half its mass to each end. Cut beams still carry
+                // their material (the mass of the specimen does not change with the crack).
+                for_each_segment(grid, segments, &x, &y, |p, q, l, h| {
+                    let half = 0.5 * rho_kg_m3 * h * thickness_m * l;
+                    mass[p as usize] += half;
+                    mass[q as usize] += half;
+                });
+            }
+        }
+        if let Some(p) = mass.iter().position(|&m| !(m > 0.0)) {
+            return Err(CoreError::Topology(format!("particle {p} has no mass (it is not connected)")));
+        }
+        let alpha_m2 = match alpha {
+            Alpha::Fixed(a) => vec![a; n],
+            Alpha::Physical => {
+                let seg = grid.spacing_m / segments as f64;
+                let a = match grid.kind {
+                    LatticeKind::Square => seg * seg / 6.0,
+                    LatticeKind::Honeycomb => seg * seg / 12.0,
+                };
+                vec![a; n]
+            }
+        };
+        let row_pitch_m = match grid.kind {
+            LatticeKind::Square => grid.spacing_m,
+            LatticeKind::Honeycomb => 1.5 * grid.spacing_m,
+        };
+        Ok(Lattice {
+            kind: grid.kind,
+            x,
+            y,
+            bi,
+            bj,
+            bh,
+            clamped_bottom: cb,
+            clamped_top: ct,
+            mass_kg: mass,
+            alpha_m2,
+            spacing_m: grid.spacing_m,
+            crack_y_m: grid.crack_y_m,
+            height_m: grid.height_m,
+            width_m: grid.width_m,
+            tip0_x_m: grid.tip0_x_m,
+            a0_m: grid.a0_m,
+            row_pitch_m,
+        })
+    }
+
+    /// Number of particles.
+    pub fn particles(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Number of bonds.
+    pub fn bonds(&self) -> usize {
+        self.bi.len()
+    }
+
+    /// Total mass, kg.
+    pub fn total_mass_kg(&self) -> f64 {
+        self.mass_kg.iter().sum()
+    }
+}
+
+/// Visit every segment of every wall (cut ones included) with its end particles, length and
+/// width. Interior particles were appended in wall order by [`Lattice::from_grid`], so their
+/// indices can be recomputed here.
+fn for_each_segment(grid: &Grid, segments: u32, x: &[f64], y: &[f64], mut f: impl FnMut(u32, u32, f64, f64)) {
+    let mut next_interior = grid.len() as u32;
+    for w in &grid.walls {
+        let mut prev = w.i;
+        for s in 0..segments {
+            let next = if s + 1 == segments {
+                w.j
+            } else {
+                next_interior += 1;
+                next_interior - 1
+            };
+            let l = (x[next as usize] - x[prev as usize]).hypot(y[next as usize] - y[prev as usize]);
+            f(prev, next, l, w.width_m);
+            prev = next;
+        }
+    }
+}
+
+/// Mark the first `n` walls that cross the crack line (ordered by the x of their midpoint) as
+/// cut, and record the pre-crack geometry. Shared by both lattice builders.
+pub(crate) fn cut_pre_crack(grid: &mut Grid, n: usize, a0_m: f64) -> Result<(), CoreError> {
+    let mut crossing: Vec<usize> = (0..grid.walls.len()).filter(|&k| grid.walls[k].crosses_crack_line).collect();
+    let mid_x = |g: &Grid, k: usize| 0.5 * (g.x[g.walls[k].i as usize] + g.x[g.walls[k].j as usize]);
+    crossing.sort_by(|&p, &q| mid_x(grid, p).total_cmp(&mid_x(grid, q)));
+    if n + 1 > crossing.len() {
+        return Err(CoreError::Invalid(format!(
+            "a pre-crack of {n} walls leaves no ligament: only {} walls cross the crack line",
+            crossing.len()
+        )));
+    }
+    for &k in &crossing[..n] {
+        grid.walls[k].cut = true;
+    }
+    grid.tip0_x_m = mid_x(grid, crossing[n]);
+    grid.a0_m = a0_m;
+    grid.cut_walls = n;
+    Ok(())
+}

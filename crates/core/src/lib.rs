@@ -1,0 +1,33 @@
+//! `brittle-core`: the particle–beam fracture solver of Persson & Isaksson (2015), corrected.
+//!
+//! A [`Scene`] goes in, a [`RunResult`] comes out. Particles carry (u_x, u_y, φ); bonds are
+//! geometrically nonlinear beams ([`bond`]); lattices are square or honeycomb grids
+//! ([`lattice`]); the pre-load is solved statically ([`statics`]); dynamics is semi-implicit
+//! Euler with a damping rate ([`integrator`], [`dynamics`]) at a step below the estimated
+//! stability limit ([`stability`]); the crack tip and velocity are measured from broken bonds
+//! ([`crack`]) and every run closes an energy ledger ([`ledger`]).
+//!
+//! This crate does no I/O and starts no threads: parallelism is across runs, elsewhere.
+
+pub mod bond;
+pub mod crack;
+pub mod dynamics;
+pub mod effects;
+pub mod error;
+pub mod integrator;
+pub mod lattice;
+pub mod ledger;
+pub mod material;
+pub mod result;
+pub mod scene;
+pub mod stability;
+pub mod statics;
+pub mod strip;
+pub mod system;
+
+pub use error::CoreError;
+pub use lattice::{honeycomb::honeycomb_grid, square::square_grid, Alpha, Grid, Lattice, LatticeKind, MassRule};
+pub use material::Material;
+pub use result::{RunResult, Status};
+pub use scene::{Scene, StopRules, TimeStep};
+pub use strip::run_strip;

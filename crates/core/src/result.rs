@@ -1,0 +1,130 @@
+//! What one run reports.
+
+use crate::ledger::Ledger;
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    /// The crack ran through the velocity window; v is measured.
+    Propagated,
+    /// The crack stopped before the end of the velocity window; v is empty.
+    Arrested,
+    /// The simulated time limit came first while the crack was still running.
+    Timeout,
+    /// A non-finite value or a broken energy ledger; nothing is measured.
+    Unstable,
+}
+
+impl Status {
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Propagated => "propagated",
+            Status::Arrested => "arrested",
+            Status::Timeout => "timeout",
+            Status::Unstable => "unstable",
+        }
+    }
+}
+
+/// The deformed lattice at the end of a run, for pictures.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FinalState {
+    /// Deformed x, m.
+    pub x_m: Vec<f64>,
+    /// Deformed y, m.
+    pub y_m: Vec<f64>,
+    /// Intact bonds as particle pairs.
+    pub intact: Vec<[u32; 2]>,
+    /// Broken bonds (pre-crack excluded) as particle pairs.
+    pub broken: Vec<[u32; 2]>,
+}
+
+/// Everything a run measured.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RunResult {
+    /// How the run ended.
+    pub status: Status,
+    /// What went wrong, for unstable runs.
+    pub diagnostic: Option<String>,
+    /// Lattice family.
+    pub lattice: String,
+    /// Particles.
+    pub particles: usize,
+    /// Intact bonds at the start (pre-crack cut).
+    pub bonds: usize,
+    /// Pre-crack length a0, m.
+    pub a0_m: f64,
+    /// a0 over the nominal spacing.
+    pub a0_over_l0: f64,
+    /// Nominal spacing l0 (or L), m.
+    pub spacing_m: f64,
+    /// Half the modelled height h, m.
+    pub h_m: f64,
+    /// Edge displacement at initiation v_c, m.
+    pub v_c_m: f64,
+    /// Shear wave speed of the bulk, m/s.
+    pub c2_m_s: f64,
+    /// γf, J/m².
+    pub gamma_f_j_m2: f64,
+    /// γ0 = K_c²/(2E), J/m².
+    pub gamma_0_j_m2: f64,
+    /// γf/γ0.
+    pub gamma_f_over_gamma_0: f64,
+    /// Critical strain energy density Ψ0, J/m³.
+    pub psi0: f64,
+    /// Ψ of the uncracked strip at the same v0 (its largest bond value), J/m³.
+    pub psi_far: f64,
+    /// Ψ0/Ψ_far.
+    pub psi0_over_psi_far: f64,
+    /// Steady-state velocity, m/s (empty unless propagated).
+    pub v_m_s: Option<f64>,
+    /// v/c2.
+    pub v_over_c2: Option<f64>,
+    /// R² of the velocity fit.
+    pub fit_r2: Option<f64>,
+    /// Tip events in the fit.
+    pub fit_points: usize,
+    /// Distance the tip ran, m.
+    pub run_distance_m: f64,
+    /// Mean speed from release to the last tip advance, m/s.
+    pub mean_speed_m_s: f64,
+    /// Time step used, s.
+    pub dt_s: f64,
+    /// Estimated stability limit, s.
+    pub dt_crit_s: f64,
+    /// Damping rate, 1/s.
+    pub damping_rate_per_s: f64,
+    /// Per-step damping factor used, λ' = 1 − exp(−r·Δt).
+    pub lambda_per_step: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Simulated time, s.
+    pub t_end_s: f64,
+    /// Bonds broken in the dynamic phase.
+    pub broken_bonds: u32,
+    /// Broken bonds within the band that do not cross the crack line (branching).
+    pub branch_broken: u32,
+    /// Broken bonds outside the band.
+    pub off_crack_broken: u32,
+    /// Energy ledger at the end.
+    pub ledger: Ledger,
+    /// Ledger closure at the end.
+    pub ledger_closure: f64,
+    /// Largest ledger closure during the run.
+    pub max_ledger_closure: f64,
+    /// Static residual relative to the largest bond force.
+    pub static_residual: f64,
+    /// Newton iterations of the static pre-load.
+    pub static_iterations: u32,
+    /// Wall-clock seconds of the whole run.
+    pub wall_s: f64,
+    /// Times of tip advances, s.
+    pub tip_t_s: Vec<f64>,
+    /// Tip positions, m.
+    pub tip_x_m: Vec<f64>,
+    /// The final deformed state, when asked for.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub final_state: Option<FinalState>,
+}

@@ -1,0 +1,109 @@
+//! A scene: everything one strip run needs — lattice, material, loading, effects, time
+//! stepping, measurement window and stop rules. `core` receives it fully formed; reading it from
+//! a file is the caller's business.
+
+use crate::error::CoreError;
+use crate::lattice::{Alpha, Grid, MassRule};
+use crate::material::Material;
+
+/// How the time step is chosen.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum TimeStep {
+    /// Δt = f·Δt_crit, 0 < f ≤ 1.
+    FractionOfCritical(f64),
+    /// Δt in seconds (refused above Δt_crit).
+    Seconds(f64),
+}
+
+/// When a run's measurement is complete.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StopRules {
+    /// Start of the velocity window, fraction of the initial ligament (0.3).
+    pub window_from: f64,
+    /// End of the velocity window, fraction of the ligament (0.7); a crack that stops before it is arrested.
+    pub window_to: f64,
+    /// Stop once the tip has passed this fraction of the ligament (0.75).
+    pub stop_at: f64,
+    /// A crack with no new broken bond for this long has stopped, s. `None`: 2·(2h)/c2.
+    pub arrest_window_s: Option<f64>,
+    /// Simulated time limit, s. `None`: 40·w/c2.
+    pub max_time_s: Option<f64>,
+    /// Half-width of the crack band in spacings (square) or cell rows (honeycomb) (3).
+    pub band_rows: f64,
+}
+
+impl Default for StopRules {
+    fn default() -> Self {
+        StopRules { window_from: 0.3, window_to: 0.7, stop_at: 0.75, arrest_window_s: None, max_time_s: None, band_rows: 3.0 }
+    }
+}
+
+/// The strip of Nilsson (paper 3.1) on a given grid.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The grid, possibly perturbed, with its pre-crack marked.
+    pub grid: Grid,
+    /// Beams per honeycomb wall (1 = the paper).
+    pub wall_segments: u32,
+    /// Bulk material.
+    pub material: Material,
+    /// Out-of-plane thickness B, m.
+    pub thickness_m: f64,
+    /// Mass lumping rule.
+    pub mass_rule: MassRule,
+    /// Rotational inertia factor.
+    pub alpha: Alpha,
+    /// Time step policy.
+    pub time_step: TimeStep,
+    /// Damping rate r, 1/s (paper: 3e5).
+    pub damping_rate_per_s: f64,
+    /// Measurement and stop rules.
+    pub stop: StopRules,
+    /// A ledger closure above this marks the run unstable.
+    pub ledger_bound: f64,
+    /// Keep the final deformed state in the result (for pictures).
+    pub keep_final_state: bool,
+}
+
+impl Scene {
+    /// Check every number of the scene.
+    pub fn validate(&self) -> Result<(), CoreError> {
+        self.material.validate()?;
+        let pos = |k: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(CoreError::Invalid(format!("{k} = {v} must be a positive finite number")))
+            }
+        };
+        pos("thickness_m", self.thickness_m)?;
+        if !(self.damping_rate_per_s.is_finite() && self.damping_rate_per_s >= 0.0) {
+            return Err(CoreError::Invalid(format!("damping_rate_per_s = {} must be finite and not negative", self.damping_rate_per_s)));
+        }
+        match self.time_step {
+            TimeStep::FractionOfCritical(f) => {
+                pos("dt_fraction", f)?;
+            }
+            TimeStep::Seconds(s) => pos("dt_s", s)?,
+        }
+        if let Alpha::Fixed(a) = self.alpha {
+            pos("alpha", a)?;
+        }
+        let st = &self.stop;
+        if !(0.0 <= st.window_from && st.window_from < st.window_to && st.window_to <= st.stop_at && st.stop_at <= 1.0) {
+            return Err(CoreError::Invalid(format!(
+                "the velocity window {}..{} and stop line {} must satisfy 0 <= from < to <= stop <= 1",
+                st.window_from, st.window_to, st.stop_at
+            )));
+        }
+        if let Some(v) = st.arrest_window_s {
+            pos("arrest_window_s", v)?;
+        }
+        if let Some(v) = st.max_time_s {
+            pos("max_time_s", v)?;
+        }
+        pos("band_rows", st.band_rows)?;
+        pos("ledger_bound", self.ledger_bound)?;
+        Ok(())
+    }
+}

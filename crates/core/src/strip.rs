@@ -1,0 +1,209 @@
+//! The strip experiment of Nilsson (1974), paper 3.1: static pre-load at v0 = v_c with the
+//! crack present, Ψ0 read off the static state, then the dynamic phase with the edges held
+//! still until the crack has crossed the measurement window or stopped.
+
+use crate::bond::{bond_strains, bond_psi};
+use crate::crack::{fit_velocity, TipTracker};
+use crate::dynamics::{simulate, Control, StepConfig};
+use crate::effects::Effects;
+use crate::error::CoreError;
+use crate::integrator::lambda_for;
+use crate::lattice::{Grid, Lattice};
+use crate::result::{FinalState, RunResult, Status};
+use crate::scene::{Scene, TimeStep};
+use crate::stability::stability_limit;
+use crate::statics::solve_static;
+use crate::system::System;
+
+/// Static residual target, relative to the largest bond force.
+pub const STATIC_TOL: f64 = 1e-10;
+/// Ψ0 = (1 − this) × the largest Ψ of the static state, so the critical bond breaks in step 0.
+pub const PSI0_MARGIN: f64 = 1e-9;
+/// Lanczos steps for Δt_crit.
+pub const LANCZOS_STEPS: usize = 300;
+
+/// Clamp the top and bottom rows at ±v0 (u_x = 0, φ = 0) and start every other particle on the
+/// uniform stretch, which is the exact answer without the crack.
+fn load(s: &mut System, lat: &Lattice, v0_m: f64) {
+    let h = 0.5 * lat.height_m;
+    for p in 0..s.particles() {
+        s.ux[p] = 0.0;
+        s.phi[p] = 0.0;
+        s.uy[p] = v0_m * (lat.y[p] - lat.crack_y_m) / h;
+        if lat.clamped_top[p] {
+            s.uy[p] = v0_m;
+            s.prescribe(p);
+        } else if lat.clamped_bottom[p] {
+            s.uy[p] = -v0_m;
+            s.prescribe(p);
+        }
+    }
+    s.sync_half_angles();
+}
+
+/// Largest Ψ over the intact bonds, J/m³.
+fn max_psi(s: &System, lat: &Lattice, e: f64, g: f64) -> f64 {
+    (0..s.bonds())
+        .map(|k| {
+            let st = bond_strains(&s.frame(k), &s.dof(s.bi[k] as usize), &s.dof(s.bj[k] as usize));
+            bond_psi(e, g, lat.bh[s.bid[k] as usize], &st)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The lattice of a scene's grid.
+pub fn build_lattice(scene: &Scene, grid: &Grid) -> Result<Lattice, CoreError> {
+    Lattice::from_grid(grid, scene.wall_segments, scene.thickness_m, scene.material.rho_kg_m3, scene.mass_rule, scene.alpha)
+}
+
+/// Δt_crit of a lattice with its clamped rows held, at the reference state, s.
+pub fn critical_time_step(scene: &Scene, lat: &Lattice) -> f64 {
+    let mut s = System::new(lat, &scene.material, scene.thickness_m);
+    for p in 0..s.particles() {
+        if lat.clamped_top[p] || lat.clamped_bottom[p] {
+            s.prescribe(p);
+        }
+    }
+    stability_limit(&s, LANCZOS_STEPS).dt_crit_s
+}
+
+/// Run the strip scene.
+pub fn run_strip(scene: &Scene) -> Result<RunResult, CoreError> {
+    let started = std::time::Instant::now();
+    scene.validate()?;
+    let m = scene.material;
+    let (e, g, nu) = (m.e_pa, m.g_pa(), m.nu);
+    let lat = build_lattice(scene, &scene.grid)?;
+    if scene.grid.cut_walls == 0 {
+        return Err(CoreError::Invalid("the strip needs a pre-crack of at least one spacing or cell".into()));
+    }
+    let dt_crit = critical_time_step(scene, &lat);
+    let dt = match scene.time_step {
+        TimeStep::FractionOfCritical(f) => f * dt_crit,
+        TimeStep::Seconds(s) => s,
+    };
+    if dt > dt_crit {
+        return Err(CoreError::TimeStepTooLarge { dt_s: dt, dt_crit_s: dt_crit });
+    }
+    let h = 0.5 * lat.height_m;
+    let a0 = lat.a0_m;
+    let v_c = h * m.kc_pa_sqrt_m * (1.0 - nu * nu) / (e * (std::f64::consts::PI * a0).sqrt());
+    let gamma_f = v_c * v_c * e / (2.0 * h * (1.0 - nu * nu));
+    let gamma_0 = m.kc_pa_sqrt_m * m.kc_pa_sqrt_m / (2.0 * e);
+
+    // Ψ_far: the same strip without the crack, at the same v0.
+    let mut uncut = scene.grid.clone();
+    uncut.walls.iter_mut().for_each(|w| w.cut = false);
+    let lat_far = build_lattice(scene, &uncut)?;
+    let mut far = System::new(&lat_far, &m, scene.thickness_m);
+    load(&mut far, &lat_far, v_c);
+    solve_static(&mut far, STATIC_TOL, 30)?;
+    let psi_far = max_psi(&far, &lat_far, e, g);
+    drop(far);
+
+    let mut s = System::new(&lat, &m, scene.thickness_m);
+    load(&mut s, &lat, v_c);
+    let stat = solve_static(&mut s, STATIC_TOL, 30)?;
+    let psi_max = max_psi(&s, &lat, e, g);
+    let psi0 = (1.0 - PSI0_MARGIN) * psi_max;
+    for k in 0..s.bonds() {
+        s.bphi_crit[k] = psi0 * s.barea[k] * s.bl[k];
+    }
+
+    let c2 = m.c2_m_s();
+    let st = scene.stop;
+    let arrest_window = st.arrest_window_s.unwrap_or(2.0 * lat.height_m / c2);
+    let max_time = st.max_time_s.unwrap_or(40.0 * lat.width_m / c2);
+    let max_steps = (max_time / dt).ceil() as u64;
+    let x_end = lat.x.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let lig = x_end - lat.tip0_x_m;
+    let (x_lo, x_hi, x_stop) = (lat.tip0_x_m + st.window_from * lig, lat.tip0_x_m + st.window_to * lig, lat.tip0_x_m + st.stop_at * lig);
+    let mut tracker = TipTracker::new(lat.crack_y_m, st.band_rows * lat.row_pitch_m, lat.tip0_x_m);
+    let mut broken_pairs: Vec<[u32; 2]> = Vec::new();
+    let mut arrested = false;
+    let cfg = StepConfig {
+        dt_s: dt,
+        effects: Effects { fracture: true, damping_rate_per_s: scene.damping_rate_per_s },
+        max_steps,
+        ledger_bound: scene.ledger_bound,
+    };
+    let outcome = simulate(&mut s, &cfg, &mut [], &mut |info| {
+        for &b in info.broken {
+            let (i, j) = (lat.bi[b as usize] as usize, lat.bj[b as usize] as usize);
+            tracker.record(info.t_s, lat.x[i], lat.y[i], lat.x[j], lat.y[j]);
+            broken_pairs.push([i as u32, j as u32]);
+        }
+        if tracker.tip_x_m >= x_stop {
+            return Control::Stop;
+        }
+        if info.t_s - tracker.last_break_s > arrest_window {
+            arrested = true;
+            return Control::Stop;
+        }
+        Control::Continue
+    });
+
+    let fit = fit_velocity(&tracker.t_s, &tracker.x_m, x_lo, x_hi);
+    let reached = tracker.tip_x_m >= x_hi;
+    let status = if outcome.unstable.is_some() {
+        Status::Unstable
+    } else if reached && fit.is_some() {
+        Status::Propagated
+    } else if arrested || !reached && outcome.stopped {
+        Status::Arrested
+    } else {
+        Status::Timeout
+    };
+    let v = if status == Status::Propagated { fit.map(|f| f.v_m_s) } else { None };
+    let run_distance = tracker.tip_x_m - lat.tip0_x_m;
+    let last_t = tracker.t_s.last().copied().unwrap_or(0.0);
+    let final_state = scene.keep_final_state.then(|| FinalState {
+        x_m: (0..s.particles()).map(|p| lat.x[p] + s.ux[p]).collect(),
+        y_m: (0..s.particles()).map(|p| lat.y[p] + s.uy[p]).collect(),
+        intact: (0..s.bonds()).map(|k| [s.bi[k], s.bj[k]]).collect(),
+        broken: broken_pairs.clone(),
+    });
+    Ok(RunResult {
+        status,
+        diagnostic: outcome.unstable.clone(),
+        lattice: lat.kind.name().to_string(),
+        particles: lat.particles(),
+        bonds: lat.bonds(),
+        a0_m: a0,
+        a0_over_l0: a0 / lat.spacing_m,
+        spacing_m: lat.spacing_m,
+        h_m: h,
+        v_c_m: v_c,
+        c2_m_s: c2,
+        gamma_f_j_m2: gamma_f,
+        gamma_0_j_m2: gamma_0,
+        gamma_f_over_gamma_0: gamma_f / gamma_0,
+        psi0,
+        psi_far,
+        psi0_over_psi_far: psi0 / psi_far,
+        v_m_s: v,
+        v_over_c2: v.map(|v| v / c2),
+        fit_r2: if status == Status::Propagated { fit.map(|f| f.r2) } else { None },
+        fit_points: fit.map(|f| f.points).unwrap_or(0),
+        run_distance_m: run_distance,
+        mean_speed_m_s: if last_t > 0.0 { run_distance / last_t } else { 0.0 },
+        dt_s: dt,
+        dt_crit_s: dt_crit,
+        damping_rate_per_s: scene.damping_rate_per_s,
+        lambda_per_step: lambda_for(scene.damping_rate_per_s, dt),
+        steps: outcome.steps,
+        t_end_s: outcome.steps as f64 * dt,
+        broken_bonds: broken_pairs.len() as u32,
+        branch_broken: tracker.off_line,
+        off_crack_broken: tracker.off_crack,
+        ledger: outcome.ledger,
+        ledger_closure: outcome.closure,
+        max_ledger_closure: outcome.max_closure,
+        static_residual: stat.residual,
+        static_iterations: stat.iterations,
+        wall_s: started.elapsed().as_secs_f64(),
+        tip_t_s: tracker.t_s.clone(),
+        tip_x_m: tracker.x_m.clone(),
+        final_state,
+    })
+}

@@ -1,0 +1,205 @@
+//! The solver's state as dense struct-of-arrays, indexed by `u32` particle and bond numbers.
+//!
+//! Bonds carry their precomputed frame (1/l, cos β, sin β) and stiffnesses so the hot loop reads
+//! a handful of contiguous arrays and does no trigonometry per bond: sin and cos of φ/2 are kept
+//! per particle and combined by the angle-addition formulas.
+
+use crate::bond::{BondFrame, Dof3, Section};
+use crate::lattice::Lattice;
+use crate::material::Material;
+
+/// Particle and bond arrays of one run.
+#[derive(Clone, Debug)]
+pub struct System {
+    /// Displacement u_x, m.
+    pub ux: Vec<f64>,
+    /// Displacement u_y, m.
+    pub uy: Vec<f64>,
+    /// Rotation φ, rad.
+    pub phi: Vec<f64>,
+    /// Velocity (the half-step velocity of the scheme), m/s.
+    pub vx: Vec<f64>,
+    /// Velocity, m/s.
+    pub vy: Vec<f64>,
+    /// Angular velocity, rad/s.
+    pub vphi: Vec<f64>,
+    /// Force, N.
+    pub fx: Vec<f64>,
+    /// Force, N.
+    pub fy: Vec<f64>,
+    /// Moment, N·m.
+    pub fphi: Vec<f64>,
+    /// Mass, kg.
+    pub mass: Vec<f64>,
+    /// Rotational inertia α·m, kg·m².
+    pub inertia: Vec<f64>,
+    /// 1/m, or 0 for a prescribed (clamped) particle, 1/kg.
+    pub inv_m: Vec<f64>,
+    /// 1/J, or 0 for a prescribed particle, 1/(kg·m²).
+    pub inv_j: Vec<f64>,
+    /// sin(φ/2), kept in step with `phi`.
+    pub sh: Vec<f64>,
+    /// cos(φ/2), kept in step with `phi`.
+    pub ch: Vec<f64>,
+    /// Bond first particle.
+    pub bi: Vec<u32>,
+    /// Bond second particle.
+    pub bj: Vec<u32>,
+    /// Initial length, m.
+    pub bl: Vec<f64>,
+    /// 1/l, 1/m.
+    pub binv_l: Vec<f64>,
+    /// cos β.
+    pub bc: Vec<f64>,
+    /// sin β.
+    pub bs: Vec<f64>,
+    /// E·A, N.
+    pub bea: Vec<f64>,
+    /// G·A, N.
+    pub bga: Vec<f64>,
+    /// E·I, N·m².
+    pub bei: Vec<f64>,
+    /// Energy at which the bond breaks: Ψ0·A·l (Ψ ≥ Ψ0 ⟺ Φ ≥ Ψ0·A·l), J. +∞ without fracture.
+    pub bphi_crit: Vec<f64>,
+    /// Cross-section area A, m².
+    pub barea: Vec<f64>,
+    /// Index of the bond in the lattice (bonds are swap-removed when they break).
+    pub bid: Vec<u32>,
+}
+
+impl System {
+    /// Arrays for `lattice` in `material`, at rest, every particle free, no fracture.
+    pub fn new(lattice: &Lattice, material: &Material, thickness_m: f64) -> System {
+        let n = lattice.particles();
+        let nb = lattice.bonds();
+        let g = material.g_pa();
+        let mut s = System {
+            ux: vec![0.0; n],
+            uy: vec![0.0; n],
+            phi: vec![0.0; n],
+            vx: vec![0.0; n],
+            vy: vec![0.0; n],
+            vphi: vec![0.0; n],
+            fx: vec![0.0; n],
+            fy: vec![0.0; n],
+            fphi: vec![0.0; n],
+            mass: lattice.mass_kg.clone(),
+            inertia: (0..n).map(|p| lattice.alpha_m2[p] * lattice.mass_kg[p]).collect(),
+            inv_m: vec![0.0; n],
+            inv_j: vec![0.0; n],
+            sh: vec![0.0; n],
+            ch: vec![1.0; n],
+            bi: lattice.bi.clone(),
+            bj: lattice.bj.clone(),
+            bl: Vec::with_capacity(nb),
+            binv_l: Vec::with_capacity(nb),
+            bc: Vec::with_capacity(nb),
+            bs: Vec::with_capacity(nb),
+            bea: Vec::with_capacity(nb),
+            bga: Vec::with_capacity(nb),
+            bei: Vec::with_capacity(nb),
+            bphi_crit: vec![f64::INFINITY; nb],
+            barea: Vec::with_capacity(nb),
+            bid: (0..nb as u32).collect(),
+        };
+        for k in 0..nb {
+            let (i, j) = (lattice.bi[k] as usize, lattice.bj[k] as usize);
+            let f = BondFrame::between(lattice.x[i], lattice.y[i], lattice.x[j], lattice.y[j]);
+            let sec = Section::rectangular(material.e_pa, g, lattice.bh[k], thickness_m);
+            s.bl.push(f.l_m);
+            s.binv_l.push(1.0 / f.l_m);
+            s.bc.push(f.cos_b);
+            s.bs.push(f.sin_b);
+            s.bea.push(sec.ea_n);
+            s.bga.push(sec.ga_n);
+            s.bei.push(sec.ei_nm2);
+            s.barea.push(lattice.bh[k] * thickness_m);
+        }
+        for p in 0..n {
+            s.inv_m[p] = 1.0 / s.mass[p];
+            s.inv_j[p] = 1.0 / s.inertia[p];
+        }
+        s
+    }
+
+    /// Number of particles.
+    pub fn particles(&self) -> usize {
+        self.ux.len()
+    }
+
+    /// Number of intact bonds.
+    pub fn bonds(&self) -> usize {
+        self.bi.len()
+    }
+
+    /// Hold particle `p` still in all three degrees of freedom (it keeps its displacement).
+    pub fn prescribe(&mut self, p: usize) {
+        self.inv_m[p] = 0.0;
+        self.inv_j[p] = 0.0;
+        self.vx[p] = 0.0;
+        self.vy[p] = 0.0;
+        self.vphi[p] = 0.0;
+    }
+
+    /// True when particle `p` is prescribed.
+    pub fn is_prescribed(&self, p: usize) -> bool {
+        self.inv_m[p] == 0.0
+    }
+
+    /// State of particle `p`.
+    #[inline]
+    pub fn dof(&self, p: usize) -> Dof3 {
+        [self.ux[p], self.uy[p], self.phi[p]]
+    }
+
+    /// Frame of intact bond `k`.
+    #[inline]
+    pub fn frame(&self, k: usize) -> BondFrame {
+        BondFrame { l_m: self.bl[k], cos_b: self.bc[k], sin_b: self.bs[k] }
+    }
+
+    /// Section of intact bond `k`.
+    #[inline]
+    pub fn section(&self, k: usize) -> Section {
+        Section { ea_n: self.bea[k], ga_n: self.bga[k], ei_nm2: self.bei[k] }
+    }
+
+    /// Recompute sin/cos(φ/2) after `phi` was changed from outside the step loop.
+    pub fn sync_half_angles(&mut self) {
+        for p in 0..self.particles() {
+            let (s, c) = (0.5 * self.phi[p]).sin_cos();
+            self.sh[p] = s;
+            self.ch[p] = c;
+        }
+    }
+
+    /// Remove intact bond `k` (swap-remove in every bond array).
+    pub fn remove_bond(&mut self, k: usize) {
+        self.bi.swap_remove(k);
+        self.bj.swap_remove(k);
+        self.bl.swap_remove(k);
+        self.binv_l.swap_remove(k);
+        self.bc.swap_remove(k);
+        self.bs.swap_remove(k);
+        self.bea.swap_remove(k);
+        self.bga.swap_remove(k);
+        self.bei.swap_remove(k);
+        self.bphi_crit.swap_remove(k);
+        self.barea.swap_remove(k);
+        self.bid.swap_remove(k);
+    }
+
+    /// Total strain energy of the intact bonds, J.
+    pub fn strain_energy(&self) -> f64 {
+        (0..self.bonds())
+            .map(|k| crate::bond::bond_energy(&self.frame(k), &self.section(k), &self.dof(self.bi[k] as usize), &self.dof(self.bj[k] as usize)))
+            .sum()
+    }
+
+    /// Kinetic energy ½ m v² + ½ J ω² of the current velocities, J.
+    pub fn kinetic_energy(&self) -> f64 {
+        (0..self.particles())
+            .map(|p| 0.5 * self.mass[p] * (self.vx[p] * self.vx[p] + self.vy[p] * self.vy[p]) + 0.5 * self.inertia[p] * self.vphi[p] * self.vphi[p])
+            .sum()
+    }
+}
