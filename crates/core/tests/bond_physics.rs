@@ -1,0 +1,143 @@
+//! The beam of eq. (1): forces are the exact gradient of the energy, the tangent is the exact
+//! Hessian, rigid motion costs nothing, and forces balance.
+
+mod common;
+use brittle_core::bond::*;
+use common::*;
+
+const E: f64 = 196e9;
+const G: f64 = 196e9 / 2.6;
+
+fn random_bond(r: &mut rand_xoshiro::Xoshiro256PlusPlus) -> (BondFrame, Section, Dof3, Dof3) {
+    let beta = uniform(r, -3.2, 3.2);
+    let l = uniform(r, 0.5e-3, 4e-3);
+    let f = BondFrame { l_m: l, cos_b: beta.cos(), sin_b: beta.sin() };
+    let s = Section::rectangular(E, G, uniform(r, 0.05, 1.0) * l, 1e-4);
+    // Deformations up to 10 % of the length on top of rotations up to ±π.
+    let ui = [uniform(r, -0.1, 0.1) * l, uniform(r, -0.1, 0.1) * l, uniform(r, -3.14, 3.14)];
+    let uj = [uniform(r, -0.1, 0.1) * l, uniform(r, -0.1, 0.1) * l, uniform(r, -3.14, 3.14)];
+    (f, s, ui, uj)
+}
+
+fn dofs(ui: &Dof3, uj: &Dof3) -> [f64; 6] {
+    [ui[0], ui[1], ui[2], uj[0], uj[1], uj[2]]
+}
+
+fn split(d: &[f64; 6]) -> (Dof3, Dof3) {
+    ([d[0], d[1], d[2]], [d[3], d[4], d[5]])
+}
+
+#[test]
+fn gradient_matches_central_differences() {
+    // Central differences have truncation error ~h²·Φ''' and round-off ~ε·Φ/h; with the step
+    // scaled to each dof (1e-6 of l, or 1e-6 rad) both stay far below the 1e-6 asserted.
+    let mut r = rng(2);
+    let mut worst: f64 = 0.0;
+    for _ in 0..2000 {
+        let (f, s, ui, uj) = random_bond(&mut r);
+        let g = bond_gradient(&f, &s, &ui, &uj);
+        let d0 = dofs(&ui, &uj);
+        let scale = g.iter().enumerate().map(|(k, v)| if k % 3 == 2 { v.abs() / f.l_m } else { v.abs() }).fold(0.0, f64::max);
+        for k in 0..6 {
+            let hstep = if k % 3 == 2 { 1e-6 } else { 1e-6 * f.l_m };
+            let (mut p, mut m) = (d0, d0);
+            p[k] += hstep;
+            m[k] -= hstep;
+            let (pi, pj) = split(&p);
+            let (mi, mj) = split(&m);
+            let fd = (bond_energy(&f, &s, &pi, &pj) - bond_energy(&f, &s, &mi, &mj)) / (2.0 * hstep);
+            let unit = if k % 3 == 2 { 1.0 / f.l_m } else { 1.0 };
+            let err = (fd - g[k]).abs() * unit / scale;
+            worst = worst.max(err);
+        }
+    }
+    assert!(worst <= 1e-6, "worst relative gradient error {worst:.3e}");
+}
+
+#[test]
+fn forces_are_negative_gradient() {
+    let mut r = rng(3);
+    let (f, s, ui, uj) = random_bond(&mut r);
+    let g = bond_gradient(&f, &s, &ui, &uj);
+    let fo = bond_forces(&f, &s, &ui, &uj);
+    for k in 0..6 {
+        assert_eq!(fo[k], -g[k]);
+    }
+}
+
+#[test]
+fn gradient_hessian_matches_differences_of_gradient() {
+    let mut r = rng(4);
+    let mut worst: f64 = 0.0;
+    for _ in 0..500 {
+        let (f, s, ui, uj) = random_bond(&mut r);
+        let h = bond_hessian(&f, &s, &ui, &uj);
+        let d0 = dofs(&ui, &uj);
+        // Rotations enter as φ·l (a length), so entries are compared in the units
+        // H[r][c]·s_r·s_c with s = 1 for translations and 1/l for rotations.
+        let sc = |k: usize| if k % 3 == 2 { 1.0 / f.l_m } else { 1.0 };
+        let scale = (0..36).map(|e| (h[e / 6][e % 6] * sc(e / 6) * sc(e % 6)).abs()).fold(0.0, f64::max);
+        for k in 0..6 {
+            let hstep = if k % 3 == 2 { 1e-7 } else { 1e-7 * f.l_m };
+            let (mut p, mut m) = (d0, d0);
+            p[k] += hstep;
+            m[k] -= hstep;
+            let (pi, pj) = split(&p);
+            let (mi, mj) = split(&m);
+            let gp = bond_gradient(&f, &s, &pi, &pj);
+            let gm = bond_gradient(&f, &s, &mi, &mj);
+            for row in 0..6 {
+                let fd = (gp[row] - gm[row]) / (2.0 * hstep);
+                worst = worst.max((fd - h[row][k]).abs() * sc(row) * sc(k) / scale);
+            }
+        }
+    }
+    assert!(worst <= 1e-6, "worst relative Hessian error {worst:.3e}");
+}
+
+#[test]
+fn rigid_translation_and_rotation_cost_nothing() {
+    // Ψ scale of a unit strain is E/2; rigid motion must stay below 1e-12 of it.
+    let mut r = rng(5);
+    let unit = 0.5 * E;
+    for _ in 0..500 {
+        let (f, _, _, _) = random_bond(&mut r);
+        let (tx, ty) = (uniform(&mut r, -1.0, 1.0), uniform(&mut r, -1.0, 1.0));
+        let psi_angle = uniform(&mut r, -20.0, 20.0); // well beyond 2π
+        // Particle i at the origin, j at l·e_x; rotate both about a random point and translate.
+        let (px, py) = (uniform(&mut r, -0.01, 0.01), uniform(&mut r, -0.01, 0.01));
+        let rot = |x: f64, y: f64| {
+            let (c, sn) = (psi_angle.cos(), psi_angle.sin());
+            (px + c * (x - px) - sn * (y - py), py + sn * (x - px) + c * (y - py))
+        };
+        let (xj, yj) = (f.l_m * f.cos_b, f.l_m * f.sin_b);
+        let (ri_x, ri_y) = rot(0.0, 0.0);
+        let (rj_x, rj_y) = rot(xj, yj);
+        let ui = [ri_x + tx, ri_y + ty, psi_angle];
+        let uj = [rj_x - xj + tx, rj_y - yj + ty, psi_angle];
+        let st = bond_strains(&f, &ui, &uj);
+        let psi = bond_psi(E, G, 1e-3, &st);
+        assert!(psi < 1e-12 * unit, "rigid motion gives Ψ = {psi:.3e} (angle {psi_angle})");
+    }
+}
+
+#[test]
+fn rigid_sum_of_forces_and_moments_vanish() {
+    // Momentum balance of one bond in any state: Σ F = 0 and Σ (r × F + M) = 0 about the origin,
+    // with r the current positions. Relative to the force scale times the bond length.
+    let mut r = rng(6);
+    for _ in 0..1000 {
+        let (f, s, ui, uj) = random_bond(&mut r);
+        let (xi, yi) = (uniform(&mut r, -0.1, 0.1), uniform(&mut r, -0.1, 0.1));
+        let (xj, yj) = (xi + f.l_m * f.cos_b, yi + f.l_m * f.sin_b);
+        let fo = bond_forces(&f, &s, &ui, &uj);
+        let fscale = fo[0].hypot(fo[1]).max(fo[2].abs() / f.l_m).max(1e-300);
+        assert!((fo[0] + fo[3]).abs() <= 1e-12 * fscale);
+        assert!((fo[1] + fo[4]).abs() <= 1e-12 * fscale);
+        let (cx_i, cy_i) = (xi + ui[0], yi + ui[1]);
+        let (cx_j, cy_j) = (xj + uj[0], yj + uj[1]);
+        let moment = cx_i * fo[1] - cy_i * fo[0] + cx_j * fo[4] - cy_j * fo[3] + fo[2] + fo[5];
+        let arm = cx_i.abs().max(cy_i.abs()).max(cx_j.abs()).max(cy_j.abs()).max(f.l_m);
+        assert!(moment.abs() <= 1e-10 * fscale * arm, "moment {moment:.3e} vs {:.3e}", fscale * arm);
+    }
+}

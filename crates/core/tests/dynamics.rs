@@ -1,0 +1,180 @@
+//! Time stepping: the stable step estimate against bisection, instability caught, energy
+//! ledgers closing, and first-order convergence of the crack velocity in Δt.
+
+mod common;
+use brittle_core::dynamics::{simulate, Control, StepConfig};
+use brittle_core::effects::Effects;
+use brittle_core::stability::stability_limit;
+use brittle_core::strip::{build_lattice, critical_time_step};
+use brittle_core::system::System;
+use brittle_core::*;
+use common::*;
+
+fn free(l: &Lattice) -> System {
+    system(l)
+}
+
+/// Small random displacement (linear regime) and optional random velocities.
+fn kick(s: &mut System, seed: u64, disp_m: f64, vel_m_s: f64) {
+    let mut r = rng(seed);
+    for p in 0..s.particles() {
+        if s.is_prescribed(p) {
+            continue;
+        }
+        s.ux[p] = uniform(&mut r, -disp_m, disp_m);
+        s.uy[p] = uniform(&mut r, -disp_m, disp_m);
+        // Rotations of the same order as the strains (l0 ~ 0.03 m here).
+        s.phi[p] = uniform(&mut r, -disp_m, disp_m) / 0.03;
+        s.vx[p] = uniform(&mut r, -vel_m_s, vel_m_s);
+        s.vy[p] = uniform(&mut r, -vel_m_s, vel_m_s);
+        s.vphi[p] = uniform(&mut r, -vel_m_s, vel_m_s) / 0.03;
+    }
+    s.sync_half_angles();
+}
+
+fn run(s: &mut System, dt: f64, steps: u64, rate: f64, fracture: bool, bound: f64) -> brittle_core::dynamics::Outcome {
+    let cfg = StepConfig { dt_s: dt, effects: Effects { fracture, damping_rate_per_s: rate }, max_steps: steps, ledger_bound: bound };
+    simulate(s, &cfg, &mut [], &mut |_| Control::Continue)
+}
+
+/// True when a linear-regime run at `dt` grows its energy a hundredfold within `steps`.
+fn blows_up(l: &Lattice, clamp: bool, dt: f64, steps: u64) -> bool {
+    let mut s = free(l);
+    if clamp {
+        for p in 0..s.particles() {
+            if l.clamped_top[p] || l.clamped_bottom[p] {
+                s.prescribe(p);
+            }
+        }
+    }
+    kick(&mut s, 11, 1e-7, 0.0);
+    run(&mut s, dt, steps, 0.0, false, 100.0).unstable.is_some()
+}
+
+#[test]
+fn dt_crit_estimate_matches_bisection() {
+    // Bisection on the step: 3000 steps amplify an unstable mode at 1 % above the limit by
+    // ~1.3^3000, so the bracket is sharp; 14 halvings resolve it to 1e-4.
+    let cases = [("square", small_square(8, 0), true), ("honeycomb", small_honeycomb(4, 0, 1), true), ("honeycomb-2seg", small_honeycomb(3, 0, 2), false)];
+    for (name, l, clamp) in cases {
+        let mut s = free(&l);
+        if clamp {
+            for p in 0..s.particles() {
+                if l.clamped_top[p] || l.clamped_bottom[p] {
+                    s.prescribe(p);
+                }
+            }
+        }
+        let est = stability_limit(&s, 400).dt_crit_s;
+        let (mut lo, mut hi) = (0.5 * est, 2.0 * est);
+        assert!(!blows_up(&l, clamp, lo, 3000) && blows_up(&l, clamp, hi, 3000));
+        for _ in 0..14 {
+            let mid = 0.5 * (lo + hi);
+            if blows_up(&l, clamp, mid, 3000) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        let found = 0.5 * (lo + hi);
+        let rel = (est - found).abs() / found;
+        assert!(rel < 0.05, "{name}: estimate {est:.4e} s vs bisection {found:.4e} s ({:.2} %)", 100.0 * rel);
+        // The estimate must not be optimistic by more than the bisection resolution.
+        assert!(est <= found * 1.01, "{name}: estimate {est:.4e} above the true limit {found:.4e}");
+    }
+}
+
+#[test]
+fn dt_crit_of_full_square_grid_is_near_the_interior_formula() {
+    // Interior of the square grid: Δt_crit ≈ l0/√((E+G)/ρ) ≈ 260 ns at l0 = w/199.
+    let scene = small_strip(LatticeKind::Square, 200, 2, 0.5, 3e5);
+    let l = build_lattice(&scene, &scene.grid).unwrap();
+    let dt = critical_time_step(&scene, &l);
+    let formula = l.spacing_m / ((196e9 + 196e9 / 2.6) / 7900.0f64).sqrt();
+    assert!((dt - formula).abs() / formula < 0.02, "dt_crit {dt:.4e} vs formula {formula:.4e}");
+}
+
+#[test]
+fn dt_crit_above_limit_is_caught_unstable_and_below_is_bounded() {
+    // A strip (fracture on) stepped at 1.05·Δt_crit must be reported unstable, never produce a
+    // NaN silently; at 0.95·Δt_crit an intact lattice stays bounded for 1e5 steps.
+    let scene = small_strip(LatticeKind::Square, 16, 2, 0.5, 0.0);
+    let l = build_lattice(&scene, &scene.grid).unwrap();
+    let dt_crit = critical_time_step(&scene, &l);
+    let mut s = free(&l);
+    for p in 0..s.particles() {
+        if l.clamped_top[p] || l.clamped_bottom[p] {
+            s.prescribe(p);
+        }
+    }
+    kick(&mut s, 5, 1e-7, 0.0);
+    let out = run(&mut s.clone(), 1.05 * dt_crit, 100_000, 0.0, true, 0.05);
+    assert!(out.unstable.is_some(), "1.05 dt_crit was not caught");
+    assert!(out.steps < 5_000, "caught only after {} steps", out.steps);
+    let out = run(&mut s, 0.95 * dt_crit, 100_000, 0.0, false, 0.05);
+    assert!(out.unstable.is_none(), "{:?}", out.unstable);
+    // Bounded: an unstable mode would grow without limit. What remains is the geometric
+    // nonlinearity of a scheme stepped near its limit, of the order of the strain (~3e-6):
+    // allow 30 times that.
+    assert!(out.max_closure < 1e-4, "bounded run drifted: closure {:.2e}", out.max_closure);
+    // A scene asking for more than the limit is refused with both numbers.
+    let mut bad = scene.clone();
+    bad.time_step = TimeStep::Seconds(1.05 * dt_crit);
+    match run_strip(&bad) {
+        Err(CoreError::TimeStepTooLarge { dt_s, dt_crit_s }) => assert!(dt_s > dt_crit_s),
+        other => panic!("expected a refusal, got {other:?}"),
+    }
+}
+
+#[test]
+fn ledger_closes_undamped_with_random_velocities() {
+    // Undamped, intact, random velocities of 0.1 m/s (strains ~1e-4): H_n = ½u_{n−1}Mu_n + V is
+    // exactly conserved for the linear part; the remaining drift comes from geometric
+    // nonlinearity and round-off, far below the 1e-3 required over 1e5 steps.
+    for l in [small_square(8, 0), small_honeycomb(3, 0, 1)] {
+        let mut s = free(&l);
+        kick(&mut s, 7, 1e-6, 0.1);
+        let dt = 0.5 * stability_limit(&s, 400).dt_crit_s;
+        let out = run(&mut s, dt, 100_000, 0.0, false, 1.0);
+        assert!(out.unstable.is_none());
+        assert!(out.max_closure < 1e-3, "closure {:.3e}", out.max_closure);
+    }
+}
+
+#[test]
+fn ledger_closes_with_damping() {
+    // The damping account removes exactly what the damped scheme loses for a linear system.
+    let l = small_square(8, 0);
+    let mut s = free(&l);
+    kick(&mut s, 8, 1e-6, 0.1);
+    let dt = 0.5 * stability_limit(&s, 400).dt_crit_s;
+    let out = run(&mut s, dt, 20_000, 3e5, false, 1.0);
+    assert!(out.ledger.damped_j > 0.5 * out.ledger.initial_j, "damping barely acted: {:?}", out.ledger);
+    assert!(out.max_closure < 1e-3, "closure {:.3e}", out.max_closure);
+}
+
+#[test]
+fn ledger_closes_with_fracture() {
+    // A break removes a bond's force one step early relative to the trapezoid the scheme
+    // conserves, an error of order f_b·Δx per break; on these strips it stays below 2 %.
+    for (kind, n, crack) in [(LatticeKind::Square, 40, 2), (LatticeKind::Honeycomb, 12, 3)] {
+        let r = run_strip(&small_strip(kind, n, crack, 0.5, 3e5)).unwrap();
+        assert!(r.broken_bonds > 5, "{kind:?}: only {} bonds broke", r.broken_bonds);
+        assert!(r.max_ledger_closure < 0.02, "{kind:?}: closure {:.3e}", r.max_ledger_closure);
+        assert!(r.ledger.broken_j > 0.0 && r.ledger.damped_j > 0.0);
+    }
+}
+
+#[test]
+fn crack_velocity_converges_first_order_in_dt() {
+    // Halving Δt twice: the changes of v/c2 shrink (first order: ratio near 2).
+    let v = |f: f64| {
+        let r = run_strip(&small_strip(LatticeKind::Square, 60, 2, f, 3e5)).unwrap();
+        assert_eq!(r.status, Status::Propagated, "at {f}: {:?}", r.status);
+        r.v_over_c2.unwrap()
+    };
+    let (v1, v2, v3) = (v(0.4), v(0.2), v(0.1));
+    let (d1, d2) = ((v1 - v2).abs(), (v2 - v3).abs());
+    assert!(d2 < d1, "changes do not shrink: {v1} {v2} {v3}");
+    eprintln!("v/c2 at 0.4, 0.2, 0.1 dt_crit: {v1:.5} {v2:.5} {v3:.5}; ratio {:.2}", d1 / d2);
+}

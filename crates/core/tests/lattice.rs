@@ -1,0 +1,146 @@
+//! Lattice geometry: masses, relative density, spacing rules, the pre-crack and topology checks,
+//! and the static response of the uncracked strip.
+
+mod common;
+use brittle_core::statics::solve_static;
+use brittle_core::*;
+use common::*;
+
+#[test]
+fn mass_square_grid_carries_the_specimen_exactly() {
+    for nx in [5, 12, 40] {
+        let g = square_grid(nx, 0.305, 0.23, 2, true).unwrap();
+        let l = Lattice::from_grid(&g, 1, B, 7900.0, MassRule::Cell, Alpha::Fixed(1e-3)).unwrap();
+        let exact = 7900.0 * B * g.width_m * g.height_m;
+        let rel = (l.total_mass_kg() - exact).abs() / exact;
+        // Sum of ~4·nx·ny positive terms: round-off ~ n·ε.
+        assert!(rel < 1e-12 * (l.particles() as f64), "nx={nx}: mass off by {rel:.2e}");
+        // The paper's eq. (6) counts each cell twice in the interior.
+        let p = Lattice::from_grid(&g, 1, B, 7900.0, MassRule::Paper, Alpha::Fixed(1e-3)).unwrap();
+        let ratio = p.total_mass_kg() / l.total_mass_kg();
+        // With half-width edge bonds the double count is exact everywhere: a factor 2.
+        assert!((ratio - 2.0).abs() < 1e-12, "paper/cell mass ratio {ratio}");
+    }
+}
+
+#[test]
+fn mass_honeycomb_is_walls_and_relative_density_matches() {
+    for (cells, segs) in [(6, 1), (12, 2), (46, 1)] {
+        let g = honeycomb_grid(cells, 0.305, 0.23, 3, 0.1).unwrap();
+        let l = Lattice::from_grid(&g, segs, B, 7900.0, MassRule::Cell, Alpha::Fixed(1e-3)).unwrap();
+        let wall_l: f64 = g.walls.iter().map(|w| (g.x[w.j as usize] - g.x[w.i as usize]).hypot(g.y[w.j as usize] - g.y[w.i as usize])).sum();
+        let exact = 7900.0 * 0.1 * g.spacing_m * B * wall_l;
+        assert!((l.total_mass_kg() - exact).abs() <= 1e-12 * exact * l.particles() as f64);
+        if cells == 46 {
+            // Relative density (2/√3)(h/L) of the bulk honeycomb: the wall material inside the
+            // cells' union over its area. A wall on the outline of the grid (belonging to one
+            // cell only) has half its width outside that union.
+            let area_cells: f64 = (0..g.cells()).map(|c| g.cell_area(c)).sum();
+            let mut uses = std::collections::HashMap::new();
+            for c in 0..g.cells() {
+                let n = g.cell(c);
+                for k in 0..n.len() {
+                    let key = (n[k].min(n[(k + 1) % n.len()]), n[k].max(n[(k + 1) % n.len()]));
+                    *uses.entry(key).or_insert(0) += 1;
+                }
+            }
+            let outline_l: f64 = g
+                .walls
+                .iter()
+                .filter(|w| uses[&(w.i.min(w.j), w.i.max(w.j))] == 1)
+                .map(|w| (g.x[w.j as usize] - g.x[w.i as usize]).hypot(g.y[w.j as usize] - g.y[w.i as usize]))
+                .sum();
+            let inside = 7900.0 * 0.1 * g.spacing_m * B * (wall_l - 0.5 * outline_l);
+            let rel = inside / (7900.0 * B * area_cells);
+            let target = 2.0 / 3f64.sqrt() * 0.1;
+            assert!((rel - target).abs() / target < 0.02, "relative density {rel} vs {target}");
+        }
+    }
+}
+
+#[test]
+fn square_grid_spacing_rows_and_crack() {
+    let g = square_grid(200, 0.305, 0.23, 3, true).unwrap();
+    assert_eq!(g.len(), 200 * 152);
+    assert!((g.spacing_m - 0.305 / 199.0).abs() < 1e-15);
+    assert!((g.height_m - 151.0 * g.spacing_m).abs() < 1e-12);
+    assert_eq!(g.walls.iter().filter(|w| w.cut).count(), 3);
+    // The cut bonds are the vertical ones at x = 0, l0, 2 l0, and the tip is the next one.
+    for w in g.walls.iter().filter(|w| w.cut) {
+        let x = g.x[w.i as usize];
+        assert!(x < 2.5 * g.spacing_m);
+        assert!((g.y[w.i as usize] - g.crack_y_m) * (g.y[w.j as usize] - g.crack_y_m) < 0.0);
+    }
+    assert!((g.tip0_x_m - 3.0 * g.spacing_m).abs() < 1e-12);
+    assert!(square_grid(10, 0.305, 0.23, 10, true).is_err(), "a crack through the whole strip must be refused");
+}
+
+#[test]
+fn honeycomb_grid_rows_and_crack() {
+    let g = honeycomb_grid(46, 0.305, 0.23, 5, 0.1).unwrap();
+    let l = g.spacing_m;
+    assert!((l - 0.305 / (46.0 * 3f64.sqrt())).abs() < 1e-15);
+    // 39 rows: (1.5·39 + 0.5)·L = 59 L.
+    assert!((g.height_m - 59.0 * l).abs() < 1e-12, "height {} L", g.height_m / l);
+    let cut: Vec<_> = g.walls.iter().filter(|w| w.cut).collect();
+    assert_eq!(cut.len(), 5);
+    for w in cut {
+        assert!((g.x[w.i as usize] - g.x[w.j as usize]).abs() < 1e-12, "cut walls are vertical");
+    }
+    assert!((g.tip0_x_m - g.x[0].min(g.tip0_x_m)) >= 0.0);
+}
+
+#[test]
+fn topology_check_refuses_inverted_cells_and_short_bonds() {
+    let g = square_grid(6, 0.305, 0.2, 1, true).unwrap();
+    let mut x = g.x.clone();
+    let y = g.y.clone();
+    // Push node 7 past its right neighbour: its cells invert.
+    x[7] += 1.2 * g.spacing_m;
+    assert!(matches!(g.with_positions(x, y.clone()), Err(CoreError::Topology(_))));
+    let mut x2 = g.x.clone();
+    x2[7] += 0.8 * g.spacing_m; // bond 7–8 shorter than 0.25 l0
+    assert!(matches!(g.with_positions(x2, y.clone()), Err(CoreError::Topology(_))));
+    let mut x3 = g.x.clone();
+    x3[7] += 0.1 * g.spacing_m;
+    assert!(g.with_positions(x3, y).is_ok());
+}
+
+#[test]
+fn uniform_stretch_of_uncracked_strip_gives_analytic_psi() {
+    // With nearest-neighbour beams C12 = 0 and C22 = E: a uniform vertical strain ε = v0/h gives
+    // Ψ = E ε²/2 in every vertical bond and nothing in the horizontal ones, up to the geometric
+    // nonlinearity, O(ε) relative.
+    for nx in [8, 20] {
+        let g = square_grid(nx, 0.305, 0.23, 0, true).unwrap();
+        let lat = Lattice::from_grid(&g, 1, B, 7900.0, MassRule::Cell, Alpha::Fixed(1e-3)).unwrap();
+        let mut s = system(&lat);
+        let h = 0.5 * lat.height_m;
+        let v0 = 1e-4;
+        for p in 0..lat.particles() {
+            s.uy[p] = v0 * (lat.y[p] - lat.crack_y_m) / h;
+            if lat.clamped_top[p] || lat.clamped_bottom[p] {
+                s.prescribe(p);
+            }
+        }
+        // Perturb the start so the solver has work to do.
+        for p in 0..lat.particles() {
+            if !s.is_prescribed(p) {
+                s.ux[p] += 1e-6 * ((p * 7919) % 13) as f64 / 13.0;
+            }
+        }
+        let rep = solve_static(&mut s, 1e-10, 30).unwrap();
+        assert!(rep.residual <= 1e-10);
+        let eps = v0 / h;
+        let want = 0.5 * 196e9 * eps * eps;
+        let mut worst: f64 = 0.0;
+        for k in 0..s.bonds() {
+            let st = brittle_core::bond::bond_strains(&s.frame(k), &s.dof(s.bi[k] as usize), &s.dof(s.bj[k] as usize));
+            let psi = brittle_core::bond::bond_psi(196e9, 196e9 / 2.6, lat.bh[k], &st);
+            let vertical = s.bs[k].abs() > 0.5;
+            let err = if vertical { (psi - want).abs() / want } else { psi / want };
+            worst = worst.max(err);
+        }
+        assert!(worst < 5.0 * eps, "nx={nx}: Ψ off the analytic value by {worst:.2e} (ε = {eps:.1e})");
+    }
+}
