@@ -1,1 +1,186 @@
-fn main() {}
+//! `brittle`: the command line. Glue only: parse, dispatch, print, and map errors to exit codes
+//! (0 success, 1 a study finished with failed or unstable runs, 2 bad input).
+
+mod study_cmd;
+
+use brittle_ensemble::scene_file::SceneKeys;
+use brittle_ensemble::study::Study;
+use clap::{Parser, Subcommand};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "brittle", version, about = "Dynamic fracture of planar lattices: particle-beam solver and Monte Carlo study runner")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a study (studies/NAME.toml or a path) into results/NAME/.
+    Study {
+        /// Study name or path to a study file.
+        name: String,
+        /// Output folder (default results/NAME, or results/NAME-quick with --quick).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: all cores).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Start over: ignore and replace the journal.
+        #[arg(long)]
+        fresh: bool,
+        /// The study's reduced variant (smaller grid, fewer runs, same code path).
+        #[arg(long)]
+        quick: bool,
+    },
+    /// Run one scene file and print its result.
+    Run {
+        /// Scene file (TOML).
+        scene: PathBuf,
+        /// Print the result as one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Validate a study or scene file and print the plan.
+    Check {
+        /// Study or scene file.
+        file: PathBuf,
+    },
+}
+
+/// A failure with its exit code; the message is one line naming file, key and reason.
+pub struct Failure {
+    pub code: u8,
+    pub message: String,
+}
+
+impl Failure {
+    pub fn input(message: impl Into<String>) -> Self {
+        Failure { code: 2, message: message.into() }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Study { name, out, threads, fresh, quick } => study_cmd::study(&name, out, threads, fresh, quick),
+        Command::Run { scene, json } => run(&scene, json),
+        Command::Check { file } => check(&file),
+    };
+    match result {
+        Ok(code) => ExitCode::from(code),
+        Err(f) => {
+            eprintln!("error: {}", f.message);
+            ExitCode::from(f.code)
+        }
+    }
+}
+
+pub fn read(path: &Path) -> Result<String, Failure> {
+    std::fs::read_to_string(path).map_err(|e| Failure::input(format!("{}: cannot read the file: {e}", path.display())))
+}
+
+fn run(path: &Path, json: bool) -> Result<u8, Failure> {
+    let p = path.display().to_string();
+    let keys = SceneKeys::parse(&read(path)?, &p).map_err(|e| Failure::input(e.to_string()))?;
+    let built = keys.build(&p, None).map_err(|e| Failure::input(e.to_string()))?;
+    let r = brittle_core::run_strip(&built.scene).map_err(|e| Failure::input(core_error_line(&p, &keys, &e)))?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());
+    } else {
+        let v = r.v_over_c2.map(|v| format!("{v:.4}")).unwrap_or_else(|| "—".into());
+        println!(
+            "{}: {} on {} ({} particles, {} bonds), a0/l0 = {:.2}, γf/γ0 = {:.3}\n  status {}, v/c2 = {v} (R² {}), ran {:.1} mm\n  Ψ0/Ψ_far = {:.3}, dt = {:.3e} s = {:.3} dt_crit, {} steps, {} broken ({} branch, {} off-crack)\n  ledger closure {:.2e}, static residual {:.1e} in {} Newton steps, {:.2} s",
+            p,
+            keys.scene,
+            r.lattice,
+            r.particles,
+            r.bonds,
+            r.a0_over_l0,
+            r.gamma_f_over_gamma_0,
+            r.status.name(),
+            r.fit_r2.map(|x| format!("{x:.4}")).unwrap_or_else(|| "—".into()),
+            r.run_distance_m * 1e3,
+            r.psi0_over_psi_far,
+            r.dt_s,
+            r.dt_s / r.dt_crit_s,
+            r.steps,
+            r.broken_bonds,
+            r.branch_broken,
+            r.off_crack_broken,
+            r.ledger_closure,
+            r.static_residual,
+            r.static_iterations,
+            r.wall_s
+        );
+    }
+    Ok(0)
+}
+
+/// The scene key a core error belongs to.
+pub fn core_error_line(path: &str, keys: &SceneKeys, e: &brittle_core::CoreError) -> String {
+    let key = match e {
+        brittle_core::CoreError::TimeStepTooLarge { .. } => {
+            if keys.dt_s.is_some() {
+                "dt_s"
+            } else {
+                "dt_fraction"
+            }
+        }
+        brittle_core::CoreError::Topology(_) => "perturbation",
+        brittle_core::CoreError::Static(_) => "(static pre-load)",
+        brittle_core::CoreError::Invalid(_) => "(scene)",
+    };
+    format!("{path}: {key}: {e}")
+}
+
+fn check(path: &Path) -> Result<u8, Failure> {
+    let p = path.display().to_string();
+    let text = read(path)?;
+    let is_study = text.parse::<toml::Table>().map(|t| t.contains_key("levels")).unwrap_or(false);
+    if is_study {
+        let study = Study::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
+        let plan = study.plan(&p).map_err(|e| Failure::input(e.to_string()))?;
+        let work: f64 = plan.runs.iter().map(|r| r.cost).sum();
+        println!(
+            "{p}: study {} — {} runs ({} levels × {} realisations × {} crack lengths, level 0 once), {} lattice, seed {}, relative work {:.3e} bond-cracks",
+            study.name,
+            plan.runs.len(),
+            study.levels.len(),
+            study.realisations,
+            study.cracks.len(),
+            study.scene.lattice,
+            study.seed,
+            work
+        );
+        let q = study.quick().plan(&p).map_err(|e| Failure::input(e.to_string()))?;
+        println!("  --quick: {} runs", q.runs.len());
+    } else {
+        let keys = SceneKeys::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
+        let b = keys.build(&p, None).map_err(|e| Failure::input(e.to_string()))?;
+        let lat = brittle_core::strip::build_lattice(&b.scene, &b.scene.grid).map_err(|e| Failure::input(core_error_line(&p, &keys, &e)))?;
+        let dt_crit = brittle_core::strip::critical_time_step(&b.scene, &lat);
+        let dt = match b.scene.time_step {
+            brittle_core::TimeStep::FractionOfCritical(f) => f * dt_crit,
+            brittle_core::TimeStep::Seconds(s) => s,
+        };
+        if dt > dt_crit {
+            return Err(Failure::input(core_error_line(&p, &keys, &brittle_core::CoreError::TimeStepTooLarge { dt_s: dt, dt_crit_s: dt_crit })));
+        }
+        println!(
+            "{p}: scene {} on a {} lattice, {} particles, {} bonds, a0 = {:.2} mm, dt = {:.3e} s (dt_crit {:.3e} s), damping {:.3e} 1/s, realised perturbation {:.4}",
+            keys.scene,
+            keys.lattice,
+            lat.particles(),
+            lat.bonds(),
+            lat.a0_m * 1e3,
+            dt,
+            dt_crit,
+            b.scene.damping_rate_per_s,
+            b.mean_displacement
+        );
+    }
+    Ok(0)
+}

@@ -31,10 +31,16 @@ impl Status {
 /// The deformed lattice at the end of a run, for pictures.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FinalState {
-    /// Deformed x, m.
+    /// Reference x, m.
     pub x_m: Vec<f64>,
-    /// Deformed y, m.
+    /// Reference y, m.
     pub y_m: Vec<f64>,
+    /// Displacement u_x at the end, m.
+    pub ux_m: Vec<f64>,
+    /// Displacement u_y at the end, m.
+    pub uy_m: Vec<f64>,
+    /// Nominal spacing, m.
+    pub spacing_m: f64,
     /// Intact bonds as particle pairs.
     pub intact: Vec<[u32; 2]>,
     /// Broken bonds (pre-crack excluded) as particle pairs.

@@ -158,8 +158,11 @@ pub fn run_strip(scene: &Scene) -> Result<RunResult, CoreError> {
     let run_distance = tracker.tip_x_m - lat.tip0_x_m;
     let last_t = tracker.t_s.last().copied().unwrap_or(0.0);
     let final_state = scene.keep_final_state.then(|| FinalState {
-        x_m: (0..s.particles()).map(|p| lat.x[p] + s.ux[p]).collect(),
-        y_m: (0..s.particles()).map(|p| lat.y[p] + s.uy[p]).collect(),
+        x_m: lat.x.clone(),
+        y_m: lat.y.clone(),
+        ux_m: s.ux.clone(),
+        uy_m: s.uy.clone(),
+        spacing_m: lat.spacing_m,
         intact: (0..s.bonds()).map(|k| [s.bi[k], s.bj[k]]).collect(),
         broken: broken_pairs.clone(),
     });

@@ -1,1 +1,16 @@
-//! placeholder
+//! `brittle-ensemble`: from files to runs and statistics.
+//!
+//! Scene and study files (TOML, unknown keys refused) become core [`brittle_core::Scene`]s;
+//! seeded perturbations move grid nodes reproducibly ([`perturb`]); a study is planned into runs
+//! ([`study`]), run on a rayon pool with a journal that lets it resume ([`schedule`],
+//! [`journal`]), and summarised with Student-t intervals and Welch tests ([`aggregate`]).
+
+pub mod aggregate;
+pub mod error;
+pub mod journal;
+pub mod perturb;
+pub mod scene_file;
+pub mod schedule;
+pub mod study;
+
+pub use error::EnsembleError;

@@ -1,0 +1,21 @@
+# brittle — tasks. `just --list` shows them.
+
+# Run a shipped study (studies/NAME.toml) into results/NAME/; extra args go to `brittle study`.
+study NAME *ARGS:
+    cargo run --release --quiet -- study {{NAME}} {{ARGS}}
+
+# Run one scene file and print its result.
+run SCENE *ARGS:
+    cargo run --release --quiet -- run {{SCENE}} {{ARGS}}
+
+# The test suite (release: physics tests need optimised code).
+test:
+    cargo test --workspace --release
+
+# Bond-steps per second and runs per minute (medians).
+bench:
+    cargo run --release --quiet -p brittle-core --example bench
+
+# The accuracy-versus-cost study.
+accuracy:
+    cargo run --release --quiet -- study accuracy-cost

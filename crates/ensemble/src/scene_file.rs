@@ -1,0 +1,375 @@
+//! Scene files: the TOML keys every scene understands (SPEC section 8), with the paper's values
+//! as defaults, turned into a core [`Scene`]. Unknown keys and out-of-range values are errors
+//! that name the file and the key.
+
+use crate::perturb::{perturb, RealisationKey};
+use crate::EnsembleError;
+use brittle_core::{honeycomb_grid, square_grid, Alpha, LatticeKind, MassRule, Material, Scene, StopRules, TimeStep};
+use serde::{Deserialize, Serialize};
+
+/// Material and specimen geometry (`[material]`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MaterialKeys {
+    /// Young's modulus, Pa.
+    #[serde(rename = "E_pa")]
+    pub e_pa: f64,
+    /// Poisson's ratio of the bulk.
+    pub nu: f64,
+    /// Density, kg/m³.
+    pub rho_kg_m3: f64,
+    /// Fracture toughness, Pa·√m.
+    pub kc_pa_sqrt_m: f64,
+    /// Specimen width w, m.
+    pub w_m: f64,
+    /// Specimen height 2h, m.
+    pub height_m: f64,
+    /// Thickness B, m.
+    pub thickness_m: f64,
+}
+
+impl Default for MaterialKeys {
+    fn default() -> Self {
+        MaterialKeys { e_pa: 196e9, nu: 0.3, rho_kg_m3: 7900.0, kc_pa_sqrt_m: 106e6, w_m: 0.305, height_m: 0.23, thickness_m: 1e-4 }
+    }
+}
+
+/// Measurement window and stop rules (`[stop]`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StopKeys {
+    /// Velocity window start, fraction of the ligament.
+    pub window_from: f64,
+    /// Velocity window end.
+    pub window_to: f64,
+    /// Stop line.
+    pub stop_at: f64,
+    /// No new break for this long means arrest, s (default 2·(2h)/c2).
+    pub arrest_window_s: Option<f64>,
+    /// Simulated time limit, s (default 40·w/c2).
+    pub max_time_s: Option<f64>,
+    /// Crack band half-width in spacings or cell rows.
+    pub band_rows: f64,
+}
+
+impl Default for StopKeys {
+    fn default() -> Self {
+        let d = StopRules::default();
+        StopKeys {
+            window_from: d.window_from,
+            window_to: d.window_to,
+            stop_at: d.stop_at,
+            arrest_window_s: None,
+            max_time_s: None,
+            band_rows: d.band_rows,
+        }
+    }
+}
+
+/// `alpha = 1e-3` or `alpha = "physical"`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum AlphaKey {
+    /// A number, m².
+    Number(f64),
+    /// A named rule.
+    Name(String),
+}
+
+/// Every key of a scene file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SceneKeys {
+    /// "strip" (the hammer scene is not built yet).
+    pub scene: String,
+    /// "square" or "honeycomb".
+    pub lattice: String,
+    /// Square: particles across w; honeycomb: cells across w.
+    pub nx: Option<usize>,
+    /// Square pre-crack in spacings (a whole number).
+    pub a0_over_l0: Option<f64>,
+    /// Honeycomb pre-crack in cells.
+    pub crack_cells: Option<usize>,
+    /// r̃Δ/l0 (or /L).
+    pub perturbation: f64,
+    /// The realisation's seed when perturbation > 0.
+    pub seed: u64,
+    /// Δt as a fraction of Δt_crit.
+    pub dt_fraction: Option<f64>,
+    /// Δt in seconds.
+    pub dt_s: Option<f64>,
+    /// Damping rate, 1/s.
+    pub damping_rate_per_s: Option<f64>,
+    /// The paper's per-step λ (with `paper_dt_s`).
+    pub paper_lambda: Option<f64>,
+    /// The Δt the paper's λ belongs to, s.
+    pub paper_dt_s: Option<f64>,
+    /// Rotational inertia factor, m², or "physical".
+    pub alpha: AlphaKey,
+    /// Honeycomb beams per wall.
+    pub wall_segments: u32,
+    /// Honeycomb wall width over L.
+    pub wall_width_over_l: f64,
+    /// Half-width beams along the grid edges (square).
+    pub edge_half_width: bool,
+    /// "cell" or "paper".
+    pub mass_rule: String,
+    /// Unstable above this ledger closure.
+    pub ledger_bound: f64,
+    /// Material and geometry.
+    pub material: MaterialKeys,
+    /// Stop rules.
+    pub stop: StopKeys,
+}
+
+impl Default for SceneKeys {
+    fn default() -> Self {
+        SceneKeys {
+            scene: "strip".into(),
+            lattice: "square".into(),
+            nx: None,
+            a0_over_l0: None,
+            crack_cells: None,
+            perturbation: 0.0,
+            seed: 1,
+            dt_fraction: None,
+            dt_s: None,
+            damping_rate_per_s: None,
+            paper_lambda: None,
+            paper_dt_s: None,
+            alpha: AlphaKey::Number(1e-3),
+            wall_segments: 1,
+            wall_width_over_l: 0.1,
+            edge_half_width: true,
+            mass_rule: "cell".into(),
+            ledger_bound: 0.05,
+            material: MaterialKeys::default(),
+            stop: StopKeys::default(),
+        }
+    }
+}
+
+/// A scene ready to run with what its perturbation realised.
+#[derive(Clone, Debug)]
+pub struct BuiltScene {
+    /// The core scene.
+    pub scene: Scene,
+    /// Realised mean |Δ| in spacings.
+    pub mean_displacement: f64,
+    /// Rejected perturbation draws.
+    pub rejected_draws: u32,
+}
+
+/// The paper's damping rate: λ = 3e-6 per step at Δt = 0.01 ns.
+pub const PAPER_RATE_PER_S: f64 = 3e5;
+
+impl SceneKeys {
+    /// Parse TOML text; `path` names the file in errors.
+    pub fn parse(text: &str, path: &str) -> Result<SceneKeys, EnsembleError> {
+        toml::from_str(text).map_err(|e| toml_error(path, e))
+    }
+
+    /// Lattice family, checked.
+    pub fn kind(&self, path: &str) -> Result<LatticeKind, EnsembleError> {
+        match self.lattice.as_str() {
+            "square" => Ok(LatticeKind::Square),
+            "honeycomb" => Ok(LatticeKind::Honeycomb),
+            other => Err(EnsembleError::bad(path, "lattice", format!("\"{other}\" is not one of square, honeycomb"))),
+        }
+    }
+
+    /// Pre-crack length in spacings (square) or cells (honeycomb).
+    pub fn crack_count(&self, path: &str) -> Result<usize, EnsembleError> {
+        match self.kind(path)? {
+            LatticeKind::Square => {
+                if self.crack_cells.is_some() {
+                    return Err(EnsembleError::bad(path, "crack_cells", "applies to honeycombs; use a0_over_l0 for square grids"));
+                }
+                let a = self.a0_over_l0.unwrap_or(2.0);
+                if !(a.is_finite() && a >= 1.0 && a.fract() == 0.0) {
+                    return Err(EnsembleError::bad(path, "a0_over_l0", format!("{a} must be a whole number of spacings, at least 1")));
+                }
+                Ok(a as usize)
+            }
+            LatticeKind::Honeycomb => {
+                if let Some(a) = self.a0_over_l0 {
+                    // a0 = n·√3·L for a crack of n cells.
+                    let n = a / 3f64.sqrt();
+                    if !(n.is_finite() && (n - n.round()).abs() < 1e-9 && n >= 1.0) {
+                        return Err(EnsembleError::bad(path, "a0_over_l0", format!("{a} is not a whole number of cells (n·√3) for a honeycomb; use crack_cells")));
+                    }
+                    return Ok(n.round() as usize);
+                }
+                let n = self.crack_cells.unwrap_or(5);
+                if n < 1 {
+                    return Err(EnsembleError::bad(path, "crack_cells", "must be at least 1"));
+                }
+                Ok(n)
+            }
+        }
+    }
+
+    /// The damping rate meant by the file, 1/s.
+    pub fn damping_rate(&self, path: &str) -> Result<f64, EnsembleError> {
+        match (self.damping_rate_per_s, self.paper_lambda, self.paper_dt_s) {
+            (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
+                Err(EnsembleError::bad(path, "damping_rate_per_s", "give either damping_rate_per_s or paper_lambda with paper_dt_s, not both"))
+            }
+            (Some(r), None, None) => {
+                if r.is_finite() && r >= 0.0 {
+                    Ok(r)
+                } else {
+                    Err(EnsembleError::bad(path, "damping_rate_per_s", format!("{r} must be a finite number >= 0")))
+                }
+            }
+            (None, Some(l), Some(dt)) => {
+                if !(l.is_finite() && (0.0..1.0).contains(&l)) {
+                    return Err(EnsembleError::bad(path, "paper_lambda", format!("{l} must lie in [0, 1)")));
+                }
+                if !(dt.is_finite() && dt > 0.0) {
+                    return Err(EnsembleError::bad(path, "paper_dt_s", format!("{dt} must be a positive finite number")));
+                }
+                Ok(brittle_core::integrator::rate_from_paper(l, dt))
+            }
+            (None, Some(_), None) => Err(EnsembleError::bad(path, "paper_dt_s", "paper_lambda needs the paper_dt_s it belongs to")),
+            (None, None, Some(_)) => Err(EnsembleError::bad(path, "paper_lambda", "paper_dt_s needs a paper_lambda")),
+            (None, None, None) => Ok(PAPER_RATE_PER_S),
+        }
+    }
+
+    /// Build the core scene for realisation `key` (its level is `self.perturbation`).
+    pub fn build(&self, path: &str, key: Option<RealisationKey>) -> Result<BuiltScene, EnsembleError> {
+        if self.scene != "strip" {
+            return Err(EnsembleError::bad(path, "scene", format!("\"{}\" is not a known scene (strip)", self.scene)));
+        }
+        let kind = self.kind(path)?;
+        let m = &self.material;
+        for (k, v) in [
+            ("material.E_pa", m.e_pa),
+            ("material.rho_kg_m3", m.rho_kg_m3),
+            ("material.kc_pa_sqrt_m", m.kc_pa_sqrt_m),
+            ("material.w_m", m.w_m),
+            ("material.height_m", m.height_m),
+            ("material.thickness_m", m.thickness_m),
+            ("wall_width_over_l", self.wall_width_over_l),
+            ("ledger_bound", self.ledger_bound),
+            ("stop.band_rows", self.stop.band_rows),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(EnsembleError::bad(path, k, format!("{v} must be a positive finite number")));
+            }
+        }
+        if !(m.nu.is_finite() && m.nu > -1.0 && m.nu < 0.5) {
+            return Err(EnsembleError::bad(path, "material.nu", format!("{} must lie in (-1, 0.5)", m.nu)));
+        }
+        if !(self.perturbation.is_finite() && self.perturbation >= 0.0) {
+            return Err(EnsembleError::bad(path, "perturbation", format!("{} must be a finite number >= 0", self.perturbation)));
+        }
+        let n = self.crack_count(path)?;
+        let grid = match kind {
+            LatticeKind::Square => {
+                let nx = self.nx.unwrap_or(200);
+                if self.wall_segments != 1 {
+                    return Err(EnsembleError::bad(path, "wall_segments", "applies to honeycombs only"));
+                }
+                if nx < 3 {
+                    return Err(EnsembleError::bad(path, "nx", format!("{nx} particles across is too few (at least 3)")));
+                }
+                if n + 1 >= nx {
+                    return Err(EnsembleError::bad(path, "a0_over_l0", format!("a crack of {n} spacings is longer than the specimen ({} spacings)", nx - 1)));
+                }
+                square_grid(nx, m.w_m, m.height_m, n, self.edge_half_width)
+            }
+            LatticeKind::Honeycomb => {
+                let nx = self.nx.unwrap_or(46);
+                if nx < 2 {
+                    return Err(EnsembleError::bad(path, "nx", format!("{nx} cells across is too few (at least 2)")));
+                }
+                if n + 1 > 2 * nx {
+                    return Err(EnsembleError::bad(path, "crack_cells", format!("a crack of {n} cells is longer than the specimen ({nx} cells)")));
+                }
+                if self.wall_segments < 1 {
+                    return Err(EnsembleError::bad(path, "wall_segments", "must be at least 1"));
+                }
+                honeycomb_grid(nx, m.w_m, m.height_m, n, self.wall_width_over_l)
+            }
+        }
+        .map_err(|e| EnsembleError::bad(path, "lattice", e.to_string()))?;
+        let key = key.unwrap_or(RealisationKey { study_seed: self.seed, kind, level: self.perturbation, index: 0 });
+        let p = perturb(&grid, self.perturbation, &key).map_err(|e| EnsembleError::bad(path, "perturbation", e))?;
+        let time_step = match (self.dt_fraction, self.dt_s) {
+            (Some(_), Some(_)) => return Err(EnsembleError::bad(path, "dt_s", "give either dt_fraction or dt_s, not both")),
+            (Some(f), None) => {
+                if !(f.is_finite() && f > 0.0) {
+                    return Err(EnsembleError::bad(path, "dt_fraction", format!("{f} must be a positive finite number")));
+                }
+                if f > 1.0 {
+                    return Err(EnsembleError::bad(path, "dt_fraction", format!("{f} is above the stability limit (at most 1)")));
+                }
+                TimeStep::FractionOfCritical(f)
+            }
+            (None, Some(s)) => {
+                if !(s.is_finite() && s > 0.0) {
+                    return Err(EnsembleError::bad(path, "dt_s", format!("{s} must be a positive finite number")));
+                }
+                TimeStep::Seconds(s)
+            }
+            (None, None) => TimeStep::FractionOfCritical(0.5),
+        };
+        let alpha = match &self.alpha {
+            AlphaKey::Number(a) if a.is_finite() && *a > 0.0 => Alpha::Fixed(*a),
+            AlphaKey::Number(a) => return Err(EnsembleError::bad(path, "alpha", format!("{a} must be a positive finite number"))),
+            AlphaKey::Name(s) if s == "physical" => Alpha::Physical,
+            AlphaKey::Name(s) => return Err(EnsembleError::bad(path, "alpha", format!("\"{s}\" is neither a number nor \"physical\""))),
+        };
+        let mass_rule = match self.mass_rule.as_str() {
+            "cell" => MassRule::Cell,
+            "paper" => MassRule::Paper,
+            other => return Err(EnsembleError::bad(path, "mass_rule", format!("\"{other}\" is not one of cell, paper"))),
+        };
+        let st = &self.stop;
+        for (k, v) in [("stop.arrest_window_s", st.arrest_window_s), ("stop.max_time_s", st.max_time_s)] {
+            if let Some(v) = v {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(EnsembleError::bad(path, k, format!("{v} must be a positive finite number")));
+                }
+            }
+        }
+        if !(0.0 <= st.window_from && st.window_from < st.window_to && st.window_to <= st.stop_at && st.stop_at <= 1.0) {
+            return Err(EnsembleError::bad(path, "stop", "window_from < window_to <= stop_at must lie within [0, 1]"));
+        }
+        let scene = Scene {
+            grid: p.grid,
+            wall_segments: self.wall_segments,
+            material: Material { e_pa: m.e_pa, nu: m.nu, rho_kg_m3: m.rho_kg_m3, kc_pa_sqrt_m: m.kc_pa_sqrt_m },
+            thickness_m: m.thickness_m,
+            mass_rule,
+            alpha,
+            time_step,
+            damping_rate_per_s: self.damping_rate(path)?,
+            stop: StopRules {
+                window_from: st.window_from,
+                window_to: st.window_to,
+                stop_at: st.stop_at,
+                arrest_window_s: st.arrest_window_s,
+                max_time_s: st.max_time_s,
+                band_rows: st.band_rows,
+            },
+            ledger_bound: self.ledger_bound,
+            keep_final_state: false,
+        };
+        Ok(BuiltScene { scene, mean_displacement: p.mean_displacement, rejected_draws: p.rejected_draws })
+    }
+}
+
+/// One line for a TOML error: the key path when toml names one, else its message.
+pub fn toml_error(path: &str, e: toml::de::Error) -> EnsembleError {
+    let msg = e.message().replace('\n', " ");
+    let key = if let Some(rest) = msg.strip_prefix("unknown field `") {
+        rest.split('`').next().unwrap_or("?").to_string()
+    } else {
+        "(file)".to_string()
+    };
+    let line = e.span().map(|s| format!(" (at byte {})", s.start)).unwrap_or_default();
+    EnsembleError::bad(path, &key, format!("{}{line}", msg.trim()))
+}

@@ -1,0 +1,70 @@
+//! Running a plan: one rayon task per run, longest expected first, every core busy. Each run is
+//! deterministic and depends only on its key, so results do not depend on the thread count or
+//! on which runs were already in the journal.
+
+use crate::journal::RunRecord;
+use crate::study::{Plan, PlannedRun};
+use rayon::prelude::*;
+
+/// The code version recorded with every run.
+pub const CODE_VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// Run one planned run of `plan` (any failure becomes a record with status `failed`).
+pub fn run_one(plan: &Plan, run: &PlannedRun, path: &str, keep_final_state: bool) -> RunRecord {
+    let study = &plan.study;
+    let keys = study.scene_for(run.level, run.crack);
+    let mut rec = RunRecord {
+        study: study.name.clone(),
+        settings_hash: plan.settings_hash.clone(),
+        id: run.id.clone(),
+        lattice: keys.lattice.clone(),
+        level: run.level,
+        level_realised: 0.0,
+        rejected_draws: 0,
+        realisation: run.realisation,
+        seed: run.key.seed(),
+        crack: run.crack,
+        status: "failed".into(),
+        error: None,
+        result: None,
+        code_version: CODE_VERSION.to_string(),
+    };
+    match keys.build(path, Some(run.key)) {
+        Ok(mut built) => {
+            rec.level_realised = built.mean_displacement;
+            rec.rejected_draws = built.rejected_draws;
+            built.scene.keep_final_state = keep_final_state;
+            match brittle_core::run_strip(&built.scene) {
+                Ok(r) => {
+                    rec.status = r.status.name().to_string();
+                    rec.result = Some(r);
+                }
+                Err(e) => rec.error = Some(e.to_string()),
+            }
+        }
+        Err(e) => rec.error = Some(e.to_string()),
+    }
+    rec
+}
+
+/// Run `todo` on a pool of `threads` (0: all cores), calling `done` as each run finishes (from
+/// the worker thread; `done` must be cheap and thread-safe). Returns the records in plan order.
+pub fn run_all(
+    plan: &Plan,
+    todo: &[PlannedRun],
+    path: &str,
+    threads: usize,
+    done: &(dyn Fn(&RunRecord) + Sync),
+) -> Result<Vec<RunRecord>, String> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
+    Ok(pool.install(|| {
+        todo.par_iter()
+            .with_max_len(1)
+            .map(|run| {
+                let rec = run_one(plan, run, path, false);
+                done(&rec);
+                rec
+            })
+            .collect()
+    }))
+}

@@ -1,0 +1,194 @@
+//! Study files and their plans: which runs a study consists of, each keyed so that its result
+//! depends on nothing but the study file.
+
+use crate::perturb::RealisationKey;
+use crate::scene_file::{toml_error, SceneKeys};
+use crate::EnsembleError;
+use brittle_core::LatticeKind;
+use serde::{Deserialize, Serialize};
+
+/// Reduced settings for `--quick`: same code path, smaller everything.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct QuickKeys {
+    /// Grid size across.
+    pub nx: Option<usize>,
+    /// Realisations per level.
+    pub realisations: Option<u32>,
+    /// Crack lengths.
+    pub cracks: Option<Vec<f64>>,
+    /// Perturbation levels.
+    pub levels: Option<Vec<f64>>,
+}
+
+/// A study file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Study {
+    /// Name (defaults to the file stem).
+    #[serde(default)]
+    pub name: String,
+    /// What the study reproduces.
+    #[serde(default)]
+    pub description: String,
+    /// The study seed: every random draw derives from it.
+    pub seed: u64,
+    /// Perturbation levels r̃Δ/l0 (0 is the regular grid, run once).
+    pub levels: Vec<f64>,
+    /// Realisations per perturbed level.
+    pub realisations: u32,
+    /// Crack lengths: a0/l0 for square grids, cells for honeycombs.
+    pub cracks: Vec<f64>,
+    /// The scene every run starts from.
+    #[serde(default)]
+    pub scene: SceneKeys,
+    /// Overrides for `--quick`.
+    #[serde(default)]
+    pub quick: QuickKeys,
+}
+
+/// One planned run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlannedRun {
+    /// Stable identity within the study, e.g. `L0.04-R3-C12`.
+    pub id: String,
+    /// Perturbation level.
+    pub level: f64,
+    /// Realisation index.
+    pub realisation: u32,
+    /// Crack length (a0/l0 or cells).
+    pub crack: f64,
+    /// Realisation key (crack length excluded: common random numbers).
+    pub key: RealisationKey,
+    /// Relative expected cost, for longest-first scheduling.
+    pub cost: f64,
+}
+
+/// The plan of a study.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    /// The study as it will run (quick overrides applied).
+    pub study: Study,
+    /// Runs, longest expected first.
+    pub runs: Vec<PlannedRun>,
+    /// Fingerprint of everything that determines the results.
+    pub settings_hash: String,
+}
+
+impl Study {
+    /// Read a study from TOML text; `path` names the file in errors.
+    pub fn parse(text: &str, path: &str) -> Result<Study, EnsembleError> {
+        let mut s: Study = toml::from_str(text).map_err(|e| toml_error(path, e))?;
+        if s.name.is_empty() {
+            s.name = std::path::Path::new(path).file_stem().map(|x| x.to_string_lossy().into_owned()).unwrap_or_default();
+        }
+        Ok(s)
+    }
+
+    /// The quick variant.
+    pub fn quick(&self) -> Study {
+        let mut s = self.clone();
+        if let Some(nx) = self.quick.nx {
+            s.scene.nx = Some(nx);
+        }
+        if let Some(r) = self.quick.realisations {
+            s.realisations = r;
+        }
+        if let Some(c) = &self.quick.cracks {
+            s.cracks = c.clone();
+        }
+        if let Some(l) = &self.quick.levels {
+            s.levels = l.clone();
+        }
+        s.name = format!("{}-quick", self.name);
+        s
+    }
+
+    /// Check the study and list its runs. Every scene is built once here, so a bad value or a
+    /// level that cannot keep the topology is refused before anything runs.
+    pub fn plan(&self, path: &str) -> Result<Plan, EnsembleError> {
+        if self.levels.is_empty() {
+            return Err(EnsembleError::bad(path, "levels", "needs at least one level"));
+        }
+        if self.cracks.is_empty() {
+            return Err(EnsembleError::bad(path, "cracks", "needs at least one crack length"));
+        }
+        if self.realisations == 0 {
+            return Err(EnsembleError::bad(path, "realisations", "must be at least 1"));
+        }
+        for &l in &self.levels {
+            if !(l.is_finite() && l >= 0.0) {
+                return Err(EnsembleError::bad(path, "levels", format!("{l} must be a finite number >= 0")));
+            }
+        }
+        let kind = self.scene.kind(path)?;
+        for &c in &self.cracks {
+            if !(c.is_finite() && c >= 1.0 && c.fract() == 0.0) {
+                return Err(EnsembleError::bad(path, "cracks", format!("{c} must be a whole number of spacings or cells, at least 1")));
+            }
+        }
+        let mut runs = Vec::new();
+        for &level in &self.levels {
+            let n_real = if level == 0.0 { 1 } else { self.realisations };
+            for r in 0..n_real {
+                let key = RealisationKey { study_seed: self.seed, kind, level, index: r };
+                for &crack in &self.cracks {
+                    let keys = self.scene_for(level, crack);
+                    // Building checks every key; it also draws the perturbation (cheap).
+                    let built = keys.build(path, Some(key)).map_err(|e| match e {
+                        EnsembleError::Bad { path, key: k, reason } => {
+                            let k = if k == "a0_over_l0" || k == "crack_cells" { "cracks".to_string() } else if k == "perturbation" { "levels".to_string() } else { format!("scene.{k}") };
+                            EnsembleError::Bad { path, key: k, reason }
+                        }
+                        other => other,
+                    })?;
+                    let bonds = built.scene.grid.walls.len() as f64 * self.scene.wall_segments as f64;
+                    runs.push(PlannedRun {
+                        id: format!("L{level}-R{r}-C{crack}"),
+                        level,
+                        realisation: r,
+                        crack,
+                        key,
+                        cost: bonds * (1.0 + crack),
+                    });
+                }
+            }
+        }
+        runs.sort_by(|a, b| b.cost.total_cmp(&a.cost).then_with(|| a.id.cmp(&b.id)));
+        let fingerprint = serde_json::to_string(&(self.seed, &self.scene, &self.levels, &self.cracks, self.realisations)).unwrap_or_default();
+        Ok(Plan { study: self.clone(), runs, settings_hash: format!("{:016x}", fnv1a(fingerprint.as_bytes())) })
+    }
+
+    /// The scene keys of one run.
+    pub fn scene_for(&self, level: f64, crack: f64) -> SceneKeys {
+        let mut k = self.scene.clone();
+        k.perturbation = level;
+        match k.lattice.as_str() {
+            "honeycomb" => {
+                k.crack_cells = Some(crack as usize);
+                k.a0_over_l0 = None;
+            }
+            _ => k.a0_over_l0 = Some(crack),
+        }
+        k
+    }
+
+    /// Lattice kind of the study.
+    pub fn kind(&self) -> LatticeKind {
+        if self.scene.lattice == "honeycomb" {
+            LatticeKind::Honeycomb
+        } else {
+            LatticeKind::Square
+        }
+    }
+}
+
+/// FNV-1a, 64 bit: a stable fingerprint (not for security).
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x100_0000_01b3);
+    }
+    h
+}

@@ -1,0 +1,94 @@
+//! The per-run and summary tables, as polars frames written to Parquet and CSV.
+
+use crate::atomic::with_temp;
+use crate::ReportError;
+use brittle_ensemble::aggregate::SummaryRow;
+use brittle_ensemble::journal::RunRecord;
+use polars::prelude::*;
+use std::path::Path;
+
+fn f64s(name: &str, v: Vec<f64>) -> Column {
+    Column::new(name.into(), v)
+}
+
+fn opt(name: &str, v: Vec<Option<f64>>) -> Column {
+    Column::new(name.into(), v)
+}
+
+/// One row per run, sorted by (level, crack, realisation) so the table does not depend on the
+/// order runs finished in.
+pub fn runs_frame(records: &[RunRecord]) -> PolarsResult<DataFrame> {
+    let mut rs: Vec<&RunRecord> = records.iter().collect();
+    rs.sort_by(|a, b| a.level.total_cmp(&b.level).then(a.crack.total_cmp(&b.crack)).then(a.realisation.cmp(&b.realisation)));
+    let g = |f: &dyn Fn(&brittle_core::RunResult) -> f64| rs.iter().map(|r| r.result.as_ref().map(f)).collect::<Vec<Option<f64>>>();
+    let go = |f: &dyn Fn(&brittle_core::RunResult) -> Option<f64>| rs.iter().map(|r| r.result.as_ref().and_then(f)).collect::<Vec<Option<f64>>>();
+    let cols = vec![
+        Column::new("study".into(), rs.iter().map(|r| r.study.clone()).collect::<Vec<_>>()),
+        Column::new("lattice".into(), rs.iter().map(|r| r.lattice.clone()).collect::<Vec<_>>()),
+        f64s("level", rs.iter().map(|r| r.level).collect()),
+        f64s("level_realised", rs.iter().map(|r| r.level_realised).collect()),
+        Column::new("realisation".into(), rs.iter().map(|r| r.realisation).collect::<Vec<_>>()),
+        Column::new("seed".into(), rs.iter().map(|r| r.seed).collect::<Vec<_>>()),
+        f64s("crack", rs.iter().map(|r| r.crack).collect()),
+        opt("a0_m", g(&|x| x.a0_m)),
+        opt("a0_over_l0", g(&|x| x.a0_over_l0)),
+        opt("v_c_m", g(&|x| x.v_c_m)),
+        opt("psi0_j_m3", g(&|x| x.psi0)),
+        opt("psi0_over_psi_far", g(&|x| x.psi0_over_psi_far)),
+        opt("gamma_f_j_m2", g(&|x| x.gamma_f_j_m2)),
+        opt("gamma_f_over_gamma_0", g(&|x| x.gamma_f_over_gamma_0)),
+        opt("v_m_s", go(&|x| x.v_m_s)),
+        opt("v_over_c2", go(&|x| x.v_over_c2)),
+        opt("fit_r2", go(&|x| x.fit_r2)),
+        Column::new("status".into(), rs.iter().map(|r| r.status.clone()).collect::<Vec<_>>()),
+        Column::new("steps".into(), rs.iter().map(|r| r.result.as_ref().map(|x| x.steps)).collect::<Vec<Option<u64>>>()),
+        opt("dt_s", g(&|x| x.dt_s)),
+        opt("dt_crit_s", g(&|x| x.dt_crit_s)),
+        opt("damping_rate_per_s", g(&|x| x.damping_rate_per_s)),
+        opt("ledger_closure", g(&|x| x.ledger_closure)),
+        Column::new("broken_bonds".into(), rs.iter().map(|r| r.result.as_ref().map(|x| x.broken_bonds)).collect::<Vec<Option<u32>>>()),
+        Column::new("branch_broken".into(), rs.iter().map(|r| r.result.as_ref().map(|x| x.branch_broken)).collect::<Vec<Option<u32>>>()),
+        Column::new("off_crack_broken".into(), rs.iter().map(|r| r.result.as_ref().map(|x| x.off_crack_broken)).collect::<Vec<Option<u32>>>()),
+        opt("run_distance_m", g(&|x| x.run_distance_m)),
+        opt("mean_speed_m_s", g(&|x| x.mean_speed_m_s)),
+        opt("wall_s", g(&|x| x.wall_s)),
+        Column::new("code_version".into(), rs.iter().map(|r| r.code_version.clone()).collect::<Vec<_>>()),
+        Column::new("error".into(), rs.iter().map(|r| r.error.clone()).collect::<Vec<Option<String>>>()),
+    ];
+    DataFrame::new_infer_height(cols)
+}
+
+/// The summary rows as a frame.
+pub fn summary_frame(rows: &[SummaryRow]) -> PolarsResult<DataFrame> {
+    let u = |f: &dyn Fn(&SummaryRow) -> usize| rows.iter().map(|r| f(r) as u32).collect::<Vec<u32>>();
+    let o = |f: &dyn Fn(&SummaryRow) -> Option<f64>| rows.iter().map(f).collect::<Vec<Option<f64>>>();
+    DataFrame::new_infer_height(vec![
+        f64s("level", rows.iter().map(|r| r.level).collect()),
+        f64s("crack", rows.iter().map(|r| r.crack).collect()),
+        f64s("gamma_f_over_gamma_0", rows.iter().map(|r| r.gamma_f_over_gamma_0).collect()),
+        Column::new("runs".into(), u(&|r| r.runs)),
+        Column::new("n".into(), u(&|r| r.n)),
+        Column::new("arrested".into(), u(&|r| r.arrested)),
+        Column::new("timeout".into(), u(&|r| r.timeout)),
+        Column::new("unstable".into(), u(&|r| r.unstable)),
+        opt("mean_v_over_c2", o(&|r| r.mean_v_over_c2)),
+        opt("sd_v_over_c2", o(&|r| r.sd_v_over_c2)),
+        opt("ci95_lo", o(&|r| r.ci95_lo)),
+        opt("ci95_hi", o(&|r| r.ci95_hi)),
+        opt("welch_p_vs_regular", o(&|r| r.welch_p_vs_regular)),
+    ])
+}
+
+/// Write `df` as `stem.parquet` and `stem.csv` in `dir`, atomically.
+pub fn write_frame(dir: &Path, stem: &str, df: &mut DataFrame) -> Result<(), ReportError> {
+    let pq = dir.join(format!("{stem}.parquet"));
+    with_temp(&pq, |f| ParquetWriter::new(f).finish(df).map(|_| ()).map_err(|e| e.to_string()))?;
+    let csv = dir.join(format!("{stem}.csv"));
+    with_temp(&csv, |f| CsvWriter::new(f).finish(df).map_err(|e| e.to_string()))
+}
+
+/// Read a Parquet file back (for tests and tools).
+pub fn read_parquet(path: &Path) -> PolarsResult<DataFrame> {
+    let f = std::fs::File::open(path)?;
+    ParquetReader::new(f).finish()
+}

@@ -1,0 +1,153 @@
+//! `brittle study`: plan, resume from the journal, run on the pool with a progress bar, then
+//! write tables, plots, the crack picture and the manifest.
+
+use crate::{read, Failure};
+use brittle_ensemble::aggregate::summarise;
+use brittle_ensemble::journal::{Journal, RunRecord};
+use brittle_ensemble::schedule::{run_all, run_one, CODE_VERSION};
+use brittle_ensemble::study::Study;
+use brittle_report::tables::{runs_frame, summary_frame, write_frame};
+use brittle_report::write_atomic;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+fn unix_now() -> f64 {
+    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs_f64()).unwrap_or(0.0)
+}
+
+fn resolve(name: &str) -> PathBuf {
+    let p = PathBuf::from(name);
+    if name.ends_with(".toml") || p.is_file() {
+        p
+    } else {
+        PathBuf::from("studies").join(format!("{name}.toml"))
+    }
+}
+
+pub fn study(name: &str, out: Option<PathBuf>, threads: usize, fresh: bool, quick: bool) -> Result<u8, Failure> {
+    let path = resolve(name);
+    let p = path.display().to_string();
+    if !path.is_file() {
+        return Err(Failure::input(format!("{p}: no such study file (shipped studies are in studies/)")));
+    }
+    let mut study = Study::parse(&read(&path)?, &p).map_err(|e| Failure::input(e.to_string()))?;
+    if quick {
+        study = study.quick();
+    }
+    let plan = study.plan(&p).map_err(|e| Failure::input(e.to_string()))?;
+    let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&study.name));
+    let d = dir.display().to_string();
+    std::fs::create_dir_all(&dir).map_err(|e| Failure::input(format!("{d}: cannot create the output folder: {e}")))?;
+    let probe = dir.join(".write-test");
+    std::fs::write(&probe, b"").map_err(|e| Failure::input(format!("{d}: the output folder is not writable: {e}")))?;
+    let _ = std::fs::remove_file(&probe);
+    if fresh {
+        let _ = std::fs::remove_file(dir.join("journal.jsonl"));
+    }
+    let started = unix_now();
+    let done = Journal::read(&dir, &plan.settings_hash);
+    let done_ids: std::collections::HashSet<&str> = done.iter().map(|r| r.id.as_str()).collect();
+    let todo: Vec<_> = plan.runs.iter().filter(|r| !done_ids.contains(r.id.as_str())).cloned().collect();
+    let journal = Mutex::new(Journal::open(&dir).map_err(|e| Failure::input(e.to_string()))?);
+    let bar = ProgressBar::with_draw_target(Some(plan.runs.len() as u64), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} runs, {msg} · {elapsed_precise} elapsed, ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(study.name.clone());
+    bar.set_position(done.len() as u64);
+    let failures = std::sync::atomic::AtomicUsize::new(done.iter().filter(|r| r.status == "unstable" || r.status == "failed").count());
+    bar.set_message(format!("{} failed", failures.load(std::sync::atomic::Ordering::Relaxed)));
+    let write_error = Mutex::new(None::<String>);
+    let new = run_all(&plan, &todo, &p, threads, &|rec: &RunRecord| {
+        if let Err(e) = journal.lock().map(|mut j| j.append(rec)).unwrap_or(Ok(())) {
+            *write_error.lock().unwrap() = Some(e.to_string());
+        }
+        if rec.status == "unstable" || rec.status == "failed" {
+            failures.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        }
+        bar.set_message(format!("{} failed", failures.load(std::sync::atomic::Ordering::Relaxed)));
+        bar.inc(1);
+    })
+    .map_err(|e| Failure { code: 1, message: format!("thread pool: {e}") })?;
+    bar.finish_and_clear();
+    if let Some(e) = write_error.into_inner().unwrap() {
+        return Err(Failure { code: 1, message: e });
+    }
+    let mut records = done;
+    records.extend(new);
+    write_outputs(&dir, &plan, &records, &p, started)?;
+    let count = |s: &str| records.iter().filter(|r| r.status == s).count();
+    let bad = count("unstable") + count("failed");
+    println!(
+        "{}: {} runs ({} propagated, {} arrested, {} timeout, {} unstable, {} failed; {} from the journal) → {}",
+        study.name,
+        records.len(),
+        count("propagated"),
+        count("arrested"),
+        count("timeout"),
+        count("unstable"),
+        count("failed"),
+        records.len() - todo.len(),
+        d
+    );
+    Ok(if bad > 0 { 1 } else { 0 })
+}
+
+fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[RunRecord], path: &str, started: f64) -> Result<(), Failure> {
+    let fail = |e: String| Failure { code: 1, message: e };
+    let study = &plan.study;
+    let mut runs = runs_frame(records).map_err(|e| fail(e.to_string()))?;
+    write_frame(dir, "runs", &mut runs).map_err(|e| fail(e.to_string()))?;
+    let rows = summarise(records);
+    let mut summary = summary_frame(&rows).map_err(|e| fail(e.to_string()))?;
+    write_frame(dir, "summary", &mut summary).map_err(|e| fail(e.to_string()))?;
+    let m = &study.scene.material;
+    let material = brittle_core::Material { e_pa: m.e_pa, nu: m.nu, rho_kg_m3: m.rho_kg_m3, kc_pa_sqrt_m: m.kc_pa_sqrt_m };
+    let title = format!("{} ({} lattice)", study.name, study.scene.lattice);
+    let svg = brittle_report::plot::velocity_vs_energy_svg(&rows, &material, &title).map_err(fail)?;
+    write_atomic(&dir.join("velocity-vs-energy.svg"), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
+    // The representative crack: the most perturbed level, realisation 0, the shortest crack.
+    let pick = plan
+        .runs
+        .iter()
+        .filter(|r| r.realisation == 0)
+        .max_by(|a, b| a.level.total_cmp(&b.level).then(b.crack.total_cmp(&a.crack)));
+    if let Some(run) = pick {
+        let rec = run_one(plan, run, path, true);
+        if let Some(state) = rec.result.as_ref().and_then(|r| r.final_state.as_ref()) {
+            let t = format!("{}: r̃Δ/l0 = {}, crack {}, {}", study.name, run.level, run.crack, rec.status);
+            let svg = brittle_report::crack_svg::crack_svg(state, &t, 1200.0);
+            write_atomic(&dir.join("crack.svg"), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
+        }
+    }
+    let count = |s: &str| records.iter().filter(|r| r.status == s).count();
+    let manifest = serde_json::json!({
+        "study": study,
+        "study_file": path,
+        "code_version": CODE_VERSION,
+        "settings_hash": plan.settings_hash,
+        "seed": study.seed,
+        "realisation_seeds": records.iter().map(|r| (r.id.clone(), r.seed)).collect::<std::collections::BTreeMap<_, _>>(),
+        "machine": {
+            "os": std::env::consts::OS,
+            "arch": std::env::consts::ARCH,
+            "cores": std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+            "hostname": std::fs::read_to_string("/etc/hostname").unwrap_or_default().trim(),
+        },
+        "start_unix_s": started,
+        "end_unix_s": unix_now(),
+        "counts": {
+            "runs": records.len(),
+            "propagated": count("propagated"),
+            "arrested": count("arrested"),
+            "timeout": count("timeout"),
+            "unstable": count("unstable"),
+            "failed": count("failed"),
+        },
+    });
+    write_atomic(&dir.join("manifest.json"), serde_json::to_string_pretty(&manifest).unwrap_or_default().as_bytes()).map_err(|e| fail(e.to_string()))?;
+    Ok(())
+}
