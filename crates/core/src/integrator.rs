@@ -22,18 +22,23 @@ pub fn forces<const FRACTURE: bool>(s: &mut System, broken: &mut Vec<u32>) -> (f
     s.fphi.fill(0.0);
     let nb = s.bi.len();
     let (bi, bj) = (&s.bi[..nb], &s.bj[..nb]);
-    let (bl, binv_l, bc, bs) = (&s.bl[..nb], &s.binv_l[..nb], &s.bc[..nb], &s.bs[..nb]);
-    let (bea, bga, bei, bcrit) = (&s.bea[..nb], &s.bga[..nb], &s.bei[..nb], &s.bphi_crit[..nb]);
-    let (ux, uy, phi, sh, ch) = (&s.ux[..], &s.uy[..], &s.phi[..], &s.sh[..], &s.ch[..]);
-    let (fx, fy, fphi) = (&mut s.fx[..], &mut s.fy[..], &mut s.fphi[..]);
+    let (bl, bc, bs) = (&s.bl[..nb], &s.bc[..nb], &s.bs[..nb]);
+    // The step is memory-bound on large grids: a division is cheaper than another array.
+    let g_over_e = s.g_over_e;
+    let (bea, bei, bcrit) = (&s.bea[..nb], &s.bei[..nb], &s.bphi_crit[..nb]);
+    let np = s.ux.len();
+    let (ux, uy, phi, sh, ch) = (&s.ux[..np], &s.uy[..np], &s.phi[..np], &s.sh[..np], &s.ch[..np]);
+    let (fx, fy, fphi) = (&mut s.fx[..np], &mut s.fy[..np], &mut s.fphi[..np]);
     let mut energy = 0.0;
     let mut broken_energy = 0.0;
     for k in 0..nb {
         let i = bi[k] as usize;
         let j = bj[k] as usize;
+        // One check per bond instead of one per array access below.
+        assert!(i < np && j < np);
         let dux = ux[j] - ux[i];
         let duy = uy[j] - uy[i];
-        let (c, sn, il) = (bc[k], bs[k], binv_l[k]);
+        let (c, sn, il) = (bc[k], bs[k], 1.0 / bl[k]);
         let chi = (dux * c + duy * sn) * il;
         let eta = (duy * c - dux * sn) * il;
         // θ = (φ_i + φ_j)/2 from the half angles kept per particle.
@@ -44,7 +49,7 @@ pub fn forces<const FRACTURE: bool>(s: &mut System, broken: &mut Vec<u32>) -> (f
         let zeta = eta * t2 - a * t1;
         let kappa = (phi[j] - phi[i]) * il;
         let n = bea[k] * eps;
-        let q = bga[k] * zeta;
+        let q = g_over_e * bea[k] * zeta;
         let m = bei[k] * kappa;
         let e = 0.5 * bl[k] * (n * eps + q * zeta + m * kappa);
         if FRACTURE && e >= bcrit[k] {
@@ -99,7 +104,7 @@ pub fn integrate<const DAMPING: bool>(s: &mut System, dt_s: f64, lambda: f64) ->
         ux[p] += nx * dt_s;
         uy[p] += ny * dt_s;
         phi[p] += nw * dt_s;
-        let (s_, c_) = (0.5 * phi[p]).sin_cos();
+        let (s_, c_) = sin_cos_fast(0.5 * phi[p]);
         sh[p] = s_;
         ch[p] = c_;
     }
@@ -115,4 +120,30 @@ pub fn lambda_for(rate_per_s: f64, dt_s: f64) -> f64 {
 /// The rate r = −ln(1 − λ)/Δt meant by the paper's per-step (λ, Δt) pair, 1/s.
 pub fn rate_from_paper(lambda: f64, dt_s: f64) -> f64 {
     -(-lambda).ln_1p() / dt_s
+}
+
+/// sin and cos of `x`: Taylor polynomials for |x| ≤ 0.5 (truncation below 1e-19, so the result
+/// matches the library to an ulp or two) and the library beyond. Particle rotations are small
+/// almost always, and this is the only transcendental call left in the step loop.
+#[inline(always)]
+pub fn sin_cos_fast(x: f64) -> (f64, f64) {
+    if x.abs() > 0.5 {
+        return x.sin_cos();
+    }
+    let x2 = x * x;
+    // sin: x·Σ (−1)^k x^{2k}/(2k+1)!, k ≤ 7;  cos: Σ (−1)^k x^{2k}/(2k)!, k ≤ 8.
+    let s = x * (1.0
+        + x2 * (-1.0 / 6.0
+            + x2 * (1.0 / 120.0
+                + x2 * (-1.0 / 5040.0
+                    + x2 * (1.0 / 362_880.0
+                        + x2 * (-1.0 / 39_916_800.0 + x2 * (1.0 / 6_227_020_800.0 + x2 * (-1.0 / 1_307_674_368_000.0))))))));
+    let c = 1.0
+        + x2 * (-0.5
+            + x2 * (1.0 / 24.0
+                + x2 * (-1.0 / 720.0
+                    + x2 * (1.0 / 40_320.0
+                        + x2 * (-1.0 / 3_628_800.0
+                            + x2 * (1.0 / 479_001_600.0 + x2 * (-1.0 / 87_178_291_200.0 + x2 * (1.0 / 20_922_789_888_000.0))))))));
+    (s, c)
 }

@@ -47,20 +47,19 @@ pub struct System {
     pub bj: Vec<u32>,
     /// Initial length, m.
     pub bl: Vec<f64>,
-    /// 1/l, 1/m.
-    pub binv_l: Vec<f64>,
     /// cos β.
     pub bc: Vec<f64>,
     /// sin β.
     pub bs: Vec<f64>,
     /// E·A, N.
     pub bea: Vec<f64>,
-    /// G·A, N.
-    pub bga: Vec<f64>,
     /// E·I, N·m².
     pub bei: Vec<f64>,
     /// Energy at which the bond breaks: Ψ0·A·l (Ψ ≥ Ψ0 ⟺ Φ ≥ Ψ0·A·l), J. +∞ without fracture.
     pub bphi_crit: Vec<f64>,
+    /// G/E of the material: G·A = (G/E)·E·A for every bond (one material per lattice), so the
+    /// hot loop reads one stiffness array fewer.
+    pub g_over_e: f64,
     /// Cross-section area A, m².
     pub barea: Vec<f64>,
     /// Index of the bond in the lattice (bonds are swap-removed when they break).
@@ -92,11 +91,10 @@ impl System {
             bi: lattice.bi.clone(),
             bj: lattice.bj.clone(),
             bl: Vec::with_capacity(nb),
-            binv_l: Vec::with_capacity(nb),
             bc: Vec::with_capacity(nb),
             bs: Vec::with_capacity(nb),
             bea: Vec::with_capacity(nb),
-            bga: Vec::with_capacity(nb),
+            g_over_e: g / material.e_pa,
             bei: Vec::with_capacity(nb),
             bphi_crit: vec![f64::INFINITY; nb],
             barea: Vec::with_capacity(nb),
@@ -107,11 +105,9 @@ impl System {
             let f = BondFrame::between(lattice.x[i], lattice.y[i], lattice.x[j], lattice.y[j]);
             let sec = Section::rectangular(material.e_pa, g, lattice.bh[k], thickness_m);
             s.bl.push(f.l_m);
-            s.binv_l.push(1.0 / f.l_m);
             s.bc.push(f.cos_b);
             s.bs.push(f.sin_b);
             s.bea.push(sec.ea_n);
-            s.bga.push(sec.ga_n);
             s.bei.push(sec.ei_nm2);
             s.barea.push(lattice.bh[k] * thickness_m);
         }
@@ -161,7 +157,7 @@ impl System {
     /// Section of intact bond `k`.
     #[inline]
     pub fn section(&self, k: usize) -> Section {
-        Section { ea_n: self.bea[k], ga_n: self.bga[k], ei_nm2: self.bei[k] }
+        Section { ea_n: self.bea[k], ga_n: self.g_over_e * self.bea[k], ei_nm2: self.bei[k] }
     }
 
     /// Recompute sin/cos(φ/2) after `phi` was changed from outside the step loop.
@@ -178,11 +174,9 @@ impl System {
         self.bi.swap_remove(k);
         self.bj.swap_remove(k);
         self.bl.swap_remove(k);
-        self.binv_l.swap_remove(k);
         self.bc.swap_remove(k);
         self.bs.swap_remove(k);
         self.bea.swap_remove(k);
-        self.bga.swap_remove(k);
         self.bei.swap_remove(k);
         self.bphi_crit.swap_remove(k);
         self.barea.swap_remove(k);

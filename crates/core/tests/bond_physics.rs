@@ -4,6 +4,7 @@
 mod common;
 use brittle_core::bond::*;
 use common::*;
+use rand::RngExt;
 
 const E: f64 = 196e9;
 const G: f64 = 196e9 / 2.6;
@@ -139,5 +140,17 @@ fn rigid_sum_of_forces_and_moments_vanish() {
         let moment = cx_i * fo[1] - cy_i * fo[0] + cx_j * fo[4] - cy_j * fo[3] + fo[2] + fo[5];
         let arm = cx_i.abs().max(cy_i.abs()).max(cx_j.abs()).max(cy_j.abs()).max(f.l_m);
         assert!(moment.abs() <= 1e-10 * fscale * arm, "moment {moment:.3e} vs {:.3e}", fscale * arm);
+    }
+}
+
+#[test]
+fn fast_sin_cos_matches_the_library_to_an_ulp_or_two() {
+    let mut r = rng(9);
+    for _ in 0..200_000 {
+        let x = uniform(&mut r, -0.6, 0.6) * if r.random::<bool>() { 1.0 } else { 1e-3 };
+        let (s, c) = brittle_core::integrator::sin_cos_fast(x);
+        let (s0, c0) = x.sin_cos();
+        assert!((s - s0).abs() <= 4.0 * f64::EPSILON * s0.abs().max(f64::MIN_POSITIVE), "sin({x}) = {s} vs {s0}");
+        assert!((c - c0).abs() <= 4.0 * f64::EPSILON, "cos({x}) = {c} vs {c0}");
     }
 }
