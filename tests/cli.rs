@@ -1,0 +1,206 @@
+//! End-to-end tests of the `brittle` program: reproducibility across thread counts, resuming an
+//! interrupted study, and bad input getting one clear line with exit status 2.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn brittle() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_brittle"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("brittle-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const SMALL_STUDY: &str = r#"
+description = "test study"
+seed = 7
+levels = [0.0, 0.16]
+realisations = 3
+cracks = [3, 4, 6]
+[scene]
+lattice = "honeycomb"
+nx = 10
+"#;
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// The CSV with the wall-clock column removed (the only column allowed to differ).
+fn csv_without_wall(path: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let wall = header.iter().position(|h| *h == "wall_s");
+    let keep = |l: &str| -> String {
+        l.split(',').enumerate().filter(|(k, _)| Some(*k) != wall).map(|(_, v)| v).collect::<Vec<_>>().join(",")
+    };
+    std::iter::once(keep(&header.join(","))).chain(lines.map(keep)).collect()
+}
+
+fn run_study(study: &Path, out: &Path, extra: &[&str]) -> Output {
+    brittle().arg("study").arg(study).arg("--out").arg(out).args(extra).output().unwrap()
+}
+
+#[test]
+fn threads_one_and_two_write_identical_tables() {
+    let d = tmp("threads");
+    let s = write(&d, "small.toml", SMALL_STUDY);
+    let (a, b) = (d.join("t1"), d.join("t2"));
+    let o1 = run_study(&s, &a, &["--threads", "1"]);
+    assert!(o1.status.success(), "{}", String::from_utf8_lossy(&o1.stderr));
+    let o2 = run_study(&s, &b, &["--threads", "2"]);
+    assert!(o2.status.success(), "{}", String::from_utf8_lossy(&o2.stderr));
+    assert_eq!(csv_without_wall(&a.join("runs.csv")), csv_without_wall(&b.join("runs.csv")));
+    assert_eq!(std::fs::read(a.join("summary.csv")).unwrap(), std::fs::read(b.join("summary.csv")).unwrap());
+    let rows = csv_without_wall(&a.join("runs.csv")).len() - 1;
+    assert_eq!(rows, 3 + 3 * 3, "level 0 once per crack, 3 realisations of the perturbed level");
+    for f in ["runs.parquet", "summary.parquet", "velocity-vs-energy.svg", "crack.svg", "manifest.json", "journal.jsonl"] {
+        assert!(a.join(f).is_file(), "{f} missing");
+    }
+}
+
+#[test]
+fn interrupted_study_resumes_without_redoing_runs() {
+    let d = tmp("resume");
+    let study = SMALL_STUDY.replace("realisations = 3", "realisations = 8").replace("nx = 10", "nx = 14");
+    let s = write(&d, "small.toml", &study);
+    let (full, cut) = (d.join("full"), d.join("cut"));
+    assert!(run_study(&s, &full, &["--threads", "2"]).status.success());
+    let total = std::fs::read_to_string(full.join("journal.jsonl")).unwrap().lines().count();
+    // Start, wait for a few journal lines, kill it mid-study.
+    let mut child = brittle().arg("study").arg(&s).arg("--out").arg(&cut).arg("--threads").arg("1").spawn().unwrap();
+    let journal = cut.join("journal.jsonl");
+    let t0 = std::time::Instant::now();
+    loop {
+        let n = std::fs::read_to_string(&journal).map(|t| t.lines().count()).unwrap_or(0);
+        if n >= 3 || t0.elapsed().as_secs() > 60 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let before = std::fs::read_to_string(&journal).unwrap().lines().count();
+    assert!(before < total, "the study finished before it could be interrupted ({before} of {total})");
+    let o = run_study(&s, &cut, &["--threads", "2"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&journal).unwrap();
+    let ids: Vec<String> = text
+        .lines()
+        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .map(|v| v["id"].as_str().unwrap().to_string())
+        .collect();
+    let unique: std::collections::HashSet<_> = ids.iter().collect();
+    assert_eq!(ids.len(), unique.len(), "a run was done twice");
+    assert_eq!(ids.len(), total);
+    assert_eq!(csv_without_wall(&full.join("runs.csv")), csv_without_wall(&cut.join("runs.csv")));
+    assert_eq!(std::fs::read(full.join("summary.csv")).unwrap(), std::fs::read(cut.join("summary.csv")).unwrap());
+}
+
+/// Bad input: exit status 2, one line on stderr naming the file and the key, no panic.
+fn assert_refused(o: &Output, file: &str, key: &str) {
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "more than one line: {err}");
+    assert!(err.contains(file), "does not name the file {file}: {err}");
+    assert!(err.contains(key), "does not name the key {key}: {err}");
+}
+
+fn scene_case(name: &str, text: &str, key: &str) {
+    let d = tmp(name);
+    let f = write(&d, "scene.toml", text);
+    let o = brittle().arg("run").arg(&f).output().unwrap();
+    assert_refused(&o, "scene.toml", key);
+}
+
+#[test]
+fn bad_input_malformed_toml() {
+    scene_case("malformed", "lattice = \"square\nnx = 3", "scene.toml");
+}
+
+#[test]
+fn bad_input_unknown_key() {
+    scene_case("unknown", "lattice = \"square\"\nnxx = 30\n", "nxx");
+}
+
+#[test]
+fn bad_input_negative_number() {
+    scene_case("negative", "nx = 30\ndamping_rate_per_s = -1.0\n", "damping_rate_per_s");
+}
+
+#[test]
+fn bad_input_non_finite_number() {
+    scene_case("nonfinite", "nx = 30\n[material]\nE_pa = nan\n", "material.E_pa");
+}
+
+#[test]
+fn bad_input_dt_above_limit() {
+    scene_case("dt", "nx = 30\ndt_s = 1e-3\n", "dt_s");
+    scene_case("dtf", "nx = 30\ndt_fraction = 1.2\n", "dt_fraction");
+}
+
+#[test]
+fn bad_input_perturbation_cannot_keep_topology() {
+    scene_case("topology", "nx = 30\nperturbation = 0.7\n", "perturbation");
+}
+
+#[test]
+fn bad_input_crack_longer_than_specimen() {
+    scene_case("crack", "nx = 30\na0_over_l0 = 40\n", "a0_over_l0");
+    scene_case("crackh", "lattice = \"honeycomb\"\nnx = 10\ncrack_cells = 40\n", "crack_cells");
+}
+
+#[test]
+fn bad_input_missing_study() {
+    let d = tmp("missing");
+    let o = brittle().arg("study").arg(d.join("no-such-study.toml")).output().unwrap();
+    assert_refused(&o, "no-such-study.toml", "no such study");
+}
+
+#[test]
+fn bad_input_in_a_study_leaves_existing_results_untouched() {
+    let d = tmp("untouched");
+    let out = d.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("runs.csv"), "precious").unwrap();
+    let s = write(&d, "bad.toml", &SMALL_STUDY.replace("levels = [0.0, 0.16]", "levels = [0.0, -0.1]"));
+    let o = run_study(&s, &out, &[]);
+    assert_refused(&o, "bad.toml", "levels");
+    assert_eq!(std::fs::read_to_string(out.join("runs.csv")).unwrap(), "precious");
+    let s2 = write(&d, "bad2.toml", &SMALL_STUDY.replace("cracks = [3, 4, 6]", "cracks = [3, 40]"));
+    assert_refused(&run_study(&s2, &out, &[]), "bad2.toml", "cracks");
+    assert_eq!(std::fs::read_to_string(out.join("runs.csv")).unwrap(), "precious");
+}
+
+#[test]
+fn bad_input_unwritable_output_folder() {
+    let d = tmp("unwritable");
+    let s = write(&d, "small.toml", SMALL_STUDY);
+    let blocker = write(&d, "a-file", "x");
+    let o = run_study(&s, &blocker.join("sub"), &[]);
+    assert_refused(&o, "a-file", "output folder");
+}
+
+#[test]
+fn run_json_has_the_documented_fields() {
+    let d = tmp("json");
+    let f = write(&d, "scene.toml", "lattice = \"honeycomb\"\nnx = 10\ncrack_cells = 3\n");
+    let o = brittle().arg("run").arg(&f).arg("--json").output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for k in [
+        "status", "v_m_s", "v_over_c2", "c2_m_s", "gamma_f_over_gamma_0", "psi0", "psi0_over_psi_far", "dt_s", "dt_crit_s",
+        "damping_rate_per_s", "steps", "broken_bonds", "off_crack_broken", "ledger_closure", "static_residual", "wall_s", "tip_t_s", "tip_x_m",
+    ] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    assert!(v["static_residual"].as_f64().unwrap() <= 1e-10);
+}
