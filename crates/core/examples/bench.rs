@@ -23,7 +23,7 @@ fn scene(kind: LatticeKind, crack: usize) -> Scene {
         time_step: TimeStep::FractionOfCritical(0.5),
         damping_rate_per_s: 3e5,
         stop: StopRules::default(),
-        ledger_bound: 0.05,
+        ledger_bound: 1e-3,
         keep_final_state: false,
     }
 }

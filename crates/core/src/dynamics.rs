@@ -91,7 +91,7 @@ fn run_loop<const FRACTURE: bool, const DAMPING: bool>(
     let mut closure = 0.0;
     for step in 0..cfg.max_steps {
         let t = step as f64 * dt;
-        let (v, eb) = forces::<FRACTURE>(s, &mut broken);
+        let (v, eb) = forces::<FRACTURE>(s, dt, &mut broken);
         broken_ids.clear();
         if FRACTURE {
             for &k in broken.iter().rev() {

@@ -12,10 +12,11 @@ use crate::system::System;
 
 /// Bond forces at the current state. Bonds whose energy reaches their break energy
 /// (Ψ ≥ Ψ0) exert no force in this step and are listed in `broken` (indices into the intact
-/// bond arrays, ascending). Returns (strain energy of the bonds that stay, energy of those
+/// bond arrays, ascending). `dt_s` is the step, used to book a broken bond's energy
+/// consistently with the scheme. Returns (strain energy of the bonds that stay, energy of those
 /// that broke), J.
 #[inline(never)]
-pub fn forces<const FRACTURE: bool>(s: &mut System, broken: &mut Vec<u32>) -> (f64, f64) {
+pub fn forces<const FRACTURE: bool>(s: &mut System, dt_s: f64, broken: &mut Vec<u32>) -> (f64, f64) {
     broken.clear();
     s.fx.fill(0.0);
     s.fy.fill(0.0);
@@ -28,6 +29,7 @@ pub fn forces<const FRACTURE: bool>(s: &mut System, broken: &mut Vec<u32>) -> (f
     let (bea, bei, bcrit) = (&s.bea[..nb], &s.bei[..nb], &s.bphi_crit[..nb]);
     let np = s.ux.len();
     let (ux, uy, phi, sh, ch) = (&s.ux[..np], &s.uy[..np], &s.phi[..np], &s.sh[..np], &s.ch[..np]);
+    let (vx, vy, vphi) = (&s.vx[..np], &s.vy[..np], &s.vphi[..np]);
     let (fx, fy, fphi) = (&mut s.fx[..np], &mut s.fy[..np], &mut s.fphi[..np]);
     let mut energy = 0.0;
     let mut broken_energy = 0.0;
@@ -52,17 +54,23 @@ pub fn forces<const FRACTURE: bool>(s: &mut System, broken: &mut Vec<u32>) -> (f
         let q = g_over_e * bea[k] * zeta;
         let m = bei[k] * kappa;
         let e = 0.5 * bl[k] * (n * eps + q * zeta + m * kappa);
-        if FRACTURE && e >= bcrit[k] {
-            broken.push(k as u32);
-            broken_energy += e;
-            continue;
-        }
-        energy += e;
         let gx = n * t2 - q * t1;
         let gy = n * t1 + q * t2;
         let gxg = gx * c - gy * sn;
         let gyg = gx * sn + gy * c;
         let mt = 0.5 * bl[k] * (n * zeta - q * (1.0 + eps));
+        if FRACTURE && e >= bcrit[k] {
+            broken.push(k as u32);
+            // The scheme conserves the trapezoid of the forces at x_{n−1} and x_n; a bond
+            // dropped at x_n leaves out half its force over the last step, ½·Δx·f_b. Booking
+            // it with the bond keeps the ledger closed through any number of breaks.
+            let half_work = 0.5
+                * dt_s
+                * (vx[i] * gxg + vy[i] * gyg + vphi[i] * (m - mt) - vx[j] * gxg - vy[j] * gyg - vphi[j] * (m + mt));
+            broken_energy += e + half_work;
+            continue;
+        }
+        energy += e;
         fx[i] += gxg;
         fy[i] += gyg;
         fx[j] -= gxg;

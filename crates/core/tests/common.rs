@@ -46,7 +46,7 @@ pub fn small_strip(kind: LatticeKind, n: usize, crack: usize, dt_fraction: f64, 
         time_step: TimeStep::FractionOfCritical(dt_fraction),
         damping_rate_per_s: rate,
         stop: StopRules::default(),
-        ledger_bound: 0.05,
+        ledger_bound: 1e-3,
         keep_final_state: false,
     }
 }

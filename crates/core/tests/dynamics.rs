@@ -155,13 +155,15 @@ fn ledger_closes_with_damping() {
 
 #[test]
 fn ledger_closes_with_fracture() {
-    // A break removes a bond's force one step early relative to the trapezoid the scheme
-    // conserves, an error of order f_b·Δx per break; on these strips it stays below 2 %.
-    for (kind, n, crack) in [(LatticeKind::Square, 40, 2), (LatticeKind::Honeycomb, 12, 3)] {
-        let r = run_strip(&small_strip(kind, n, crack, 0.5, 3e5)).unwrap();
+    // A dropped bond leaves out half its force over the last step; booking ½·Δx·f_b with the
+    // broken energy keeps the ledger exact for the linear part, so what remains is geometric
+    // nonlinearity at strains ~1e-3 near the tip: well below 1e-5 of the initial energy, also
+    // undamped, where many bonds break.
+    for (kind, n, crack, rate) in [(LatticeKind::Square, 40, 2, 3e5), (LatticeKind::Honeycomb, 12, 3, 3e5), (LatticeKind::Honeycomb, 12, 3, 0.0)] {
+        let r = run_strip(&small_strip(kind, n, crack, 0.5, rate)).unwrap();
         assert!(r.broken_bonds > 5, "{kind:?}: only {} bonds broke", r.broken_bonds);
-        assert!(r.max_ledger_closure < 0.02, "{kind:?}: closure {:.3e}", r.max_ledger_closure);
-        assert!(r.ledger.broken_j > 0.0 && r.ledger.damped_j > 0.0);
+        assert!(r.max_ledger_closure < 1e-5, "{kind:?} at {rate}: closure {:.3e}", r.max_ledger_closure);
+        assert!(r.ledger.broken_j > 0.0 && (rate == 0.0 || r.ledger.damped_j > 0.0));
     }
 }
 

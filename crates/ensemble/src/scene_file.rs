@@ -142,7 +142,7 @@ impl Default for SceneKeys {
             wall_width_over_l: 0.1,
             edge_half_width: true,
             mass_rule: "cell".into(),
-            ledger_bound: 0.05,
+            ledger_bound: 1e-3,
             material: MaterialKeys::default(),
             stop: StopKeys::default(),
         }
