@@ -109,12 +109,14 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
     let title = format!("{} ({} lattice)", study.name, study.scene.lattice);
     let svg = brittle_report::plot::velocity_vs_energy_svg(&rows, &material, &title).map_err(fail)?;
     write_atomic(&dir.join("velocity-vs-energy.svg"), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
-    // The representative crack: the most perturbed level, realisation 0, the shortest crack.
-    let pick = plan
-        .runs
-        .iter()
-        .filter(|r| r.realisation == 0)
-        .max_by(|a, b| a.level.total_cmp(&b.level).then(b.crack.total_cmp(&a.crack)));
+    // The representative crack: a propagated run of the most perturbed level (lowest
+    // realisation, shortest crack), or any run when none propagated.
+    let status_of = |id: &str| records.iter().find(|r| r.id == id).map(|r| r.status.as_str()).unwrap_or("");
+    let rank = |r: &&brittle_ensemble::study::PlannedRun| (status_of(&r.id) == "propagated", r.level, -(r.realisation as f64), -r.crack);
+    let pick = plan.runs.iter().max_by(|a, b| {
+        let (ka, kb) = (rank(a), rank(b));
+        ka.0.cmp(&kb.0).then(ka.1.total_cmp(&kb.1)).then(ka.2.total_cmp(&kb.2)).then(ka.3.total_cmp(&kb.3))
+    });
     if let Some(run) = pick {
         let rec = run_one(plan, run, path, true);
         if let Some(state) = rec.result.as_ref().and_then(|r| r.final_state.as_ref()) {

@@ -23,6 +23,7 @@ pub fn velocity_vs_energy_svg(rows: &[SummaryRow], material: &Material, title: &
             .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
+            .light_line_style(WHITE)
             .x_desc("steady-state crack velocity v/c2 (c2 = shear wave speed of the bulk)")
             .y_desc("fracture surface energy γf/γ0")
             .draw()
