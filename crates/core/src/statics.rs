@@ -100,9 +100,24 @@ fn residual_norm(g: &[f64], map: &[u32], arm: f64) -> f64 {
 /// Bring the free dofs of `s` to equilibrium with the prescribed ones held, starting from the
 /// current state. Converges when the residual is below `tol` × the largest bond force.
 pub fn solve_static(s: &mut System, tol: f64, max_iterations: u32) -> Result<StaticReport, CoreError> {
+    solve_static_loaded(s, &[], tol, max_iterations)
+}
+
+/// [`solve_static`] under dead external loads `f_ext` (3 per particle: N, N, N·m; empty for
+/// none): equilibrium of ∇V = f_ext. The residual is measured against the larger of the
+/// largest bond force and the largest load.
+pub fn solve_static_loaded(s: &mut System, f_ext: &[f64], tol: f64, max_iterations: u32) -> Result<StaticReport, CoreError> {
     let (map, nfree) = free_dof_map(s);
     let arm = moment_arm(s);
-    let (mut g, mut fmax) = energy_gradient(s);
+    let load_scale = f_ext.iter().enumerate().map(|(d, v)| if d % 3 == 2 { v.abs() / arm } else { v.abs() }).fold(0.0, f64::max);
+    let gradient = |s: &System| {
+        let (mut g, f) = energy_gradient(s);
+        for (gd, fe) in g.iter_mut().zip(f_ext) {
+            *gd -= fe;
+        }
+        (g, f.max(load_scale))
+    };
+    let (mut g, mut fmax) = gradient(s);
     let mut res = residual_norm(&g, &map, arm);
     if nfree == 0 {
         return Ok(StaticReport { iterations: 0, residual: 0.0, max_bond_force_n: fmax });
@@ -137,7 +152,7 @@ pub fn solve_static(s: &mut System, tol: f64, max_iterations: u32) -> Result<Sta
                     }
                 }
             }
-            let (g2, f2) = energy_gradient(s);
+            let (g2, f2) = gradient(s);
             let r2 = residual_norm(&g2, &map, arm);
             if r2 < res || step < 1e-3 || !r2.is_finite() && step < 1e-3 {
                 g = g2;
