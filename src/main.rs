@@ -140,7 +140,16 @@ fn check(path: &Path) -> Result<u8, Failure> {
     let p = path.display().to_string();
     let text = read(path)?;
     let is_study = text.parse::<toml::Table>().map(|t| t.contains_key("levels")).unwrap_or(false);
-    if is_study {
+    if study_cmd::is_accuracy(&text) {
+        let s = brittle_ensemble::accuracy::AccuracyStudy::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
+        println!(
+            "{p}: accuracy study — {} time-step runs, {} grids, {} wall discretizations, up to {} realisations",
+            s.dt_cases.len() * s.dt_fractions.len(),
+            s.grid_nx.len(),
+            s.wall_segments.len(),
+            s.ensemble_sizes.iter().max().unwrap_or(&0)
+        );
+    } else if is_study {
         let study = Study::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
         let plan = study.plan(&p).map_err(|e| Failure::input(e.to_string()))?;
         let work: f64 = plan.runs.iter().map(|r| r.cost).sum();

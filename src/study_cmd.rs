@@ -31,17 +31,17 @@ pub fn study(name: &str, out: Option<PathBuf>, threads: usize, fresh: bool, quic
     if !path.is_file() {
         return Err(Failure::input(format!("{p}: no such study file (shipped studies are in studies/)")));
     }
-    let mut study = Study::parse(&read(&path)?, &p).map_err(|e| Failure::input(e.to_string()))?;
+    let text = read(&path)?;
+    if is_accuracy(&text) {
+        return accuracy(&text, &p, out, threads, quick);
+    }
+    let mut study = Study::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
     if quick {
         study = study.quick();
     }
     let plan = study.plan(&p).map_err(|e| Failure::input(e.to_string()))?;
-    let dir = out.unwrap_or_else(|| PathBuf::from("results").join(&study.name));
+    let dir = output_dir(out, &study.name)?;
     let d = dir.display().to_string();
-    std::fs::create_dir_all(&dir).map_err(|e| Failure::input(format!("{d}: cannot create the output folder: {e}")))?;
-    let probe = dir.join(".write-test");
-    std::fs::write(&probe, b"").map_err(|e| Failure::input(format!("{d}: the output folder is not writable: {e}")))?;
-    let _ = std::fs::remove_file(&probe);
     if fresh {
         let _ = std::fs::remove_file(dir.join("journal.jsonl"));
     }
@@ -152,4 +152,68 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
     });
     write_atomic(&dir.join("manifest.json"), serde_json::to_string_pretty(&manifest).unwrap_or_default().as_bytes()).map_err(|e| fail(e.to_string()))?;
     Ok(())
+}
+
+/// True for an accuracy-versus-cost study file (`kind = "accuracy"`).
+pub fn is_accuracy(text: &str) -> bool {
+    text.parse::<toml::Table>().ok().and_then(|t| t.get("kind").and_then(|k| k.as_str().map(|k| k == "accuracy"))).unwrap_or(false)
+}
+
+fn output_dir(out: Option<PathBuf>, name: &str) -> Result<PathBuf, Failure> {
+    let dir = out.unwrap_or_else(|| PathBuf::from("results").join(name));
+    let d = dir.display().to_string();
+    std::fs::create_dir_all(&dir).map_err(|e| Failure::input(format!("{d}: cannot create the output folder: {e}")))?;
+    let probe = dir.join(".write-test");
+    std::fs::write(&probe, b"").map_err(|e| Failure::input(format!("{d}: the output folder is not writable: {e}")))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(dir)
+}
+
+/// The accuracy-versus-cost study: every run on the pool, then its table and plot.
+fn accuracy(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: bool) -> Result<u8, Failure> {
+    use brittle_ensemble::accuracy::AccuracyStudy;
+    let mut study = AccuracyStudy::parse(text, p).map_err(|e| Failure::input(e.to_string()))?;
+    let stem = std::path::Path::new(p).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "accuracy".into());
+    let name = if quick { format!("{stem}-quick") } else { stem };
+    if quick {
+        study = study.quick();
+    }
+    let dir = output_dir(out, &name)?;
+    let started = unix_now();
+    let total = study.dt_cases.len() * study.dt_fractions.len()
+        + study.grid_nx.len()
+        + study.wall_segments.len()
+        + study.ensemble_sizes.iter().copied().max().unwrap_or(0) as usize;
+    let bar = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} runs · {elapsed_precise} elapsed, ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(name.clone());
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Failure { code: 1, message: e.to_string() })?;
+    let rows = pool.install(|| study.run(p, &|| bar.inc(1))).map_err(|e| Failure::input(e.to_string()))?;
+    bar.finish_and_clear();
+    let fail = |e: String| Failure { code: 1, message: e };
+    let mut df = brittle_report::accuracy::accuracy_frame(&rows).map_err(|e| fail(e.to_string()))?;
+    write_frame(&dir, "accuracy", &mut df).map_err(|e| fail(e.to_string()))?;
+    let svg = brittle_report::accuracy::accuracy_vs_cost_svg(&rows).map_err(fail)?;
+    write_atomic(&dir.join("accuracy-vs-cost.svg"), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
+    let manifest = serde_json::json!({
+        "study": study,
+        "study_file": p,
+        "code_version": CODE_VERSION,
+        "machine": {
+            "os": std::env::consts::OS,
+            "arch": std::env::consts::ARCH,
+            "cores": std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+        },
+        "start_unix_s": started,
+        "end_unix_s": unix_now(),
+        "rows": rows.len(),
+    });
+    write_atomic(&dir.join("manifest.json"), serde_json::to_string_pretty(&manifest).unwrap_or_default().as_bytes()).map_err(|e| fail(e.to_string()))?;
+    let failed = rows.iter().filter(|r| r.status.starts_with("failed") || r.status == "unstable").count();
+    println!("{name}: {} rows, {failed} failed → {}", rows.len(), dir.display());
+    Ok(if failed > 0 { 1 } else { 0 })
 }

@@ -5,6 +5,7 @@
 //! ([`study`]), run on a rayon pool with a journal that lets it resume ([`schedule`],
 //! [`journal`]), and summarised with Student-t intervals and Welch tests ([`aggregate`]).
 
+pub mod accuracy;
 pub mod aggregate;
 pub mod error;
 pub mod journal;

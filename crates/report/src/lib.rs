@@ -2,6 +2,7 @@
 //! here), the velocity-versus-energy plot, a picture of a crack and the manifest. Every file is
 //! written to a temporary name and renamed, so a reader never sees half a file.
 
+pub mod accuracy;
 pub mod atomic;
 pub mod crack_svg;
 pub mod plot;
