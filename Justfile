@@ -8,9 +8,9 @@ study NAME *ARGS:
 run SCENE *ARGS:
     cargo run --release --quiet -- run {{SCENE}} {{ARGS}}
 
-# The test suite (release: physics tests need optimised code).
+# The test suite (release: physics tests need optimised code); nextest when installed.
 test:
-    cargo test --workspace --release
+    if cargo nextest --version >/dev/null 2>&1; then cargo nextest run --workspace --release; else cargo test --workspace --release; fi
 
 # Bond-steps per second and runs per minute (medians).
 bench:
