@@ -35,6 +35,9 @@ pub fn study(name: &str, out: Option<PathBuf>, threads: usize, fresh: bool, quic
     if is_accuracy(&text) {
         return accuracy(&text, &p, out, threads, quick);
     }
+    if kind_is(&text, "hammer") {
+        return hammer(&text, &p, out, quick);
+    }
     let mut study = Study::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
     if quick {
         study = study.quick();
@@ -156,7 +159,72 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
 
 /// True for an accuracy-versus-cost study file (`kind = "accuracy"`).
 pub fn is_accuracy(text: &str) -> bool {
-    text.parse::<toml::Table>().ok().and_then(|t| t.get("kind").and_then(|k| k.as_str().map(|k| k == "accuracy"))).unwrap_or(false)
+    kind_is(text, "accuracy")
+}
+
+/// True when the file's top-level `kind` is `kind`.
+pub fn kind_is(text: &str, kind: &str) -> bool {
+    text.parse::<toml::Table>().ok().and_then(|t| t.get("kind").and_then(|k| k.as_str().map(|k| k == kind))).unwrap_or(false)
+}
+
+/// The drop-hammer study: one run, its series, plots and manifest.
+fn hammer(text: &str, p: &str, out: Option<PathBuf>, quick: bool) -> Result<u8, Failure> {
+    let keys = brittle_ensemble::hammer_file::HammerKeys::parse(text, p).map_err(|e| Failure::input(e.to_string()))?;
+    let stem = std::path::Path::new(p).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "hammer".into());
+    let name = if quick { format!("{stem}-quick") } else { stem };
+    let dir = output_dir(out, &name)?;
+    let started = unix_now();
+    let scene = keys.scene(quick);
+    let spinner = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+    spinner.set_message(format!("{name}: hammer on a {}-particle span", scene.nx));
+    spinner.enable_steady_tick(std::time::Duration::from_millis(200));
+    let r = brittle_core::hammer::run_hammer(&scene).map_err(|e| Failure::input(format!("{p}: {e}")))?;
+    spinner.finish_and_clear();
+    let fail = |e: String| Failure { code: 1, message: e };
+    let mut crack = brittle_report::hammer::crack_frame(&r).map_err(|e| fail(e.to_string()))?;
+    write_frame(&dir, "crack-length", &mut crack).map_err(|e| fail(e.to_string()))?;
+    let mut series = brittle_report::hammer::hammer_frame(&r).map_err(|e| fail(e.to_string()))?;
+    write_frame(&dir, "hammer", &mut series).map_err(|e| fail(e.to_string()))?;
+    let title = format!("{name}: drop-hammer three-point bend, {} particles along the span", scene.nx);
+    let svg = brittle_report::hammer::crack_growth_svg(&r, &title).map_err(fail)?;
+    write_atomic(&dir.join("crack-growth.svg"), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
+    let pic = brittle_report::crack_svg::crack_svg(&r.final_state, &format!("{name}: {}", r.status), 1200.0);
+    write_atomic(&dir.join("crack.svg"), pic.as_bytes()).map_err(|e| fail(e.to_string()))?;
+    let h = brittle_core::hammer::crack_history(&r.tip_t_s, &r.tip_len_m, r.spacing_m, r.c2_m_s);
+    let mut result = r.clone();
+    result.final_state = Default::default();
+    let manifest = serde_json::json!({
+        "study": keys,
+        "study_file": p,
+        "quick": quick,
+        "code_version": CODE_VERSION,
+        "machine": {
+            "os": std::env::consts::OS,
+            "arch": std::env::consts::ARCH,
+            "cores": std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+        },
+        "start_unix_s": started,
+        "end_unix_s": unix_now(),
+        "history": h,
+        "result": result,
+    });
+    write_atomic(&dir.join("manifest.json"), serde_json::to_string_pretty(&manifest).unwrap_or_default().as_bytes()).map_err(|e| fail(e.to_string()))?;
+    let c2 = r.c2_m_s;
+    let f = |v: Option<f64>| v.map(|v| format!("{:.3}·c2", v / c2)).unwrap_or_else(|| "—".into());
+    println!(
+        "{name}: {} — initiation {}, average speed {}, bursts {} ({} bursts), first departure {} after initiation; {} broken ({} off the crack), ledger closure {:.1e} → {}",
+        r.status,
+        h.initiation_s.map(|t| format!("{:.1} µs", t * 1e6)).unwrap_or_else(|| "none".into()),
+        f(h.average_speed_m_s),
+        f(h.burst_speed_m_s),
+        h.bursts,
+        h.first_departure_after_initiation_s.map(|t| format!("{:.1} µs", t * 1e6)).unwrap_or_else(|| "—".into()),
+        r.broken_bonds,
+        r.off_crack_broken,
+        r.max_ledger_closure,
+        dir.display()
+    );
+    Ok(if r.status == "unstable" { 1 } else { 0 })
 }
 
 fn output_dir(out: Option<PathBuf>, name: &str) -> Result<PathBuf, Failure> {

@@ -25,12 +25,14 @@ pub struct TipTracker {
     pub off_crack: u32,
     /// Time of the last break, s.
     pub last_break_s: f64,
+    /// A break farther than this ahead of the tip is damage, not the crack (∞: no limit), m.
+    pub max_jump_m: f64,
 }
 
 impl TipTracker {
     /// A tracker whose tip starts at `tip0_x_m`.
     pub fn new(crack_y_m: f64, band_m: f64, tip0_x_m: f64) -> Self {
-        TipTracker { crack_y_m, band_m, tip_x_m: tip0_x_m, ..Default::default() }
+        TipTracker { crack_y_m, band_m, tip_x_m: tip0_x_m, max_jump_m: f64::INFINITY, ..Default::default() }
     }
 
     /// Record a bond between reference points (xi, yi) and (xj, yj) broken at `t_s`.
@@ -38,7 +40,7 @@ impl TipTracker {
         self.last_break_s = t_s;
         let xm = 0.5 * (xi + xj);
         let ym = 0.5 * (yi + yj);
-        if (ym - self.crack_y_m).abs() > self.band_m {
+        if (ym - self.crack_y_m).abs() > self.band_m || xm > self.tip_x_m + self.max_jump_m {
             self.off_crack += 1;
             return;
         }

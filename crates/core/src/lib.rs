@@ -14,6 +14,7 @@ pub mod crack;
 pub mod dynamics;
 pub mod effects;
 pub mod error;
+pub mod hammer;
 pub mod integrator;
 pub mod lattice;
 pub mod ledger;

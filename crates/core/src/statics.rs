@@ -26,13 +26,24 @@ pub struct StaticReport {
 
 /// Map from dof (3·p + c) to its index among free dofs, or u32::MAX for a prescribed one.
 pub fn free_dof_map(s: &System) -> (Vec<u32>, usize) {
+    free_dof_map_except(s, &[])
+}
+
+/// [`free_dof_map`] with the dofs in `fixed` (3·p + c) held as well (e.g. a roller support).
+pub fn free_dof_map_except(s: &System, fixed: &[usize]) -> (Vec<u32>, usize) {
+    let mut held = vec![false; 3 * s.particles()];
+    for &d in fixed {
+        held[d] = true;
+    }
     let mut map = vec![u32::MAX; 3 * s.particles()];
     let mut n = 0;
     for p in 0..s.particles() {
         if !s.is_prescribed(p) {
             for c in 0..3 {
-                map[3 * p + c] = n as u32;
-                n += 1;
+                if !held[3 * p + c] {
+                    map[3 * p + c] = n as u32;
+                    n += 1;
+                }
             }
         }
     }
@@ -107,7 +118,12 @@ pub fn solve_static(s: &mut System, tol: f64, max_iterations: u32) -> Result<Sta
 /// none): equilibrium of ∇V = f_ext. The residual is measured against the larger of the
 /// largest bond force and the largest load.
 pub fn solve_static_loaded(s: &mut System, f_ext: &[f64], tol: f64, max_iterations: u32) -> Result<StaticReport, CoreError> {
-    let (map, nfree) = free_dof_map(s);
+    solve_static_held(s, f_ext, &[], tol, max_iterations)
+}
+
+/// [`solve_static_loaded`] with the dofs in `held` (3·p + c) fixed at their current values.
+pub fn solve_static_held(s: &mut System, f_ext: &[f64], held: &[usize], tol: f64, max_iterations: u32) -> Result<StaticReport, CoreError> {
+    let (map, nfree) = free_dof_map_except(s, held);
     let arm = moment_arm(s);
     let load_scale = f_ext.iter().enumerate().map(|(d, v)| if d % 3 == 2 { v.abs() / arm } else { v.abs() }).fold(0.0, f64::max);
     let gradient = |s: &System| {

@@ -8,6 +8,7 @@
 pub mod accuracy;
 pub mod aggregate;
 pub mod error;
+pub mod hammer_file;
 pub mod journal;
 pub mod perturb;
 pub mod scene_file;

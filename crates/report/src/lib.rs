@@ -5,6 +5,7 @@
 pub mod accuracy;
 pub mod atomic;
 pub mod crack_svg;
+pub mod hammer;
 pub mod plot;
 pub mod tables;
 

@@ -1,0 +1,433 @@
+//! The drop-hammer three-point bend test (Zehnder & Rosakis 1990; paper 3.1–3.2): a notched
+//! steel beam on two roller supports, struck at mid-span by a 195 kg hammer whose velocity
+//! follows the reaction of the lattice. The crack is driven by moving boundaries.
+//!
+//! The notch is a slit one spacing wide at mid-span, between the two middle columns, from the
+//! bottom edge to depth a0: every horizontal bond whose midpoint lies inside it is cut. Its tip
+//! is the half-disc of radius d0/2 that closes the slit, so the last cut bond is the one whose
+//! midpoint lies at y ≤ a0, and the first intact one sits on the rounded tip.
+
+use crate::bond::{bond_psi, bond_strains};
+use crate::crack::TipTracker;
+use crate::dynamics::{simulate, Control, StepConfig};
+use crate::effects::{Effect, Effects};
+use crate::error::CoreError;
+use crate::lattice::{square::square_grid, Alpha, Lattice, MassRule};
+use crate::ledger::Ledger;
+use crate::material::Material;
+use crate::result::FinalState;
+use crate::scene::TimeStep;
+use crate::stability::stability_limit;
+use crate::statics::solve_static_held;
+use crate::system::System;
+
+/// Everything the hammer run needs. Defaults are the paper's.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct HammerScene {
+    /// Particles along the span.
+    pub nx: usize,
+    /// Beam length (span) L, m.
+    pub length_m: f64,
+    /// Beam height h, m.
+    pub height_m: f64,
+    /// Thickness B, m.
+    pub thickness_m: f64,
+    /// Material (K_c = 62 MPa·√m for this steel).
+    pub material: Material,
+    /// Notch depth over h (0.29).
+    pub notch_depth_over_h: f64,
+    /// Hammer mass, kg.
+    pub hammer_mass_kg: f64,
+    /// Hammer velocity at impact, m/s (negative: downwards).
+    pub impact_velocity_m_s: f64,
+    /// Top particles moving with the hammer.
+    pub contact_particles: usize,
+    /// Geometry factor f(a0/h) of K_I = F·L/(B·h^{3/2})·f (1.5).
+    pub k_factor: f64,
+    /// Damping rate, 1/s (paper: λ = 1e-7 at 0.01 ns → 1e4).
+    pub damping_rate_per_s: f64,
+    /// Time step policy.
+    pub time_step: TimeStep,
+    /// Rotational inertia.
+    pub alpha: Alpha,
+    /// Simulated time limit, s.
+    pub max_time_s: f64,
+    /// Stop when the crack has run this fraction of the ligament.
+    pub stop_at: f64,
+    /// Record the series every this many steps.
+    pub sample_every: u64,
+    /// Unstable above this ledger closure.
+    pub ledger_bound: f64,
+}
+
+impl Default for HammerScene {
+    fn default() -> Self {
+        HammerScene {
+            nx: 218,
+            length_m: 0.304,
+            height_m: 0.128,
+            thickness_m: 0.0095,
+            material: Material { e_pa: 196e9, nu: 0.3, rho_kg_m3: 7900.0, kc_pa_sqrt_m: 62e6 },
+            notch_depth_over_h: 0.29,
+            hammer_mass_kg: 195.0,
+            impact_velocity_m_s: -5.0,
+            contact_particles: 10,
+            k_factor: 1.5,
+            damping_rate_per_s: 1e4,
+            time_step: TimeStep::FractionOfCritical(0.5),
+            alpha: Alpha::Fixed(1e-3),
+            max_time_s: 400e-6,
+            stop_at: 0.9,
+            sample_every: 10,
+            ledger_bound: 1e-3,
+        }
+    }
+}
+
+/// What the hammer run measured.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct HammerResult {
+    /// propagated (the crack crossed `stop_at`), arrested/timeout, or unstable.
+    pub status: String,
+    /// Diagnostic of an unstable run.
+    pub diagnostic: Option<String>,
+    /// Grid spacing d0, m.
+    pub spacing_m: f64,
+    /// Notch depth a0, m.
+    pub a0_m: f64,
+    /// Shear wave speed, m/s.
+    pub c2_m_s: f64,
+    /// Force of the static run that gives K_I = K_c, N.
+    pub static_force_n: f64,
+    /// Ψ0 from the static run (largest Ψ at the notch tip), J/m³.
+    pub psi0: f64,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Stability limit, s.
+    pub dt_crit_s: f64,
+    /// Steps.
+    pub steps: u64,
+    /// Time of the first break, s.
+    pub initiation_s: Option<f64>,
+    /// Tip events: time, s.
+    pub tip_t_s: Vec<f64>,
+    /// Tip events: crack length from the bottom edge, m.
+    pub tip_len_m: Vec<f64>,
+    /// Sampled time, s.
+    pub t_s: Vec<f64>,
+    /// Hammer velocity, m/s.
+    pub hammer_v_m_s: Vec<f64>,
+    /// Reaction force of the contact particles on the hammer, N (positive: upwards).
+    pub reaction_n: Vec<f64>,
+    /// Crack length at the samples, m.
+    pub crack_len_m: Vec<f64>,
+    /// m_h·(v_h − v_I) at the end, N·s.
+    pub hammer_momentum_change_n_s: f64,
+    /// Σ F_r·Δt at the end, N·s.
+    pub reaction_impulse_n_s: f64,
+    /// Bonds broken.
+    pub broken_bonds: u32,
+    /// Bonds broken away from the crack (outside its band or ahead of its tip).
+    pub off_crack_broken: u32,
+    /// Energy ledger.
+    pub ledger: Ledger,
+    /// Largest ledger closure.
+    pub max_ledger_closure: f64,
+    /// Wall seconds.
+    pub wall_s: f64,
+    /// Final state for the picture.
+    pub final_state: FinalState,
+}
+
+/// Roller supports: the vertical degree of freedom of these particles is held at zero.
+pub struct Rollers {
+    /// The supported particles.
+    pub particles: Vec<usize>,
+}
+
+impl Effect for Rollers {
+    fn name(&self) -> &'static str {
+        "rollers"
+    }
+    fn before_integrate(&mut self, s: &mut System, _t: f64, _dt: f64) {
+        for &p in &self.particles {
+            s.fy[p] = 0.0;
+            s.vy[p] = 0.0;
+        }
+    }
+}
+
+/// The drop hammer: its contact particles move with it, and it slows by their reaction,
+/// m_h·dv_h/dt = F_r.
+pub struct Hammer {
+    /// Contact particles (prescribed, their mass counted with the hammer).
+    pub particles: Vec<usize>,
+    /// Hammer mass, kg.
+    pub mass_kg: f64,
+    /// Hammer velocity, m/s.
+    pub v_m_s: f64,
+    /// Hammer displacement, m.
+    pub y_m: f64,
+    /// Σ F_r·Δt, N·s.
+    pub impulse_n_s: f64,
+    /// The last reaction, N.
+    pub reaction_n: f64,
+    last_dy: f64,
+    work_j: f64,
+}
+
+impl Hammer {
+    /// A hammer of `mass_kg` at `v0` (m/s) on `particles`.
+    pub fn new(particles: Vec<usize>, mass_kg: f64, v0: f64) -> Self {
+        Hammer { particles, mass_kg, v_m_s: v0, y_m: 0.0, impulse_n_s: 0.0, reaction_n: 0.0, last_dy: 0.0, work_j: 0.0 }
+    }
+}
+
+impl Effect for Hammer {
+    fn name(&self) -> &'static str {
+        "hammer"
+    }
+    fn before_integrate(&mut self, s: &mut System, _t: f64, dt: f64) {
+        // The lattice pushes the contact particles with Σ f_y: that is the reaction on the hammer.
+        let f: f64 = self.particles.iter().map(|&p| s.fy[p]).sum();
+        // Work on the lattice over the last move, by the trapezoid the scheme conserves.
+        self.work_j -= 0.5 * (self.reaction_n + f) * self.last_dy;
+        self.reaction_n = f;
+        self.impulse_n_s += f * dt;
+        self.v_m_s += f / self.mass_kg * dt;
+        self.last_dy = self.v_m_s * dt;
+        self.y_m += self.last_dy;
+    }
+    fn after_integrate(&mut self, s: &mut System, _t: f64, _dt: f64) {
+        for &p in &self.particles {
+            s.uy[p] = self.y_m;
+            s.vy[p] = self.v_m_s;
+        }
+    }
+    fn external_work_j(&self) -> f64 {
+        self.work_j
+    }
+}
+
+/// Run the hammer scene.
+pub fn run_hammer(sc: &HammerScene) -> Result<HammerResult, CoreError> {
+    let started = std::time::Instant::now();
+    sc.material.validate()?;
+    let m = sc.material;
+    let mut grid = square_grid(sc.nx, sc.length_m, sc.height_m, 0, true)?;
+    let d0 = grid.spacing_m;
+    let nx = sc.nx;
+    let ny = grid.len() / nx;
+    let a0 = sc.notch_depth_over_h * sc.height_m;
+    let mid = 0.5 * grid.width_m;
+    for w in grid.walls.iter_mut() {
+        let (xi, yi, xj, yj) = (grid.x[w.i as usize], grid.y[w.i as usize], grid.x[w.j as usize], grid.y[w.j as usize]);
+        let horizontal = (yi - yj).abs() < 1e-12 * d0;
+        if horizontal && (0.5 * (xi + xj) - mid).abs() < 0.25 * d0 && 0.5 * (yi + yj) <= a0 {
+            w.cut = true;
+        }
+    }
+    if !grid.walls.iter().any(|w| w.cut) {
+        return Err(CoreError::Invalid("the notch cuts no bond: nx must be even so mid-span lies between two columns".into()));
+    }
+    grid.clamped_bottom.iter_mut().for_each(|c| *c = false);
+    grid.clamped_top.iter_mut().for_each(|c| *c = false);
+    let lat = Lattice::from_grid(&grid, 1, sc.thickness_m, m.rho_kg_m3, MassRule::Cell, sc.alpha)?;
+    let top = ny - 1;
+    let c0 = nx / 2 - sc.contact_particles / 2;
+    let contact: Vec<usize> = (c0..c0 + sc.contact_particles).map(|c| top * nx + c).collect();
+    let supports = vec![0, nx - 1];
+
+    // Static run: a force F at mid-span with K_I = F·L/(B·h^{3/2})·f = K_c.
+    let force = m.kc_pa_sqrt_m * sc.thickness_m * sc.height_m.powf(1.5) / (sc.length_m * sc.k_factor);
+    let mut st = System::new(&lat, &m, sc.thickness_m);
+    let mut f_ext = vec![0.0; 3 * st.particles()];
+    for &p in &contact {
+        f_ext[3 * p + 1] = -force / contact.len() as f64;
+    }
+    let held = [3 * supports[0] + 1, 3 * supports[1] + 1, 3 * supports[0]];
+    // The beam is linear at this load: two Newton steps from rest reach equilibrium.
+    solve_static_held(&mut st, &f_ext, &held, 1e-10, 20)?;
+    let tip = (mid, a0);
+    let near_tip = |k: usize, s: &System| {
+        let b = s.bid[k] as usize;
+        let (i, j) = (lat.bi[b] as usize, lat.bj[b] as usize);
+        let (xm, ym) = (0.5 * (lat.x[i] + lat.x[j]), 0.5 * (lat.y[i] + lat.y[j]));
+        (xm - tip.0).hypot(ym - tip.1) <= 3.0 * d0
+    };
+    let psi0 = (0..st.bonds())
+        .filter(|&k| near_tip(k, &st))
+        .map(|k| bond_psi(m.e_pa, m.g_pa(), lat.bh[st.bid[k] as usize], &bond_strains(&st.frame(k), &st.dof(st.bi[k] as usize), &st.dof(st.bj[k] as usize))))
+        .fold(0.0, f64::max);
+
+    // Dynamics from rest.
+    let mut s = System::new(&lat, &m, sc.thickness_m);
+    for &p in &contact {
+        s.prescribe(p);
+        // Moving with the hammer, their mass belongs to it: out of the lattice's kinetic energy.
+        s.mass[p] = 0.0;
+        s.inertia[p] = 0.0;
+    }
+    let mut limit_sys = s.clone();
+    for &p in &supports {
+        limit_sys.prescribe(p);
+    }
+    let dt_crit = stability_limit(&limit_sys, 300).dt_crit_s;
+    drop(limit_sys);
+    let dt = match sc.time_step {
+        TimeStep::FractionOfCritical(f) => f * dt_crit,
+        TimeStep::Seconds(x) => x,
+    };
+    if dt > dt_crit {
+        return Err(CoreError::TimeStepTooLarge { dt_s: dt, dt_crit_s: dt_crit });
+    }
+    // Load introduction zones: the bonds within 5 spacings of a contact or support particle
+    // are kept unbreakable. A rigid 10-particle punch and point supports are singular in a
+    // brittle lattice: left breakable they are crushed past Ψ0 (at the punch corners and the
+    // supports) long before the notch initiates, where the real tup and rollers are rounded and
+    // the steel yields locally. This is a choice of this scene, and it is reported.
+    let zone = 5.0 * d0;
+    let anchors: Vec<usize> = contact.iter().chain(supports.iter()).copied().collect();
+    for k in 0..s.bonds() {
+        let b = s.bid[k] as usize;
+        let (i, j) = (lat.bi[b] as usize, lat.bj[b] as usize);
+        let (xm, ym) = (0.5 * (lat.x[i] + lat.x[j]), 0.5 * (lat.y[i] + lat.y[j]));
+        let near = anchors.iter().any(|&p| (lat.x[p] - xm).hypot(lat.y[p] - ym) < zone);
+        s.bphi_crit[k] = if near { f64::INFINITY } else { psi0 * s.barea[k] * s.bl[k] };
+    }
+    // Crack runs upwards along x = L/2: the tracker works in swapped coordinates.
+    let mut tracker = TipTracker::new(mid, 3.0 * d0, a0);
+    // The crack grows from the notch: a break more than 3 spacings ahead of the tip (such as
+    // crushing under the hammer) is damage, counted apart.
+    tracker.max_jump_m = 3.0 * d0;
+    let mut effects: Vec<Box<dyn Effect>> = vec![Box::new(Rollers { particles: supports.clone() }), Box::new(Hammer::new(contact.clone(), sc.hammer_mass_kg, sc.impact_velocity_m_s))];
+    let mut broken_pairs = Vec::new();
+    let (mut t_s, mut crack_len, mut fy_sum_series) = (Vec::new(), Vec::new(), Vec::new());
+    let mut hv = Vec::new();
+    let mut reaction_impulse = 0.0;
+    let mut last_v = sc.impact_velocity_m_s;
+    let stop_len = a0 + sc.stop_at * (sc.height_m - a0);
+    let cfg = StepConfig {
+        dt_s: dt,
+        effects: Effects { fracture: true, damping_rate_per_s: sc.damping_rate_per_s },
+        max_steps: (sc.max_time_s / dt).ceil() as u64,
+        ledger_bound: sc.ledger_bound,
+    };
+    let contact_ref = contact.clone();
+    let outcome = simulate(&mut s, &cfg, &mut effects, &mut |info| {
+        for &b in info.broken {
+            let (i, j) = (lat.bi[b as usize] as usize, lat.bj[b as usize] as usize);
+            tracker.record(info.t_s, lat.y[i], lat.x[i], lat.y[j], lat.x[j]);
+            broken_pairs.push([i as u32, j as u32]);
+        }
+        // Independent bookkeeping of the reaction impulse from the forces of this step.
+        let f: f64 = contact_ref.iter().map(|&p| info.system.fy[p]).sum();
+        reaction_impulse += f * dt;
+        last_v = info.system.vy[contact_ref[0]];
+        if info.step % sc.sample_every == 0 {
+            t_s.push(info.t_s);
+            crack_len.push(tracker.tip_x_m);
+            fy_sum_series.push(f);
+            hv.push(last_v);
+        }
+        if tracker.tip_x_m >= stop_len {
+            Control::Stop
+        } else {
+            Control::Continue
+        }
+    });
+    let status = if outcome.unstable.is_some() {
+        "unstable"
+    } else if tracker.tip_x_m >= stop_len {
+        "propagated"
+    } else if tracker.t_s.is_empty() {
+        "no initiation"
+    } else {
+        "timeout"
+    };
+    Ok(HammerResult {
+        status: status.into(),
+        diagnostic: outcome.unstable.clone(),
+        spacing_m: d0,
+        a0_m: a0,
+        c2_m_s: m.c2_m_s(),
+        static_force_n: force,
+        psi0,
+        dt_s: dt,
+        dt_crit_s: dt_crit,
+        steps: outcome.steps,
+        initiation_s: tracker.t_s.first().copied(),
+        tip_t_s: tracker.t_s.clone(),
+        tip_len_m: tracker.x_m.clone(),
+        t_s,
+        hammer_v_m_s: hv,
+        reaction_n: fy_sum_series,
+        crack_len_m: crack_len,
+        hammer_momentum_change_n_s: sc.hammer_mass_kg * (last_v - sc.impact_velocity_m_s),
+        reaction_impulse_n_s: reaction_impulse,
+        broken_bonds: broken_pairs.len() as u32,
+        off_crack_broken: tracker.off_crack,
+        ledger: outcome.ledger,
+        max_ledger_closure: outcome.max_closure,
+        wall_s: started.elapsed().as_secs_f64(),
+        final_state: FinalState {
+            x_m: lat.x.clone(),
+            y_m: lat.y.clone(),
+            ux_m: s.ux.clone(),
+            uy_m: s.uy.clone(),
+            spacing_m: d0,
+            intact: (0..s.bonds()).map(|k| [s.bi[k], s.bj[k]]).collect(),
+            broken: broken_pairs,
+        },
+    })
+}
+
+/// Headline numbers of a hammer run's crack history.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CrackHistory {
+    /// Time of the first break at the notch, s.
+    pub initiation_s: Option<f64>,
+    /// (last length − first length)/(last time − first time), m/s.
+    pub average_speed_m_s: Option<f64>,
+    /// Mean least-squares speed within bursts (runs of ≥ 3 tip advances without a pause), m/s.
+    pub burst_speed_m_s: Option<f64>,
+    /// Bursts found.
+    pub bursts: usize,
+    /// End of the first burst after initiation: the first departure from the initial speed, s.
+    pub first_departure_after_initiation_s: Option<f64>,
+    /// A gap between tip advances longer than this is a pause, s.
+    pub pause_s: f64,
+}
+
+/// Summarise tip events: a pause is a gap longer than the time a crack at 0.1·c2 needs to
+/// advance one spacing.
+pub fn crack_history(t: &[f64], len: &[f64], spacing_m: f64, c2_m_s: f64) -> CrackHistory {
+    let pause = spacing_m / (0.1 * c2_m_s);
+    let n = t.len();
+    let mut bursts: Vec<(usize, usize)> = Vec::new();
+    let mut start = 0;
+    for k in 1..=n {
+        if k == n || t[k] - t[k - 1] > pause {
+            if k - start >= 3 {
+                bursts.push((start, k));
+            }
+            start = k;
+        }
+    }
+    let mut wsum = 0.0;
+    let mut vsum = 0.0;
+    for &(a, b) in &bursts {
+        if let Some(f) = crate::crack::fit_velocity(&t[a..b], &len[a..b], f64::NEG_INFINITY, f64::INFINITY) {
+            vsum += f.v_m_s * (b - a) as f64;
+            wsum += (b - a) as f64;
+        }
+    }
+    CrackHistory {
+        initiation_s: t.first().copied(),
+        average_speed_m_s: (n >= 2 && t[n - 1] > t[0]).then(|| (len[n - 1] - len[0]) / (t[n - 1] - t[0])),
+        burst_speed_m_s: (wsum > 0.0).then(|| vsum / wsum),
+        bursts: bursts.len(),
+        first_departure_after_initiation_s: bursts.first().map(|&(_, b)| t[b - 1] - t[0]),
+        pause_s: pause,
+    }
+}

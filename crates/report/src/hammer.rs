@@ -1,0 +1,82 @@
+//! Outputs of the hammer study: crack length against time, the hammer's velocity and reaction
+//! against time, and the crack-growth plot with reference slopes.
+
+use brittle_core::hammer::HammerResult;
+use plotters::prelude::*;
+use polars::prelude::*;
+
+/// Tip events: time and crack length.
+pub fn crack_frame(r: &HammerResult) -> PolarsResult<DataFrame> {
+    DataFrame::new_infer_height(vec![
+        Column::new("t_s".into(), r.tip_t_s.clone()),
+        Column::new("crack_length_m".into(), r.tip_len_m.clone()),
+    ])
+}
+
+/// Sampled series: time, hammer velocity, reaction, crack length.
+pub fn hammer_frame(r: &HammerResult) -> PolarsResult<DataFrame> {
+    DataFrame::new_infer_height(vec![
+        Column::new("t_s".into(), r.t_s.clone()),
+        Column::new("hammer_velocity_m_s".into(), r.hammer_v_m_s.clone()),
+        Column::new("reaction_force_n".into(), r.reaction_n.clone()),
+        Column::new("crack_length_m".into(), r.crack_len_m.clone()),
+    ])
+}
+
+/// SVG of crack growth (mm) against time (µs), with lines of slope 0.3·c2 and 0.5·c2 from the
+/// initiation point.
+pub fn crack_growth_svg(r: &HammerResult, title: &str) -> Result<String, String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (820, 600)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let t_end = r.t_s.last().copied().unwrap_or(1e-4) * 1e6;
+        let a0 = r.a0_m * 1e3;
+        let lmax = r.tip_len_m.iter().cloned().fold(r.a0_m, f64::max) * 1e3;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..t_end, 0.0..(lmax - a0).max(1.0) * 1.1)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .light_line_style(WHITE)
+            .x_desc("time after impact, µs")
+            .y_desc("crack growth from the notch tip, mm")
+            .draw()
+            .map_err(|e| e.to_string())?;
+        let pts: Vec<(f64, f64)> = std::iter::once((r.initiation_s.unwrap_or(0.0) * 1e6, 0.0))
+            .chain(r.tip_t_s.iter().zip(&r.tip_len_m).map(|(t, l)| (t * 1e6, l * 1e3 - a0)))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(pts.clone(), ShapeStyle::from(&RED).stroke_width(2)))
+            .map_err(|e| e.to_string())?
+            .label("simulated crack growth")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
+        if let Some(t0) = r.initiation_s {
+            for (frac, color) in [(0.3, BLUE), (0.5, BLACK)] {
+                let v_mm_us = frac * r.c2_m_s * 1e-3; // m/s → mm/µs
+                // From the initiation point to where the line leaves the plot.
+                let top = (lmax - a0) * 1.1;
+                let t1 = (t0 * 1e6 + top / v_mm_us).min(t_end);
+                let end = (t1, (t1 - t0 * 1e6) * v_mm_us);
+                chart
+                    .draw_series(LineSeries::new(vec![(t0 * 1e6, 0.0), end], ShapeStyle::from(&color).stroke_width(1)))
+                    .map_err(|e| e.to_string())?
+                    .label(format!("slope {frac}·c2"))
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(svg)
+}
