@@ -1,8 +1,11 @@
 //! Crack measurement: the tip history from broken bonds, and the steady-state velocity.
 //!
 //! The tip is the largest x among reference midpoints of broken bonds within a band around the
-//! crack line; bonds broken outside the band are off-crack damage, bonds broken inside the band
-//! that do not cross the crack line are branching, and both are counted, never hidden.
+//! crack line and connected to it: a break more than `max_jump_m` ahead of the tip (a bond
+//! snapped by a wave at the far edge, crushing under a load) is damage ahead of the crack, and
+//! joins the crack only when the tip reaches it. Bonds broken outside the band, or ahead and
+//! never reached, are off-crack damage; bonds broken inside the band that do not cross the
+//! crack line are branching; all are counted, never hidden.
 
 /// Tracks the crack tip as bonds break.
 #[derive(Clone, Debug, Default)]
@@ -25,8 +28,10 @@ pub struct TipTracker {
     pub off_crack: u32,
     /// Time of the last break, s.
     pub last_break_s: f64,
-    /// A break farther than this ahead of the tip is damage, not the crack (∞: no limit), m.
+    /// A break farther than this ahead of the tip is damage, not (yet) the crack, m.
     pub max_jump_m: f64,
+    /// Reference x of in-band breaks ahead of the tip that the crack has not reached.
+    pub ahead: Vec<f64>,
 }
 
 impl TipTracker {
@@ -40,7 +45,7 @@ impl TipTracker {
         self.last_break_s = t_s;
         let xm = 0.5 * (xi + xj);
         let ym = 0.5 * (yi + yj);
-        if (ym - self.crack_y_m).abs() > self.band_m || xm > self.tip_x_m + self.max_jump_m {
+        if (ym - self.crack_y_m).abs() > self.band_m {
             self.off_crack += 1;
             return;
         }
@@ -49,11 +54,37 @@ impl TipTracker {
         } else {
             self.off_line += 1;
         }
-        if xm > self.tip_x_m {
-            self.tip_x_m = xm;
-            self.t_s.push(t_s);
-            self.x_m.push(xm);
+        if xm <= self.tip_x_m {
+            return;
         }
+        if xm > self.tip_x_m + self.max_jump_m {
+            // Damage ahead of the crack: it joins the crack if the tip reaches it.
+            self.ahead.push(xm);
+            return;
+        }
+        self.tip_x_m = xm;
+        // Absorb breaks ahead that the tip now reaches, nearest first.
+        self.ahead.sort_by(f64::total_cmp);
+        let mut k = 0;
+        while k < self.ahead.len() {
+            let x = self.ahead[k];
+            if x <= self.tip_x_m {
+                k += 1;
+            } else if x <= self.tip_x_m + self.max_jump_m {
+                self.tip_x_m = x;
+                k += 1;
+            } else {
+                break;
+            }
+        }
+        self.ahead.drain(..k);
+        self.t_s.push(t_s);
+        self.x_m.push(self.tip_x_m);
+    }
+
+    /// Broken bonds in the band that never joined the crack, plus those outside the band.
+    pub fn off_crack_total(&self) -> u32 {
+        self.off_crack + self.ahead.len() as u32
     }
 }
 

@@ -366,7 +366,7 @@ pub fn run_hammer(sc: &HammerScene) -> Result<HammerResult, CoreError> {
         hammer_momentum_change_n_s: sc.hammer_mass_kg * (last_v - sc.impact_velocity_m_s),
         reaction_impulse_n_s: reaction_impulse,
         broken_bonds: broken_pairs.len() as u32,
-        off_crack_broken: tracker.off_crack,
+        off_crack_broken: tracker.off_crack_total(),
         ledger: outcome.ledger,
         max_ledger_closure: outcome.max_closure,
         wall_s: started.elapsed().as_secs_f64(),

@@ -119,6 +119,7 @@ pub fn run_strip(scene: &Scene) -> Result<RunResult, CoreError> {
     let lig = x_end - lat.tip0_x_m;
     let (x_lo, x_hi, x_stop) = (lat.tip0_x_m + st.window_from * lig, lat.tip0_x_m + st.window_to * lig, lat.tip0_x_m + st.stop_at * lig);
     let mut tracker = TipTracker::new(lat.crack_y_m, st.band_rows * lat.row_pitch_m, lat.tip0_x_m);
+    tracker.max_jump_m = st.band_rows * lat.row_pitch_m;
     let mut broken_pairs: Vec<[u32; 2]> = Vec::new();
     let mut arrested = false;
     let cfg = StepConfig {
@@ -198,7 +199,7 @@ pub fn run_strip(scene: &Scene) -> Result<RunResult, CoreError> {
         t_end_s: outcome.steps as f64 * dt,
         broken_bonds: broken_pairs.len() as u32,
         branch_broken: tracker.off_line,
-        off_crack_broken: tracker.off_crack,
+        off_crack_broken: tracker.off_crack_total(),
         ledger: outcome.ledger,
         ledger_closure: outcome.closure,
         max_ledger_closure: outcome.max_closure,

@@ -94,7 +94,7 @@ pub struct SceneKeys {
     pub perturbation: f64,
     /// The realisation's seed when perturbation > 0.
     pub seed: u64,
-    /// Δt as a fraction of Δt_crit.
+    /// Δt as a fraction of Δt_crit (default per lattice: square 0.25, honeycomb 0.1).
     pub dt_fraction: Option<f64>,
     /// Δt in seconds.
     pub dt_s: Option<f64>,
@@ -162,6 +162,17 @@ pub struct BuiltScene {
 
 /// The paper's damping rate: λ = 3e-6 per step at Δt = 0.01 ns.
 pub const PAPER_RATE_PER_S: f64 = 3e5;
+
+/// The default Δt/Δt_crit per lattice, from the accuracy-cost study: the cheapest step whose
+/// error of v/c2 is under 1 %. Square grids: 0.25 (0.6 % on a running crack, against 2.6 % at
+/// 0.5). Honeycombs: 0.1 — at 0.5 short pre-cracks run through the strip that arrest at every
+/// finer step, so the coarse step changes the outcome, not just the digits.
+pub fn default_dt_fraction(kind: LatticeKind) -> f64 {
+    match kind {
+        LatticeKind::Square => 0.25,
+        LatticeKind::Honeycomb => 0.1,
+    }
+}
 
 impl SceneKeys {
     /// Parse TOML text; `path` names the file in errors.
@@ -314,7 +325,7 @@ impl SceneKeys {
                 }
                 TimeStep::Seconds(s)
             }
-            (None, None) => TimeStep::FractionOfCritical(0.5),
+            (None, None) => TimeStep::FractionOfCritical(default_dt_fraction(kind)),
         };
         let alpha = match &self.alpha {
             AlphaKey::Number(a) if a.is_finite() && *a > 0.0 => Alpha::Fixed(*a),
