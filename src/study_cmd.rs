@@ -12,6 +12,16 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
+/// The machine a study ran on, for manifests.
+fn machine() -> serde_json::Value {
+    serde_json::json!({
+        "os": std::env::consts::OS,
+        "arch": std::env::consts::ARCH,
+        "cores": std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+        "hostname": std::fs::read_to_string("/etc/hostname").unwrap_or_default().trim(),
+    })
+}
+
 fn unix_now() -> f64 {
     std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs_f64()).unwrap_or(0.0)
 }
@@ -136,12 +146,7 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
         "settings_hash": plan.settings_hash,
         "seed": study.seed,
         "realisation_seeds": records.iter().map(|r| (r.id.clone(), r.seed)).collect::<std::collections::BTreeMap<_, _>>(),
-        "machine": {
-            "os": std::env::consts::OS,
-            "arch": std::env::consts::ARCH,
-            "cores": std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
-            "hostname": std::fs::read_to_string("/etc/hostname").unwrap_or_default().trim(),
-        },
+        "machine": machine(),
         "start_unix_s": started,
         "end_unix_s": unix_now(),
         "counts": {
@@ -198,11 +203,7 @@ fn hammer(text: &str, p: &str, out: Option<PathBuf>, quick: bool) -> Result<u8, 
         "study_file": p,
         "quick": quick,
         "code_version": CODE_VERSION,
-        "machine": {
-            "os": std::env::consts::OS,
-            "arch": std::env::consts::ARCH,
-            "cores": std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
-        },
+        "machine": machine(),
         "start_unix_s": started,
         "end_unix_s": unix_now(),
         "history": h,
@@ -271,11 +272,7 @@ fn accuracy(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: bo
         "study": study,
         "study_file": p,
         "code_version": CODE_VERSION,
-        "machine": {
-            "os": std::env::consts::OS,
-            "arch": std::env::consts::ARCH,
-            "cores": std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
-        },
+        "machine": machine(),
         "start_unix_s": started,
         "end_unix_s": unix_now(),
         "rows": rows.len(),

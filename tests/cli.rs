@@ -204,3 +204,29 @@ fn run_json_has_the_documented_fields() {
     }
     assert!(v["static_residual"].as_f64().unwrap() <= 1e-10);
 }
+
+#[test]
+fn hammer_and_accuracy_quick_studies_write_their_outputs() {
+    let d = tmp("other-studies");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let h = d.join("hammer");
+    let o = brittle().arg("study").arg(root.join("studies/hammer.toml")).arg("--quick").arg("--out").arg(&h).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["crack-length.parquet", "crack-length.csv", "hammer.parquet", "hammer.csv", "crack-growth.svg", "crack.svg", "manifest.json"] {
+        assert!(h.join(f).is_file(), "hammer: {f} missing");
+    }
+    let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(h.join("manifest.json")).unwrap()).unwrap();
+    let r = &m["result"];
+    let (dp, imp) = (r["hammer_momentum_change_n_s"].as_f64().unwrap(), r["reaction_impulse_n_s"].as_f64().unwrap());
+    assert!((dp - imp).abs() <= 1e-12 * imp.abs(), "momentum {dp} vs impulse {imp}");
+    let a = d.join("accuracy");
+    let o = brittle().arg("study").arg(root.join("studies/accuracy-cost.toml")).arg("--quick").arg("--out").arg(&a).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["accuracy.parquet", "accuracy.csv", "accuracy-vs-cost.svg", "manifest.json"] {
+        assert!(a.join(f).is_file(), "accuracy: {f} missing");
+    }
+    let csv = std::fs::read_to_string(a.join("accuracy.csv")).unwrap();
+    for sweep in ["dt,", "dt-paper,", "grid,", "walls,", "ensemble,"] {
+        assert!(csv.lines().any(|l| l.starts_with(sweep)), "no {sweep} rows");
+    }
+}

@@ -15,8 +15,9 @@ pub enum TimeStep {
     Seconds(f64),
 }
 
-/// When a run's measurement is complete.
+/// When a run's measurement is complete. Scene files use it as their `[stop]` table.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct StopRules {
     /// Start of the velocity window, fraction of the initial ligament (0.3).
     pub window_from: f64,

@@ -229,6 +229,36 @@ impl AccuracyStudy {
                     r.observed_order = order;
                 }
             }
+            // The paper's Δt = 0.01 ns: its cost from the measured cost per step of the finest
+            // run (its static pre-load and Δt_crit estimate included, a slight over-estimate
+            // that vanishes at millions of steps), next to the error it would remove at the
+            // default step.
+            let fine = &rs[n - 1];
+            if fine.steps > 0 && fine.dt_s > 0.0 {
+                let per_step = fine.wall_s / fine.steps as f64;
+                let paper_dt = 1e-11;
+                let steps = (fine.t_end_s / paper_dt).ceil();
+                let default_f = crate::scene_file::default_dt_fraction(c.scene.kind(path).unwrap_or(LatticeKind::Square));
+                let at_default = rs.iter().find(|r| (r.parameter - default_f).abs() < 1e-12).and_then(|r| r.error);
+                rows.push(AccuracyRow {
+                    sweep: "dt-paper".into(),
+                    case: c.name.clone(),
+                    parameter: paper_dt * fine.parameter / fine.dt_s,
+                    v_over_c2: None,
+                    error: None,
+                    reference: fine.reference,
+                    wall_s: per_step * steps,
+                    steps: steps as u64,
+                    status: match at_default {
+                        Some(e) => format!("extrapolated; removes an error of {e:.2e} in v/c2 left at the default {default_f}"),
+                        None => "extrapolated".into(),
+                    },
+                    dt_s: paper_dt,
+                    t_end_s: fine.t_end_s,
+                    bonds: fine.bonds,
+                    observed_order: None,
+                });
+            }
             rows.extend(rs);
         }
         // grid and walls: against the finest.

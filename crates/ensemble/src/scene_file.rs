@@ -34,38 +34,6 @@ impl Default for MaterialKeys {
     }
 }
 
-/// Measurement window and stop rules (`[stop]`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct StopKeys {
-    /// Velocity window start, fraction of the ligament.
-    pub window_from: f64,
-    /// Velocity window end.
-    pub window_to: f64,
-    /// Stop line.
-    pub stop_at: f64,
-    /// No new break for this long means arrest, s (default 2·(2h)/c2).
-    pub arrest_window_s: Option<f64>,
-    /// Simulated time limit, s (default 40·w/c2).
-    pub max_time_s: Option<f64>,
-    /// Crack band half-width in spacings or cell rows.
-    pub band_rows: f64,
-}
-
-impl Default for StopKeys {
-    fn default() -> Self {
-        let d = StopRules::default();
-        StopKeys {
-            window_from: d.window_from,
-            window_to: d.window_to,
-            stop_at: d.stop_at,
-            arrest_window_s: None,
-            max_time_s: None,
-            band_rows: d.band_rows,
-        }
-    }
-}
-
 /// `alpha = 1e-3` or `alpha = "physical"`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
@@ -118,8 +86,8 @@ pub struct SceneKeys {
     pub ledger_bound: f64,
     /// Material and geometry.
     pub material: MaterialKeys,
-    /// Stop rules.
-    pub stop: StopKeys,
+    /// Stop rules (`[stop]`).
+    pub stop: StopRules,
 }
 
 impl Default for SceneKeys {
@@ -144,7 +112,7 @@ impl Default for SceneKeys {
             mass_rule: "cell".into(),
             ledger_bound: 1e-3,
             material: MaterialKeys::default(),
-            stop: StopKeys::default(),
+            stop: StopRules::default(),
         }
     }
 }
@@ -358,14 +326,7 @@ impl SceneKeys {
             alpha,
             time_step,
             damping_rate_per_s: self.damping_rate(path)?,
-            stop: StopRules {
-                window_from: st.window_from,
-                window_to: st.window_to,
-                stop_at: st.stop_at,
-                arrest_window_s: st.arrest_window_s,
-                max_time_s: st.max_time_s,
-                band_rows: st.band_rows,
-            },
+            stop: *st,
             ledger_bound: self.ledger_bound,
             keep_final_state: false,
         };
