@@ -48,8 +48,11 @@ pub struct AccuracyStudy {
     pub grid_a0_coarse_spacings: usize,
     /// Beams per wall of the wall sweep.
     pub wall_segments: Vec<u32>,
-    /// Honeycomb pre-crack (cells) of the wall and ensemble sweeps.
+    /// Honeycomb pre-crack (cells) of the wall sweep.
     pub honeycomb_cells: usize,
+    /// Honeycomb pre-crack (cells) of the ensemble sweep: a length where most grids propagate,
+    /// since only propagated runs have a velocity.
+    pub ensemble_cells: usize,
     /// Ensemble sizes.
     pub ensemble_sizes: Vec<u32>,
     /// Perturbation level of the ensemble sweep.
@@ -148,9 +151,9 @@ impl AccuracyStudy {
         }
         let n_max = self.ensemble_sizes.iter().copied().max().unwrap_or(0);
         for index in 0..n_max {
-            let k = SceneKeys { lattice: "honeycomb".into(), crack_cells: Some(self.honeycomb_cells), perturbation: self.ensemble_level, ..Default::default() };
+            let k = SceneKeys { lattice: "honeycomb".into(), crack_cells: Some(self.ensemble_cells), perturbation: self.ensemble_level, ..Default::default() };
             let key = RealisationKey { study_seed: self.seed, kind: LatticeKind::Honeycomb, level: self.ensemble_level, index };
-            jobs.push(("ensemble".into(), format!("perturbed honeycomb {}", self.ensemble_level), index as f64, k, Some(key)));
+            jobs.push(("ensemble".into(), format!("honeycomb {} cells at {}", self.ensemble_cells, self.ensemble_level), index as f64, k, Some(key)));
         }
         // Longest first: fine time steps and large grids.
         let cost = |j: &(String, String, f64, SceneKeys, Option<RealisationKey>)| match j.0.as_str() {

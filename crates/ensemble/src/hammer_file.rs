@@ -42,7 +42,7 @@ impl Default for HammerKeys {
             kind: "hammer".into(),
             description: String::new(),
             nx: d.nx,
-            dt_fraction: 0.25,
+            dt_fraction: 0.1,
             damping_rate_per_s: d.damping_rate_per_s,
             max_time_s: d.max_time_s,
             hammer_mass_kg: d.hammer_mass_kg,

@@ -62,7 +62,7 @@ pub struct SceneKeys {
     pub perturbation: f64,
     /// The realisation's seed when perturbation > 0.
     pub seed: u64,
-    /// Δt as a fraction of Δt_crit (default per lattice: square 0.25, honeycomb 0.1).
+    /// Δt as a fraction of Δt_crit (default per lattice: 0.1 for both, from the accuracy study).
     pub dt_fraction: Option<f64>,
     /// Δt in seconds.
     pub dt_s: Option<f64>,
@@ -132,12 +132,13 @@ pub struct BuiltScene {
 pub const PAPER_RATE_PER_S: f64 = 3e5;
 
 /// The default Δt/Δt_crit per lattice, from the accuracy-cost study: the cheapest step whose
-/// error of v/c2 is under 1 %. Square grids: 0.25 (0.6 % on a running crack, against 2.6 % at
-/// 0.5). Honeycombs: 0.1 — at 0.5 short pre-cracks run through the strip that arrest at every
-/// finer step, so the coarse step changes the outcome, not just the digits.
+/// error of v/c2 is under 1 % of v on every case measured. Square grids: 0.1 (at 0.25 a slow
+/// crack is still 5 % off and the break instant's quantization leaves 3 % on a fast one).
+/// Honeycombs: 0.1 — at 0.5 short pre-cracks run through the strip that arrest at every finer
+/// step, so the coarse step changes the outcome, not just the digits.
 pub fn default_dt_fraction(kind: LatticeKind) -> f64 {
     match kind {
-        LatticeKind::Square => 0.25,
+        LatticeKind::Square => 0.1,
         LatticeKind::Honeycomb => 0.1,
     }
 }

@@ -61,7 +61,7 @@ pub fn velocity_vs_energy_svg(rows: &[SummaryRow], material: &Material, title: &
             chart
                 .draw_series(pts.iter().map(|&(m, g, _)| Circle::new((m, g), 4, ShapeStyle::from(&color).filled())))
                 .map_err(|e| e.to_string())?
-                .label(format!("r̃Δ/l0 = {level}"))
+                .label(if pts.is_empty() { format!("r̃Δ/l0 = {level} (no run propagated)") } else { format!("r̃Δ/l0 = {level}") })
                 .legend(move |(x, y)| Circle::new((x + 10, y), 4, ShapeStyle::from(&color).filled()));
         }
         crate::plot::draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
