@@ -149,6 +149,15 @@ fn check(path: &Path) -> Result<u8, Failure> {
             s.wall_segments.len(),
             s.ensemble_sizes.iter().max().unwrap_or(&0)
         );
+    } else if study_cmd::kind_is(&text, "hammer") {
+        let k = brittle_ensemble::hammer_file::HammerKeys::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
+        println!(
+            "{p}: drop-hammer study — {} particles along the span ({} with --quick), Δt = {} Δt_crit, up to {:.0} µs",
+            k.nx,
+            k.quick_nx,
+            k.dt_fraction,
+            k.max_time_s * 1e6
+        );
     } else if is_study {
         let study = Study::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
         let plan = study.plan(&p).map_err(|e| Failure::input(e.to_string()))?;

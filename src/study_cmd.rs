@@ -117,6 +117,9 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
     let rows = summarise(records);
     let mut summary = summary_frame(&rows).map_err(|e| fail(e.to_string()))?;
     write_frame(dir, "summary", &mut summary).map_err(|e| fail(e.to_string()))?;
+    let tests = brittle_ensemble::aggregate::level_tests(records);
+    let mut tests = brittle_report::tables::level_tests_frame(&tests).map_err(|e| fail(e.to_string()))?;
+    write_frame(dir, "level-tests", &mut tests).map_err(|e| fail(e.to_string()))?;
     let m = &study.scene.material;
     let material = brittle_core::Material { e_pa: m.e_pa, nu: m.nu, rho_kg_m3: m.rho_kg_m3, kc_pa_sqrt_m: m.kc_pa_sqrt_m };
     let title = format!("{} ({} lattice)", study.name, study.scene.lattice);

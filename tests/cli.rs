@@ -59,9 +59,10 @@ fn threads_one_and_two_write_identical_tables() {
     assert!(o2.status.success(), "{}", String::from_utf8_lossy(&o2.stderr));
     assert_eq!(csv_without_wall(&a.join("runs.csv")), csv_without_wall(&b.join("runs.csv")));
     assert_eq!(std::fs::read(a.join("summary.csv")).unwrap(), std::fs::read(b.join("summary.csv")).unwrap());
+    assert_eq!(std::fs::read(a.join("level-tests.csv")).unwrap(), std::fs::read(b.join("level-tests.csv")).unwrap());
     let rows = csv_without_wall(&a.join("runs.csv")).len() - 1;
     assert_eq!(rows, 3 + 3 * 3, "level 0 once per crack, 3 realisations of the perturbed level");
-    for f in ["runs.parquet", "summary.parquet", "velocity-vs-energy.svg", "crack.svg", "manifest.json", "journal.jsonl"] {
+    for f in ["runs.parquet", "summary.parquet", "level-tests.parquet", "level-tests.csv", "velocity-vs-energy.svg", "crack.svg", "manifest.json", "journal.jsonl"] {
         assert!(a.join(f).is_file(), "{f} missing");
     }
 }

@@ -6,7 +6,7 @@ use crate::ledger::Ledger;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Status {
-    /// The crack ran through the velocity window; v is measured.
+    /// The crack ran through the velocity window; v is measured (or the diagnostic says why not).
     Propagated,
     /// The crack stopped before the end of the velocity window; v is empty.
     Arrested,
@@ -52,7 +52,7 @@ pub struct FinalState {
 pub struct RunResult {
     /// How the run ended.
     pub status: Status,
-    /// What went wrong, for unstable runs.
+    /// What went wrong (unstable runs), or why a propagated run has no velocity.
     pub diagnostic: Option<String>,
     /// Lattice family.
     pub lattice: String,

@@ -148,12 +148,19 @@ pub fn run_strip(scene: &Scene) -> Result<RunResult, CoreError> {
     let reached = tracker.tip_x_m >= x_hi;
     let status = if outcome.unstable.is_some() {
         Status::Unstable
-    } else if reached && fit.is_some() {
+    } else if reached {
         Status::Propagated
-    } else if arrested || !reached && outcome.stopped {
+    } else if arrested || outcome.stopped {
         Status::Arrested
     } else {
         Status::Timeout
+    };
+    // A crack can cross the window in jumps (damage ahead joining it): it propagated, but with
+    // fewer than three tip advances there is no velocity to fit, and the result says so.
+    let diagnostic = match (&outcome.unstable, status, fit) {
+        (Some(d), _, _) => Some(d.clone()),
+        (None, Status::Propagated, None) => Some("the tip crossed the velocity window in fewer than 3 advances: no velocity".into()),
+        _ => None,
     };
     let v = if status == Status::Propagated { fit.map(|f| f.v_m_s) } else { None };
     let run_distance = tracker.tip_x_m - lat.tip0_x_m;
@@ -169,7 +176,7 @@ pub fn run_strip(scene: &Scene) -> Result<RunResult, CoreError> {
     });
     Ok(RunResult {
         status,
-        diagnostic: outcome.unstable.clone(),
+        diagnostic,
         lattice: lat.kind.name().to_string(),
         particles: lat.particles(),
         bonds: lat.bonds(),

@@ -155,7 +155,12 @@ impl Study {
             }
         }
         runs.sort_by(|a, b| b.cost.total_cmp(&a.cost).then_with(|| a.id.cmp(&b.id)));
-        let fingerprint = serde_json::to_string(&(self.seed, &self.scene, &self.levels, &self.cracks, self.realisations)).unwrap_or_default();
+        // Everything that decides a run's result, defaults resolved: a journal written with
+        // other settings (or another default time step) is not resumed from.
+        let dt_default = crate::scene_file::default_dt_fraction(kind);
+        let version = crate::schedule::CODE_VERSION;
+        let fingerprint =
+            serde_json::to_string(&(self.seed, &self.scene, &self.levels, &self.cracks, self.realisations, dt_default, version)).unwrap_or_default();
         Ok(Plan { study: self.clone(), runs, settings_hash: format!("{:016x}", fnv1a(fingerprint.as_bytes())) })
     }
 

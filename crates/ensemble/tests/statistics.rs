@@ -1,7 +1,7 @@
 //! Aggregation against hand-computed values, and the perturbation generator's statistics.
 
 use brittle_core::{honeycomb_grid, square_grid, LatticeKind};
-use brittle_ensemble::aggregate::{ci95, mean_sd, welch_p};
+use brittle_ensemble::aggregate::{ci95, mean_sd, welch_p, welch_p_vs_exact};
 use brittle_ensemble::perturb::{perturb, RealisationKey};
 
 #[test]
@@ -19,8 +19,10 @@ fn aggregation_matches_hand_computed_values() {
     assert!((lo - (2.5 - half)).abs() < 1e-9 && (hi - (2.5 + half)).abs() < 1e-9, "{lo} {hi}");
     let p = welch_p(&a, &b).unwrap();
     assert!((p - 0.151_580_504_845_304).abs() < 1e-9, "welch p {p}");
-    let p1 = welch_p(&b, &[2.5]).unwrap();
+    let p1 = welch_p_vs_exact(&b, 2.5).unwrap();
     assert!((p1 - 0.148_220_146_212_128).abs() < 1e-9, "one-sample limit p {p1}");
+    // A sample of one has no variance: no test.
+    assert!(welch_p(&b, &[2.5]).is_none());
     assert!(ci95(&[1.0]).is_none());
 }
 

@@ -76,7 +76,7 @@ pub fn accuracy_vs_cost_svg(rows: &[AccuracyRow]) -> Result<String, String> {
                 .label(format!("{sweep}: {case}"))
                 .legend(move |(x, y)| Circle::new((x + 10, y), 4, ShapeStyle::from(&color).filled()));
         }
-        crate::plot::draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+        crate::plot::draw_legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(svg)

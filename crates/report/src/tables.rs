@@ -2,7 +2,7 @@
 
 use crate::atomic::with_temp;
 use crate::ReportError;
-use brittle_ensemble::aggregate::SummaryRow;
+use brittle_ensemble::aggregate::{LevelTest, SummaryRow};
 use brittle_ensemble::journal::RunRecord;
 use polars::prelude::*;
 use std::path::Path;
@@ -76,6 +76,21 @@ pub fn summary_frame(rows: &[SummaryRow]) -> PolarsResult<DataFrame> {
         opt("ci95_lo", o(&|r| r.ci95_lo)),
         opt("ci95_hi", o(&|r| r.ci95_hi)),
         opt("welch_p_vs_regular", o(&|r| r.welch_p_vs_regular)),
+    ])
+}
+
+/// The level-against-level tests as a frame.
+pub fn level_tests_frame(rows: &[LevelTest]) -> PolarsResult<DataFrame> {
+    let o = |f: &dyn Fn(&LevelTest) -> Option<f64>| rows.iter().map(f).collect::<Vec<Option<f64>>>();
+    DataFrame::new_infer_height(vec![
+        f64s("crack", rows.iter().map(|r| r.crack).collect()),
+        f64s("level_a", rows.iter().map(|r| r.level_a).collect()),
+        f64s("level_b", rows.iter().map(|r| r.level_b).collect()),
+        Column::new("n_a".into(), rows.iter().map(|r| r.n_a as u32).collect::<Vec<u32>>()),
+        Column::new("n_b".into(), rows.iter().map(|r| r.n_b as u32).collect::<Vec<u32>>()),
+        opt("mean_a", o(&|r| r.mean_a)),
+        opt("mean_b", o(&|r| r.mean_b)),
+        opt("welch_p", o(&|r| r.welch_p)),
     ])
 }
 
