@@ -98,20 +98,24 @@ fn two_sided_t(t: f64, df: f64) -> Option<f64> {
     Some(2.0 * (1.0 - dist.cdf(t.abs())))
 }
 
+/// The velocities v/c2 of one (level, crack length) in realisation order, so every statistic
+/// is independent of the order runs finished in.
+pub fn velocities(records: &[RunRecord], level: f64, crack: f64) -> Vec<f64> {
+    let mut v: Vec<(u32, f64)> = records
+        .iter()
+        .filter(|r| r.level == level && r.crack == crack)
+        .filter_map(|r| r.result.as_ref().and_then(|x| x.v_over_c2).map(|v| (r.realisation, v)))
+        .collect();
+    v.sort_by_key(|p| p.0);
+    v.into_iter().map(|p| p.1).collect()
+}
+
 /// Summarise records (any order) into rows sorted by (level, crack).
 pub fn summarise(records: &[RunRecord]) -> Vec<SummaryRow> {
     let mut groups: Vec<(f64, f64)> = records.iter().map(|r| (r.level, r.crack)).collect();
     groups.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
     groups.dedup();
-    let velocities = |level: f64, crack: f64| -> Vec<f64> {
-        let mut v: Vec<(u32, f64)> = records
-            .iter()
-            .filter(|r| r.level == level && r.crack == crack)
-            .filter_map(|r| r.result.as_ref().and_then(|x| x.v_over_c2).map(|v| (r.realisation, v)))
-            .collect();
-        v.sort_by_key(|p| p.0);
-        v.into_iter().map(|p| p.1).collect()
-    };
+    let velocities = |level: f64, crack: f64| velocities(records, level, crack);
     groups
         .iter()
         .map(|&(level, crack)| {
@@ -176,15 +180,7 @@ pub fn level_tests(records: &[RunRecord]) -> Vec<LevelTest> {
     let mut cracks: Vec<f64> = records.iter().map(|r| r.crack).collect();
     cracks.sort_by(f64::total_cmp);
     cracks.dedup();
-    let v = |level: f64, crack: f64| -> Vec<f64> {
-        let mut v: Vec<(u32, f64)> = records
-            .iter()
-            .filter(|r| r.level == level && r.crack == crack)
-            .filter_map(|r| r.result.as_ref().and_then(|x| x.v_over_c2).map(|v| (r.realisation, v)))
-            .collect();
-        v.sort_by_key(|p| p.0);
-        v.into_iter().map(|p| p.1).collect()
-    };
+    let v = |level: f64, crack: f64| velocities(records, level, crack);
     let mut out = Vec::new();
     for &c in &cracks {
         for (i, &a) in levels.iter().enumerate() {
