@@ -254,6 +254,8 @@ impl Lattice {
         let mut cb = grid.clamped_bottom.clone();
         let mut ct = grid.clamped_top.clone();
         let (mut bi, mut bj, mut bh) = (Vec::new(), Vec::new(), Vec::new());
+        // Every segment with its width, cut ones included: they still carry material.
+        let mut all_segments: Vec<(u32, u32, f64)> = Vec::with_capacity(grid.walls.len() * segments as usize);
         for w in &grid.walls {
             let (xi, yi, xj, yj) = (grid.x[w.i as usize], grid.y[w.i as usize], grid.x[w.j as usize], grid.y[w.j as usize]);
             let mut prev = w.i;
@@ -268,6 +270,7 @@ impl Lattice {
                     ct.push(false);
                     (x.len() - 1) as u32
                 };
+                all_segments.push((prev, next, w.width_m));
                 // A cut wall loses its middle segment, so the crack separates it once.
                 if !(w.cut && s == segments / 2) {
                     bi.push(prev);
@@ -291,11 +294,12 @@ impl Lattice {
             _ => {
                 // Eq. (6): each beam gives half its mass to each end. Cut beams still carry
                 // their material (the mass of the specimen does not change with the crack).
-                for_each_segment(grid, segments, &x, &y, |p, q, l, h| {
+                for &(p, q, h) in &all_segments {
+                    let l = (x[q as usize] - x[p as usize]).hypot(y[q as usize] - y[p as usize]);
                     let half = 0.5 * rho_kg_m3 * h * thickness_m * l;
                     mass[p as usize] += half;
                     mass[q as usize] += half;
-                });
+                }
             }
         }
         if let Some(p) = mass.iter().position(|&m| !(m > 0.0)) {
@@ -350,27 +354,6 @@ impl Lattice {
     /// Total mass, kg.
     pub fn total_mass_kg(&self) -> f64 {
         self.mass_kg.iter().sum()
-    }
-}
-
-/// Visit every segment of every wall (cut ones included) with its end particles, length and
-/// width. Interior particles were appended in wall order by [`Lattice::from_grid`], so their
-/// indices can be recomputed here.
-fn for_each_segment(grid: &Grid, segments: u32, x: &[f64], y: &[f64], mut f: impl FnMut(u32, u32, f64, f64)) {
-    let mut next_interior = grid.len() as u32;
-    for w in &grid.walls {
-        let mut prev = w.i;
-        for s in 0..segments {
-            let next = if s + 1 == segments {
-                w.j
-            } else {
-                next_interior += 1;
-                next_interior - 1
-            };
-            let l = (x[next as usize] - x[prev as usize]).hypot(y[next as usize] - y[prev as usize]);
-            f(prev, next, l, w.width_m);
-            prev = next;
-        }
     }
 }
 
