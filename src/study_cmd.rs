@@ -2,6 +2,7 @@
 //! write tables, plots, the crack picture and the manifest.
 
 use crate::{read, Failure};
+use brittle_core::Status;
 use brittle_ensemble::aggregate::summarise;
 use brittle_ensemble::journal::{Journal, RunRecord};
 use brittle_ensemble::schedule::{run_all, run_one, CODE_VERSION};
@@ -71,14 +72,14 @@ pub fn study(name: &str, out: Option<PathBuf>, threads: usize, fresh: bool, quic
     );
     bar.set_prefix(study.name.clone());
     bar.set_position(done.len() as u64);
-    let failures = std::sync::atomic::AtomicUsize::new(done.iter().filter(|r| r.status == "unstable" || r.status == "failed").count());
+    let failures = std::sync::atomic::AtomicUsize::new(done.iter().filter(|r| r.status.is_failure()).count());
     bar.set_message(format!("{} failed", failures.load(std::sync::atomic::Ordering::Relaxed)));
     let write_error = Mutex::new(None::<String>);
     let new = run_all(&plan, &todo, &p, threads, &|rec: &RunRecord| {
         if let Err(e) = journal.lock().map(|mut j| j.append(rec)).unwrap_or(Ok(())) {
             *write_error.lock().unwrap() = Some(e.to_string());
         }
-        if rec.status == "unstable" || rec.status == "failed" {
+        if rec.status.is_failure() {
             failures.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         }
         bar.set_message(format!("{} failed", failures.load(std::sync::atomic::Ordering::Relaxed)));
@@ -92,17 +93,19 @@ pub fn study(name: &str, out: Option<PathBuf>, threads: usize, fresh: bool, quic
     let mut records = done;
     records.extend(new);
     write_outputs(&dir, &plan, &records, &p, started)?;
-    let count = |s: &str| records.iter().filter(|r| r.status == s).count();
-    let bad = count("unstable") + count("failed");
+    let count = |s: Status| records.iter().filter(|r| r.status == s).count();
+    let bad = records.iter().filter(|r| r.status.is_failure()).count();
+    let branched = records.iter().filter(|r| r.result.as_ref().is_some_and(|x| x.branched)).count();
     println!(
-        "{}: {} runs ({} propagated, {} arrested, {} timeout, {} unstable, {} failed; {} from the journal) → {}",
+        "{}: {} runs ({} propagated, {} arrested, {} timeout, {} unstable, {} failed; {} branched; {} from the journal) → {}",
         study.name,
         records.len(),
-        count("propagated"),
-        count("arrested"),
-        count("timeout"),
-        count("unstable"),
-        count("failed"),
+        count(Status::Propagated),
+        count(Status::Arrested),
+        count(Status::Timeout),
+        count(Status::Unstable),
+        count(Status::Failed),
+        branched,
         records.len() - todo.len(),
         d
     );
@@ -127,8 +130,8 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
     write_atomic(&dir.join("velocity-vs-energy.svg"), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
     // The representative crack: a propagated run of the most perturbed level (lowest
     // realisation, shortest crack), or any run when none propagated.
-    let status_of = |id: &str| records.iter().find(|r| r.id == id).map(|r| r.status.as_str()).unwrap_or("");
-    let rank = |r: &&brittle_ensemble::study::PlannedRun| (status_of(&r.id) == "propagated", r.level, -(r.realisation as f64), -r.crack);
+    let status_of = |id: &str| records.iter().find(|r| r.id == id).map(|r| r.status);
+    let rank = |r: &&brittle_ensemble::study::PlannedRun| (status_of(&r.id) == Some(Status::Propagated), r.level, -(r.realisation as f64), -r.crack);
     let pick = plan.runs.iter().max_by(|a, b| {
         let (ka, kb) = (rank(a), rank(b));
         ka.0.cmp(&kb.0).then(ka.1.total_cmp(&kb.1)).then(ka.2.total_cmp(&kb.2)).then(ka.3.total_cmp(&kb.3))
@@ -141,7 +144,9 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
             write_atomic(&dir.join("crack.svg"), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
         }
     }
-    let count = |s: &str| records.iter().filter(|r| r.status == s).count();
+    let counts: serde_json::Map<String, serde_json::Value> = std::iter::once(("runs".to_string(), records.len().into()))
+        .chain(Status::ALL.iter().map(|&s| (s.name().to_string(), records.iter().filter(|r| r.status == s).count().into())))
+        .collect();
     let manifest = serde_json::json!({
         "study": study,
         "study_file": path,
@@ -152,14 +157,7 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
         "machine": machine(),
         "start_unix_s": started,
         "end_unix_s": unix_now(),
-        "counts": {
-            "runs": records.len(),
-            "propagated": count("propagated"),
-            "arrested": count("arrested"),
-            "timeout": count("timeout"),
-            "unstable": count("unstable"),
-            "failed": count("failed"),
-        },
+        "counts": counts,
     });
     write_atomic(&dir.join("manifest.json"), serde_json::to_string_pretty(&manifest).unwrap_or_default().as_bytes()).map_err(|e| fail(e.to_string()))?;
     Ok(())
@@ -228,7 +226,7 @@ fn hammer(text: &str, p: &str, out: Option<PathBuf>, quick: bool) -> Result<u8, 
         r.max_ledger_closure,
         dir.display()
     );
-    Ok(if r.status == "unstable" { 1 } else { 0 })
+    Ok(if r.status.is_failure() { 1 } else { 0 })
 }
 
 fn output_dir(out: Option<PathBuf>, name: &str) -> Result<PathBuf, Failure> {
@@ -281,7 +279,7 @@ fn accuracy(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: bo
         "rows": rows.len(),
     });
     write_atomic(&dir.join("manifest.json"), serde_json::to_string_pretty(&manifest).unwrap_or_default().as_bytes()).map_err(|e| fail(e.to_string()))?;
-    let failed = rows.iter().filter(|r| r.status.starts_with("failed") || r.status == "unstable").count();
+    let failed = rows.iter().filter(|r| r.status.is_some_and(Status::is_failure)).count();
     println!("{name}: {} rows, {failed} failed → {}", rows.len(), dir.display());
     Ok(if failed > 0 { 1 } else { 0 })
 }

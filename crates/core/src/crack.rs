@@ -1,6 +1,7 @@
-//! Crack measurement: the tip history from broken bonds, and the steady-state velocity.
+//! The straight-band tip (the first version's crack measurement, kept beside the cluster's
+//! front of [`crate::cluster`] for comparison), and the least-squares velocity fit both use.
 //!
-//! The tip is the largest x among reference midpoints of broken bonds within a band around the
+//! The band tip is the largest x among reference midpoints of broken bonds within a band around the
 //! crack line and connected to it: a break more than `max_jump_m` ahead of the tip (a bond
 //! snapped by a wave at the far edge, crushing under a load) is damage ahead of the crack, and
 //! joins the crack only when the tip reaches it. Bonds broken outside the band, or ahead and

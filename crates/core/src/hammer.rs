@@ -8,14 +8,14 @@
 //! midpoint lies at y ≤ a0, and the first intact one sits on the rounded tip.
 
 use crate::bond::{bond_psi, bond_strains};
-use crate::crack::TipTracker;
+use crate::cluster::{Break, CrackCluster, Join};
 use crate::dynamics::{simulate, Control, StepConfig};
 use crate::effects::{Effect, Effects};
 use crate::error::CoreError;
 use crate::lattice::{square::square_grid, Alpha, Lattice, MassRule};
 use crate::ledger::Ledger;
 use crate::material::Material;
-use crate::result::FinalState;
+use crate::result::{FinalState, Status};
 use crate::scene::TimeStep;
 use crate::stability::stability_limit;
 use crate::statics::solve_static_held;
@@ -87,8 +87,8 @@ impl Default for HammerScene {
 /// What the hammer run measured.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct HammerResult {
-    /// propagated (the crack crossed `stop_at`), arrested/timeout, or unstable.
-    pub status: String,
+    /// Propagated (the crack crossed `stop_at`), timeout, no initiation, or unstable.
+    pub status: Status,
     /// Diagnostic of an unstable run.
     pub diagnostic: Option<String>,
     /// Grid spacing d0, m.
@@ -127,8 +127,12 @@ pub struct HammerResult {
     pub reaction_impulse_n_s: f64,
     /// Bonds broken.
     pub broken_bonds: u32,
-    /// Bonds broken away from the crack (outside its band or ahead of its tip).
+    /// Bonds broken but not connected to the crack cluster.
     pub off_crack_broken: u32,
+    /// Bonds in the crack cluster.
+    pub crack_bonds: u32,
+    /// Largest horizontal distance of a crack bond from the notch line, m.
+    pub crack_x_extent_m: f64,
     /// Energy ledger.
     pub ledger: Ledger,
     /// Largest ledger closure.
@@ -295,11 +299,10 @@ pub fn run_hammer(sc: &HammerScene) -> Result<HammerResult, CoreError> {
         let near = anchors.iter().any(|&p| (lat.x[p] - xm).hypot(lat.y[p] - ym) < zone);
         s.bphi_crit[k] = if near { f64::INFINITY } else { psi0 * s.barea[k] * s.bl[k] };
     }
-    // Crack runs upwards along x = L/2: the tracker works in swapped coordinates.
-    let mut tracker = TipTracker::new(mid, 3.0 * d0, a0);
-    // The crack grows from the notch: a break more than 3 spacings ahead of the tip (such as
-    // crushing under the hammer) is damage, counted apart.
-    tracker.max_jump_m = 3.0 * d0;
+    // The crack runs upwards from the notch along x = L/2: the cluster's "along" is y. A
+    // crushed bond under the hammer joins only if the crack reaches its cells.
+    let seeds: Vec<(f64, f64)> = lat.precrack_midpoints.iter().map(|&(x, y)| (y, x - mid)).collect();
+    let mut cluster = CrackCluster::new(Join::Cells, lat.cells, &lat.precrack_cells, &seeds, a0);
     let mut effects: Vec<Box<dyn Effect>> = vec![Box::new(Rollers { particles: supports.clone() }), Box::new(Hammer::new(contact.clone(), sc.hammer_mass_kg, sc.impact_velocity_m_s))];
     let mut broken_pairs = Vec::new();
     let (mut t_s, mut crack_len, mut fy_sum_series) = (Vec::new(), Vec::new(), Vec::new());
@@ -317,7 +320,8 @@ pub fn run_hammer(sc: &HammerScene) -> Result<HammerResult, CoreError> {
     let outcome = simulate(&mut s, &cfg, &mut effects, &mut |info| {
         for &b in info.broken {
             let (i, j) = (lat.bi[b as usize] as usize, lat.bj[b as usize] as usize);
-            tracker.record(info.t_s, lat.y[i], lat.x[i], lat.y[j], lat.x[j]);
+            let (xm, ym) = (0.5 * (lat.x[i] + lat.x[j]), 0.5 * (lat.y[i] + lat.y[j]));
+            cluster.record(Break { t_s: info.t_s, along_m: ym, across_m: xm - mid, cells: lat.bond_cells[b as usize] });
             broken_pairs.push([i as u32, j as u32]);
         }
         // Independent bookkeeping of the reaction impulse from the forces of this step.
@@ -326,27 +330,27 @@ pub fn run_hammer(sc: &HammerScene) -> Result<HammerResult, CoreError> {
         last_v = info.system.vy[contact_ref[0]];
         if info.step % sc.sample_every == 0 {
             t_s.push(info.t_s);
-            crack_len.push(tracker.tip_x_m);
+            crack_len.push(cluster.front_m);
             fy_sum_series.push(f);
             hv.push(last_v);
         }
-        if tracker.tip_x_m >= stop_len {
+        if cluster.front_m >= stop_len {
             Control::Stop
         } else {
             Control::Continue
         }
     });
     let status = if outcome.unstable.is_some() {
-        "unstable"
-    } else if tracker.tip_x_m >= stop_len {
-        "propagated"
-    } else if tracker.t_s.is_empty() {
-        "no initiation"
+        Status::Unstable
+    } else if cluster.front_m >= stop_len {
+        Status::Propagated
+    } else if cluster.t_s.is_empty() {
+        Status::NoInitiation
     } else {
-        "timeout"
+        Status::Timeout
     };
     Ok(HammerResult {
-        status: status.into(),
+        status,
         diagnostic: outcome.unstable.clone(),
         spacing_m: d0,
         a0_m: a0,
@@ -356,9 +360,9 @@ pub fn run_hammer(sc: &HammerScene) -> Result<HammerResult, CoreError> {
         dt_s: dt,
         dt_crit_s: dt_crit,
         steps: outcome.steps,
-        initiation_s: tracker.t_s.first().copied(),
-        tip_t_s: tracker.t_s.clone(),
-        tip_len_m: tracker.x_m.clone(),
+        initiation_s: cluster.t_s.first().copied(),
+        tip_t_s: cluster.t_s.clone(),
+        tip_len_m: cluster.front_series_m.clone(),
         t_s,
         hammer_v_m_s: hv,
         reaction_n: fy_sum_series,
@@ -366,7 +370,9 @@ pub fn run_hammer(sc: &HammerScene) -> Result<HammerResult, CoreError> {
         hammer_momentum_change_n_s: sc.hammer_mass_kg * (last_v - sc.impact_velocity_m_s),
         reaction_impulse_n_s: reaction_impulse,
         broken_bonds: broken_pairs.len() as u32,
-        off_crack_broken: tracker.off_crack_total(),
+        off_crack_broken: cluster.off_crack(),
+        crack_bonds: cluster.members,
+        crack_x_extent_m: cluster.across_extent_m(),
         ledger: outcome.ledger,
         max_ledger_closure: outcome.max_closure,
         wall_s: started.elapsed().as_secs_f64(),

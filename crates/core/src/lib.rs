@@ -4,12 +4,13 @@
 //! geometrically nonlinear beams ([`bond`]); lattices are square or honeycomb grids
 //! ([`lattice`]); the pre-load is solved statically ([`statics`]); dynamics is semi-implicit
 //! Euler with a damping rate ([`integrator`], [`dynamics`]) at a step below the estimated
-//! stability limit ([`stability`]); the crack tip and velocity are measured from broken bonds
-//! ([`crack`]) and every run closes an energy ledger ([`ledger`]).
+//! stability limit ([`stability`]); the crack is the connected cluster of broken bonds
+//! ([`cluster`]), its front and velocity measured as it grows ([`measure`], [`crack`]) and every run closes an energy ledger ([`ledger`]).
 //!
 //! This crate does no I/O and starts no threads: parallelism is across runs, elsewhere.
 
 pub mod bond;
+pub mod cluster;
 pub mod crack;
 pub mod dynamics;
 pub mod effects;
@@ -19,6 +20,7 @@ pub mod integrator;
 pub mod lattice;
 pub mod ledger;
 pub mod material;
+pub mod measure;
 pub mod result;
 pub mod scene;
 pub mod stability;

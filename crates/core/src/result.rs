@@ -2,29 +2,51 @@
 
 use crate::ledger::Ledger;
 
-/// How a run ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
+/// How a run ended: one enum for every scene and every crate (core, ensemble, report, the
+/// command line); files and tables carry its lower-case name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Status {
-    /// The crack ran through the velocity window; v is measured (or the diagnostic says why not).
+    /// The crack front ran through the velocity window (branched or not); v is measured (or
+    /// the diagnostic says why not).
     Propagated,
-    /// The crack stopped before the end of the velocity window; v is empty.
+    /// The front stopped before the end of the velocity window; v is empty.
     Arrested,
-    /// The simulated time limit came first while the crack was still running.
+    /// The simulated time limit came first while the front was still advancing.
     Timeout,
     /// A non-finite value or a broken energy ledger; nothing is measured.
     Unstable,
+    /// The run could not be set up (the error says why); nothing is measured.
+    Failed,
+    /// An impact scene in which the crack never left the notch.
+    NoInitiation,
 }
 
 impl Status {
-    /// Lower-case name.
+    /// Every status, in table order.
+    pub const ALL: [Status; 6] = [Status::Propagated, Status::Arrested, Status::Timeout, Status::Unstable, Status::Failed, Status::NoInitiation];
+
+    /// Lower-case name used in files and tables.
     pub fn name(self) -> &'static str {
         match self {
             Status::Propagated => "propagated",
             Status::Arrested => "arrested",
             Status::Timeout => "timeout",
             Status::Unstable => "unstable",
+            Status::Failed => "failed",
+            Status::NoInitiation => "no_initiation",
         }
+    }
+
+    /// True for runs that went wrong (unstable or failed): the study exits 1.
+    pub fn is_failure(self) -> bool {
+        matches!(self, Status::Unstable | Status::Failed)
+    }
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -84,17 +106,36 @@ pub struct RunResult {
     pub psi_far: f64,
     /// Ψ0/Ψ_far.
     pub psi0_over_psi_far: f64,
-    /// Steady-state velocity, m/s (empty unless propagated).
+    /// Steady-state velocity of the crack front, m/s (empty unless propagated).
     pub v_m_s: Option<f64>,
     /// v/c2.
     pub v_over_c2: Option<f64>,
     /// R² of the velocity fit.
     pub fit_r2: Option<f64>,
-    /// Tip events in the fit.
+    /// Front advances in the fit.
     pub fit_points: usize,
-    /// Distance the tip ran, m.
+    /// Velocity of the straight-band tip over the same window (the first version's
+    /// measurement, kept for comparison), m/s; empty when the band tip did not cross it.
+    pub band_v_m_s: Option<f64>,
+    /// band_v/c2.
+    pub band_v_over_c2: Option<f64>,
+    /// Separate crack paths crossing the end of the velocity window.
+    pub branches: u32,
+    /// The most separate paths across any line the front passed.
+    pub max_branches: u32,
+    /// True when the crack split into two or more paths somewhere.
+    pub branched: bool,
+    /// Largest distance of a crack bond from the crack line, m.
+    pub crack_y_extent_m: f64,
+    /// Broken bonds in the crack cluster.
+    pub crack_bonds: u32,
+    /// The arrest window in force at the end, s (it grows with the crack's pace).
+    pub arrest_window_s: f64,
+    /// Slowest relaxation time of the damped lattice, s (what the arrest window's base waits for).
+    pub relaxation_time_s: f64,
+    /// Distance the front ran, m.
     pub run_distance_m: f64,
-    /// Mean speed from release to the last tip advance, m/s.
+    /// Mean speed from release to the last front advance, m/s.
     pub mean_speed_m_s: f64,
     /// Time step used, s.
     pub dt_s: f64,
@@ -110,9 +151,9 @@ pub struct RunResult {
     pub t_end_s: f64,
     /// Bonds broken in the dynamic phase.
     pub broken_bonds: u32,
-    /// Broken bonds within the band that do not cross the crack line (branching).
+    /// Crack bonds off the crack line (branches, side cracks).
     pub branch_broken: u32,
-    /// Broken bonds outside the band.
+    /// Broken bonds not connected to the crack (damage elsewhere).
     pub off_crack_broken: u32,
     /// Energy ledger at the end.
     pub ledger: Ledger,
@@ -126,10 +167,14 @@ pub struct RunResult {
     pub static_iterations: u32,
     /// Wall-clock seconds of the whole run.
     pub wall_s: f64,
-    /// Times of tip advances, s.
+    /// Times of front advances, s.
     pub tip_t_s: Vec<f64>,
-    /// Tip positions, m.
+    /// Front positions, m.
     pub tip_x_m: Vec<f64>,
+    /// Times of band-tip advances, s.
+    pub band_t_s: Vec<f64>,
+    /// Band-tip positions, m.
+    pub band_x_m: Vec<f64>,
     /// The final deformed state, when asked for.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub final_state: Option<FinalState>,

@@ -25,17 +25,23 @@ pub struct StopRules {
     pub window_to: f64,
     /// Stop once the tip has passed this fraction of the ligament (0.75).
     pub stop_at: f64,
-    /// A crack with no new broken bond for this long has stopped, s. `None`: 2·(2h)/c2.
+    /// Base of the arrest window, s: the front has stopped when it has not advanced for
+    /// max(this, 3 × its longest gap so far). `None`: the larger of 2·(2h)/c2 and three slowest
+    /// relaxation times of the damped lattice.
     pub arrest_window_s: Option<f64>,
-    /// Simulated time limit, s. `None`: 40·w/c2.
+    /// Simulated time limit, s. `None`: 100·w/c2.
     pub max_time_s: Option<f64>,
+    /// Join a broken bond to the crack when its midpoint is within this distance of a crack
+    /// bond's, m, instead of through shared cells (for comparison and scenes without cells).
+    #[serde(alias = "join_distance")]
+    pub join_distance_m: Option<f64>,
     /// Half-width of the crack band in spacings (square) or cell rows (honeycomb) (3).
     pub band_rows: f64,
 }
 
 impl Default for StopRules {
     fn default() -> Self {
-        StopRules { window_from: 0.3, window_to: 0.7, stop_at: 0.75, arrest_window_s: None, max_time_s: None, band_rows: 3.0 }
+        StopRules { window_from: 0.3, window_to: 0.7, stop_at: 0.75, arrest_window_s: None, max_time_s: None, join_distance_m: None, band_rows: 3.0 }
     }
 }
 
@@ -104,6 +110,9 @@ impl Scene {
             pos("max_time_s", v)?;
         }
         pos("band_rows", st.band_rows)?;
+        if let Some(v) = st.join_distance_m {
+            pos("join_distance", v)?;
+        }
         pos("ledger_bound", self.ledger_bound)?;
         Ok(())
     }

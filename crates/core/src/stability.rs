@@ -161,3 +161,124 @@ pub fn stability_limit(s: &System, max_steps: usize) -> StabilityLimit {
     let lam = lam.max(last);
     StabilityLimit { omega_max_sq: lam, dt_crit_s: 2.0 / lam.sqrt(), lanczos_steps: taken }
 }
+
+/// Smallest Ritz value of M⁻¹K (1/s²) over the span of `trials` (each 3 values per particle;
+/// prescribed dofs are ignored): an upper bound on ω_min², close to it when the trials span
+/// the shape of the lowest mode. Used for the slowest relaxation time of a damped lattice.
+pub fn lowest_ritz_omega_sq(s: &System, trials: &[Vec<f64>]) -> f64 {
+    let (map, n) = free_dof_map(s);
+    let m = trials.len();
+    if n == 0 || m == 0 {
+        return f64::INFINITY;
+    }
+    let k = Csr::from_triplets(n, tangent_triplets(s, &map));
+    let free: Vec<Vec<f64>> = trials
+        .iter()
+        .map(|t| {
+            let mut v = vec![0.0; n];
+            for (d, &f) in map.iter().enumerate() {
+                if f != u32::MAX {
+                    v[f as usize] = t[d];
+                }
+            }
+            v
+        })
+        .collect();
+    let mut mass = vec![0.0; n];
+    for (d, &f) in map.iter().enumerate() {
+        if f != u32::MAX {
+            mass[f as usize] = if d % 3 == 2 { s.inertia[d / 3] } else { s.mass[d / 3] };
+        }
+    }
+    let kv: Vec<Vec<f64>> = free
+        .iter()
+        .map(|v| {
+            let mut w = vec![0.0; n];
+            k.mul(v, &mut w);
+            w
+        })
+        .collect();
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let mut kr = vec![vec![0.0; m]; m];
+    let mut mr = vec![vec![0.0; m]; m];
+    for a in 0..m {
+        for b in 0..m {
+            kr[a][b] = dot(&free[a], &kv[b]);
+            mr[a][b] = free[a].iter().zip(&free[b]).zip(&mass).map(|((x, y), w)| x * y * w).sum();
+        }
+    }
+    smallest_generalized_eigenvalue(kr, mr)
+}
+
+/// Smallest λ of K v = λ M v for a small symmetric K and positive definite M: Cholesky of M,
+/// then cyclic Jacobi rotations on L⁻¹ K L⁻ᵀ.
+fn smallest_generalized_eigenvalue(k: Vec<Vec<f64>>, m: Vec<Vec<f64>>) -> f64 {
+    let n = k.len();
+    let mut l = vec![vec![0.0; n]; n];
+    for i in 0..n {
+        for j in 0..=i {
+            let s: f64 = (0..j).map(|p| l[i][p] * l[j][p]).sum();
+            if i == j {
+                let d = m[i][i] - s;
+                if !(d > 0.0) {
+                    return f64::INFINITY;
+                }
+                l[i][i] = d.sqrt();
+            } else {
+                l[i][j] = (m[i][j] - s) / l[j][j];
+            }
+        }
+    }
+    // A = L⁻¹ K L⁻ᵀ by forward substitution on columns, then on rows.
+    let solve_lower = |b: &[f64]| {
+        let mut x = vec![0.0; n];
+        for i in 0..n {
+            x[i] = (b[i] - (0..i).map(|p| l[i][p] * x[p]).sum::<f64>()) / l[i][i];
+        }
+        x
+    };
+    let y: Vec<Vec<f64>> = (0..n).map(|c| solve_lower(&(0..n).map(|r| k[r][c]).collect::<Vec<_>>())).collect(); // y[c] = L⁻¹ K[:, c]
+    let mut a: Vec<Vec<f64>> = (0..n).map(|r| solve_lower(&(0..n).map(|c| y[c][r]).collect::<Vec<_>>())).collect();
+    for _sweep in 0..50 {
+        let off: f64 = (0..n).flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j))).map(|(i, j)| a[i][j] * a[i][j]).sum();
+        if off <= 1e-30 * (0..n).map(|i| a[i][i] * a[i][i]).sum::<f64>() {
+            break;
+        }
+        for p in 0..n {
+            for q in p + 1..n {
+                if a[p][q] == 0.0 {
+                    continue;
+                }
+                let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let (c, s) = (1.0 / (t * t + 1.0).sqrt(), t / (t * t + 1.0).sqrt());
+                for r in 0..n {
+                    let (arp, arq) = (a[r][p], a[r][q]);
+                    a[r][p] = c * arp - s * arq;
+                    a[r][q] = s * arp + c * arq;
+                }
+                for r in 0..n {
+                    let (apr, aqr) = (a[p][r], a[q][r]);
+                    a[p][r] = c * apr - s * aqr;
+                    a[q][r] = s * apr + c * aqr;
+                }
+            }
+        }
+    }
+    (0..n).map(|i| a[i][i]).fold(f64::INFINITY, f64::min)
+}
+
+/// Slowest decay time, s, of a mode of frequency ω (ω² = `omega_sq`) under mass-proportional
+/// damping at `rate_per_s`: u'' + r·u' + ω²·u = 0 decays as exp(−t/τ) with
+/// 1/τ = r/2 − √(r²/4 − ω²) when overdamped (r > 2ω) and r/2 otherwise. Infinite when undamped.
+pub fn relaxation_time_s(omega_sq: f64, rate_per_s: f64) -> f64 {
+    if !(rate_per_s > 0.0) {
+        return f64::INFINITY;
+    }
+    let half = 0.5 * rate_per_s;
+    let disc = half * half - omega_sq;
+    // r/2 − √(r²/4 − ω²) = ω² / (r/2 + √(r²/4 − ω²)), without cancellation.
+    let decay = if disc > 0.0 { omega_sq / (half + disc.sqrt()) } else { half };
+    1.0 / decay
+}

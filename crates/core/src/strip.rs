@@ -3,15 +3,15 @@
 //! still until the crack has crossed the measurement window or stopped.
 
 use crate::bond::{bond_strains, bond_psi};
-use crate::crack::{fit_velocity, TipTracker};
-use crate::dynamics::{simulate, Control, StepConfig};
+use crate::dynamics::{simulate, StepConfig};
 use crate::effects::Effects;
 use crate::error::CoreError;
 use crate::integrator::lambda_for;
 use crate::lattice::{Grid, Lattice};
 use crate::result::{FinalState, RunResult, Status};
 use crate::scene::{Scene, TimeStep};
-use crate::stability::stability_limit;
+use crate::measure::StripMeasure;
+use crate::stability::{lowest_ritz_omega_sq, relaxation_time_s, stability_limit};
 use crate::statics::solve_static;
 use crate::system::System;
 
@@ -21,6 +21,26 @@ pub const STATIC_TOL: f64 = 1e-10;
 pub const PSI0_MARGIN: f64 = 1e-9;
 /// Lanczos steps for Δt_crit.
 pub const LANCZOS_STEPS: usize = 300;
+/// Default simulated time limit in transits of the width at c2: long enough for a slow crack
+/// (v ≈ 0.015·c2) to cross the measurement window.
+pub const MAX_TIME_TRANSITS: f64 = 100.0;
+
+/// Trial shapes for the strip's slowest mode between its clamped edges: u_x = sin(πη),
+/// u_y = sin(πη) and φ = cos(πη), η = (y − y_min)/2h.
+fn strip_trials(lat: &Lattice) -> Vec<Vec<f64>> {
+    let ymin = lat.y.iter().cloned().fold(f64::INFINITY, f64::min);
+    let n = lat.particles();
+    (0..3)
+        .map(|c| {
+            let mut v = vec![0.0; 3 * n];
+            for p in 0..n {
+                let a = std::f64::consts::PI * (lat.y[p] - ymin) / lat.height_m;
+                v[3 * p + c] = if c == 2 { a.cos() } else { a.sin() };
+            }
+            v
+        })
+        .collect()
+}
 
 /// Clamp the top and bottom rows at ±v0 (u_x = 0, φ = 0) and start every other particle on the
 /// uniform stretch, which is the exact answer without the crack.
@@ -111,60 +131,40 @@ pub fn run_strip(scene: &Scene) -> Result<RunResult, CoreError> {
     }
 
     let c2 = m.c2_m_s();
-    let st = scene.stop;
-    let arrest_window = st.arrest_window_s.unwrap_or(2.0 * lat.height_m / c2);
-    let max_time = st.max_time_s.unwrap_or(40.0 * lat.width_m / c2);
-    let max_steps = (max_time / dt).ceil() as u64;
-    let x_end = lat.x.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    let lig = x_end - lat.tip0_x_m;
-    let (x_lo, x_hi, x_stop) = (lat.tip0_x_m + st.window_from * lig, lat.tip0_x_m + st.window_to * lig, lat.tip0_x_m + st.stop_at * lig);
-    let mut tracker = TipTracker::new(lat.crack_y_m, st.band_rows * lat.row_pitch_m, lat.tip0_x_m);
-    tracker.max_jump_m = st.band_rows * lat.row_pitch_m;
+    let relaxation = relaxation_time_s(lowest_ritz_omega_sq(&s, &strip_trials(&lat)), scene.damping_rate_per_s);
+    let mut measure = StripMeasure::new(scene, &lat, c2, relaxation);
+    let max_time = scene.stop.max_time_s.unwrap_or(MAX_TIME_TRANSITS * lat.width_m / c2);
     let mut broken_pairs: Vec<[u32; 2]> = Vec::new();
-    let mut arrested = false;
     let cfg = StepConfig {
         dt_s: dt,
         effects: Effects { fracture: true, damping_rate_per_s: scene.damping_rate_per_s },
-        max_steps,
+        max_steps: (max_time / dt).ceil() as u64,
         ledger_bound: scene.ledger_bound,
     };
     let outcome = simulate(&mut s, &cfg, &mut [], &mut |info| {
         for &b in info.broken {
             let (i, j) = (lat.bi[b as usize] as usize, lat.bj[b as usize] as usize);
-            tracker.record(info.t_s, lat.x[i], lat.y[i], lat.x[j], lat.y[j]);
+            measure.record(info.t_s, b as usize);
             broken_pairs.push([i as u32, j as u32]);
         }
-        if tracker.tip_x_m >= x_stop {
-            return Control::Stop;
-        }
-        if info.t_s - tracker.last_break_s > arrest_window {
-            arrested = true;
-            return Control::Stop;
-        }
-        Control::Continue
+        measure.control(info.t_s)
     });
-
-    let fit = fit_velocity(&tracker.t_s, &tracker.x_m, x_lo, x_hi);
-    let reached = tracker.tip_x_m >= x_hi;
-    let status = if outcome.unstable.is_some() {
-        Status::Unstable
-    } else if reached {
-        Status::Propagated
-    } else if arrested || outcome.stopped {
-        Status::Arrested
-    } else {
-        Status::Timeout
-    };
+    let m_out = measure.finish(outcome.unstable.is_some());
+    let status = m_out.status;
+    let fit = m_out.fit;
     // A crack can cross the window in jumps (damage ahead joining it): it propagated, but with
-    // fewer than three tip advances there is no velocity to fit, and the result says so.
+    // fewer than three front advances there is no velocity to fit, and the result says so.
     let diagnostic = match (&outcome.unstable, status, fit) {
         (Some(d), _, _) => Some(d.clone()),
-        (None, Status::Propagated, None) => Some("the tip crossed the velocity window in fewer than 3 advances: no velocity".into()),
+        (None, Status::Propagated, None) => Some("the front crossed the velocity window in fewer than 3 advances: no velocity".into()),
         _ => None,
     };
     let v = if status == Status::Propagated { fit.map(|f| f.v_m_s) } else { None };
-    let run_distance = tracker.tip_x_m - lat.tip0_x_m;
-    let last_t = tracker.t_s.last().copied().unwrap_or(0.0);
+    let band_v = if status == Status::Propagated { m_out.band_fit.map(|f| f.v_m_s) } else { None };
+    let cluster = &measure.cluster;
+    let tracker = &measure.band;
+    let run_distance = cluster.front_m - lat.tip0_x_m;
+    let last_t = cluster.t_s.last().copied().unwrap_or(0.0);
     let final_state = scene.keep_final_state.then(|| FinalState {
         x_m: lat.x.clone(),
         y_m: lat.y.clone(),
@@ -196,6 +196,15 @@ pub fn run_strip(scene: &Scene) -> Result<RunResult, CoreError> {
         v_over_c2: v.map(|v| v / c2),
         fit_r2: if status == Status::Propagated { fit.map(|f| f.r2) } else { None },
         fit_points: fit.map(|f| f.points).unwrap_or(0),
+        band_v_m_s: band_v,
+        band_v_over_c2: band_v.map(|v| v / c2),
+        branches: m_out.branches,
+        max_branches: m_out.max_branches,
+        branched: m_out.max_branches >= 2,
+        crack_y_extent_m: cluster.across_extent_m(),
+        crack_bonds: cluster.members,
+        arrest_window_s: measure.watch.window_s(),
+        relaxation_time_s: relaxation,
         run_distance_m: run_distance,
         mean_speed_m_s: if last_t > 0.0 { run_distance / last_t } else { 0.0 },
         dt_s: dt,
@@ -205,16 +214,18 @@ pub fn run_strip(scene: &Scene) -> Result<RunResult, CoreError> {
         steps: outcome.steps,
         t_end_s: outcome.steps as f64 * dt,
         broken_bonds: broken_pairs.len() as u32,
-        branch_broken: tracker.off_line,
-        off_crack_broken: tracker.off_crack_total(),
+        branch_broken: cluster.off_line(0.5 * lat.row_pitch_m),
+        off_crack_broken: cluster.off_crack(),
         ledger: outcome.ledger,
         ledger_closure: outcome.closure,
         max_ledger_closure: outcome.max_closure,
         static_residual: stat.residual,
         static_iterations: stat.iterations,
         wall_s: started.elapsed().as_secs_f64(),
-        tip_t_s: tracker.t_s.clone(),
-        tip_x_m: tracker.x_m.clone(),
+        tip_t_s: cluster.t_s.clone(),
+        tip_x_m: cluster.front_series_m.clone(),
+        band_t_s: tracker.t_s.clone(),
+        band_x_m: tracker.x_m.clone(),
         final_state,
     })
 }

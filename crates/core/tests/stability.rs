@@ -228,6 +228,10 @@ fn stability_elastica_cantilever_bent_beyond_90_degrees() {
         tip0_x_m: 0.0,
         a0_m: 0.0,
         row_pitch_m: l,
+        bond_cells: vec![[brittle_core::cluster::NO_CELL; 2]; n - 1],
+        cells: 0,
+        precrack_cells: vec![],
+        precrack_midpoints: vec![],
     };
     let mut s = system(&lat);
     s.prescribe(0);

@@ -9,6 +9,7 @@
 //! 3. Honeycomb walls split into 1, 2, 4 beams.
 //! 4. Ensemble size: the 95 % CI half-width of mean v/c2 of a perturbed honeycomb against N.
 
+use brittle_core::Status;
 use crate::aggregate::ci95;
 use crate::perturb::RealisationKey;
 use crate::scene_file::{toml_error, SceneKeys};
@@ -78,8 +79,10 @@ pub struct AccuracyRow {
     pub wall_s: f64,
     /// Steps (summed over the ensemble).
     pub steps: u64,
-    /// Status of the run (ensemble: how many propagated).
-    pub status: String,
+    /// How the row's run ended (empty for rows that summarise several runs or extrapolate).
+    pub status: Option<Status>,
+    /// What the row is: the failure, the extrapolation, how many of an ensemble propagated.
+    pub note: String,
     /// Δt used, s (first run of the row).
     pub dt_s: f64,
     /// Simulated time, s.
@@ -189,7 +192,8 @@ impl AccuracyStudy {
                     reference: None,
                     wall_s: r.wall_s,
                     steps: r.steps,
-                    status: r.status.name().to_string(),
+                    status: Some(r.status),
+                    note: String::new(),
                     dt_s: r.dt_s,
                     t_end_s: r.t_end_s,
                     bonds: r.bonds,
@@ -204,7 +208,8 @@ impl AccuracyStudy {
                     reference: None,
                     wall_s: 0.0,
                     steps: 0,
-                    status: format!("failed: {e}"),
+                    status: Some(Status::Failed),
+                    note: e.to_string(),
                     dt_s: 0.0,
                     t_end_s: 0.0,
                     bonds: 0,
@@ -252,7 +257,8 @@ impl AccuracyStudy {
                     reference: fine.reference,
                     wall_s: per_step * steps,
                     steps: steps as u64,
-                    status: match at_default {
+                    status: None,
+                    note: match at_default {
                         Some(e) => format!("extrapolated; removes an error of {e:.2e} in v/c2 left at the default {default_f}"),
                         None => "extrapolated".into(),
                     },
@@ -293,7 +299,8 @@ impl AccuracyStudy {
                 reference: None,
                 wall_s: part.iter().map(|r| r.wall_s).sum(),
                 steps: part.iter().map(|r| r.steps).sum(),
-                status: format!("{} of {} propagated", v.len(), part.len()),
+                status: None,
+                note: format!("{} of {} propagated", v.len(), part.len()),
                 dt_s: part.first().map(|r| r.dt_s).unwrap_or(0.0),
                 t_end_s: part.iter().map(|r| r.t_end_s).sum(),
                 bonds: part.first().map(|r| r.bonds).unwrap_or(0),

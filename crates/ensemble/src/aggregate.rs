@@ -1,14 +1,19 @@
-//! Statistics over realisations: per (level, crack length) the count, mean and standard
-//! deviation of v/c2 over propagated runs, the 95 % Student-t confidence interval, and Welch's
-//! t-test of each level against the regular grid (level 0).
+//! Statistics over realisations: per (level, crack length) every run counted by status, the
+//! propagated and branched fractions (Wilson 95 % interval), the mean and standard deviation of
+//! v/c2 over propagated runs with its 95 % Student-t confidence interval, and tests against the
+//! regular grid (level 0) and between levels: Welch on the velocities, Fisher's exact test on
+//! the propagated counts, both Holm-adjusted over each table's family.
 //!
 //! Only propagated runs have a velocity; arrested, timed-out, unstable and failed runs are
-//! counted in their own columns and never averaged in. The regular grid is one deterministic
+//! counted in their own columns and never averaged in: whether a crack runs at all is compared
+//! by Fisher's test instead. The regular grid is one deterministic
 //! run per crack length (its variance is zero), where Welch's test becomes its limit, the
 //! one-sample t-test of the perturbed mean against the regular value. A perturbed level with a
 //! single velocity has no variance estimate and gets no p-value.
 
 use crate::journal::RunRecord;
+use crate::stats::{fisher_exact, holm, wilson95};
+use brittle_core::Status;
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF, StudentsT};
 
@@ -25,15 +30,27 @@ pub struct SummaryRow {
     pub runs: usize,
     /// Runs with a velocity.
     pub n: usize,
+    /// Propagated runs (with or without a velocity).
+    pub propagated: usize,
     /// Arrested runs.
     pub arrested: usize,
     /// Timed-out runs.
     pub timeout: usize,
-    /// Unstable or failed runs.
+    /// Unstable runs.
     pub unstable: usize,
+    /// Runs that failed to set up.
+    pub failed: usize,
+    /// Propagated / runs.
+    pub propagated_fraction: Option<f64>,
+    /// Wilson 95 % interval of the propagated fraction, lower end.
+    pub propagated_ci95_lo: Option<f64>,
+    /// Upper end.
+    pub propagated_ci95_hi: Option<f64>,
+    /// Runs whose crack branched / runs.
+    pub branched_fraction: Option<f64>,
     /// Mean v/c2.
     pub mean_v_over_c2: Option<f64>,
-    /// Sample standard deviation of v/c2.
+    /// Sample standard deviation of v/c2 (empty for a single velocity).
     pub sd_v_over_c2: Option<f64>,
     /// Lower end of the 95 % confidence interval of the mean.
     pub ci95_lo: Option<f64>,
@@ -41,14 +58,25 @@ pub struct SummaryRow {
     pub ci95_hi: Option<f64>,
     /// Welch p-value of the difference from level 0 at this crack length.
     pub welch_p_vs_regular: Option<f64>,
+    /// Holm-adjusted over the table's Welch tests.
+    pub welch_p_vs_regular_holm: Option<f64>,
+    /// Fisher exact p-value of the propagated fraction against level 0's.
+    pub fisher_p_vs_regular: Option<f64>,
+    /// Holm-adjusted over the table's Fisher tests.
+    pub fisher_p_vs_regular_holm: Option<f64>,
 }
 
-/// Mean and sample standard deviation.
+/// Mean and sample standard deviation (0 for one value: use [`sd`] where that must be empty).
 pub fn mean_sd(x: &[f64]) -> (f64, f64) {
     let n = x.len() as f64;
     let m = x.iter().sum::<f64>() / n;
     let var = if x.len() > 1 { x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
     (m, var.sqrt())
+}
+
+/// Sample standard deviation; `None` below two values.
+pub fn sd(x: &[f64]) -> Option<f64> {
+    (x.len() >= 2).then(|| mean_sd(x).1)
 }
 
 /// 95 % Student-t confidence interval of the mean.
@@ -110,19 +138,33 @@ pub fn velocities(records: &[RunRecord], level: f64, crack: f64) -> Vec<f64> {
     v.into_iter().map(|p| p.1).collect()
 }
 
+/// Counts of one (level, crack length): (runs, propagated, branched) and per status.
+fn counts(records: &[RunRecord], level: f64, crack: f64) -> (usize, usize, usize, impl Fn(Status) -> usize + '_) {
+    let rs: Vec<&RunRecord> = records.iter().filter(|r| r.level == level && r.crack == crack).collect();
+    let branched = rs.iter().filter(|r| r.result.as_ref().is_some_and(|x| x.branched)).count();
+    let propagated = rs.iter().filter(|r| r.status == Status::Propagated).count();
+    let n = rs.len();
+    (n, propagated, branched, move |s: Status| rs.iter().filter(|r| r.status == s).count())
+}
+
+/// Fisher's exact test of two (propagated, runs) counts.
+fn fisher_counts(a: (usize, usize), b: (usize, usize)) -> Option<f64> {
+    let (pa, na, pb, nb) = (a.0 as u64, a.1 as u64, b.0 as u64, b.1 as u64);
+    fisher_exact(pa, na - pa, pb, nb - pb)
+}
+
 /// Summarise records (any order) into rows sorted by (level, crack).
 pub fn summarise(records: &[RunRecord]) -> Vec<SummaryRow> {
     let mut groups: Vec<(f64, f64)> = records.iter().map(|r| (r.level, r.crack)).collect();
     groups.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
     groups.dedup();
     let velocities = |level: f64, crack: f64| velocities(records, level, crack);
-    groups
+    let mut rows: Vec<SummaryRow> = groups
         .iter()
         .map(|&(level, crack)| {
-            let rs: Vec<&RunRecord> = records.iter().filter(|r| r.level == level && r.crack == crack).collect();
+            let (runs, propagated, branched, count) = counts(records, level, crack);
             let v = velocities(level, crack);
-            let count = |s: &str| rs.iter().filter(|r| r.status == s).count();
-            let (mean, sd) = if v.is_empty() { (None, None) } else { let (m, s) = mean_sd(&v); (Some(m), Some(s)) };
+            let mean = (!v.is_empty()).then(|| mean_sd(&v).0);
             let ci = ci95(&v);
             // The regular grid is one deterministic run: an exact value, not a sample.
             let regular = velocities(0.0, crack);
@@ -131,23 +173,47 @@ pub fn summarise(records: &[RunRecord]) -> Vec<SummaryRow> {
                 [exact] => welch_p_vs_exact(&v, *exact),
                 sample => welch_p(&v, sample),
             };
+            let (reg_runs, reg_prop, _, _) = counts(records, 0.0, crack);
+            let fisher = if level == 0.0 || reg_runs == 0 { None } else { fisher_counts((propagated, runs), (reg_prop, reg_runs)) };
+            let wilson = wilson95(propagated, runs);
+            let frac = |k: usize| (runs > 0).then(|| k as f64 / runs as f64);
             SummaryRow {
                 level,
                 crack,
-                gamma_f_over_gamma_0: rs.iter().find_map(|r| r.result.as_ref().map(|x| x.gamma_f_over_gamma_0)).unwrap_or(f64::NAN),
-                runs: rs.len(),
+                gamma_f_over_gamma_0: records
+                    .iter()
+                    .filter(|r| r.level == level && r.crack == crack)
+                    .find_map(|r| r.result.as_ref().map(|x| x.gamma_f_over_gamma_0))
+                    .unwrap_or(f64::NAN),
+                runs,
                 n: v.len(),
-                arrested: count("arrested"),
-                timeout: count("timeout"),
-                unstable: count("unstable") + count("failed"),
+                propagated,
+                arrested: count(Status::Arrested),
+                timeout: count(Status::Timeout),
+                unstable: count(Status::Unstable),
+                failed: count(Status::Failed),
+                propagated_fraction: frac(propagated),
+                propagated_ci95_lo: wilson.map(|w| w.0),
+                propagated_ci95_hi: wilson.map(|w| w.1),
+                branched_fraction: frac(branched),
                 mean_v_over_c2: mean,
-                sd_v_over_c2: sd,
+                sd_v_over_c2: sd(&v),
                 ci95_lo: ci.map(|c| c.0),
                 ci95_hi: ci.map(|c| c.1),
                 welch_p_vs_regular: p,
+                welch_p_vs_regular_holm: None,
+                fisher_p_vs_regular: fisher,
+                fisher_p_vs_regular_holm: None,
             }
         })
-        .collect()
+        .collect();
+    let w = holm(&rows.iter().map(|r| r.welch_p_vs_regular).collect::<Vec<_>>());
+    let f = holm(&rows.iter().map(|r| r.fisher_p_vs_regular).collect::<Vec<_>>());
+    for (k, r) in rows.iter_mut().enumerate() {
+        r.welch_p_vs_regular_holm = w[k];
+        r.fisher_p_vs_regular_holm = f[k];
+    }
+    rows
 }
 
 /// One level-against-level comparison at one crack length.
@@ -159,6 +225,14 @@ pub struct LevelTest {
     pub level_a: f64,
     /// The higher level.
     pub level_b: f64,
+    /// Runs at level a.
+    pub runs_a: usize,
+    /// Runs at level b.
+    pub runs_b: usize,
+    /// Propagated runs at level a.
+    pub propagated_a: usize,
+    /// Propagated runs at level b.
+    pub propagated_b: usize,
     /// Velocities at level a.
     pub n_a: usize,
     /// Velocities at level b.
@@ -169,6 +243,12 @@ pub struct LevelTest {
     pub mean_b: Option<f64>,
     /// Welch p-value of mean_a ≠ mean_b.
     pub welch_p: Option<f64>,
+    /// Holm-adjusted over the table's Welch tests.
+    pub welch_p_holm: Option<f64>,
+    /// Fisher exact p-value of propagated_a/runs_a ≠ propagated_b/runs_b.
+    pub fisher_p: Option<f64>,
+    /// Holm-adjusted over the table's Fisher tests.
+    pub fisher_p_holm: Option<f64>,
 }
 
 /// Welch tests of every pair of levels at every crack length, sorted by (crack, a, b); against
@@ -188,9 +268,33 @@ pub fn level_tests(records: &[RunRecord]) -> Vec<LevelTest> {
                 let (va, vb) = (v(a, c), v(b, c));
                 let mean = |x: &[f64]| (!x.is_empty()).then(|| mean_sd(x).0);
                 let p = if a == 0.0 && va.len() == 1 { welch_p_vs_exact(&vb, va[0]) } else { welch_p(&va, &vb) };
-                out.push(LevelTest { crack: c, level_a: a, level_b: b, n_a: va.len(), n_b: vb.len(), mean_a: mean(&va), mean_b: mean(&vb), welch_p: p });
+                let (ra, pa, _, _) = counts(records, a, c);
+                let (rb, pb, _, _) = counts(records, b, c);
+                out.push(LevelTest {
+                    crack: c,
+                    level_a: a,
+                    level_b: b,
+                    runs_a: ra,
+                    runs_b: rb,
+                    propagated_a: pa,
+                    propagated_b: pb,
+                    n_a: va.len(),
+                    n_b: vb.len(),
+                    mean_a: mean(&va),
+                    mean_b: mean(&vb),
+                    welch_p: p,
+                    welch_p_holm: None,
+                    fisher_p: fisher_counts((pa, ra), (pb, rb)),
+                    fisher_p_holm: None,
+                });
             }
         }
+    }
+    let w = holm(&out.iter().map(|t| t.welch_p).collect::<Vec<_>>());
+    let f = holm(&out.iter().map(|t| t.fisher_p).collect::<Vec<_>>());
+    for (k, t) in out.iter_mut().enumerate() {
+        t.welch_p_holm = w[k];
+        t.fisher_p_holm = f[k];
     }
     out
 }

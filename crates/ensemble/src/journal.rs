@@ -2,7 +2,7 @@
 //! study killed at any moment loses at most the runs in flight.
 
 use crate::EnsembleError;
-use brittle_core::RunResult;
+use brittle_core::{RunResult, Status};
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -30,8 +30,8 @@ pub struct RunRecord {
     pub seed: u64,
     /// Crack length in spacings or cells.
     pub crack: f64,
-    /// Status name (propagated, arrested, timeout, unstable, failed).
-    pub status: String,
+    /// How the run ended.
+    pub status: Status,
     /// Why a run failed before it ran.
     pub error: Option<String>,
     /// The run's result (absent for failed runs).

@@ -3,7 +3,8 @@
 //! Scene and study files (TOML, unknown keys refused) become core [`brittle_core::Scene`]s;
 //! seeded perturbations move grid nodes reproducibly ([`perturb`]); a study is planned into runs
 //! ([`study`]), run on a rayon pool with a journal that lets it resume ([`schedule`],
-//! [`journal`]), and summarised with Student-t intervals and Welch tests ([`aggregate`]).
+//! [`journal`]), and summarised with Student-t intervals, Welch tests, Wilson intervals, Fisher's exact
+//! test and Holm's adjustment ([`aggregate`], [`stats`]).
 
 pub mod accuracy;
 pub mod aggregate;
@@ -13,6 +14,7 @@ pub mod journal;
 pub mod perturb;
 pub mod scene_file;
 pub mod schedule;
+pub mod stats;
 pub mod study;
 
 pub use error::EnsembleError;

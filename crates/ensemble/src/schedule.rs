@@ -4,10 +4,12 @@
 
 use crate::journal::RunRecord;
 use crate::study::{Plan, PlannedRun};
+use brittle_core::Status;
 use rayon::prelude::*;
 
-/// The code version recorded with every run.
-pub const CODE_VERSION: &str = env!("CARGO_PKG_VERSION");
+/// The code version recorded with every run and folded into the journal fingerprint: the
+/// crate version and a hash of the solver's and the ensemble's source (see `build.rs`).
+pub const CODE_VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), "+", env!("BRITTLE_SOURCE_HASH"));
 
 /// Run one planned run of `plan` (any failure becomes a record with status `failed`).
 pub fn run_one(plan: &Plan, run: &PlannedRun, path: &str, keep_final_state: bool) -> RunRecord {
@@ -24,7 +26,7 @@ pub fn run_one(plan: &Plan, run: &PlannedRun, path: &str, keep_final_state: bool
         realisation: run.realisation,
         seed: run.key.seed(),
         crack: run.crack,
-        status: "failed".into(),
+        status: Status::Failed,
         error: None,
         result: None,
         code_version: CODE_VERSION.to_string(),
@@ -36,7 +38,7 @@ pub fn run_one(plan: &Plan, run: &PlannedRun, path: &str, keep_final_state: bool
             built.scene.keep_final_state = keep_final_state;
             match brittle_core::run_strip(&built.scene) {
                 Ok(r) => {
-                    rec.status = r.status.name().to_string();
+                    rec.status = r.status;
                     rec.result = Some(r);
                 }
                 Err(e) => rec.error = Some(e.to_string()),

@@ -122,6 +122,11 @@ impl Study {
             }
         }
         let kind = self.scene.kind(path)?;
+        for (key, list) in [("levels", &self.levels), ("cracks", &self.cracks)] {
+            if let Some((k, v)) = list.iter().enumerate().find(|(k, v)| list[..*k].contains(v)) {
+                return Err(EnsembleError::bad(path, key, format!("{v} appears twice (entry {}): each value is one group of runs", k + 1)));
+            }
+        }
         for &c in &self.cracks {
             if !(c.is_finite() && c >= 1.0 && c.fract() == 0.0) {
                 return Err(EnsembleError::bad(path, "cracks", format!("{c} must be a whole number of spacings or cells, at least 1")));

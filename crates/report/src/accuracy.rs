@@ -23,7 +23,8 @@ pub fn accuracy_frame(rows: &[AccuracyRow]) -> PolarsResult<DataFrame> {
         Column::new("dt_s".into(), v(&|r| r.dt_s)),
         Column::new("t_end_s".into(), v(&|r| r.t_end_s)),
         Column::new("bonds".into(), rows.iter().map(|r| r.bonds as u64).collect::<Vec<u64>>()),
-        Column::new("status".into(), s(&|r| r.status.clone())),
+        Column::new("status".into(), rows.iter().map(|r| r.status.map(|x| x.name().to_string())).collect::<Vec<Option<String>>>()),
+        Column::new("note".into(), s(&|r| r.note.clone())),
     ])
 }
 

@@ -40,7 +40,7 @@ pub fn runs_frame(records: &[RunRecord]) -> PolarsResult<DataFrame> {
         opt("v_m_s", go(&|x| x.v_m_s)),
         opt("v_over_c2", go(&|x| x.v_over_c2)),
         opt("fit_r2", go(&|x| x.fit_r2)),
-        Column::new("status".into(), rs.iter().map(|r| r.status.clone()).collect::<Vec<_>>()),
+        Column::new("status".into(), rs.iter().map(|r| r.status.name()).collect::<Vec<_>>()),
         Column::new("steps".into(), rs.iter().map(|r| r.result.as_ref().map(|x| x.steps)).collect::<Vec<Option<u64>>>()),
         opt("dt_s", g(&|x| x.dt_s)),
         opt("dt_crit_s", g(&|x| x.dt_crit_s)),

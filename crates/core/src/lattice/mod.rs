@@ -101,6 +101,24 @@ impl Grid {
         self.cell_start.len() - 1
     }
 
+    /// Per wall, the cells it borders ([`crate::cluster::NO_CELL`] on a grid edge).
+    pub fn wall_cells(&self) -> Vec<[u32; 2]> {
+        let index: std::collections::HashMap<(u32, u32), usize> =
+            self.walls.iter().enumerate().map(|(k, w)| ((w.i.min(w.j), w.i.max(w.j)), k)).collect();
+        let mut out = vec![[crate::cluster::NO_CELL; 2]; self.walls.len()];
+        for c in 0..self.cells() {
+            let loop_ = self.cell(c);
+            for k in 0..loop_.len() {
+                let (a, b) = (loop_[k], loop_[(k + 1) % loop_.len()]);
+                if let Some(&w) = index.get(&(a.min(b), a.max(b))) {
+                    let slot = if out[w][0] == crate::cluster::NO_CELL { 0 } else { 1 };
+                    out[w][slot] = c as u32;
+                }
+            }
+        }
+        out
+    }
+
     /// Signed area of cell `c` (positive when counter-clockwise), m².
     pub fn cell_area(&self, c: usize) -> f64 {
         polygon_area(self.cell(c), &self.x, &self.y)
@@ -230,6 +248,14 @@ pub struct Lattice {
     pub a0_m: f64,
     /// Width of the crack-tip band (half), m.
     pub row_pitch_m: f64,
+    /// Per bond: the grid cells it borders (a wall's segments all border the wall's cells).
+    pub bond_cells: Vec<[u32; 2]>,
+    /// Cells of the grid.
+    pub cells: usize,
+    /// Cells bordered by the walls the pre-crack (or notch) cut: where the crack starts.
+    pub precrack_cells: Vec<u32>,
+    /// Reference midpoints (x, y) of the cut walls, m.
+    pub precrack_midpoints: Vec<(f64, f64)>,
 }
 
 impl Lattice {
@@ -254,9 +280,16 @@ impl Lattice {
         let mut cb = grid.clamped_bottom.clone();
         let mut ct = grid.clamped_top.clone();
         let (mut bi, mut bj, mut bh) = (Vec::new(), Vec::new(), Vec::new());
+        let wall_cells = grid.wall_cells();
+        let mut bond_cells = Vec::new();
+        let mut precrack_cells = Vec::new();
+        let mut precrack_midpoints = Vec::new();
         // Every segment with its width, cut ones included: they still carry material.
         let mut all_segments: Vec<(u32, u32, f64)> = Vec::with_capacity(grid.walls.len() * segments as usize);
-        for w in &grid.walls {
+        for (wk, w) in grid.walls.iter().enumerate() {
+            if w.cut {
+                precrack_cells.extend(wall_cells[wk].iter().copied().filter(|&c| c != crate::cluster::NO_CELL));
+            }
             let (xi, yi, xj, yj) = (grid.x[w.i as usize], grid.y[w.i as usize], grid.x[w.j as usize], grid.y[w.j as usize]);
             let mut prev = w.i;
             for s in 0..segments {
@@ -276,6 +309,9 @@ impl Lattice {
                     bi.push(prev);
                     bj.push(next);
                     bh.push(w.width_m);
+                    bond_cells.push(wall_cells[wk]);
+                } else {
+                    precrack_midpoints.push((0.5 * (x[prev as usize] + x[next as usize]), 0.5 * (y[prev as usize] + y[next as usize])));
                 }
                 prev = next;
             }
@@ -338,6 +374,10 @@ impl Lattice {
             tip0_x_m: grid.tip0_x_m,
             a0_m: grid.a0_m,
             row_pitch_m,
+            bond_cells,
+            cells: grid.cells(),
+            precrack_cells,
+            precrack_midpoints,
         })
     }
 
