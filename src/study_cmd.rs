@@ -125,9 +125,12 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
     write_frame(dir, "level-tests", &mut tests).map_err(|e| fail(e.to_string()))?;
     let m = &study.scene.material;
     let material = brittle_core::Material { e_pa: m.e_pa, nu: m.nu, rho_kg_m3: m.rho_kg_m3, kc_pa_sqrt_m: m.kc_pa_sqrt_m };
-    let title = format!("{} ({} lattice)", study.name, study.scene.lattice);
+    let title = if study.description.is_empty() { format!("{} ({} lattice)", study.name, study.scene.lattice) } else { study.description.clone() };
     let svg = brittle_report::plot::velocity_vs_energy_svg(&rows, &material, &title).map_err(fail)?;
     write_atomic(&dir.join("velocity-vs-energy.svg"), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
+    let crack_label = if study.scene.lattice == "honeycomb" { "pre-crack length, cells" } else { "pre-crack length a0/l0" };
+    let svg = brittle_report::plot::propagation_svg(&rows, crack_label, &title).map_err(fail)?;
+    write_atomic(&dir.join("propagation.svg"), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
     // The representative crack: a propagated run of the most perturbed level (lowest
     // realisation, shortest crack), or any run when none propagated.
     let status_of = |id: &str| records.iter().find(|r| r.id == id).map(|r| r.status);

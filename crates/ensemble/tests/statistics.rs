@@ -73,3 +73,44 @@ fn perturbation_that_cannot_keep_the_topology_is_refused() {
     let e = perturb(&g, 0.6, &key(LatticeKind::Square, 0.6, 0)).unwrap_err();
     assert!(e.contains("cannot keep the topology"), "{e}");
 }
+
+#[test]
+fn wilson_fisher_and_holm_match_hand_computed_values() {
+    use brittle_ensemble::stats::{fisher_exact, holm, wilson95};
+    // Wilson 3/10, z = 1.959964: centre (0.3 + z²/20)/(1 + z²/10) = 0.355 51, half-width
+    // z/(1 + z²/10)·√(0.021 + z²/400) = 0.247 71 → (0.107 79, 0.603 22).
+    let (lo, hi) = wilson95(3, 10).unwrap();
+    assert!((lo - 0.107_791).abs() < 2e-6 && (hi - 0.603_222).abs() < 2e-6, "{lo} {hi}");
+    // 0 of 20: the interval still has width, (0, z²/(n + z²)) = (0, 0.161 125).
+    let (lo, hi) = wilson95(0, 20).unwrap();
+    assert!(lo.abs() < 1e-15 && (hi - 0.161_125).abs() < 2e-6, "{lo} {hi}");
+    assert!(wilson95(0, 0).is_none());
+    // Fisher: the tea-tasting table [[3, 1], [1, 3]]: P = (1 + 16 + 16 + 1)/70 = 34/70.
+    let p = fisher_exact(3, 1, 1, 3).unwrap();
+    assert!((p - 34.0 / 70.0).abs() < 1e-12, "{p}");
+    // [[1, 9], [11, 3]]: R's fisher.test gives p = 0.002 759 456.
+    let p = fisher_exact(1, 9, 11, 3).unwrap();
+    assert!((p - 0.002_759_456).abs() < 1e-8, "{p}");
+    // Identical proportions: p = 1. No runs on one side: no test.
+    assert!((fisher_exact(5, 5, 5, 5).unwrap() - 1.0).abs() < 1e-12);
+    assert!(fisher_exact(0, 0, 3, 4).is_none());
+    // Holm over {0.01, 0.04, 0.03} (m = 3): 0.03, then max(0.03, 2·0.03) = 0.06, then
+    // max(0.06, 0.04) = 0.06; a missing test is not in the family.
+    let h = holm(&[Some(0.01), Some(0.04), None, Some(0.03)]);
+    assert_eq!(h.len(), 4);
+    let close = |a: Option<f64>, b: f64| a.is_some_and(|a| (a - b).abs() < 1e-15);
+    assert!(close(h[0], 0.03) && close(h[1], 0.06) && h[2].is_none() && close(h[3], 0.06), "{h:?}");
+    assert!(close(holm(&[Some(0.6), Some(0.7)])[1], 1.0), "capped at 1");
+}
+
+#[test]
+fn a_study_with_a_repeated_level_or_crack_is_refused() {
+    use brittle_ensemble::study::Study;
+    let text = |levels: &str, cracks: &str| {
+        format!("seed = 1\nlevels = {levels}\nrealisations = 2\ncracks = {cracks}\n[scene]\nlattice = \"honeycomb\"\nnx = 8\n")
+    };
+    let e = Study::parse(&text("[0.0, 0.04, 0.04]", "[3]"), "s.toml").unwrap().plan("s.toml").unwrap_err().to_string();
+    assert!(e.starts_with("s.toml: levels: 0.04 appears twice"), "{e}");
+    let e = Study::parse(&text("[0.0]", "[3, 4, 3]"), "s.toml").unwrap().plan("s.toml").unwrap_err().to_string();
+    assert!(e.starts_with("s.toml: cracks: 3 appears twice"), "{e}");
+}
