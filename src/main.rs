@@ -1,6 +1,7 @@
 //! `brittle`: the command line. Glue only: parse, dispatch, print, and map errors to exit codes
 //! (0 success, 1 a study finished with failed or unstable runs, 2 bad input).
 
+mod run_cmd;
 mod study_cmd;
 
 use brittle_ensemble::scene_file::SceneKeys;
@@ -42,6 +43,25 @@ enum Command {
         /// Print the result as one JSON object.
         #[arg(long)]
         json: bool,
+        /// Write run.json, crack.svg, front.svg and energy.svg (and frames) into this folder.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// With --out: N VTK frames evenly over the run (frames/*.vtp and run.pvd).
+        #[arg(long, conflicts_with = "frame_every_s")]
+        frames: Option<usize>,
+        /// With --out: one VTK frame every S seconds of simulated time.
+        #[arg(long)]
+        frame_every_s: Option<f64>,
+    },
+    /// Re-run one run of a finished study from its journal (bit for bit) into OUT/runs/RUN-ID/.
+    Replay {
+        /// The study's output folder.
+        out: PathBuf,
+        /// The run's id (the `id` of its journal line, e.g. L0.04-R3-C12).
+        run_id: String,
+        /// N VTK frames evenly over the run.
+        #[arg(long)]
+        frames: Option<usize>,
     },
     /// Validate a study or scene file and print the plan.
     Check {
@@ -66,7 +86,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Study { name, out, threads, fresh, quick } => study_cmd::study(&name, out, threads, fresh, quick),
-        Command::Run { scene, json } => run(&scene, json),
+        Command::Run { scene, json, out, frames, frame_every_s } => frame_plan(frames, frame_every_s).and_then(|f| run(&scene, json, out, f)),
+        Command::Replay { out, run_id, frames } => frame_plan(frames, None).and_then(|f| run_cmd::replay(&out, &run_id, f)),
         Command::Check { file } => check(&file),
     };
     match result {
@@ -82,17 +103,41 @@ pub fn read(path: &Path) -> Result<String, Failure> {
     std::fs::read_to_string(path).map_err(|e| Failure::input(format!("{}: cannot read the file: {e}", path.display())))
 }
 
-fn run(path: &Path, json: bool) -> Result<u8, Failure> {
+/// The frames asked for on the command line.
+fn frame_plan(frames: Option<usize>, every_s: Option<f64>) -> Result<run_cmd::FramePlan, Failure> {
+    match (frames, every_s) {
+        (Some(0), _) => Err(Failure::input("--frames: must be at least 1")),
+        (Some(n), _) => Ok(run_cmd::FramePlan::Count(n)),
+        (None, Some(s)) if !(s.is_finite() && s > 0.0) => Err(Failure::input(format!("--frame-every-s: {s} must be a positive number of seconds"))),
+        (None, Some(s)) => Ok(run_cmd::FramePlan::Every(s)),
+        (None, None) => Ok(run_cmd::FramePlan::None),
+    }
+}
+
+fn run(path: &Path, json: bool, out: Option<PathBuf>, frames: run_cmd::FramePlan) -> Result<u8, Failure> {
     let p = path.display().to_string();
     let keys = SceneKeys::parse(&read(path)?, &p).map_err(|e| Failure::input(e.to_string()))?;
     let built = keys.build(&p, None).map_err(|e| Failure::input(e.to_string()))?;
-    let r = brittle_core::run_strip(&built.scene).map_err(|e| Failure::input(core_error_line(&p, &keys, &e)))?;
+    if out.is_none() && frames != run_cmd::FramePlan::None {
+        return Err(Failure::input("--frames and --frame-every-s need --out DIR"));
+    }
+    let r = match &out {
+        Some(dir) => {
+            let identity = format!("{p} ({} lattice, crack {}, r̃Δ/l0 = {}, seed {})", keys.lattice, keys.crack_count(&p).unwrap_or(0), keys.perturbation, keys.seed);
+            built.scene.validate().map_err(|e| Failure::input(core_error_line(&p, &keys, &e)))?;
+            run_cmd::run_with_outputs(&built.scene, dir, &identity, frames)?
+        }
+        None => brittle_core::run_strip(&built.scene).map_err(|e| Failure::input(core_error_line(&p, &keys, &e)))?,
+    };
+    let mut r = r;
+    r.history = None;
+    r.final_state = None;
     if json {
         println!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());
     } else {
         let v = r.v_over_c2.map(|v| format!("{v:.4}")).unwrap_or_else(|| "—".into());
         println!(
-            "{}: {} on {} ({} particles, {} bonds), a0/l0 = {:.2}, γf/γ0 = {:.3}\n  status {}, v/c2 = {v} (R² {}), ran {:.1} mm\n  Ψ0/Ψ_far = {:.3}, dt = {:.3e} s = {:.3} dt_crit, {} steps, {} broken ({} branch, {} off-crack)\n  ledger closure {:.2e}, static residual {:.1e} in {} Newton steps, {:.2} s",
+            "{}: {} on {} ({} particles, {} bonds), a0/l0 = {:.2}, γf/γ0 = {:.3}\n  status {}{}, v/c2 = {v} (R² {}; band tip {}), front ran {:.1} mm\n  Ψ0/Ψ_far = {:.3}, dt = {:.3e} s = {:.3} dt_crit, {} steps, {} broken ({} branch, {} off-crack)\n  ledger closure {:.2e}, static residual {:.1e} in {} Newton steps, {:.2} s",
             p,
             keys.scene,
             r.lattice,
@@ -101,7 +146,9 @@ fn run(path: &Path, json: bool) -> Result<u8, Failure> {
             r.a0_over_l0,
             r.gamma_f_over_gamma_0,
             r.status.name(),
+            if r.branched { format!(", branched ({} paths at the window's end, {} at most)", r.branches, r.max_branches) } else { String::new() },
             r.fit_r2.map(|x| format!("{x:.4}")).unwrap_or_else(|| "—".into()),
+            r.band_v_over_c2.map(|x| format!("{x:.4}")).unwrap_or_else(|| "—".into()),
             r.run_distance_m * 1e3,
             r.psi0_over_psi_far,
             r.dt_s,

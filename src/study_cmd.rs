@@ -131,19 +131,16 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
     let crack_label = if study.scene.lattice == "honeycomb" { "pre-crack length, cells" } else { "pre-crack length a0/l0" };
     let svg = brittle_report::plot::propagation_svg(&rows, crack_label, &title).map_err(fail)?;
     write_atomic(&dir.join("propagation.svg"), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
-    // The representative crack: a propagated run of the most perturbed level (lowest
-    // realisation, shortest crack), or any run when none propagated.
-    let status_of = |id: &str| records.iter().find(|r| r.id == id).map(|r| r.status);
-    let rank = |r: &&brittle_ensemble::study::PlannedRun| (status_of(&r.id) == Some(Status::Propagated), r.level, -(r.realisation as f64), -r.crack);
-    let pick = plan.runs.iter().max_by(|a, b| {
-        let (ka, kb) = (rank(a), rank(b));
-        ka.0.cmp(&kb.0).then(ka.1.total_cmp(&kb.1)).then(ka.2.total_cmp(&kb.2)).then(ka.3.total_cmp(&kb.3))
-    });
+    // The representative crack, by a stated rule: among the propagated runs of the most
+    // perturbed level that has any, the one whose v/c2 is the (lower) median, lowest id on ties;
+    // when no run propagated, the first planned run of the most perturbed level.
+    let (pick, rule) = representative(plan, records);
     if let Some(run) = pick {
         let rec = run_one(plan, run, path, true);
         if let Some(state) = rec.result.as_ref().and_then(|r| r.final_state.as_ref()) {
-            let t = format!("{}: r̃Δ/l0 = {}, crack {}, {}", study.name, run.level, run.crack, rec.status);
-            let svg = brittle_report::crack_svg::crack_svg(state, &t, 1200.0);
+            let v = rec.result.as_ref().and_then(|r| r.v_over_c2).map(|v| format!(", v/c2 = {v:.4}")).unwrap_or_default();
+            let t = format!("{} {}: r̃Δ/l0 = {}, realisation {}, crack {}, {}{v} ({rule})", study.name, run.id, run.level, run.realisation, run.crack, rec.status);
+            let svg = brittle_report::crack_svg::crack_svg(state, &t, 1200.0, &[]);
             write_atomic(&dir.join("crack.svg"), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
         }
     }
@@ -164,6 +161,47 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
     });
     write_atomic(&dir.join("manifest.json"), serde_json::to_string_pretty(&manifest).unwrap_or_default().as_bytes()).map_err(|e| fail(e.to_string()))?;
     Ok(())
+}
+
+/// The run `crack.svg` shows and the rule that picked it, in words.
+fn representative<'a>(plan: &'a brittle_ensemble::study::Plan, records: &[RunRecord]) -> (Option<&'a brittle_ensemble::study::PlannedRun>, String) {
+    let mut levels: Vec<f64> = plan.runs.iter().map(|r| r.level).collect();
+    levels.sort_by(f64::total_cmp);
+    levels.dedup();
+    for &level in levels.iter().rev() {
+        let mut v: Vec<(f64, &str)> = records
+            .iter()
+            .filter(|r| r.level == level && r.status == Status::Propagated)
+            .filter_map(|r| r.result.as_ref().and_then(|x| x.v_over_c2).map(|v| (v, r.id.as_str())))
+            .collect();
+        if v.is_empty() {
+            continue;
+        }
+        v.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(b.1)));
+        let id = v[(v.len() - 1) / 2].1;
+        let rule = format!("the median v/c2 of the {} propagated runs at this level", v.len());
+        return (plan.runs.iter().find(|r| r.id == id), rule);
+    }
+    let top = levels.last().copied().unwrap_or(0.0);
+    let mut runs: Vec<&brittle_ensemble::study::PlannedRun> = plan.runs.iter().filter(|r| r.level == top).collect();
+    runs.sort_by(|a, b| a.realisation.cmp(&b.realisation).then(a.crack.total_cmp(&b.crack)));
+    (runs.first().copied(), "no run propagated: the first run of the most perturbed level".into())
+}
+
+/// Marks of the hammer picture: the notch, the rollers, the hammer's contact.
+fn hammer_marks(r: &brittle_core::hammer::HammerResult) -> Vec<brittle_report::crack_svg::Mark> {
+    use brittle_report::crack_svg::Mark;
+    let st = &r.final_state;
+    let xmax = st.x_m.iter().cloned().fold(0.0, f64::max);
+    let mut marks = vec![Mark::Segment { from_m: (0.5 * xmax, 0.0), to_m: (0.5 * xmax, r.a0_m), label: format!("notch a0 = {:.1} mm", r.a0_m * 1e3) }];
+    for &p in &r.support_particles {
+        marks.push(Mark::Point { x_m: st.x_m[p as usize], y_m: st.y_m[p as usize], label: "roller".into(), below: true });
+    }
+    if let (Some(&a), Some(&b)) = (r.contact_particles.first(), r.contact_particles.last()) {
+        let x = 0.5 * (st.x_m[a as usize] + st.x_m[b as usize]);
+        marks.push(Mark::Point { x_m: x, y_m: st.y_m[a as usize], label: format!("hammer ({} particles)", r.contact_particles.len()), below: false });
+    }
+    marks
 }
 
 /// True for an accuracy-versus-cost study file (`kind = "accuracy"`).
@@ -197,7 +235,7 @@ fn hammer(text: &str, p: &str, out: Option<PathBuf>, quick: bool) -> Result<u8, 
     let title = format!("{name}: drop-hammer three-point bend, {} particles along the span", scene.nx);
     let svg = brittle_report::hammer::crack_growth_svg(&r, &title).map_err(fail)?;
     write_atomic(&dir.join("crack-growth.svg"), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
-    let pic = brittle_report::crack_svg::crack_svg(&r.final_state, &format!("{name}: {}", r.status), 1200.0);
+    let pic = brittle_report::crack_svg::crack_svg(&r.final_state, &format!("{name}: {}", r.status), 1200.0, &hammer_marks(&r));
     write_atomic(&dir.join("crack.svg"), pic.as_bytes()).map_err(|e| fail(e.to_string()))?;
     let h = brittle_core::hammer::crack_history(&r.tip_t_s, &r.tip_len_m, r.spacing_m, r.c2_m_s);
     let mut result = r.clone();

@@ -25,6 +25,7 @@ fn scene(kind: LatticeKind, crack: usize) -> Scene {
         stop: StopRules::default(),
         ledger_bound: 1e-3,
         keep_final_state: false,
+        keep_history: false,
     }
 }
 

@@ -139,6 +139,10 @@ pub struct HammerResult {
     pub max_ledger_closure: f64,
     /// Wall seconds.
     pub wall_s: f64,
+    /// Supported particles (rollers), for the picture.
+    pub support_particles: Vec<u32>,
+    /// Particles moving with the hammer, for the picture.
+    pub contact_particles: Vec<u32>,
     /// Final state for the picture.
     pub final_state: FinalState,
 }
@@ -376,6 +380,8 @@ pub fn run_hammer(sc: &HammerScene) -> Result<HammerResult, CoreError> {
         ledger: outcome.ledger,
         max_ledger_closure: outcome.max_closure,
         wall_s: started.elapsed().as_secs_f64(),
+        support_particles: supports.iter().map(|&p| p as u32).collect(),
+        contact_particles: contact.iter().map(|&p| p as u32).collect(),
         final_state: FinalState {
             x_m: lat.x.clone(),
             y_m: lat.y.clone(),

@@ -16,6 +16,7 @@ pub mod dynamics;
 pub mod effects;
 pub mod error;
 pub mod hammer;
+pub mod history;
 pub mod integrator;
 pub mod lattice;
 pub mod ledger;
@@ -33,4 +34,4 @@ pub use lattice::{honeycomb::honeycomb_grid, square::square_grid, Alpha, Grid, L
 pub use material::Material;
 pub use result::{RunResult, Status};
 pub use scene::{Scene, StopRules, TimeStep};
-pub use strip::run_strip;
+pub use strip::{run_strip, run_strip_with};

@@ -39,8 +39,10 @@ pub struct StripMeasure<'a> {
     pub band: TipTracker,
     /// Decides arrest.
     pub watch: ArrestWatch,
-    x_lo: f64,
-    x_hi: f64,
+    /// Start of the velocity window, m.
+    pub x_lo: f64,
+    /// End of the velocity window, m.
+    pub x_hi: f64,
     x_stop: f64,
     arrested: bool,
 }

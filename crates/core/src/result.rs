@@ -133,6 +133,10 @@ pub struct RunResult {
     pub arrest_window_s: f64,
     /// Slowest relaxation time of the damped lattice, s (what the arrest window's base waits for).
     pub relaxation_time_s: f64,
+    /// Start of the velocity window (x of the front), m.
+    pub window_from_m: f64,
+    /// End of the velocity window, m.
+    pub window_to_m: f64,
     /// Distance the front ran, m.
     pub run_distance_m: f64,
     /// Mean speed from release to the last front advance, m/s.
@@ -175,6 +179,12 @@ pub struct RunResult {
     pub band_t_s: Vec<f64>,
     /// Band-tip positions, m.
     pub band_x_m: Vec<f64>,
+    /// The ledger against time and every break, when asked for.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub history: Option<crate::history::History>,
+    /// A frame sink that failed: why (the run itself is complete).
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub frames_error: Option<String>,
     /// The final deformed state, when asked for.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub final_state: Option<FinalState>,

@@ -70,6 +70,8 @@ pub struct Scene {
     pub ledger_bound: f64,
     /// Keep the final deformed state in the result (for pictures).
     pub keep_final_state: bool,
+    /// Keep the ledger against time and every break in the result (for pictures).
+    pub keep_history: bool,
 }
 
 impl Scene {

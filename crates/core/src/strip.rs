@@ -3,7 +3,8 @@
 //! still until the crack has crossed the measurement window or stopped.
 
 use crate::bond::{bond_strains, bond_psi};
-use crate::dynamics::{simulate, StepConfig};
+use crate::dynamics::{simulate, StepConfig, StepInfo};
+use crate::history::{Frame, FrameSink, History};
 use crate::effects::Effects;
 use crate::error::CoreError;
 use crate::integrator::lambda_for;
@@ -89,6 +90,11 @@ pub fn critical_time_step(scene: &Scene, lat: &Lattice) -> f64 {
 
 /// Run the strip scene.
 pub fn run_strip(scene: &Scene) -> Result<RunResult, CoreError> {
+    run_strip_with(scene, None)
+}
+
+/// Run the strip scene, handing frames to `sink` at the times it asks for.
+pub fn run_strip_with(scene: &Scene, mut sink: Option<&mut dyn FrameSink>) -> Result<RunResult, CoreError> {
     let started = std::time::Instant::now();
     scene.validate()?;
     let m = scene.material;
@@ -135,6 +141,8 @@ pub fn run_strip(scene: &Scene) -> Result<RunResult, CoreError> {
     let mut measure = StripMeasure::new(scene, &lat, c2, relaxation);
     let max_time = scene.stop.max_time_s.unwrap_or(MAX_TIME_TRANSITS * lat.width_m / c2);
     let mut broken_pairs: Vec<[u32; 2]> = Vec::new();
+    let mut history = scene.keep_history.then(History::new);
+    let mut frames = FrameClock::default();
     let cfg = StepConfig {
         dt_s: dt,
         effects: Effects { fracture: true, damping_rate_per_s: scene.damping_rate_per_s },
@@ -147,8 +155,22 @@ pub fn run_strip(scene: &Scene) -> Result<RunResult, CoreError> {
             measure.record(info.t_s, b as usize);
             broken_pairs.push([i as u32, j as u32]);
         }
+        if let Some(h) = history.as_mut() {
+            h.sample(info.step, info.t_s, info.ledger);
+        }
+        if let Some(k) = sink.as_deref_mut() {
+            frames.offer(k, info, psi0);
+        }
         measure.control(info.t_s)
     });
+    if let Some(h) = history.as_mut() {
+        for (b, &m) in measure.cluster.breaks.iter().zip(&measure.cluster.in_crack) {
+            h.break_t_s.push(b.t_s);
+            h.break_x_m.push(b.along_m);
+            h.break_y_m.push(b.across_m + lat.crack_y_m);
+            h.break_in_crack.push(m);
+        }
+    }
     let m_out = measure.finish(outcome.unstable.is_some());
     let status = m_out.status;
     let fit = m_out.fit;
@@ -205,6 +227,8 @@ pub fn run_strip(scene: &Scene) -> Result<RunResult, CoreError> {
         crack_bonds: cluster.members,
         arrest_window_s: measure.watch.window_s(),
         relaxation_time_s: relaxation,
+        window_from_m: measure.x_lo,
+        window_to_m: measure.x_hi,
         run_distance_m: run_distance,
         mean_speed_m_s: if last_t > 0.0 { run_distance / last_t } else { 0.0 },
         dt_s: dt,
@@ -226,6 +250,39 @@ pub fn run_strip(scene: &Scene) -> Result<RunResult, CoreError> {
         tip_x_m: cluster.front_series_m.clone(),
         band_t_s: tracker.t_s.clone(),
         band_x_m: tracker.x_m.clone(),
+        history,
+        frames_error: frames.error,
         final_state,
     })
+}
+
+/// Hands frames to a sink at the times it wants, with the bonds broken since the last one.
+#[derive(Default)]
+struct FrameClock {
+    next: usize,
+    emitted: usize,
+    broken_since: Vec<(u32, f64)>,
+    error: Option<String>,
+}
+
+impl FrameClock {
+    fn offer(&mut self, sink: &mut dyn FrameSink, info: &StepInfo, psi0: f64) {
+        self.broken_since.extend(info.broken.iter().map(|&b| (b, info.t_s)));
+        if self.error.is_some() {
+            return;
+        }
+        let times = sink.times_s();
+        if self.next >= times.len() || info.t_s < times[self.next] {
+            return;
+        }
+        while self.next < times.len() && times[self.next] <= info.t_s {
+            self.next += 1;
+        }
+        let f = Frame { index: self.emitted, t_s: info.t_s, system: info.system, psi0, broken_since: &self.broken_since };
+        if let Err(e) = sink.frame(&f) {
+            self.error = Some(e);
+        }
+        self.emitted += 1;
+        self.broken_since.clear();
+    }
 }

@@ -48,5 +48,6 @@ pub fn small_strip(kind: LatticeKind, n: usize, crack: usize, dt_fraction: f64, 
         stop: StopRules::default(),
         ledger_bound: 1e-3,
         keep_final_state: false,
+        keep_history: false,
     }
 }

@@ -330,6 +330,7 @@ impl SceneKeys {
             stop: *st,
             ledger_bound: self.ledger_bound,
             keep_final_state: false,
+            keep_history: false,
         };
         Ok(BuiltScene { scene, mean_displacement: p.mean_displacement, rejected_draws: p.rejected_draws })
     }

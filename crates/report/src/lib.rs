@@ -7,7 +7,9 @@ pub mod atomic;
 pub mod crack_svg;
 pub mod hammer;
 pub mod plot;
+pub mod run_plots;
 pub mod tables;
+pub mod vtk;
 
 pub use atomic::write_atomic;
 
