@@ -35,8 +35,13 @@ pub fn run_with_outputs(scene: &Scene, dir: &Path, identity: &str, frames: Frame
     let times: Vec<f64> = match frames {
         FramePlan::None => Vec::new(),
         FramePlan::Count(n) => {
-            let t_last = first.t_end_s - first.dt_s;
-            (0..n).map(|k| if n == 1 { t_last } else { t_last * k as f64 / (n - 1) as f64 }).collect()
+            // On whole steps, as the time loop computes them (t = step·Δt), so the last frame
+            // falls exactly on the last step.
+            let last = first.steps.saturating_sub(1);
+            let step_of = |k: usize| if n == 1 { last } else { (k as u64 * last) / (n as u64 - 1) };
+            let mut steps: Vec<u64> = (0..n).map(step_of).collect();
+            steps.dedup();
+            steps.into_iter().map(|s| s as f64 * first.dt_s).collect()
         }
         FramePlan::Every(s) => (0..).map(|k| k as f64 * s).take_while(|&t| t <= first.t_end_s).collect(),
     };

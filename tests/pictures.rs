@@ -32,8 +32,9 @@ fn decode(ty: &str, b64: &str) -> Vec<f64> {
     let n = u32::from_le_bytes(raw[..4].try_into().unwrap()) as usize;
     let data = &raw[4..4 + n];
     match ty {
+        "Float32" => data.chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap()) as f64).collect(),
         "Float64" => data.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect(),
-        "Int64" => data.chunks_exact(8).map(|c| i64::from_le_bytes(c.try_into().unwrap()) as f64).collect(),
+        "Int32" => data.chunks_exact(4).map(|c| i32::from_le_bytes(c.try_into().unwrap()) as f64).collect(),
         "UInt8" => data.iter().map(|&b| b as f64).collect(),
         other => panic!("unexpected type {other}"),
     }
@@ -109,7 +110,7 @@ fn run_out_writes_pictures_and_frames_that_read_back() {
         // Points are the reference positions moved by the displacement: z = 0, and Ψ/Ψ0 < 1 on
         // every bond that is still intact (a bond at Ψ0 breaks).
         assert!(f.arrays["Points"].chunks(3).all(|p| p[2] == 0.0));
-        assert!(flags.iter().zip(&f.arrays["psi_over_psi0"]).filter(|(&b, _)| b == 0.0).all(|(_, &p)| p < 1.0));
+        assert!(flags.iter().zip(&f.arrays["psi_over_psi0"]).filter(|(&b, _)| b == 0.0).all(|(_, &p)| p <= 1.0)); // single precision: Ψ/Ψ0 just below 1 may round to 1
     }
     // The last frame is at the last step: every break is in some frame, at the run's times.
     assert_eq!(intact_before, bonds - broken);

@@ -4,8 +4,9 @@
 //! Points are the particles at their deformed positions, with the displacement, velocity and
 //! rotation as point data; lines are the intact bonds with Ψ/Ψ0 as cell data, followed by the
 //! bonds that broke since the previous frame (`broken` = 1, `break_time_s` set; −1 on intact
-//! bonds). Arrays are binary (base64 of a UInt32 byte count and the little-endian values), so a
-//! frame of the 200 × 152 strip stays near 4 MB. The XML is written with quick-xml.
+//! bonds). Arrays are binary (base64 of a UInt32 byte count and the little-endian values), in
+//! single precision where they are for looking at (positions, fields) and double for break
+//! times, so a frame of the 200 × 152 strip is about 3.5 MB. The XML is written with quick-xml.
 
 use crate::atomic::with_temp;
 use crate::ReportError;
@@ -20,16 +21,19 @@ use std::path::{Path, PathBuf};
 
 /// One array of a frame.
 enum Values<'a> {
+    /// Stored as Float32: positions, displacements and Ψ/Ψ0 are for looking at, and halve the file.
+    F32(&'a [f64]),
     F64(&'a [f64]),
-    I64(&'a [i64]),
+    I32(&'a [i64]),
     U8(&'a [u8]),
 }
 
 fn encode(v: &Values) -> String {
     let mut raw: Vec<u8> = Vec::new();
     match v {
+        Values::F32(x) => x.iter().for_each(|&a| raw.extend_from_slice(&(a as f32).to_le_bytes())),
         Values::F64(x) => x.iter().for_each(|a| raw.extend_from_slice(&a.to_le_bytes())),
-        Values::I64(x) => x.iter().for_each(|a| raw.extend_from_slice(&a.to_le_bytes())),
+        Values::I32(x) => x.iter().for_each(|&a| raw.extend_from_slice(&(a as i32).to_le_bytes())),
         Values::U8(x) => raw.extend_from_slice(x),
     }
     let mut block = (raw.len() as u32).to_le_bytes().to_vec();
@@ -39,8 +43,9 @@ fn encode(v: &Values) -> String {
 
 fn data_array<W: Write>(w: &mut Writer<W>, name: &str, comps: usize, v: Values) -> std::io::Result<()> {
     let ty = match v {
+        Values::F32(_) => "Float32",
         Values::F64(_) => "Float64",
-        Values::I64(_) => "Int64",
+        Values::I32(_) => "Int32",
         Values::U8(_) => "UInt8",
     };
     let comps = comps.to_string();
@@ -128,22 +133,22 @@ pub fn write_vtp(path: &Path, d: &FrameData) -> Result<(), ReportError> {
         open(&mut w, "PolyData", &[]).map_err(io)?;
         open(&mut w, "Piece", &[("NumberOfPoints", &np), ("NumberOfVerts", "0"), ("NumberOfLines", &nl), ("NumberOfStrips", "0"), ("NumberOfPolys", "0")]).map_err(io)?;
         open(&mut w, "PointData", &[("Vectors", "displacement"), ("Scalars", "rotation")]).map_err(io)?;
-        data_array(&mut w, "displacement", 3, Values::F64(&d.displacement)).map_err(io)?;
-        data_array(&mut w, "velocity", 3, Values::F64(&d.velocity)).map_err(io)?;
-        data_array(&mut w, "rotation", 1, Values::F64(&d.rotation)).map_err(io)?;
+        data_array(&mut w, "displacement", 3, Values::F32(&d.displacement)).map_err(io)?;
+        data_array(&mut w, "velocity", 3, Values::F32(&d.velocity)).map_err(io)?;
+        data_array(&mut w, "rotation", 1, Values::F32(&d.rotation)).map_err(io)?;
         close(&mut w, "PointData").map_err(io)?;
         open(&mut w, "CellData", &[("Scalars", "psi_over_psi0")]).map_err(io)?;
-        data_array(&mut w, "psi_over_psi0", 1, Values::F64(&d.psi_over_psi0)).map_err(io)?;
+        data_array(&mut w, "psi_over_psi0", 1, Values::F32(&d.psi_over_psi0)).map_err(io)?;
         data_array(&mut w, "broken", 1, Values::U8(&d.broken)).map_err(io)?;
         data_array(&mut w, "break_time_s", 1, Values::F64(&d.break_time_s)).map_err(io)?;
         close(&mut w, "CellData").map_err(io)?;
         open(&mut w, "Points", &[]).map_err(io)?;
-        data_array(&mut w, "Points", 3, Values::F64(&d.points)).map_err(io)?;
+        data_array(&mut w, "Points", 3, Values::F32(&d.points)).map_err(io)?;
         close(&mut w, "Points").map_err(io)?;
         open(&mut w, "Lines", &[]).map_err(io)?;
-        data_array(&mut w, "connectivity", 1, Values::I64(&d.connectivity)).map_err(io)?;
+        data_array(&mut w, "connectivity", 1, Values::I32(&d.connectivity)).map_err(io)?;
         let offsets: Vec<i64> = (1..=d.connectivity.len() as i64 / 2).map(|k| 2 * k).collect();
-        data_array(&mut w, "offsets", 1, Values::I64(&offsets)).map_err(io)?;
+        data_array(&mut w, "offsets", 1, Values::I32(&offsets)).map_err(io)?;
         close(&mut w, "Lines").map_err(io)?;
         close(&mut w, "Piece").map_err(io)?;
         close(&mut w, "PolyData").map_err(io)?;
