@@ -1,6 +1,7 @@
 //! `brittle`: the command line. Glue only: parse, dispatch, print, and map errors to exit codes
 //! (0 success, 1 a study finished with failed or unstable runs, 2 bad input).
 
+mod hammer_cmd;
 mod run_cmd;
 mod study_cmd;
 
@@ -210,15 +211,28 @@ fn check(path: &Path) -> Result<u8, Failure> {
         let plan = study.plan(&p).map_err(|e| Failure::input(e.to_string()))?;
         let work: f64 = plan.runs.iter().map(|r| r.cost).sum();
         println!(
-            "{p}: study {} — {} runs ({} levels × {} realisations × {} crack lengths, level 0 once), {} lattice, seed {}, relative work {:.3e} bond-cracks",
+            "{p}: study {} — {} runs ({}{} levels × {} realisations × {} crack lengths, level 0 once), {} lattice, seed {}, relative work {:.3e} bond-cracks",
             study.name,
             plan.runs.len(),
+            if plan.sweep.is_empty() { String::new() } else { format!("{} sweep points × ", plan.sweep.len()) },
             study.levels.len(),
             study.realisations,
             study.cracks.len(),
             study.scene.lattice,
             study.seed,
             work
+        );
+        if !plan.sweep.is_empty() {
+            let axes: Vec<String> = plan.sweep.axes.iter().map(|(k, v)| format!("{k} ({} values)", v.len())).collect();
+            println!("  sweep: {} points over {}", plan.sweep.len(), axes.join(" × "));
+        }
+        let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+        let secs = brittle_ensemble::estimate::plan_seconds(&plan, &p, threads).map_err(|e| Failure::input(e.to_string()))?;
+        println!(
+            "  estimated {} on {threads} threads (at {:.0e} bond-steps/s per core, fronts at {}·c2: a rough guess; slow and arrested cracks take longer)",
+            if secs < 120.0 { format!("{secs:.0} s") } else { format!("{:.0} min", secs / 60.0) },
+            brittle_ensemble::estimate::BOND_STEPS_PER_S,
+            brittle_ensemble::estimate::ASSUMED_SPEED_OVER_C2
         );
         let q = study.quick().plan(&p).map_err(|e| Failure::input(e.to_string()))?;
         println!("  --quick: {} runs", q.runs.len());

@@ -106,7 +106,7 @@ pub fn replay(out: &Path, id: &str, frames: FramePlan) -> Result<u8, Failure> {
         .into_iter()
         .find(|r| r.id == id)
         .ok_or_else(|| Failure::input(format!("{o}/journal.jsonl: {id}: not in the journal of this code version (rerun the study first)")))?;
-    let keys = study.scene_for(run.level, run.crack);
+    let keys = study.scene_at(&plan.sweep, run.sweep, run.level, run.crack, &path).map_err(|e| Failure::input(e.to_string()))?;
     let built = keys.build(&path, Some(run.key)).map_err(|e| Failure::input(e.to_string()))?;
     let dir = out.join("runs").join(id);
     let identity = format!("{} {id} (r̃Δ/l0 = {}, realisation {}, seed {:#x}, crack {})", study.name, run.level, run.realisation, run.key.seed(), run.crack);

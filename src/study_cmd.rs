@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 /// The machine a study ran on, for manifests.
-fn machine() -> serde_json::Value {
+pub fn machine() -> serde_json::Value {
     serde_json::json!({
         "os": std::env::consts::OS,
         "arch": std::env::consts::ARCH,
@@ -23,7 +23,7 @@ fn machine() -> serde_json::Value {
     })
 }
 
-fn unix_now() -> f64 {
+pub fn unix_now() -> f64 {
     std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs_f64()).unwrap_or(0.0)
 }
 
@@ -47,7 +47,7 @@ pub fn study(name: &str, out: Option<PathBuf>, threads: usize, fresh: bool, quic
         return accuracy(&text, &p, out, threads, quick);
     }
     if kind_is(&text, "hammer") {
-        return hammer(&text, &p, out, quick);
+        return crate::hammer_cmd::hammer(&text, &p, out, threads, quick);
     }
     let mut study = Study::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
     if quick {
@@ -115,22 +115,29 @@ pub fn study(name: &str, out: Option<PathBuf>, threads: usize, fresh: bool, quic
 fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[RunRecord], path: &str, started: f64) -> Result<(), Failure> {
     let fail = |e: String| Failure { code: 1, message: e };
     let study = &plan.study;
-    let mut runs = runs_frame(records).map_err(|e| fail(e.to_string()))?;
+    let axes = plan.sweep.names();
+    let mut runs = runs_frame(records, &axes).map_err(|e| fail(e.to_string()))?;
     write_frame(dir, "runs", &mut runs).map_err(|e| fail(e.to_string()))?;
     let rows = summarise(records);
-    let mut summary = summary_frame(&rows).map_err(|e| fail(e.to_string()))?;
+    let mut summary = summary_frame(&rows, &axes).map_err(|e| fail(e.to_string()))?;
     write_frame(dir, "summary", &mut summary).map_err(|e| fail(e.to_string()))?;
     let tests = brittle_ensemble::aggregate::level_tests(records);
-    let mut tests = brittle_report::tables::level_tests_frame(&tests).map_err(|e| fail(e.to_string()))?;
+    let mut tests = brittle_report::tables::level_tests_frame(&tests, &axes).map_err(|e| fail(e.to_string()))?;
     write_frame(dir, "level-tests", &mut tests).map_err(|e| fail(e.to_string()))?;
-    let m = &study.scene.material;
-    let material = brittle_core::Material { e_pa: m.e_pa, nu: m.nu, rho_kg_m3: m.rho_kg_m3, kc_pa_sqrt_m: m.kc_pa_sqrt_m };
     let title = if study.description.is_empty() { format!("{} ({} lattice)", study.name, study.scene.lattice) } else { study.description.clone() };
-    let svg = brittle_report::plot::velocity_vs_energy_svg(&rows, &material, &title).map_err(fail)?;
-    write_atomic(&dir.join("velocity-vs-energy.svg"), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
     let crack_label = if study.scene.lattice == "honeycomb" { "pre-crack length, cells" } else { "pre-crack length a0/l0" };
-    let svg = brittle_report::plot::propagation_svg(&rows, crack_label, &title).map_err(fail)?;
-    write_atomic(&dir.join("propagation.svg"), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
+    // One pair of plots per sweep point (a facet each); without a sweep, one pair.
+    for sp in 0..plan.sweep.len() {
+        let keys = plan.sweep.apply(&study.scene, sp, path).map_err(|e| fail(e.to_string()))?;
+        let m = &keys.material;
+        let material = brittle_core::Material { e_pa: m.e_pa, nu: m.nu, rho_kg_m3: m.rho_kg_m3, kc_pa_sqrt_m: m.kc_pa_sqrt_m };
+        let mine: Vec<_> = rows.iter().filter(|r| r.sweep_index as usize == sp).cloned().collect();
+        let (suffix, t) = if plan.sweep.is_empty() { (String::new(), title.clone()) } else { (format!("-S{sp}"), format!("{title}: {}", plan.sweep.label(sp))) };
+        let svg = brittle_report::plot::velocity_vs_energy_svg(&mine, &material, &t).map_err(fail)?;
+        write_atomic(&dir.join(format!("velocity-vs-energy{suffix}.svg")), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
+        let svg = brittle_report::plot::propagation_svg(&mine, crack_label, &t).map_err(fail)?;
+        write_atomic(&dir.join(format!("propagation{suffix}.svg")), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
+    }
     // The representative crack, by a stated rule: among the propagated runs of the most
     // perturbed level that has any, the one whose v/c2 is the (lower) median, lowest id on ties;
     // when no run propagated, the first planned run of the most perturbed level.
@@ -188,22 +195,6 @@ fn representative<'a>(plan: &'a brittle_ensemble::study::Plan, records: &[RunRec
     (runs.first().copied(), "no run propagated: the first run of the most perturbed level".into())
 }
 
-/// Marks of the hammer picture: the notch, the rollers, the hammer's contact.
-fn hammer_marks(r: &brittle_core::hammer::HammerResult) -> Vec<brittle_report::crack_svg::Mark> {
-    use brittle_report::crack_svg::Mark;
-    let st = &r.final_state;
-    let xmax = st.x_m.iter().cloned().fold(0.0, f64::max);
-    let mut marks = vec![Mark::Segment { from_m: (0.5 * xmax, 0.0), to_m: (0.5 * xmax, r.a0_m), label: format!("notch a0 = {:.1} mm", r.a0_m * 1e3) }];
-    for &p in &r.support_particles {
-        marks.push(Mark::Point { x_m: st.x_m[p as usize], y_m: st.y_m[p as usize], label: "roller".into(), below: true });
-    }
-    if let (Some(&a), Some(&b)) = (r.contact_particles.first(), r.contact_particles.last()) {
-        let x = 0.5 * (st.x_m[a as usize] + st.x_m[b as usize]);
-        marks.push(Mark::Point { x_m: x, y_m: st.y_m[a as usize], label: format!("hammer ({} particles)", r.contact_particles.len()), below: false });
-    }
-    marks
-}
-
 /// True for an accuracy-versus-cost study file (`kind = "accuracy"`).
 pub fn is_accuracy(text: &str) -> bool {
     kind_is(text, "accuracy")
@@ -214,63 +205,7 @@ pub fn kind_is(text: &str, kind: &str) -> bool {
     text.parse::<toml::Table>().ok().and_then(|t| t.get("kind").and_then(|k| k.as_str().map(|k| k == kind))).unwrap_or(false)
 }
 
-/// The drop-hammer study: one run, its series, plots and manifest.
-fn hammer(text: &str, p: &str, out: Option<PathBuf>, quick: bool) -> Result<u8, Failure> {
-    let keys = brittle_ensemble::hammer_file::HammerKeys::parse(text, p).map_err(|e| Failure::input(e.to_string()))?;
-    let stem = std::path::Path::new(p).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "hammer".into());
-    let name = if quick { format!("{stem}-quick") } else { stem };
-    let dir = output_dir(out, &name)?;
-    let started = unix_now();
-    let scene = keys.scene(quick);
-    let spinner = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
-    spinner.set_message(format!("{name}: hammer on a {}-particle span", scene.nx));
-    spinner.enable_steady_tick(std::time::Duration::from_millis(200));
-    let r = brittle_core::hammer::run_hammer(&scene).map_err(|e| Failure::input(format!("{p}: {e}")))?;
-    spinner.finish_and_clear();
-    let fail = |e: String| Failure { code: 1, message: e };
-    let mut crack = brittle_report::hammer::crack_frame(&r).map_err(|e| fail(e.to_string()))?;
-    write_frame(&dir, "crack-length", &mut crack).map_err(|e| fail(e.to_string()))?;
-    let mut series = brittle_report::hammer::hammer_frame(&r).map_err(|e| fail(e.to_string()))?;
-    write_frame(&dir, "hammer", &mut series).map_err(|e| fail(e.to_string()))?;
-    let title = format!("{name}: drop-hammer three-point bend, {} particles along the span", scene.nx);
-    let svg = brittle_report::hammer::crack_growth_svg(&r, &title).map_err(fail)?;
-    write_atomic(&dir.join("crack-growth.svg"), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
-    let pic = brittle_report::crack_svg::crack_svg(&r.final_state, &format!("{name}: {}", r.status), 1200.0, &hammer_marks(&r));
-    write_atomic(&dir.join("crack.svg"), pic.as_bytes()).map_err(|e| fail(e.to_string()))?;
-    let h = brittle_core::hammer::crack_history(&r.tip_t_s, &r.tip_len_m, r.spacing_m, r.c2_m_s);
-    let mut result = r.clone();
-    result.final_state = Default::default();
-    let manifest = serde_json::json!({
-        "study": keys,
-        "study_file": p,
-        "quick": quick,
-        "code_version": CODE_VERSION,
-        "machine": machine(),
-        "start_unix_s": started,
-        "end_unix_s": unix_now(),
-        "history": h,
-        "result": result,
-    });
-    write_atomic(&dir.join("manifest.json"), serde_json::to_string_pretty(&manifest).unwrap_or_default().as_bytes()).map_err(|e| fail(e.to_string()))?;
-    let c2 = r.c2_m_s;
-    let f = |v: Option<f64>| v.map(|v| format!("{:.3}·c2", v / c2)).unwrap_or_else(|| "—".into());
-    println!(
-        "{name}: {} — initiation {}, average speed {}, bursts {} ({} bursts), first departure {} after initiation; {} broken ({} off the crack), ledger closure {:.1e} → {}",
-        r.status,
-        h.initiation_s.map(|t| format!("{:.1} µs", t * 1e6)).unwrap_or_else(|| "none".into()),
-        f(h.average_speed_m_s),
-        f(h.burst_speed_m_s),
-        h.bursts,
-        h.first_departure_after_initiation_s.map(|t| format!("{:.1} µs", t * 1e6)).unwrap_or_else(|| "—".into()),
-        r.broken_bonds,
-        r.off_crack_broken,
-        r.max_ledger_closure,
-        dir.display()
-    );
-    Ok(if r.status.is_failure() { 1 } else { 0 })
-}
-
-fn output_dir(out: Option<PathBuf>, name: &str) -> Result<PathBuf, Failure> {
+pub fn output_dir(out: Option<PathBuf>, name: &str) -> Result<PathBuf, Failure> {
     let dir = out.unwrap_or_else(|| PathBuf::from("results").join(name));
     let d = dir.display().to_string();
     std::fs::create_dir_all(&dir).map_err(|e| Failure::input(format!("{d}: cannot create the output folder: {e}")))?;

@@ -231,3 +231,77 @@ fn hammer_and_accuracy_quick_studies_write_their_outputs() {
         assert!(csv.lines().any(|l| l.starts_with(sweep)), "no {sweep} rows");
     }
 }
+
+#[test]
+fn sweep_study_crosses_axes_with_the_same_realisations() {
+    // Two axes (2 × 2 points) over levels {0, 0.16} × 2 grids × 1 crack: 4 × 3 = 12 runs; every
+    // table has a column per axis; the perturbed grids are the same at every point (common
+    // random numbers), so their seeds and realised levels agree across points.
+    let d = tmp("sweep");
+    let s = write(
+        &d,
+        "sweep.toml",
+        "description = \"sweep\"\nseed = 5\nlevels = [0.0, 0.16]\nrealisations = 2\ncracks = [3]\n[scene]\nlattice = \"honeycomb\"\nnx = 10\n[sweep]\nalpha = [1e-3, \"physical\"]\ndamping_rate_per_s = [3e5, 0.0]\n",
+    );
+    let out = d.join("out");
+    let o = run_study(&s, &out, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let runs = std::fs::read_to_string(out.join("runs.csv")).unwrap();
+    let header: Vec<&str> = runs.lines().next().unwrap().split(',').collect();
+    assert!(header.contains(&"sweep.alpha") && header.contains(&"sweep.damping_rate_per_s"), "{header:?}");
+    assert_eq!(runs.lines().count(), 1 + 12);
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (ci, cl, cr, cs, cd) = (col("sweep.alpha"), col("level"), col("realisation"), col("seed"), col("damping_rate_per_s"));
+    let rows: Vec<Vec<&str>> = runs.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    for r in rows.iter().filter(|r| r[cl] == "0.16") {
+        let same: Vec<&Vec<&str>> = rows.iter().filter(|q| q[cl] == "0.16" && q[cr] == r[cr]).collect();
+        assert_eq!(same.len(), 4);
+        assert!(same.iter().all(|q| q[cs] == r[cs]), "seed differs across sweep points");
+    }
+    // The damping axis reaches the scene: undamped runs report a zero rate.
+    assert!(rows.iter().filter(|r| r[cd] == "0.0").count() == 6 && rows.iter().any(|r| r[ci] == "physical"));
+    for f in ["velocity-vs-energy-S0.svg", "velocity-vs-energy-S3.svg", "propagation-S3.svg"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    assert!(summary.starts_with("sweep.alpha,sweep.damping_rate_per_s,level,"));
+    assert_eq!(summary.lines().count(), 1 + 4 * 2);
+}
+
+#[test]
+fn bad_sweep_values_are_refused_naming_the_key() {
+    let d = tmp("bad-sweep");
+    let base = "seed = 1\nlevels = [0.0]\nrealisations = 1\ncracks = [3]\n[scene]\nlattice = \"honeycomb\"\nnx = 10\n[sweep]\n";
+    for (sweep, key, why) in [
+        ("alpha = [1e-3, 1e-3]", "sweep.alpha", "appears twice"),
+        ("alpah = [1e-3]", "sweep.alpah", "unknown field"),
+        ("seed = [1, 2]", "sweep.seed", "set by the study"),
+        ("damping_rate_per_s = 3e5", "sweep.damping_rate_per_s", "list"),
+        ("nx = [\"ten\"]", "sweep", "invalid type"),
+    ] {
+        let s = write(&d, "s.toml", &format!("{base}{sweep}\n"));
+        let o = run_study(&s, &d.join("out"), &[]);
+        assert_refused(&o, "s.toml", key);
+        assert!(String::from_utf8_lossy(&o.stderr).contains(why), "{sweep}: {}", String::from_utf8_lossy(&o.stderr));
+    }
+}
+
+#[test]
+fn convention_studies_run_quick() {
+    let d = tmp("conventions");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let h = d.join("honeycomb");
+    let o = brittle().arg("study").arg(root.join("studies/honeycomb-conventions.toml")).arg("--quick").arg("--out").arg(&h).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // 6 conventions × (1 regular + 3 perturbed) × 2 crack lengths.
+    assert_eq!(std::fs::read_to_string(h.join("runs.csv")).unwrap().lines().count(), 1 + 48);
+    let tests = std::fs::read_to_string(h.join("level-tests.csv")).unwrap();
+    assert_eq!(tests.lines().count(), 1 + 6 * 2, "regular against 0.16 at each length within each convention");
+    let m = d.join("hammer");
+    let o = brittle().arg("study").arg(root.join("studies/hammer-conventions.toml")).arg("--quick").arg("--out").arg(&m).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(m.join("conventions.csv")).unwrap();
+    assert!(csv.starts_with("sweep.alpha,sweep.damping_rate_per_s,sweep.load_zone_spacings,status,initiation_us,burst_over_c2,paper_burst_over_c2"));
+    assert_eq!(csv.lines().count(), 1 + 12);
+    assert!(m.join("crack-growth-S11.svg").is_file() && m.join("crack-S0.svg").is_file());
+}

@@ -21,6 +21,10 @@ use crate::stability::stability_limit;
 use crate::statics::solve_static_held;
 use crate::system::System;
 
+/// Radius of the unbreakable load-introduction zones around the hammer's contact and the
+/// supports, in grid spacings (a choice of this scene: see `run_hammer`).
+pub const DEFAULT_LOAD_ZONE_SPACINGS: f64 = 5.0;
+
 /// Everything the hammer run needs. Defaults are the paper's.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct HammerScene {
@@ -56,6 +60,8 @@ pub struct HammerScene {
     pub stop_at: f64,
     /// Record the series every this many steps.
     pub sample_every: u64,
+    /// Bonds within this many grid spacings of a contact or support particle cannot break.
+    pub load_zone_spacings: f64,
     /// Unstable above this ledger closure.
     pub ledger_bound: f64,
 }
@@ -79,6 +85,7 @@ impl Default for HammerScene {
             max_time_s: 400e-6,
             stop_at: 0.9,
             sample_every: 10,
+            load_zone_spacings: DEFAULT_LOAD_ZONE_SPACINGS,
             ledger_bound: 1e-3,
         }
     }
@@ -294,7 +301,7 @@ pub fn run_hammer(sc: &HammerScene) -> Result<HammerResult, CoreError> {
     // brittle lattice: left breakable they are crushed past Ψ0 (at the punch corners and the
     // supports) long before the notch initiates, where the real tup and rollers are rounded and
     // the steel yields locally. This is a choice of this scene, and it is reported.
-    let zone = 5.0 * d0;
+    let zone = sc.load_zone_spacings * d0;
     let anchors: Vec<usize> = contact.iter().chain(supports.iter()).copied().collect();
     for k in 0..s.bonds() {
         let b = s.bid[k] as usize;

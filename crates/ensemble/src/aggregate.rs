@@ -20,6 +20,10 @@ use statrs::distribution::{ContinuousCDF, StudentsT};
 /// One row of the summary table.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SummaryRow {
+    /// Sweep point (0 without a sweep).
+    pub sweep_index: u32,
+    /// The sweep point's values, one per axis.
+    pub sweep: Vec<String>,
     /// Perturbation level.
     pub level: f64,
     /// Crack length (a0/l0 or cells).
@@ -153,13 +157,47 @@ fn fisher_counts(a: (usize, usize), b: (usize, usize)) -> Option<f64> {
     fisher_exact(pa, na - pa, pb, nb - pb)
 }
 
-/// Summarise records (any order) into rows sorted by (level, crack).
+/// The records of each sweep point, in sweep order.
+fn by_sweep(records: &[RunRecord]) -> Vec<(u32, Vec<String>, Vec<RunRecord>)> {
+    let mut idx: Vec<u32> = records.iter().map(|r| r.sweep_index).collect();
+    idx.sort();
+    idx.dedup();
+    idx.into_iter()
+        .map(|k| {
+            let part: Vec<RunRecord> = records.iter().filter(|r| r.sweep_index == k).cloned().collect();
+            (k, part[0].sweep.clone(), part)
+        })
+        .collect()
+}
+
+/// Summarise records (any order) into rows sorted by (sweep point, level, crack); Holm's
+/// adjustment runs over the whole table.
 pub fn summarise(records: &[RunRecord]) -> Vec<SummaryRow> {
+    let mut rows = Vec::new();
+    for (k, shown, part) in by_sweep(records) {
+        let mut r = summarise_one(&part);
+        r.iter_mut().for_each(|row| {
+            row.sweep_index = k;
+            row.sweep = shown.clone();
+        });
+        rows.extend(r);
+    }
+    let w = holm(&rows.iter().map(|r| r.welch_p_vs_regular).collect::<Vec<_>>());
+    let f = holm(&rows.iter().map(|r| r.fisher_p_vs_regular).collect::<Vec<_>>());
+    for (k, r) in rows.iter_mut().enumerate() {
+        r.welch_p_vs_regular_holm = w[k];
+        r.fisher_p_vs_regular_holm = f[k];
+    }
+    rows
+}
+
+/// The rows of one sweep point (Holm columns left empty).
+fn summarise_one(records: &[RunRecord]) -> Vec<SummaryRow> {
     let mut groups: Vec<(f64, f64)> = records.iter().map(|r| (r.level, r.crack)).collect();
     groups.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
     groups.dedup();
     let velocities = |level: f64, crack: f64| velocities(records, level, crack);
-    let mut rows: Vec<SummaryRow> = groups
+    let rows: Vec<SummaryRow> = groups
         .iter()
         .map(|&(level, crack)| {
             let (runs, propagated, branched, count) = counts(records, level, crack);
@@ -178,6 +216,8 @@ pub fn summarise(records: &[RunRecord]) -> Vec<SummaryRow> {
             let wilson = wilson95(propagated, runs);
             let frac = |k: usize| (runs > 0).then(|| k as f64 / runs as f64);
             SummaryRow {
+                sweep_index: 0,
+                sweep: Vec::new(),
                 level,
                 crack,
                 gamma_f_over_gamma_0: records
@@ -207,18 +247,16 @@ pub fn summarise(records: &[RunRecord]) -> Vec<SummaryRow> {
             }
         })
         .collect();
-    let w = holm(&rows.iter().map(|r| r.welch_p_vs_regular).collect::<Vec<_>>());
-    let f = holm(&rows.iter().map(|r| r.fisher_p_vs_regular).collect::<Vec<_>>());
-    for (k, r) in rows.iter_mut().enumerate() {
-        r.welch_p_vs_regular_holm = w[k];
-        r.fisher_p_vs_regular_holm = f[k];
-    }
     rows
 }
 
 /// One level-against-level comparison at one crack length.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LevelTest {
+    /// Sweep point (0 without a sweep).
+    pub sweep_index: u32,
+    /// The sweep point's values, one per axis.
+    pub sweep: Vec<String>,
     /// Crack length.
     pub crack: f64,
     /// The lower level.
@@ -251,9 +289,29 @@ pub struct LevelTest {
     pub fisher_p_holm: Option<f64>,
 }
 
-/// Welch tests of every pair of levels at every crack length, sorted by (crack, a, b); against
-/// the regular grid (level 0, one exact value) the one-sample limit.
+/// Welch and Fisher tests of every pair of levels at every crack length within each sweep
+/// point, sorted by (sweep point, crack, a, b); against the regular grid (level 0, one exact
+/// value) Welch's one-sample limit. Holm's adjustment runs over the whole table.
 pub fn level_tests(records: &[RunRecord]) -> Vec<LevelTest> {
+    let mut out = Vec::new();
+    for (k, shown, part) in by_sweep(records) {
+        let mut t = level_tests_one(&part);
+        t.iter_mut().for_each(|x| {
+            x.sweep_index = k;
+            x.sweep = shown.clone();
+        });
+        out.extend(t);
+    }
+    let w = holm(&out.iter().map(|t| t.welch_p).collect::<Vec<_>>());
+    let f = holm(&out.iter().map(|t| t.fisher_p).collect::<Vec<_>>());
+    for (k, t) in out.iter_mut().enumerate() {
+        t.welch_p_holm = w[k];
+        t.fisher_p_holm = f[k];
+    }
+    out
+}
+
+fn level_tests_one(records: &[RunRecord]) -> Vec<LevelTest> {
     let mut levels: Vec<f64> = records.iter().map(|r| r.level).collect();
     levels.sort_by(f64::total_cmp);
     levels.dedup();
@@ -271,6 +329,8 @@ pub fn level_tests(records: &[RunRecord]) -> Vec<LevelTest> {
                 let (ra, pa, _, _) = counts(records, a, c);
                 let (rb, pb, _, _) = counts(records, b, c);
                 out.push(LevelTest {
+                    sweep_index: 0,
+                    sweep: Vec::new(),
                     crack: c,
                     level_a: a,
                     level_b: b,
@@ -289,12 +349,6 @@ pub fn level_tests(records: &[RunRecord]) -> Vec<LevelTest> {
                 });
             }
         }
-    }
-    let w = holm(&out.iter().map(|t| t.welch_p).collect::<Vec<_>>());
-    let f = holm(&out.iter().map(|t| t.fisher_p).collect::<Vec<_>>());
-    for (k, t) in out.iter_mut().enumerate() {
-        t.welch_p_holm = w[k];
-        t.fisher_p_holm = f[k];
     }
     out
 }

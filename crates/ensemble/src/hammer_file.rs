@@ -4,7 +4,8 @@
 use crate::scene_file::toml_error;
 use crate::EnsembleError;
 use brittle_core::hammer::HammerScene;
-use brittle_core::{Material, TimeStep};
+use crate::scene_file::AlphaKey;
+use brittle_core::{Alpha, Material, TimeStep};
 use serde::{Deserialize, Serialize};
 
 /// Every key of a hammer study file.
@@ -33,6 +34,13 @@ pub struct HammerKeys {
     pub kc_pa_sqrt_m: f64,
     /// `nx` of the quick variant.
     pub quick_nx: usize,
+    /// Rotational inertia factor: m², or "physical".
+    pub alpha: AlphaKey,
+    /// Radius of the unbreakable zones at the hammer and the supports, in grid spacings.
+    pub load_zone_spacings: f64,
+    /// Sweep axes: any key above given as a list (see [`crate::sweep`]).
+    #[serde(skip_serializing_if = "toml::Table::is_empty")]
+    pub sweep: toml::Table,
 }
 
 impl Default for HammerKeys {
@@ -50,6 +58,9 @@ impl Default for HammerKeys {
             notch_depth_over_h: d.notch_depth_over_h,
             kc_pa_sqrt_m: d.material.kc_pa_sqrt_m,
             quick_nx: 110,
+            alpha: AlphaKey::Number(1e-3),
+            load_zone_spacings: d.load_zone_spacings,
+            sweep: toml::Table::new(),
         }
     }
 }
@@ -64,6 +75,7 @@ impl HammerKeys {
             ("hammer_mass_kg", k.hammer_mass_kg),
             ("notch_depth_over_h", k.notch_depth_over_h),
             ("kc_pa_sqrt_m", k.kc_pa_sqrt_m),
+            ("load_zone_spacings", k.load_zone_spacings),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(EnsembleError::bad(path, key, format!("{v} must be a positive finite number")));
@@ -86,7 +98,29 @@ impl HammerKeys {
                 return Err(EnsembleError::bad(path, key, format!("{nx} must be an even number of at least 20")));
             }
         }
+        crate::sweep::Sweep::from_table(&k.sweep, path)?;
+        k.alpha(path)?;
         Ok(k)
+    }
+
+    /// The rotational inertia meant by `alpha`.
+    pub fn alpha(&self, path: &str) -> Result<Alpha, EnsembleError> {
+        match &self.alpha {
+            AlphaKey::Number(a) if a.is_finite() && *a > 0.0 => Ok(Alpha::Fixed(*a)),
+            AlphaKey::Name(n) if n == "physical" => Ok(Alpha::Physical),
+            other => Err(EnsembleError::bad(path, "alpha", format!("{other:?} must be a positive number of m² or \"physical\""))),
+        }
+    }
+
+    /// The keys of sweep point `k` (every point checked like the file itself).
+    pub fn at(&self, k: usize, path: &str) -> Result<HammerKeys, EnsembleError> {
+        let sweep = crate::sweep::Sweep::from_table(&self.sweep, path)?;
+        let mut base = self.clone();
+        base.sweep = toml::Table::new();
+        let mut keys = sweep.apply(&base, k, path)?;
+        keys.sweep = toml::Table::new();
+        let text = toml::to_string(&keys).map_err(|e| EnsembleError::bad(path, "sweep", e.to_string()))?;
+        HammerKeys::parse(&text, path)
     }
 
     /// The core scene (quick: the coarse grid).
@@ -101,6 +135,8 @@ impl HammerKeys {
             damping_rate_per_s: self.damping_rate_per_s,
             time_step: TimeStep::FractionOfCritical(self.dt_fraction),
             max_time_s: self.max_time_s,
+            alpha: self.alpha("").unwrap_or(d.alpha),
+            load_zone_spacings: self.load_zone_spacings,
             ..d
         }
     }

@@ -30,6 +30,12 @@ pub struct RunRecord {
     pub seed: u64,
     /// Crack length in spacings or cells.
     pub crack: f64,
+    /// Sweep point (0 without a sweep).
+    #[serde(default)]
+    pub sweep_index: u32,
+    /// The sweep point's value on each axis, as shown in tables (empty without a sweep).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub sweep: Vec<String>,
     /// How the run ended.
     pub status: Status,
     /// Why a run failed before it ran.

@@ -9,6 +9,7 @@
 pub mod accuracy;
 pub mod aggregate;
 pub mod error;
+pub mod estimate;
 pub mod hammer_file;
 pub mod journal;
 pub mod perturb;
@@ -16,5 +17,6 @@ pub mod scene_file;
 pub mod schedule;
 pub mod stats;
 pub mod study;
+pub mod sweep;
 
 pub use error::EnsembleError;

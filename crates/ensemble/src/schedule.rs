@@ -14,24 +14,26 @@ pub const CODE_VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), "+", env!("BRI
 /// Run one planned run of `plan` (any failure becomes a record with status `failed`).
 pub fn run_one(plan: &Plan, run: &PlannedRun, path: &str, keep_final_state: bool) -> RunRecord {
     let study = &plan.study;
-    let keys = study.scene_for(run.level, run.crack);
+    let keys = study.scene_at(&plan.sweep, run.sweep, run.level, run.crack, path);
     let mut rec = RunRecord {
         study: study.name.clone(),
         settings_hash: plan.settings_hash.clone(),
         id: run.id.clone(),
-        lattice: keys.lattice.clone(),
+        lattice: study.scene.lattice.clone(),
         level: run.level,
         level_realised: 0.0,
         rejected_draws: 0,
         realisation: run.realisation,
         seed: run.key.seed(),
         crack: run.crack,
+        sweep_index: run.sweep as u32,
+        sweep: if plan.sweep.is_empty() { Vec::new() } else { plan.sweep.shown(run.sweep) },
         status: Status::Failed,
         error: None,
         result: None,
         code_version: CODE_VERSION.to_string(),
     };
-    match keys.build(path, Some(run.key)) {
+    match keys.and_then(|k| k.build(path, Some(run.key))) {
         Ok(mut built) => {
             rec.level_realised = built.mean_displacement;
             rec.rejected_draws = built.rejected_draws;

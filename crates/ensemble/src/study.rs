@@ -3,6 +3,7 @@
 
 use crate::perturb::RealisationKey;
 use crate::scene_file::{toml_error, SceneKeys};
+use crate::sweep::Sweep;
 use crate::EnsembleError;
 use brittle_core::LatticeKind;
 use serde::{Deserialize, Serialize};
@@ -45,13 +46,18 @@ pub struct Study {
     /// Overrides for `--quick`.
     #[serde(default)]
     pub quick: QuickKeys,
+    /// Sweep axes: scene keys given as lists (see [`crate::sweep`]).
+    #[serde(default, skip_serializing_if = "toml::Table::is_empty")]
+    pub sweep: toml::Table,
 }
 
 /// One planned run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlannedRun {
-    /// Stable identity within the study, e.g. `L0.04-R3-C12`.
+    /// Stable identity within the study, e.g. `L0.04-R3-C12` (`S2-L0.04-R3-C12` in a sweep).
     pub id: String,
+    /// Sweep point (0 without a sweep).
+    pub sweep: usize,
     /// Perturbation level.
     pub level: f64,
     /// Realisation index.
@@ -73,6 +79,8 @@ pub struct Plan {
     pub runs: Vec<PlannedRun>,
     /// Fingerprint of everything that determines the results.
     pub settings_hash: String,
+    /// The sweep axes.
+    pub sweep: Sweep,
 }
 
 impl Study {
@@ -132,30 +140,43 @@ impl Study {
                 return Err(EnsembleError::bad(path, "cracks", format!("{c} must be a whole number of spacings or cells, at least 1")));
             }
         }
+        let sweep = self.sweep_axes(path)?;
         let mut runs = Vec::new();
-        for &level in &self.levels {
-            let n_real = if level == 0.0 { 1 } else { self.realisations };
-            for r in 0..n_real {
-                let key = RealisationKey { study_seed: self.seed, kind, level, index: r };
-                for &crack in &self.cracks {
-                    let keys = self.scene_for(level, crack);
-                    // Building checks every key; it also draws the perturbation (cheap).
-                    let built = keys.build(path, Some(key)).map_err(|e| match e {
-                        EnsembleError::Bad { path, key: k, reason } => {
-                            let k = if k == "a0_over_l0" || k == "crack_cells" { "cracks".to_string() } else if k == "perturbation" { "levels".to_string() } else { format!("scene.{k}") };
-                            EnsembleError::Bad { path, key: k, reason }
-                        }
-                        other => other,
-                    })?;
-                    let bonds = built.scene.grid.walls.len() as f64 * self.scene.wall_segments as f64;
-                    runs.push(PlannedRun {
-                        id: format!("L{level}-R{r}-C{crack}"),
-                        level,
-                        realisation: r,
-                        crack,
-                        key,
-                        cost: bonds * (1.0 + crack),
-                    });
+        for sp in 0..sweep.len() {
+            let prefix = if sweep.is_empty() { String::new() } else { format!("S{sp}-") };
+            for &level in &self.levels {
+                let n_real = if level == 0.0 { 1 } else { self.realisations };
+                for r in 0..n_real {
+                    let key = RealisationKey { study_seed: self.seed, kind, level, index: r };
+                    for &crack in &self.cracks {
+                        let keys = self.scene_at(&sweep, sp, level, crack, path)?;
+                        // Building checks every key; it also draws the perturbation (cheap).
+                        let built = keys.build(path, Some(key)).map_err(|e| match e {
+                            EnsembleError::Bad { path, key: k, reason } => {
+                                let k = if k == "a0_over_l0" || k == "crack_cells" {
+                                    "cracks".to_string()
+                                } else if k == "perturbation" {
+                                    "levels".to_string()
+                                } else if sweep.names().contains(&k) {
+                                    format!("sweep.{k}")
+                                } else {
+                                    format!("scene.{k}")
+                                };
+                                EnsembleError::Bad { path, key: k, reason }
+                            }
+                            other => other,
+                        })?;
+                        let bonds = built.scene.grid.walls.len() as f64 * keys.wall_segments as f64;
+                        runs.push(PlannedRun {
+                            id: format!("{prefix}L{level}-R{r}-C{crack}"),
+                            sweep: sp,
+                            level,
+                            realisation: r,
+                            crack,
+                            key,
+                            cost: bonds * (1.0 + crack),
+                        });
+                    }
                 }
             }
         }
@@ -164,12 +185,26 @@ impl Study {
         // other settings (or another default time step) is not resumed from.
         let dt_default = crate::scene_file::default_dt_fraction(kind);
         let version = crate::schedule::CODE_VERSION;
-        let fingerprint =
-            serde_json::to_string(&(self.seed, &self.scene, &self.levels, &self.cracks, self.realisations, dt_default, version)).unwrap_or_default();
-        Ok(Plan { study: self.clone(), runs, settings_hash: format!("{:016x}", fnv1a(fingerprint.as_bytes())) })
+        let fingerprint = if sweep.is_empty() {
+            serde_json::to_string(&(self.seed, &self.scene, &self.levels, &self.cracks, self.realisations, dt_default, version)).unwrap_or_default()
+        } else {
+            serde_json::to_string(&(self.seed, &self.scene, &self.levels, &self.cracks, self.realisations, dt_default, version, &self.sweep)).unwrap_or_default()
+        };
+        Ok(Plan { study: self.clone(), runs, settings_hash: format!("{:016x}", fnv1a(fingerprint.as_bytes())), sweep })
     }
 
-    /// The scene keys of one run.
+    /// The study's sweep axes, checked.
+    pub fn sweep_axes(&self, path: &str) -> Result<Sweep, EnsembleError> {
+        Sweep::from_table(&self.sweep, path)
+    }
+
+    /// The scene keys of one run at sweep point `sp`.
+    pub fn scene_at(&self, sweep: &Sweep, sp: usize, level: f64, crack: f64, path: &str) -> Result<SceneKeys, EnsembleError> {
+        let base = self.scene_for(level, crack);
+        sweep.apply(&base, sp, path)
+    }
+
+    /// The scene keys of one run without a sweep.
     pub fn scene_for(&self, level: f64, crack: f64) -> SceneKeys {
         let mut k = self.scene.clone();
         k.perturbation = level;

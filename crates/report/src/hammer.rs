@@ -74,3 +74,57 @@ pub fn crack_growth_svg(r: &HammerResult, title: &str) -> Result<String, String>
     }
     Ok(svg)
 }
+
+/// The paper's burst speed of the hammer crack, in units of c2 (paper section 3.2).
+pub const PAPER_BURST_OVER_C2: f64 = 0.5;
+/// The paper's average speed, in units of c2.
+pub const PAPER_AVERAGE_OVER_C2: f64 = 0.3;
+/// The paper's first departure from the initial speed after initiation, µs.
+pub const PAPER_FIRST_DEPARTURE_US: f64 = 3.0;
+
+/// One sweep point of a hammer conventions study.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConventionRow {
+    /// The point's values, one per axis.
+    pub sweep: Vec<String>,
+    /// How the run ended.
+    pub status: brittle_core::Status,
+    /// Initiation after impact, µs.
+    pub initiation_us: Option<f64>,
+    /// Mean speed within bursts / c2.
+    pub burst_over_c2: Option<f64>,
+    /// Average speed / c2.
+    pub average_over_c2: Option<f64>,
+    /// First departure from the initial speed after initiation, µs.
+    pub first_departure_us: Option<f64>,
+    /// Bursts found.
+    pub bursts: u32,
+    /// Broken bonds, and those off the crack.
+    pub broken: u32,
+    /// Broken bonds not connected to the crack.
+    pub off_crack: u32,
+    /// Wall seconds.
+    pub wall_s: f64,
+}
+
+/// The conventions table: one row per sweep point, each figure beside the paper's.
+pub fn conventions_frame(rows: &[ConventionRow], axes: &[String]) -> PolarsResult<DataFrame> {
+    let o = |f: &dyn Fn(&ConventionRow) -> Option<f64>| rows.iter().map(f).collect::<Vec<Option<f64>>>();
+    let n = rows.len();
+    let mut cols = crate::tables::sweep_columns(axes, &rows.iter().map(|r| &r.sweep).collect::<Vec<_>>());
+    cols.extend([
+        Column::new("status".into(), rows.iter().map(|r| r.status.name()).collect::<Vec<_>>()),
+        Column::new("initiation_us".into(), o(&|r| r.initiation_us)),
+        Column::new("burst_over_c2".into(), o(&|r| r.burst_over_c2)),
+        Column::new("paper_burst_over_c2".into(), vec![PAPER_BURST_OVER_C2; n]),
+        Column::new("average_over_c2".into(), o(&|r| r.average_over_c2)),
+        Column::new("paper_average_over_c2".into(), vec![PAPER_AVERAGE_OVER_C2; n]),
+        Column::new("first_departure_us".into(), o(&|r| r.first_departure_us)),
+        Column::new("paper_first_departure_us".into(), vec![PAPER_FIRST_DEPARTURE_US; n]),
+        Column::new("bursts".into(), rows.iter().map(|r| r.bursts).collect::<Vec<u32>>()),
+        Column::new("broken_bonds".into(), rows.iter().map(|r| r.broken).collect::<Vec<u32>>()),
+        Column::new("off_crack_broken".into(), rows.iter().map(|r| r.off_crack).collect::<Vec<u32>>()),
+        Column::new("wall_s".into(), rows.iter().map(|r| r.wall_s).collect::<Vec<f64>>()),
+    ]);
+    DataFrame::new_infer_height(cols)
+}

@@ -15,11 +15,28 @@ fn opt(name: &str, v: Vec<Option<f64>>) -> Column {
     Column::new(name.into(), v)
 }
 
-/// One row per run, sorted by (level, crack, realisation) so the table does not depend on the
-/// order runs finished in.
-pub fn runs_frame(records: &[RunRecord]) -> PolarsResult<DataFrame> {
+/// One string column per sweep axis, `sweep.KEY`, from each row's sweep values (prefixed so an
+/// axis never collides with a measured column of the same name, such as the damping rate).
+pub fn sweep_columns(axes: &[String], values: &[&Vec<String>]) -> Vec<Column> {
+    axes.iter()
+        .enumerate()
+        .map(|(a, name)| Column::new(format!("sweep.{name}").into(), values.iter().map(|v| v.get(a).cloned().unwrap_or_default()).collect::<Vec<String>>()))
+        .collect()
+}
+
+/// Put `front` columns first, then `rest`.
+fn with_front(front: Vec<Column>, rest: Vec<Column>) -> PolarsResult<DataFrame> {
+    DataFrame::new_infer_height(front.into_iter().chain(rest).collect())
+}
+
+/// One row per run, sorted by (sweep point, level, crack, realisation) so the table does not
+/// depend on the order runs finished in; one column per sweep axis.
+pub fn runs_frame(records: &[RunRecord], axes: &[String]) -> PolarsResult<DataFrame> {
     let mut rs: Vec<&RunRecord> = records.iter().collect();
-    rs.sort_by(|a, b| a.level.total_cmp(&b.level).then(a.crack.total_cmp(&b.crack)).then(a.realisation.cmp(&b.realisation)));
+    rs.sort_by(|a, b| {
+        a.sweep_index.cmp(&b.sweep_index).then(a.level.total_cmp(&b.level)).then(a.crack.total_cmp(&b.crack)).then(a.realisation.cmp(&b.realisation))
+    });
+    let sweep = sweep_columns(axes, &rs.iter().map(|r| &r.sweep).collect::<Vec<_>>());
     let g = |f: &dyn Fn(&brittle_core::RunResult) -> f64| rs.iter().map(|r| r.result.as_ref().map(f)).collect::<Vec<Option<f64>>>();
     let go = |f: &dyn Fn(&brittle_core::RunResult) -> Option<f64>| rs.iter().map(|r| r.result.as_ref().and_then(f)).collect::<Vec<Option<f64>>>();
     let cols = vec![
@@ -62,14 +79,15 @@ pub fn runs_frame(records: &[RunRecord]) -> PolarsResult<DataFrame> {
         Column::new("code_version".into(), rs.iter().map(|r| r.code_version.clone()).collect::<Vec<_>>()),
         Column::new("error".into(), rs.iter().map(|r| r.error.clone()).collect::<Vec<Option<String>>>()),
     ];
-    DataFrame::new_infer_height(cols)
+    let (head, tail) = cols.split_at(2);
+    with_front(head.iter().cloned().chain(sweep).collect(), tail.to_vec())
 }
 
-/// The summary rows as a frame.
-pub fn summary_frame(rows: &[SummaryRow]) -> PolarsResult<DataFrame> {
+/// The summary rows as a frame, one column per sweep axis first.
+pub fn summary_frame(rows: &[SummaryRow], axes: &[String]) -> PolarsResult<DataFrame> {
     let u = |f: &dyn Fn(&SummaryRow) -> usize| rows.iter().map(|r| f(r) as u32).collect::<Vec<u32>>();
     let o = |f: &dyn Fn(&SummaryRow) -> Option<f64>| rows.iter().map(f).collect::<Vec<Option<f64>>>();
-    DataFrame::new_infer_height(vec![
+    with_front(sweep_columns(axes, &rows.iter().map(|r| &r.sweep).collect::<Vec<_>>()), vec![
         f64s("level", rows.iter().map(|r| r.level).collect()),
         f64s("crack", rows.iter().map(|r| r.crack).collect()),
         f64s("gamma_f_over_gamma_0", rows.iter().map(|r| r.gamma_f_over_gamma_0).collect()),
@@ -95,10 +113,10 @@ pub fn summary_frame(rows: &[SummaryRow]) -> PolarsResult<DataFrame> {
     ])
 }
 
-/// The level-against-level tests as a frame.
-pub fn level_tests_frame(rows: &[LevelTest]) -> PolarsResult<DataFrame> {
+/// The level-against-level tests as a frame, one column per sweep axis first.
+pub fn level_tests_frame(rows: &[LevelTest], axes: &[String]) -> PolarsResult<DataFrame> {
     let o = |f: &dyn Fn(&LevelTest) -> Option<f64>| rows.iter().map(f).collect::<Vec<Option<f64>>>();
-    DataFrame::new_infer_height(vec![
+    with_front(sweep_columns(axes, &rows.iter().map(|r| &r.sweep).collect::<Vec<_>>()), vec![
         f64s("crack", rows.iter().map(|r| r.crack).collect()),
         f64s("level_a", rows.iter().map(|r| r.level_a).collect()),
         f64s("level_b", rows.iter().map(|r| r.level_b).collect()),

@@ -1,0 +1,51 @@
+//! A rough wall-time estimate of a plan before anything runs, from the measured cost per
+//! bond-step of the step loop and a guess at each run's simulated time.
+//!
+//! The guess: the front crosses 75 % of the ligament at a quarter of c2, plus two transits of
+//! the height for the arrest window. Slow or arrested cracks can take several times longer;
+//! the figure is for planning, and says so.
+
+use crate::study::Plan;
+use crate::EnsembleError;
+use brittle_core::LatticeKind;
+
+/// Bond-steps per second of one core, as `just bench` measures on the strip (fracture and
+/// damping on): the figure the estimate divides by.
+pub const BOND_STEPS_PER_S: f64 = 5.0e7;
+/// Assumed front speed for the estimate, in units of c2.
+pub const ASSUMED_SPEED_OVER_C2: f64 = 0.25;
+
+/// Estimated wall seconds of `plan` on `threads` cores.
+pub fn plan_seconds(plan: &Plan, path: &str, threads: usize) -> Result<f64, EnsembleError> {
+    let study = &plan.study;
+    let mut total = 0.0;
+    let mut cache: std::collections::HashMap<(usize, u64), f64> = std::collections::HashMap::new();
+    for run in &plan.runs {
+        let key = (run.sweep, run.crack.to_bits());
+        if let Some(&s) = cache.get(&key) {
+            total += s;
+            continue;
+        }
+        let keys = study.scene_at(&plan.sweep, run.sweep, 0.0, run.crack, path)?;
+        let b = keys.build(path, None)?;
+        let sc = &b.scene;
+        let g = &sc.grid;
+        let m = sc.material;
+        let bonds = g.walls.len() as f64 * sc.wall_segments as f64;
+        let c_long = ((m.e_pa + m.g_pa()) / m.rho_kg_m3).sqrt();
+        let dt_crit = match g.kind {
+            LatticeKind::Square => g.spacing_m / c_long,
+            LatticeKind::Honeycomb => 2f64.sqrt() * g.spacing_m / c_long / sc.wall_segments as f64,
+        };
+        let dt = match sc.time_step {
+            brittle_core::TimeStep::FractionOfCritical(f) => f * dt_crit,
+            brittle_core::TimeStep::Seconds(s) => s,
+        };
+        let c2 = m.c2_m_s();
+        let t = 0.75 * (g.width_m - g.tip0_x_m) / (ASSUMED_SPEED_OVER_C2 * c2) + 2.0 * g.height_m / c2;
+        let s = bonds * (t / dt) / BOND_STEPS_PER_S;
+        cache.insert(key, s);
+        total += s;
+    }
+    Ok(total / threads.max(1) as f64)
+}
