@@ -1,8 +1,11 @@
 //! `brittle`: the command line. Glue only: parse, dispatch, print, and map errors to exit codes
 //! (0 success, 1 a study finished with failed or unstable runs, 2 bad input).
 
+mod file_kind;
+mod guard;
 mod hammer_cmd;
 mod run_cmd;
+mod slurm_cmd;
 mod study_cmd;
 
 use brittle_ensemble::scene_file::SceneKeys;
@@ -28,14 +31,48 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
         /// Worker threads (default: all cores).
-        #[arg(long, default_value_t = 0)]
-        threads: usize,
+        #[arg(long, value_parser = at_least_one)]
+        threads: Option<usize>,
         /// Start over: ignore and replace the journal.
         #[arg(long)]
         fresh: bool,
         /// The study's reduced variant (smaller grid, fewer runs, same code path).
         #[arg(long)]
         quick: bool,
+        /// Run only the K-th of N slices of the plan (balanced by cost), into a journal of its own.
+        #[arg(long, value_parser = shard_arg)]
+        shard: Option<(usize, usize)>,
+    },
+    /// Assemble tables, plots and manifest from the shard journals in OUT.
+    Merge {
+        /// The output folder the shards wrote to.
+        out: PathBuf,
+    },
+    /// Write a Slurm array job (one shard per task) and a merge job chained after it.
+    Slurm {
+        /// Study name or path to a study file.
+        name: String,
+        /// Array tasks (shards).
+        #[arg(long, value_parser = at_least_one)]
+        tasks: usize,
+        /// Output folder (default results/NAME, or results/NAME-quick with --quick).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Slurm partition.
+        #[arg(long)]
+        partition: Option<String>,
+        /// Time limit per task, as Slurm takes it (e.g. 2:00:00).
+        #[arg(long)]
+        time: Option<String>,
+        /// CPUs per task (the shard's threads).
+        #[arg(long, default_value_t = 1, value_parser = at_least_one)]
+        cpus_per_task: usize,
+        /// The study's reduced variant.
+        #[arg(long)]
+        quick: bool,
+        /// Submit with sbatch and print the job ids.
+        #[arg(long)]
+        submit: bool,
     },
     /// Run one scene file and print its result.
     Run {
@@ -86,7 +123,11 @@ impl Failure {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Study { name, out, threads, fresh, quick } => study_cmd::study(&name, out, threads, fresh, quick),
+        Command::Study { name, out, threads, fresh, quick, shard } => study_cmd::study(study_cmd::StudyArgs { name, out, threads, fresh, quick, shard }),
+        Command::Merge { out } => study_cmd::merge(&out),
+        Command::Slurm { name, tasks, out, partition, time, cpus_per_task, quick, submit } => {
+            slurm_cmd::slurm(&slurm_cmd::SlurmArgs { name, tasks, out, partition, time, cpus_per_task, quick, submit })
+        }
         Command::Run { scene, json, out, frames, frame_every_s } => frame_plan(frames, frame_every_s).and_then(|f| run(&scene, json, out, f)),
         Command::Replay { out, run_id, frames } => frame_plan(frames, None).and_then(|f| run_cmd::replay(&out, &run_id, f)),
         Command::Check { file } => check(&file),
@@ -104,6 +145,25 @@ pub fn read(path: &Path) -> Result<String, Failure> {
     std::fs::read_to_string(path).map_err(|e| Failure::input(format!("{}: cannot read the file: {e}", path.display())))
 }
 
+/// A count that must be at least 1 (`--threads 0` is refused, not taken as "all cores").
+fn at_least_one(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(0) => Err("must be at least 1".into()),
+        Ok(n) => Ok(n),
+        Err(e) => Err(e.to_string()),
+    }
+}
+
+/// `K/N` with 1 ≤ K ≤ N.
+fn shard_arg(s: &str) -> Result<(usize, usize), String> {
+    let (k, n) = s.split_once('/').ok_or("expected K/N, e.g. 2/4")?;
+    let (k, n): (usize, usize) = (k.trim().parse().map_err(|_| "K is not a whole number")?, n.trim().parse().map_err(|_| "N is not a whole number")?);
+    if n == 0 || k == 0 || k > n {
+        return Err(format!("{k}/{n}: need 1 <= K <= N"));
+    }
+    Ok((k, n))
+}
+
 /// The frames asked for on the command line.
 fn frame_plan(frames: Option<usize>, every_s: Option<f64>) -> Result<run_cmd::FramePlan, Failure> {
     match (frames, every_s) {
@@ -117,7 +177,9 @@ fn frame_plan(frames: Option<usize>, every_s: Option<f64>) -> Result<run_cmd::Fr
 
 fn run(path: &Path, json: bool, out: Option<PathBuf>, frames: run_cmd::FramePlan) -> Result<u8, Failure> {
     let p = path.display().to_string();
-    let keys = SceneKeys::parse(&read(path)?, &p).map_err(|e| Failure::input(e.to_string()))?;
+    let text = read(path)?;
+    file_kind::expect(&text, &p, file_kind::FileKind::is_scene, "a scene file")?;
+    let keys = SceneKeys::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
     let built = keys.build(&p, None).map_err(|e| Failure::input(e.to_string()))?;
     if out.is_none() && frames != run_cmd::FramePlan::None {
         return Err(Failure::input("--frames and --frame-every-s need --out DIR"));
@@ -187,7 +249,7 @@ pub fn core_error_line(path: &str, keys: &SceneKeys, e: &brittle_core::CoreError
 fn check(path: &Path) -> Result<u8, Failure> {
     let p = path.display().to_string();
     let text = read(path)?;
-    let is_study = text.parse::<toml::Table>().map(|t| t.contains_key("levels")).unwrap_or(false);
+    let is_study = file_kind::classify(&text, &p)? == Some(file_kind::FileKind::Study);
     if study_cmd::is_accuracy(&text) {
         let s = brittle_ensemble::accuracy::AccuracyStudy::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
         println!(

@@ -4,14 +4,13 @@
 use crate::{read, Failure};
 use brittle_core::Status;
 use brittle_ensemble::aggregate::summarise;
-use brittle_ensemble::journal::{Journal, RunRecord};
-use brittle_ensemble::schedule::{run_all, run_one, CODE_VERSION};
-use brittle_ensemble::study::Study;
+use brittle_ensemble::journal::{journal_path, Journal, RunRecord};
+use brittle_ensemble::schedule::{run_one, CODE_VERSION};
+use brittle_ensemble::study::{Plan, PlannedRun, Study};
 use brittle_report::tables::{runs_frame, summary_frame, write_frame};
 use brittle_report::write_atomic;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 
 /// The machine a study ran on, for manifests.
 pub fn machine() -> serde_json::Value {
@@ -36,69 +35,96 @@ fn resolve(name: &str) -> PathBuf {
     }
 }
 
-pub fn study(name: &str, out: Option<PathBuf>, threads: usize, fresh: bool, quick: bool) -> Result<u8, Failure> {
+/// What `brittle study` was asked for.
+pub struct StudyArgs {
+    /// Study name or path.
+    pub name: String,
+    /// Output folder.
+    pub out: Option<PathBuf>,
+    /// Worker threads (None: all cores).
+    pub threads: Option<usize>,
+    /// Ignore and replace the journal.
+    pub fresh: bool,
+    /// The reduced variant.
+    pub quick: bool,
+    /// Run only shard K of N (1-based).
+    pub shard: Option<(usize, usize)>,
+}
+
+/// The study file behind a name or path, checked to be a study file.
+pub fn study_file(name: &str) -> Result<(PathBuf, String), Failure> {
     let path = resolve(name);
     let p = path.display().to_string();
     if !path.is_file() {
         return Err(Failure::input(format!("{p}: no such study file (shipped studies are in studies/)")));
     }
     let text = read(&path)?;
+    crate::file_kind::expect(&text, &p, crate::file_kind::FileKind::is_study, "a study file")?;
+    Ok((path, text))
+}
+
+pub fn study(a: StudyArgs) -> Result<u8, Failure> {
+    let (path, text) = study_file(&a.name)?;
+    let p = path.display().to_string();
+    let threads = a.threads.unwrap_or(0);
     if is_accuracy(&text) {
-        return accuracy(&text, &p, out, threads, quick);
+        return accuracy(&text, &p, a.out, threads, a.quick);
     }
     if kind_is(&text, "hammer") {
-        return crate::hammer_cmd::hammer(&text, &p, out, threads, quick);
+        return crate::hammer_cmd::hammer(&text, &p, a.out, threads, a.quick);
     }
     let mut study = Study::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
-    if quick {
+    if a.quick {
         study = study.quick();
     }
     let plan = study.plan(&p).map_err(|e| Failure::input(e.to_string()))?;
-    let dir = output_dir(out, &study.name)?;
-    let d = dir.display().to_string();
-    if fresh {
-        let _ = std::fs::remove_file(dir.join("journal.jsonl"));
+    let dir = output_dir(a.out, &study.name)?;
+    let _lock = crate::guard::lock_folder(&dir, a.shard)?;
+    let jpath = journal_path(&dir, a.shard);
+    if a.fresh {
+        let _ = std::fs::remove_file(&jpath);
     }
     let started = unix_now();
-    let done = Journal::read(&dir, &plan.settings_hash);
-    let done_ids: std::collections::HashSet<&str> = done.iter().map(|r| r.id.as_str()).collect();
-    let todo: Vec<_> = plan.runs.iter().filter(|r| !done_ids.contains(r.id.as_str())).cloned().collect();
-    let journal = Mutex::new(Journal::open(&dir).map_err(|e| Failure::input(e.to_string()))?);
-    let bar = ProgressBar::with_draw_target(Some(plan.runs.len() as u64), ProgressDrawTarget::stderr());
-    bar.set_style(
-        ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} runs, {msg} · {elapsed_precise} elapsed, ETA {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
-    );
-    bar.set_prefix(study.name.clone());
-    bar.set_position(done.len() as u64);
-    let failures = std::sync::atomic::AtomicUsize::new(done.iter().filter(|r| r.status.is_failure()).count());
-    bar.set_message(format!("{} failed", failures.load(std::sync::atomic::Ordering::Relaxed)));
-    let write_error = Mutex::new(None::<String>);
-    let new = run_all(&plan, &todo, &p, threads, &|rec: &RunRecord| {
-        if let Err(e) = journal.lock().map(|mut j| j.append(rec)).unwrap_or(Ok(())) {
-            *write_error.lock().unwrap() = Some(e.to_string());
-        }
-        if rec.status.is_failure() {
-            failures.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        }
-        bar.set_message(format!("{} failed", failures.load(std::sync::atomic::Ordering::Relaxed)));
-        bar.inc(1);
-    })
-    .map_err(|e| Failure { code: 1, message: format!("thread pool: {e}") })?;
-    bar.finish_and_clear();
-    if let Some(e) = write_error.into_inner().unwrap() {
-        return Err(Failure { code: 1, message: e });
+    let mine: Vec<PlannedRun> = match a.shard {
+        Some((k, n)) => brittle_ensemble::shard::shard_runs(&plan, k, n),
+        None => plan.runs.clone(),
+    };
+    let (done, report) = Journal::read_at(&jpath, &plan.settings_hash).map_err(|e| Failure::input(e.to_string()))?;
+    let (journal, repaired) = Journal::open_at(&jpath).map_err(|e| Failure::input(e.to_string()))?;
+    if repaired || report.truncated_tail {
+        eprintln!("warning: {}: the last line was cut off (stopped while writing); dropped it, that run is redone", jpath.display());
     }
+    let mine_ids: std::collections::HashSet<&str> = mine.iter().map(|r| r.id.as_str()).collect();
+    let done: Vec<RunRecord> = done.into_iter().filter(|r| mine_ids.contains(r.id.as_str())).collect();
+    let done_ids: std::collections::HashSet<&str> = done.iter().map(|r| r.id.as_str()).collect();
+    let todo: Vec<PlannedRun> = mine.iter().filter(|r| !done_ids.contains(r.id.as_str())).cloned().collect();
+    if let Some((k, n)) = a.shard {
+        write_shard_manifest(&dir, &plan, &p, a.quick, (k, n), &mine, false)?;
+    }
+    let label = match a.shard {
+        Some((k, n)) => format!("{} shard {k}/{n}", study.name),
+        None => study.name.clone(),
+    };
+    let new = crate::guard::run_guarded(&plan, &todo, &p, threads, journal, &label, mine.len(), done.len(), &dir)?;
     let mut records = done;
     records.extend(new);
-    write_outputs(&dir, &plan, &records, &p, started)?;
+    if let Some((k, n)) = a.shard {
+        write_shard_manifest(&dir, &plan, &p, a.quick, (k, n), &mine, true)?;
+        println!("{label}: {} runs in {} → {} (merge with `brittle merge {}` once every shard is done)", records.len(), jpath.display(), dir.display(), dir.display());
+        return Ok(if records.iter().any(|r| r.status.is_failure()) { 1 } else { 0 });
+    }
+    finish(&dir, &plan, &records, &p, started, records.len() - todo.len())
+}
+
+/// Write tables, plots and manifest of a complete set of records and print the closing line.
+pub fn finish(dir: &Path, plan: &Plan, records: &[RunRecord], p: &str, started: f64, from_journal: usize) -> Result<u8, Failure> {
+    write_outputs(dir, plan, records, p, started)?;
     let count = |s: Status| records.iter().filter(|r| r.status == s).count();
     let bad = records.iter().filter(|r| r.status.is_failure()).count();
     let branched = records.iter().filter(|r| r.result.as_ref().is_some_and(|x| x.branched)).count();
     println!(
         "{}: {} runs ({} propagated, {} arrested, {} timeout, {} unstable, {} failed; {} branched; {} from the journal) → {}",
-        study.name,
+        plan.study.name,
         records.len(),
         count(Status::Propagated),
         count(Status::Arrested),
@@ -106,10 +132,78 @@ pub fn study(name: &str, out: Option<PathBuf>, threads: usize, fresh: bool, quic
         count(Status::Unstable),
         count(Status::Failed),
         branched,
-        records.len() - todo.len(),
-        d
+        from_journal,
+        dir.display()
     );
     Ok(if bad > 0 { 1 } else { 0 })
+}
+
+/// `shard-K-of-N.json`: what `brittle merge` needs to rebuild the plan and check the shards.
+fn write_shard_manifest(dir: &Path, plan: &Plan, p: &str, quick: bool, (k, n): (usize, usize), mine: &[PlannedRun], finished: bool) -> Result<(), Failure> {
+    let m = serde_json::json!({
+        "study": plan.study,
+        "study_file": std::fs::canonicalize(p).map(|x| x.display().to_string()).unwrap_or_else(|_| p.to_string()),
+        "quick": quick,
+        "settings_hash": plan.settings_hash,
+        "code_version": CODE_VERSION,
+        "shard": [k, n],
+        "runs": mine.iter().map(|r| r.id.clone()).collect::<Vec<_>>(),
+        "finished": finished,
+        "machine": machine(),
+    });
+    write_atomic(&dir.join(format!("shard-{k}-of-{n}.json")), serde_json::to_string_pretty(&m).unwrap_or_default().as_bytes()).map_err(|e| Failure { code: 1, message: e.to_string() })
+}
+
+/// `brittle merge OUT`: assemble tables, plots and manifest from every shard journal.
+pub fn merge(out: &Path) -> Result<u8, Failure> {
+    let o = out.display().to_string();
+    let mut manifests: Vec<(usize, usize, serde_json::Value)> = Vec::new();
+    let entries = std::fs::read_dir(out).map_err(|e| Failure::input(format!("{o}: cannot read the folder: {e}")))?;
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if let Some(rest) = name.strip_prefix("shard-").and_then(|r| r.strip_suffix(".json")) {
+            let text = read(&e.path())?;
+            let v: serde_json::Value = serde_json::from_str(&text).map_err(|err| Failure::input(format!("{}: not a shard manifest: {err}", e.path().display())))?;
+            let (k, n) = rest.split_once("-of-").and_then(|(a, b)| Some((a.parse().ok()?, b.parse().ok()?))).ok_or_else(|| Failure::input(format!("{}: not a shard manifest name", e.path().display())))?;
+            manifests.push((k, n, v));
+        }
+    }
+    manifests.sort_by_key(|m| m.0);
+    let Some((_, n, first)) = manifests.first().cloned() else {
+        return Err(Failure::input(format!("{o}: no shard manifests (shard-K-of-N.json): run `brittle study NAME --shard K/N --out {o}` first")));
+    };
+    if let Some(m) = manifests.iter().find(|m| m.1 != n) {
+        return Err(Failure::input(format!("{o}: shard-{}-of-{}.json: shards of {} and of {n} in one folder", m.0, m.1, m.1)));
+    }
+    let hash = first["settings_hash"].as_str().unwrap_or_default().to_string();
+    if let Some(m) = manifests.iter().find(|m| m.2["settings_hash"].as_str() != Some(&hash) || m.2["code_version"] != first["code_version"]) {
+        return Err(Failure::input(format!("{o}: shard-{}-of-{n}.json: made with other settings or another code version than shard {} (fingerprints {} and {hash})", m.0, manifests[0].0, m.2["settings_hash"])));
+    }
+    if let Some(k) = (1..=n).find(|k| !manifests.iter().any(|m| m.0 == *k)) {
+        return Err(Failure::input(format!("{o}: shard {k} of {n} has not run (no shard-{k}-of-{n}.json)")));
+    }
+    let study: Study = serde_json::from_value(first["study"].clone()).map_err(|e| Failure::input(format!("{o}: shard-1-of-{n}.json: study: {e}")))?;
+    let p = first["study_file"].as_str().unwrap_or(&o).to_string();
+    let plan = study.plan(&p).map_err(|e| Failure::input(e.to_string()))?;
+    if plan.settings_hash != hash {
+        return Err(Failure::input(format!("{o}: the shards were made by another code version than this brittle ({CODE_VERSION}); merge with the brittle that ran them")));
+    }
+    let _lock = crate::guard::lock_folder(out, None)?;
+    let mut parts = Vec::new();
+    for k in 1..=n {
+        let jp = journal_path(out, Some((k, n)));
+        let (recs, _) = Journal::read_at(&jp, &hash).map_err(|e| Failure::input(e.to_string()))?;
+        parts.push((jp.file_name().unwrap_or_default().to_string_lossy().into_owned(), recs));
+    }
+    let records = brittle_ensemble::shard::merge(&plan, &parts).map_err(|e| Failure::input(format!("{o}: {e}")))?;
+    let mut lines = String::new();
+    for r in &records {
+        lines.push_str(&serde_json::to_string(r).unwrap_or_default());
+        lines.push('\n');
+    }
+    write_atomic(&journal_path(out, None), lines.as_bytes()).map_err(|e| Failure { code: 1, message: e.to_string() })?;
+    let started = manifests.iter().filter_map(|m| m.2["start_unix_s"].as_f64()).fold(unix_now(), f64::min);
+    finish(out, &plan, &records, &p, started, records.len())
 }
 
 fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[RunRecord], path: &str, started: f64) -> Result<(), Failure> {

@@ -46,37 +46,93 @@ pub struct RunRecord {
     pub code_version: String,
 }
 
-/// Appends records to `journal.jsonl`.
+/// Appends records to a journal file (`journal.jsonl`, or a shard's own).
 pub struct Journal {
     path: PathBuf,
     file: std::fs::File,
 }
 
+/// The journal file of `dir`: `journal.jsonl`, or `journal-shard-K-of-N.jsonl` for shard K of N.
+pub fn journal_path(dir: &Path, shard: Option<(usize, usize)>) -> PathBuf {
+    match shard {
+        None => dir.join("journal.jsonl"),
+        Some((k, n)) => dir.join(format!("journal-shard-{k}-of-{n}.jsonl")),
+    }
+}
+
+/// What reading a journal found besides its records.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ReadReport {
+    /// The last line was cut off (the process was stopped while writing it) and was dropped.
+    pub truncated_tail: bool,
+    /// Lines written by other settings or another code version, skipped.
+    pub other_settings: usize,
+}
+
 impl Journal {
-    /// Open (create) the journal in `dir` for appending.
-    pub fn open(dir: &Path) -> Result<Journal, EnsembleError> {
-        let path = dir.join("journal.jsonl");
-        let file = std::fs::OpenOptions::new().create(true).append(true).open(&path).map_err(|e| EnsembleError::io(&path.display().to_string(), e))?;
-        Ok(Journal { path, file })
+    /// Open (create) the journal at `path` for appending. A last line cut off mid-write is
+    /// removed first, so the next record starts on a line of its own; the caller is told.
+    pub fn open_at(path: &Path) -> Result<(Journal, bool), EnsembleError> {
+        let p = path.display().to_string();
+        let repaired = match std::fs::read(path) {
+            Ok(bytes) if !bytes.is_empty() && *bytes.last().unwrap() != b'\n' => {
+                let keep = bytes.iter().rposition(|&b| b == b'\n').map(|k| k + 1).unwrap_or(0);
+                let f = std::fs::OpenOptions::new().write(true).open(path).map_err(|e| EnsembleError::io(&p, e))?;
+                f.set_len(keep as u64).map_err(|e| EnsembleError::io(&p, e))?;
+                true
+            }
+            _ => false,
+        };
+        let file = std::fs::OpenOptions::new().create(true).append(true).open(path).map_err(|e| EnsembleError::io(&p, e))?;
+        Ok((Journal { path: path.to_path_buf(), file }, repaired))
     }
 
-    /// Append one record and flush it to the file.
+    /// Open (create) `dir/journal.jsonl` for appending.
+    pub fn open(dir: &Path) -> Result<Journal, EnsembleError> {
+        Ok(Self::open_at(&journal_path(dir, None))?.0)
+    }
+
+    /// Append one record and flush it to the file: one `write` of the whole line.
     pub fn append(&mut self, r: &RunRecord) -> Result<(), EnsembleError> {
         let mut line = serde_json::to_string(r).map_err(|e| EnsembleError::io(&self.path.display().to_string(), e))?;
         line.push('\n');
         self.file.write_all(line.as_bytes()).and_then(|_| self.file.flush()).map_err(|e| EnsembleError::io(&self.path.display().to_string(), e))
     }
 
-    /// Records already in the journal of `dir` with this settings hash. A torn last line (the
-    /// process was killed while writing it) is ignored.
-    pub fn read(dir: &Path, settings_hash: &str) -> Vec<RunRecord> {
-        let Ok(text) = std::fs::read_to_string(dir.join("journal.jsonl")) else {
-            return Vec::new();
+    /// Records in the journal at `path` with this settings hash, first of each id. A last line
+    /// cut off mid-write is dropped and reported; any other line that is not a record is an
+    /// error naming its line number.
+    pub fn read_at(path: &Path, settings_hash: &str) -> Result<(Vec<RunRecord>, ReadReport), EnsembleError> {
+        let Ok(text) = std::fs::read_to_string(path) else {
+            return Ok((Vec::new(), ReadReport::default()));
         };
+        let p = path.display().to_string();
         let mut seen = std::collections::HashSet::new();
-        text.lines()
-            .filter_map(|l| serde_json::from_str::<RunRecord>(l).ok())
-            .filter(|r| r.settings_hash == settings_hash && seen.insert(r.id.clone()))
-            .collect()
+        let mut out = Vec::new();
+        let mut report = ReadReport::default();
+        let complete = text.ends_with('\n');
+        let lines: Vec<&str> = text.lines().collect();
+        for (k, l) in lines.iter().enumerate() {
+            if l.trim().is_empty() {
+                continue;
+            }
+            match serde_json::from_str::<RunRecord>(l) {
+                Ok(r) if r.settings_hash != settings_hash => report.other_settings += 1,
+                Ok(r) => {
+                    if seen.insert(r.id.clone()) {
+                        out.push(r);
+                    }
+                }
+                Err(_) if k + 1 == lines.len() && !complete => report.truncated_tail = true,
+                Err(e) => return Err(EnsembleError::bad(&p, &format!("line {}", k + 1), format!("not a run record ({e}); move the file aside to start over"))),
+            }
+        }
+        Ok((out, report))
+    }
+
+    /// Records already in the journal of `dir` with this settings hash (a cut-off last line and
+    /// unreadable lines are skipped: for tools that only look).
+    pub fn read(dir: &Path, settings_hash: &str) -> Vec<RunRecord> {
+        Self::read_at(&journal_path(dir, None), settings_hash).map(|r| r.0).unwrap_or_default()
     }
 }

@@ -14,6 +14,7 @@ pub mod hammer_file;
 pub mod journal;
 pub mod perturb;
 pub mod scene_file;
+pub mod shard;
 pub mod schedule;
 pub mod stats;
 pub mod study;

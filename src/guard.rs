@@ -1,0 +1,127 @@
+//! What makes a study safe to share and to leave running: an exclusive lock on its output
+//! folder, a journal line never torn by Ctrl-C or SIGTERM, and progress that reaches a log file
+//! and a non-terminal stderr as well as a terminal.
+
+use crate::Failure;
+use brittle_ensemble::journal::{Journal, RunRecord};
+use brittle_ensemble::schedule::run_all;
+use brittle_ensemble::study::{Plan, PlannedRun};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::{IsTerminal, Write};
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+
+/// Seconds between progress lines when stderr is not a terminal (and in `progress.log`).
+pub const PROGRESS_EVERY_S: u64 = 10;
+
+/// Hold an exclusive lock on `dir` (one per shard, so the shards of a study can share it).
+/// A second study into the same folder is refused with the holder's pid.
+pub fn lock_folder(dir: &Path, shard: Option<(usize, usize)>) -> Result<std::fs::File, Failure> {
+    let name = match shard {
+        None => ".brittle.lock".to_string(),
+        Some((k, n)) => format!(".brittle-shard-{k}-of-{n}.lock"),
+    };
+    let path = dir.join(name);
+    let d = dir.display();
+    let mut f = std::fs::OpenOptions::new().create(true).truncate(false).read(true).write(true).open(&path).map_err(|e| Failure::input(format!("{d}: cannot create the lock file: {e}")))?;
+    match f.try_lock() {
+        Ok(()) => {
+            f.set_len(0).and_then(|_| writeln!(f, "{}", std::process::id())).map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
+            Ok(f)
+        }
+        Err(std::fs::TryLockError::WouldBlock) => {
+            let pid = std::fs::read_to_string(&path).unwrap_or_default();
+            Err(Failure::input(format!("{d}: another brittle (pid {}) is writing this folder; wait for it to finish or use another --out", pid.trim())))
+        }
+        Err(std::fs::TryLockError::Error(e)) => Err(Failure::input(format!("{}: cannot lock: {e}", path.display()))),
+    }
+}
+
+/// Run `todo` with the journal guarded: each finished run is appended in one write; on SIGINT or
+/// SIGTERM the handler takes the journal (so no line is half written), says how far the study
+/// got and exits 130; progress goes to the bar (terminal), to stderr every 10 s otherwise, and
+/// to `progress.log` in the output folder.
+#[allow(clippy::too_many_arguments)]
+pub fn run_guarded(plan: &Plan, todo: &[PlannedRun], p: &str, threads: usize, journal: Journal, label: &str, total: usize, already: usize, dir: &Path) -> Result<Vec<RunRecord>, Failure> {
+    let journal = Arc::new(Mutex::new(journal));
+    let done = Arc::new(AtomicUsize::new(already));
+    {
+        let (journal, done) = (journal.clone(), done.clone());
+        // A handler can be set once per process; a second study in one process keeps the first.
+        let _ = ctrlc::set_handler(move || {
+            let _held = journal.lock();
+            eprintln!("interrupted: {} of {total} runs done; rerun the same command to resume", done.load(Ordering::SeqCst));
+            std::process::exit(130);
+        });
+    }
+    let tty = std::io::stderr().is_terminal();
+    let bar = ProgressBar::with_draw_target(Some(total as u64), if tty { ProgressDrawTarget::stderr() } else { ProgressDrawTarget::hidden() });
+    bar.set_style(
+        ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} runs, {msg} · {elapsed_precise} elapsed, ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(label.to_string());
+    bar.set_position(already as u64);
+    let failures = AtomicUsize::new(0);
+    bar.set_message("0 failed");
+    let write_error = Mutex::new(None::<String>);
+    let stop = AtomicBool::new(false);
+    let log = Mutex::new(std::fs::OpenOptions::new().create(true).append(true).open(dir.join("progress.log")).ok());
+    let started = std::time::Instant::now();
+    let line = || {
+        let n = done.load(Ordering::SeqCst);
+        let secs = started.elapsed().as_secs_f64();
+        let rate = (n - already) as f64 / secs.max(1e-9) * 60.0;
+        let eta = if n > already { format!("{:.0} s", (total - n) as f64 / ((n - already) as f64 / secs)) } else { "—".into() };
+        format!("{label}: {n}/{total} runs, {rate:.1} runs/min, {} failed, {secs:.0} s elapsed, ETA {eta}", failures.load(Ordering::SeqCst))
+    };
+    let say = |s: &str, to_stderr: bool| {
+        if to_stderr {
+            eprintln!("{s}");
+        }
+        if let Ok(mut g) = log.lock() {
+            if let Some(f) = g.as_mut() {
+                let _ = writeln!(f, "{s}");
+            }
+        }
+    };
+    let result = std::thread::scope(|scope| {
+        scope.spawn(|| {
+            let mut last = std::time::Instant::now();
+            while !stop.load(Ordering::SeqCst) {
+                std::thread::sleep(std::time::Duration::from_millis(200));
+                if last.elapsed().as_secs() >= PROGRESS_EVERY_S {
+                    say(&line(), !tty);
+                    last = std::time::Instant::now();
+                }
+            }
+        });
+        let r = run_all(plan, todo, p, threads, &|rec: &RunRecord| {
+            match journal.lock() {
+                Ok(mut j) => {
+                    if let Err(e) = j.append(rec) {
+                        *write_error.lock().unwrap() = Some(e.to_string());
+                    }
+                }
+                Err(_) => *write_error.lock().unwrap() = Some("the journal lock was poisoned".into()),
+            }
+            done.fetch_add(1, Ordering::SeqCst);
+            if rec.status.is_failure() {
+                failures.fetch_add(1, Ordering::SeqCst);
+            }
+            bar.set_message(format!("{} failed", failures.load(Ordering::SeqCst)));
+            bar.inc(1);
+        });
+        stop.store(true, Ordering::SeqCst);
+        r
+    });
+    bar.finish_and_clear();
+    say(&line(), false);
+    let new = result.map_err(|e| Failure { code: 1, message: format!("thread pool: {e}") })?;
+    if let Some(e) = write_error.into_inner().unwrap() {
+        return Err(Failure { code: 1, message: e });
+    }
+    Ok(new)
+}

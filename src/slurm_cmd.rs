@@ -1,0 +1,93 @@
+//! `brittle slurm NAME --tasks N`: an sbatch array script (one shard per task, each with the
+//! threads Slurm gives it) and a merge job chained with `--dependency=afterok`, written into
+//! `OUT/slurm/`; with `--submit`, both are submitted and their job ids printed.
+//!
+//! The scripts carry absolute paths (the program, the study file, the output folder and the
+//! working directory), because array tasks may start in another folder.
+
+use crate::Failure;
+use std::path::{Path, PathBuf};
+
+/// What `brittle slurm` was asked for.
+pub struct SlurmArgs {
+    pub name: String,
+    pub tasks: usize,
+    pub out: Option<PathBuf>,
+    pub partition: Option<String>,
+    pub time: Option<String>,
+    pub cpus_per_task: usize,
+    pub quick: bool,
+    pub submit: bool,
+}
+
+fn abs(p: &Path) -> PathBuf {
+    std::fs::canonicalize(p).unwrap_or_else(|_| std::env::current_dir().map(|d| d.join(p)).unwrap_or_else(|_| p.to_path_buf()))
+}
+
+/// Single-quote for sh.
+fn q(s: &Path) -> String {
+    format!("'{}'", s.display().to_string().replace('\'', r"'\''"))
+}
+
+fn header(job: &str, log: &Path, a: &SlurmArgs) -> String {
+    let mut h = format!("#!/bin/bash\n#SBATCH --job-name={job}\n#SBATCH --output={}\n", log.display());
+    if let Some(p) = &a.partition {
+        h.push_str(&format!("#SBATCH --partition={p}\n"));
+    }
+    if let Some(t) = &a.time {
+        h.push_str(&format!("#SBATCH --time={t}\n"));
+    }
+    h
+}
+
+/// Write (and with `--submit`, submit) the array and merge jobs.
+pub fn slurm(a: &SlurmArgs) -> Result<u8, Failure> {
+    let (path, text) = crate::study_cmd::study_file(&a.name)?;
+    let p = path.display().to_string();
+    let mut study = brittle_ensemble::study::Study::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
+    if a.quick {
+        study = study.quick();
+    }
+    let plan = study.plan(&p).map_err(|e| Failure::input(e.to_string()))?;
+    if a.tasks > plan.runs.len() {
+        return Err(Failure::input(format!("--tasks: {} tasks for {} runs would leave some tasks empty", a.tasks, plan.runs.len())));
+    }
+    let out = crate::study_cmd::output_dir(a.out.clone(), &study.name)?;
+    let (out, study_file, work) = (abs(&out), abs(&path), abs(Path::new(".")));
+    let exe = std::env::current_exe().map_err(|e| Failure { code: 1, message: format!("cannot find this program's path: {e}") })?;
+    let sdir = out.join("slurm");
+    std::fs::create_dir_all(&sdir).map_err(|e| Failure::input(format!("{}: {e}", sdir.display())))?;
+    let quick = if a.quick { " --quick" } else { "" };
+    let mut array = header(&format!("brittle-{}", study.name), &sdir.join("task-%a.out"), a);
+    array.push_str(&format!("#SBATCH --array=0-{}\n#SBATCH --cpus-per-task={}\n", a.tasks - 1, a.cpus_per_task));
+    array.push_str(&format!(
+        "cd {}\nexec {} study {} --out {}{quick} --shard $((SLURM_ARRAY_TASK_ID + 1))/{} --threads \"${{SLURM_CPUS_PER_TASK:-1}}\"\n",
+        q(&work),
+        q(&exe),
+        q(&study_file),
+        q(&out),
+        a.tasks
+    ));
+    let mut merge = header(&format!("brittle-{}-merge", study.name), &sdir.join("merge.out"), a);
+    merge.push_str(&format!("cd {}\nexec {} merge {}\n", q(&work), q(&exe), q(&out)));
+    let (ap, mp) = (sdir.join("array.sbatch"), sdir.join("merge.sbatch"));
+    let fail = |e: brittle_report::ReportError| Failure { code: 1, message: e.to_string() };
+    brittle_report::write_atomic(&ap, array.as_bytes()).map_err(fail)?;
+    brittle_report::write_atomic(&mp, merge.as_bytes()).map_err(fail)?;
+    if !a.submit {
+        println!("{}: {} runs in {} tasks → {} and {}; submit with: jid=$(sbatch --parsable {}) && sbatch --dependency=afterok:$jid {}", study.name, plan.runs.len(), a.tasks, ap.display(), mp.display(), ap.display(), mp.display());
+        return Ok(0);
+    }
+    let sbatch = |args: &[&str]| -> Result<String, Failure> {
+        let o = std::process::Command::new("sbatch").arg("--parsable").args(args).output().map_err(|e| Failure::input(format!("sbatch: cannot run it ({e}); is Slurm installed here?")))?;
+        if !o.status.success() {
+            return Err(Failure { code: 1, message: format!("sbatch: {}", String::from_utf8_lossy(&o.stderr).trim()) });
+        }
+        // --parsable prints "jobid" or "jobid;cluster".
+        Ok(String::from_utf8_lossy(&o.stdout).trim().split(';').next().unwrap_or_default().to_string())
+    };
+    let array_id = sbatch(&[&ap.display().to_string()])?;
+    let merge_id = sbatch(&[&format!("--dependency=afterok:{array_id}"), &mp.display().to_string()])?;
+    println!("{}: array job {array_id} ({} tasks), merge job {merge_id} after it → {}", study.name, a.tasks, out.display());
+    Ok(0)
+}
