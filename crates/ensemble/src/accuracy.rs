@@ -96,7 +96,7 @@ pub struct AccuracyRow {
 impl AccuracyStudy {
     /// Parse the TOML text of `path`.
     pub fn parse(text: &str, path: &str) -> Result<AccuracyStudy, EnsembleError> {
-        let s: AccuracyStudy = toml::from_str(text).map_err(|e| toml_error(path, e))?;
+        let s: AccuracyStudy = toml::from_str(text).map_err(|e| toml_error(path, text, e))?;
         if s.kind != "accuracy" {
             return Err(EnsembleError::bad(path, "kind", "must be \"accuracy\""));
         }

@@ -27,6 +27,16 @@ pub fn plan_seconds(plan: &Plan, path: &str, threads: usize) -> Result<f64, Ense
             continue;
         }
         let keys = study.scene_at(&plan.sweep, run.sweep, 0.0, run.crack, path)?;
+        let s = run_seconds(&keys, path)?;
+        cache.insert(key, s);
+        total += s;
+    }
+    Ok(total / threads.max(1) as f64)
+}
+
+/// Estimated wall seconds of one run of `keys` on one core.
+pub fn run_seconds(keys: &crate::scene_file::SceneKeys, path: &str) -> Result<f64, EnsembleError> {
+    {
         let b = keys.build(path, None)?;
         let sc = &b.scene;
         let g = &sc.grid;
@@ -43,9 +53,6 @@ pub fn plan_seconds(plan: &Plan, path: &str, threads: usize) -> Result<f64, Ense
         };
         let c2 = m.c2_m_s();
         let t = 0.75 * (g.width_m - g.tip0_x_m) / (ASSUMED_SPEED_OVER_C2 * c2) + 2.0 * g.height_m / c2;
-        let s = bonds * (t / dt) / BOND_STEPS_PER_S;
-        cache.insert(key, s);
-        total += s;
+        Ok(bonds * (t / dt) / BOND_STEPS_PER_S)
     }
-    Ok(total / threads.max(1) as f64)
 }

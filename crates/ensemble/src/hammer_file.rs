@@ -68,7 +68,7 @@ impl Default for HammerKeys {
 impl HammerKeys {
     /// Parse and check the file at `path`.
     pub fn parse(text: &str, path: &str) -> Result<HammerKeys, EnsembleError> {
-        let k: HammerKeys = toml::from_str(text).map_err(|e| toml_error(path, e))?;
+        let k: HammerKeys = toml::from_str(text).map_err(|e| toml_error(path, text, e))?;
         for (key, v) in [
             ("dt_fraction", k.dt_fraction),
             ("max_time_s", k.max_time_s),

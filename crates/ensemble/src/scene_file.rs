@@ -146,7 +146,7 @@ pub fn default_dt_fraction(kind: LatticeKind) -> f64 {
 impl SceneKeys {
     /// Parse TOML text; `path` names the file in errors.
     pub fn parse(text: &str, path: &str) -> Result<SceneKeys, EnsembleError> {
-        toml::from_str(text).map_err(|e| toml_error(path, e))
+        toml::from_str(text).map_err(|e| toml_error(path, text, e))
     }
 
     /// Lattice family, checked.
@@ -246,6 +246,7 @@ impl SceneKeys {
             return Err(EnsembleError::bad(path, "perturbation", format!("{} must be a finite number >= 0", self.perturbation)));
         }
         let n = self.crack_count(path)?;
+        check_memory(path, kind, self.nx.unwrap_or(if kind == LatticeKind::Square { 200 } else { 46 }), m.w_m, m.height_m, self.wall_segments)?;
         let grid = match kind {
             LatticeKind::Square => {
                 let nx = self.nx.unwrap_or(200);
@@ -336,14 +337,75 @@ impl SceneKeys {
     }
 }
 
-/// One line for a TOML error: the key path when toml names one, else its message.
-pub fn toml_error(path: &str, e: toml::de::Error) -> EnsembleError {
+/// Bytes one particle of a run needs, with its share of bonds, the static solve's sparse factor
+/// and the journal's copy of the result: a generous figure, for refusing what cannot fit.
+pub const BYTES_PER_PARTICLE: f64 = 4096.0;
+
+/// Refuse a grid whose arrays would not fit in the memory this machine has available.
+fn check_memory(path: &str, kind: LatticeKind, nx: usize, w_m: f64, h_m: f64, segments: u32) -> Result<(), EnsembleError> {
+    let particles = match kind {
+        LatticeKind::Square => nx as f64 * (h_m * (nx.max(2) - 1) as f64 / w_m + 2.0),
+        // Two vertices per cell and row, plus the wall-segment nodes.
+        LatticeKind::Honeycomb => {
+            let l = w_m / (nx as f64 * 3f64.sqrt());
+            2.0 * nx as f64 * (h_m / (1.5 * l) + 1.0) * (1.0 + 1.5 * (segments.max(1) - 1) as f64)
+        }
+    };
+    let need = particles * BYTES_PER_PARTICLE;
+    let available = std::fs::read_to_string("/proc/meminfo").ok().and_then(|t| {
+        t.lines().find(|l| l.starts_with("MemAvailable:")).and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok()).map(|kb| kb * 1024.0)
+    });
+    match available {
+        Some(avail) if need > avail => Err(EnsembleError::bad(
+            path,
+            "nx",
+            format!("{nx} across makes about {particles:.2e} particles, needing about {:.1} GB; this machine has {:.1} GB available", need / 1e9, avail / 1e9),
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// One line for a TOML error in `text`: the key path when toml names one (an unknown field),
+/// else the key on the line the error points at (a value of the wrong type or range), with the
+/// table it sits in.
+pub fn toml_error(path: &str, text: &str, e: toml::de::Error) -> EnsembleError {
     let msg = e.message().replace('\n', " ");
+    let at = e.span().map(|s| s.start);
     let key = if let Some(rest) = msg.strip_prefix("unknown field `") {
-        rest.split('`').next().unwrap_or("?").to_string()
+        let field = rest.split('`').next().unwrap_or("?").to_string();
+        match at.and_then(|a| table_at(text, a)) {
+            Some(t) => format!("{t}.{field}"),
+            None => field,
+        }
+    } else if let Some(k) = at.and_then(|a| key_at(text, a)) {
+        k
     } else {
         "(file)".to_string()
     };
-    let line = e.span().map(|s| format!(" (at byte {})", s.start)).unwrap_or_default();
+    let line = at.map(|a| format!(" (line {})", text[..a.min(text.len())].matches('\n').count() + 1)).unwrap_or_default();
     EnsembleError::bad(path, &key, format!("{}{line}", msg.trim()))
+}
+
+/// The `[table]` header in force at byte `at` of `text`.
+fn table_at(text: &str, at: usize) -> Option<String> {
+    text[..at.min(text.len())].lines().rev().find_map(|l| {
+        let t = l.trim();
+        (t.starts_with('[') && t.ends_with(']')).then(|| t.trim_matches(|c| c == '[' || c == ']').trim().to_string())
+    })
+}
+
+/// The dotted key of the `key = value` line containing byte `at` of `text`.
+fn key_at(text: &str, at: usize) -> Option<String> {
+    let at = at.min(text.len());
+    let start = text[..at].rfind('\n').map(|k| k + 1).unwrap_or(0);
+    let line = text[start..].lines().next()?;
+    let (k, _) = line.split_once('=')?;
+    let k = k.trim().trim_matches('"');
+    if k.is_empty() || k.starts_with('[') {
+        return None;
+    }
+    Some(match table_at(text, start) {
+        Some(t) => format!("{t}.{k}"),
+        None => k.to_string(),
+    })
 }

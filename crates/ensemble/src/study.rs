@@ -8,6 +8,9 @@ use crate::EnsembleError;
 use brittle_core::LatticeKind;
 use serde::{Deserialize, Serialize};
 
+/// Plans larger than this are refused before anything is built (say so, and how long it would take).
+pub const MAX_PLANNED_RUNS: u64 = 1_000_000;
+
 /// Reduced settings for `--quick`: same code path, smaller everything.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -86,7 +89,15 @@ pub struct Plan {
 impl Study {
     /// Read a study from TOML text; `path` names the file in errors.
     pub fn parse(text: &str, path: &str) -> Result<Study, EnsembleError> {
-        let mut s: Study = toml::from_str(text).map_err(|e| toml_error(path, e))?;
+        let mut s: Study = toml::from_str(text).map_err(|e| toml_error(path, text, e))?;
+        // Keys the study sets for every run may not hide in its [scene] template.
+        if let Some(scene) = text.parse::<toml::Table>().ok().and_then(|t| t.get("scene").and_then(|v| v.as_table().cloned())) {
+            for (k, by) in [("perturbation", "levels"), ("a0_over_l0", "cracks"), ("crack_cells", "cracks"), ("seed", "seed and the realisation index")] {
+                if scene.contains_key(k) {
+                    return Err(EnsembleError::bad(path, &format!("scene.{k}"), format!("is set for every run by the study's {by}, not in [scene]")));
+                }
+            }
+        }
         if s.name.is_empty() {
             s.name = std::path::Path::new(path).file_stem().map(|x| x.to_string_lossy().into_owned()).unwrap_or_default();
         }
@@ -141,6 +152,16 @@ impl Study {
             }
         }
         let sweep = self.sweep_axes(path)?;
+        let per_point: u64 = self.levels.iter().map(|&l| if l == 0.0 { 1 } else { self.realisations as u64 }).sum::<u64>() * self.cracks.len() as u64;
+        let count = per_point.saturating_mul(sweep.len() as u64);
+        if count > MAX_PLANNED_RUNS {
+            let one = crate::estimate::run_seconds(&self.scene_at(&sweep, 0, 0.0, self.cracks[0], path)?, path)?;
+            return Err(EnsembleError::bad(
+                path,
+                "realisations",
+                format!("the plan has {count} runs, more than {MAX_PLANNED_RUNS}: about {:.1e} core-hours at an estimated {one:.2e} s a run", count as f64 * one / 3600.0),
+            ));
+        }
         let mut runs = Vec::new();
         for sp in 0..sweep.len() {
             let prefix = if sweep.is_empty() { String::new() } else { format!("S{sp}-") };

@@ -1,4 +1,5 @@
-//! Atomic file replacement: write beside the target, flush, rename over it.
+//! Atomic file replacement: write a temporary file beside the target (tempfile), flush it to
+//! disk, and rename it over the target, so a reader never sees half a file.
 
 use crate::ReportError;
 use std::io::Write;
@@ -9,18 +10,16 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
     with_temp(path, |f| f.write_all(bytes).map_err(|e| e.to_string()))
 }
 
-/// Create a temporary file beside `path`, let `fill` write it, then rename it over `path`.
+/// Create a temporary file beside `path`, let `fill` write it, then rename it over `path`. On
+/// any error the temporary file is removed and `path` is left as it was.
 pub fn with_temp(path: &Path, fill: impl FnOnce(&mut std::fs::File) -> Result<(), String>) -> Result<(), ReportError> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
     let result = (|| {
-        let mut f = std::fs::File::create(&tmp).map_err(|e| e.to_string())?;
-        fill(&mut f)?;
-        f.sync_all().map_err(|e| e.to_string())?;
-        std::fs::rename(&tmp, path).map_err(|e| e.to_string())
+        let mut tmp = tempfile::Builder::new().prefix(&format!(".{name}.")).suffix(".tmp").tempfile_in(dir).map_err(|e| e.to_string())?;
+        fill(tmp.as_file_mut())?;
+        tmp.as_file().sync_all().map_err(|e| e.to_string())?;
+        tmp.persist(path).map(|_| ()).map_err(|e| e.error.to_string())
     })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
     result.map_err(|e| ReportError::write(path, e))
 }

@@ -1,0 +1,66 @@
+//! `brittle slurm --submit` on a real Slurm: a 4-task array of a quick study plus the merge job
+//! chained after it, whose tables must equal a one-machine run of the same study (every column
+//! but `wall_s`). Needs a running Slurm: `.ci/run` starts one with `scripts/local-slurm.sh` and
+//! exports `SLURM_CONF`; without it the test says it was skipped and checks nothing.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+fn brittle() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_brittle"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("brittle-slurm-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn table_without_wall(path: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let wall = header.iter().position(|h| *h == "wall_s");
+    let keep = |l: &str| l.split(',').enumerate().filter(|(k, _)| Some(*k) != wall).map(|(_, v)| v).collect::<Vec<_>>().join(",");
+    std::iter::once(keep(&header.join(","))).chain(lines.map(keep)).collect()
+}
+
+fn in_queue(id: &str) -> bool {
+    let o = Command::new("squeue").args(["-h", "-j", id, "-o", "%i"]).output().unwrap();
+    !String::from_utf8_lossy(&o.stdout).trim().is_empty()
+}
+
+#[test]
+fn slurm_array_and_merge_match_a_local_run() {
+    if std::env::var_os("SLURM_CONF").is_none() {
+        eprintln!("skipped: no Slurm here (SLURM_CONF unset; scripts/local-slurm.sh up DIR starts one)");
+        return;
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let study = root.join("studies/perturbed-honeycomb.toml");
+    let d = tmp("array");
+    let (cluster, local) = (d.join("cluster"), d.join("local"));
+    let started = Instant::now();
+    let o = brittle().arg("slurm").arg(&study).args(["--quick", "--tasks", "4", "--submit", "--out"]).arg(&cluster).output().unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(o.status.success(), "{stdout}{}", String::from_utf8_lossy(&o.stderr));
+    // "NAME: array job A (4 tasks), merge job M after it → OUT"
+    let ids: Vec<String> = stdout.split("job ").skip(1).map(|s| s.split_whitespace().next().unwrap().to_string()).collect();
+    assert_eq!(ids.len(), 2, "{stdout}");
+    while in_queue(&ids[0]) || in_queue(&ids[1]) {
+        assert!(started.elapsed() < Duration::from_secs(300), "the jobs did not finish in 5 minutes");
+        std::thread::sleep(Duration::from_millis(500));
+    }
+    for k in 1..=4 {
+        assert!(cluster.join(format!("journal-shard-{k}-of-4.jsonl")).is_file(), "shard {k} did not run");
+    }
+    assert!(cluster.join("manifest.json").is_file(), "the merge job did not run: {}", std::fs::read_to_string(cluster.join("slurm/merge.out")).unwrap_or_default());
+    let o = brittle().arg("study").arg(&study).args(["--quick", "--out"]).arg(&local).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for t in ["runs.csv", "summary.csv", "level-tests.csv"] {
+        assert_eq!(table_without_wall(&cluster.join(t)), table_without_wall(&local.join(t)), "{t}");
+    }
+    eprintln!("array {} + merge {} done in {:.1} s", ids[0], ids[1], started.elapsed().as_secs_f64());
+}
