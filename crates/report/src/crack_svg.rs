@@ -70,7 +70,9 @@ pub fn crack_svg(state: &FinalState, title: &str, width_px: f64, marks: &[Mark])
                 let d = if *below { 12.0 } else { -12.0 };
                 let _ = writeln!(out, r##"<path d="M{x:.1} {y:.1}L{:.1} {:.1}L{:.1} {:.1}Z" fill="#1f77b4" fill-opacity="0.8"/>"##, x - 7.0, y + d, x + 7.0, y + d);
                 let ty = if *below { y + d + 14.0 } else { y + d - 4.0 };
-                let _ = writeln!(out, r##"<text x="{x:.1}" y="{ty:.1}" text-anchor="middle" font-family="sans-serif" font-size="12" fill="#1f77b4">{}</text>"##, xml_escape(label));
+                // Keep the label inside the picture at its edges.
+                let tx = x.clamp(60.0, width_px - 60.0);
+                let _ = writeln!(out, r##"<text x="{tx:.1}" y="{ty:.1}" text-anchor="middle" font-family="sans-serif" font-size="12" fill="#1f77b4">{}</text>"##, xml_escape(label));
             }
             Mark::Segment { from_m, to_m, label } => {
                 let (a, b, c, d) = (sx(from_m.0), sy(from_m.1), sx(to_m.0), sy(to_m.1));
