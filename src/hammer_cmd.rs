@@ -40,17 +40,9 @@ pub fn hammer(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: 
     let h = brittle_core::hammer::crack_history(&r.tip_t_s, &r.tip_len_m, r.spacing_m, r.c2_m_s);
     let mut result = r.clone();
     result.final_state = Default::default();
-    let manifest = serde_json::json!({
-        "study": keys,
-        "study_file": p,
-        "quick": quick,
-        "code_version": CODE_VERSION,
-        "machine": machine(),
-        "start_unix_s": started,
-        "end_unix_s": unix_now(),
-        "history": h,
-        "result": result,
-    });
+    let mut manifest = manifest_of(&keys, p, quick, started);
+    manifest["history"] = serde_json::json!(h);
+    manifest["result"] = serde_json::json!(result);
     write_atomic(&dir.join("manifest.json"), serde_json::to_string_pretty(&manifest).unwrap_or_default().as_bytes()).map_err(|e| fail(e.to_string()))?;
     let c2 = r.c2_m_s;
     let f = |v: Option<f64>| v.map(|v| format!("{:.3}·c2", v / c2)).unwrap_or_else(|| "—".into());
@@ -86,6 +78,19 @@ fn hammer_marks(r: &brittle_core::hammer::HammerResult) -> Vec<brittle_report::c
     marks
 }
 
+
+/// The manifest fields every hammer study writes.
+fn manifest_of(keys: &HammerKeys, p: &str, quick: bool, started: f64) -> serde_json::Value {
+    serde_json::json!({
+        "study": keys,
+        "study_file": p,
+        "quick": quick,
+        "code_version": CODE_VERSION,
+        "machine": machine(),
+        "start_unix_s": started,
+        "end_unix_s": unix_now(),
+    })
+}
 
 /// A hammer study with a `[sweep]`: every point on the pool, a conventions table against the
 /// paper, and a crack-growth plot and crack picture per point.
@@ -141,16 +146,8 @@ fn hammer_sweep(keys: &HammerKeys, p: &str, out: Option<PathBuf>, threads: usize
     }
     let mut df = brittle_report::hammer::conventions_frame(&rows, &sweep.names()).map_err(|e| fail(e.to_string()))?;
     write_frame(&dir, "conventions", &mut df).map_err(|e| fail(e.to_string()))?;
-    let manifest = serde_json::json!({
-        "study": keys,
-        "study_file": p,
-        "quick": quick,
-        "code_version": CODE_VERSION,
-        "machine": machine(),
-        "start_unix_s": started,
-        "end_unix_s": unix_now(),
-        "points": histories,
-    });
+    let mut manifest = manifest_of(keys, p, quick, started);
+    manifest["points"] = serde_json::json!(histories);
     write_atomic(&dir.join("manifest.json"), serde_json::to_string_pretty(&manifest).unwrap_or_default().as_bytes()).map_err(|e| fail(e.to_string()))?;
     let bad = rows.iter().filter(|r| r.status.is_failure()).count();
     println!("{name}: {} sweep points ({bad} unstable) → {}", rows.len(), dir.display());

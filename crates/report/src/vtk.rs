@@ -6,7 +6,7 @@
 //! bonds that broke since the previous frame (`broken` = 1, `break_time_s` set; −1 on intact
 //! bonds). Arrays are binary (base64 of a UInt32 byte count and the little-endian values), in
 //! single precision where they are for looking at (positions, fields) and double for break
-//! times, so a frame of the 200 × 152 strip is about 3.5 MB. The XML is written with quick-xml.
+//! times, so a frame of the 200 × 152 strip is about 3.6 MB. The XML is written with quick-xml.
 
 use crate::atomic::with_temp;
 use crate::ReportError;
