@@ -121,7 +121,19 @@ impl Failure {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // Usage errors get one line and exit 2, like every other bad input; help and version print
+    // as clap renders them.
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) if matches!(e.kind(), clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion | clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand) => e.exit(),
+        Err(e) => {
+            let text = e.render().to_string();
+            let first = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("error: bad arguments").trim();
+            let first = first.strip_prefix("error: ").unwrap_or(first);
+            eprintln!("error: {first} (see brittle --help)");
+            return ExitCode::from(2);
+        }
+    };
     let result = match cli.command {
         Command::Study { name, out, threads, fresh, quick, shard } => study_cmd::study(study_cmd::StudyArgs { name, out, threads, fresh, quick, shard }),
         Command::Merge { out } => study_cmd::merge(&out),
@@ -268,6 +280,13 @@ fn check(path: &Path) -> Result<u8, Failure> {
             k.dt_fraction,
             k.max_time_s * 1e6
         );
+        let sweep = brittle_ensemble::sweep::Sweep::from_table(&k.sweep, &p).map_err(|e| Failure::input(e.to_string()))?;
+        if !sweep.is_empty() {
+            for i in 0..sweep.len() {
+                k.at(i, &p).map_err(|e| Failure::input(e.to_string()))?;
+            }
+            println!("  sweep: {} hammer runs over {}", sweep.len(), sweep.names().join(" × "));
+        }
     } else if is_study {
         let study = Study::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
         let plan = study.plan(&p).map_err(|e| Failure::input(e.to_string()))?;

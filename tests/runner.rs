@@ -156,7 +156,6 @@ fn input_that_cannot_work_is_refused_fast() {
     let owned = write(&d, "owned.toml", &format!("{STUDY}perturbation = 0.1\n"));
     refused(&study(&owned, &d.join("o"), &[]), "owned.toml", "scene.perturbation: is set for every run by the study's levels");
     let o = study(&s, &d.join("o"), &["--threads", "0"]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("must be at least 1"));
+    refused(&o, "--threads", "must be at least 1");
     assert!(t0.elapsed().as_secs() < 20, "refusals took {:?}", t0.elapsed());
 }
