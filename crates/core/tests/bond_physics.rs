@@ -56,13 +56,41 @@ fn gradient_matches_central_differences() {
 }
 
 #[test]
-fn forces_are_negative_gradient() {
-    let mut r = rng(3);
-    let (f, s, ui, uj) = random_bond(&mut r);
-    let g = bond_gradient(&f, &s, &ui, &uj);
-    let fo = bond_forces(&f, &s, &ui, &uj);
-    for k in 0..6 {
-        assert_eq!(fo[k], -g[k]);
+fn hot_loop_forces_and_energy_match_the_reference_bond_model() {
+    // The step loop (integrator::forces, fused and hand-optimised: precomputed frames, half-angle
+    // products, one pass) against the reference bond model of bond.rs summed per particle, on
+    // lattices in a random state with rotations up to ±0.3 rad: equal to round-off (a few ulps of
+    // the largest force per particle, which sums at most 4 bonds).
+    for lat in [small_square(7, 2), small_honeycomb(4, 2, 2)] {
+        let mut s = system(&lat);
+        let mut r = rng(11);
+        for p in 0..s.particles() {
+            s.ux[p] = uniform(&mut r, -1e-4, 1e-4);
+            s.uy[p] = uniform(&mut r, -1e-4, 1e-4);
+            s.phi[p] = uniform(&mut r, -0.3, 0.3);
+        }
+        s.sync_half_angles();
+        let mut broken = Vec::new();
+        let (energy, _) = brittle_core::integrator::forces::<false>(&mut s, 1e-9, &mut broken);
+        let n = s.particles();
+        let mut want = vec![0.0; 3 * n];
+        let mut want_e = 0.0;
+        for k in 0..s.bonds() {
+            let (i, j) = (s.bi[k] as usize, s.bj[k] as usize);
+            let g = bond_gradient(&s.frame(k), &s.section(k), &s.dof(i), &s.dof(j));
+            want_e += bond_energy(&s.frame(k), &s.section(k), &s.dof(i), &s.dof(j));
+            for c in 0..3 {
+                want[3 * i + c] -= g[c];
+                want[3 * j + c] -= g[3 + c];
+            }
+        }
+        let got: Vec<f64> = (0..n).flat_map(|p| [s.fx[p], s.fy[p], s.fphi[p]]).collect();
+        for c in 0..3 {
+            let scale = (0..n).map(|p| want[3 * p + c].abs()).fold(0.0, f64::max);
+            let worst = (0..n).map(|p| (got[3 * p + c] - want[3 * p + c]).abs()).fold(0.0, f64::max);
+            assert!(worst <= 64.0 * f64::EPSILON * scale, "component {c}: worst {worst:.3e} of {scale:.3e}");
+        }
+        assert!((energy - want_e).abs() <= 64.0 * f64::EPSILON * want_e, "energy {energy} vs {want_e}");
     }
 }
 

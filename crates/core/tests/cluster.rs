@@ -181,3 +181,48 @@ fn slow_crack_with_physical_rotational_inertia_propagates() {
     let gaps: Vec<f64> = r.tip_t_s.windows(2).map(|w| w[1] - w[0]).collect();
     assert!(gaps.iter().cloned().fold(0.0, f64::max) > 2.0 * 0.23 / r.c2_m_s, "some wait exceeds the old window");
 }
+
+#[test]
+fn velocity_fit_recovers_a_line_inside_its_window_only() {
+    use brittle_core::crack::fit_velocity;
+    // x = 0.01 + 300·t at t = k µs, plus points outside [0.011, 0.0125] that must not count.
+    let t: Vec<f64> = (0..10).map(|k| k as f64 * 1e-6).collect();
+    let mut x: Vec<f64> = t.iter().map(|t| 0.01 + 300.0 * t).collect();
+    x[0] = 0.5; // far outside the window: ignored
+    let f = fit_velocity(&t, &x, 0.011, 0.0125).unwrap();
+    assert_eq!(f.points, 5, "x = 0.0103 … 0.0127: the events at 0.0112 … 0.0124");
+    assert!((f.v_m_s - 300.0).abs() < 1e-9 && (f.r2 - 1.0).abs() < 1e-12, "{f:?}");
+    // Two events in the window are not a fit.
+    assert!(fit_velocity(&t, &x, 0.0111, 0.0117).is_none());
+    // Scatter lowers R² as the residuals say: alternate ±e on a line of slope v over n = 6 points.
+    let xs: Vec<f64> = (0..6).map(|k| 1.0 + 2.0 * k as f64 + if k % 2 == 0 { 0.1 } else { -0.1 }).collect();
+    let ts: Vec<f64> = (0..6).map(|k| k as f64).collect();
+    let g = fit_velocity(&ts, &xs, f64::NEG_INFINITY, f64::INFINITY).unwrap();
+    let (mt, mx) = (2.5, xs.iter().sum::<f64>() / 6.0);
+    let (stt, stx, sxx) = ts.iter().zip(&xs).fold((0.0, 0.0, 0.0), |a, (t, x)| (a.0 + (t - mt) * (t - mt), a.1 + (t - mt) * (x - mx), a.2 + (x - mx) * (x - mx)));
+    assert!((g.v_m_s - stx / stt).abs() < 1e-12 && (g.r2 - stx * stx / (stt * sxx)).abs() < 1e-12 && g.r2 < 1.0);
+}
+
+#[test]
+fn crack_history_finds_bursts_and_pauses() {
+    use brittle_core::hammer::crack_history;
+    // Spacing 1 mm, c2 = 3000 m/s: a pause is a gap longer than 1 mm / 300 m/s = 3.33 µs. Two
+    // bursts of 5 advances at 1500 m/s (0.5·c2: one spacing per 0.667 µs) separated by a 20 µs
+    // pause; initiation at 100 µs.
+    let (d, c2) = (1e-3, 3000.0);
+    let mut t = Vec::new();
+    let mut x = Vec::new();
+    for b in 0..2 {
+        for k in 0..5 {
+            t.push(100e-6 + b as f64 * (4.0 * d / 1500.0 + 20e-6) + k as f64 * d / 1500.0);
+            x.push(0.05 + (5 * b + k) as f64 * d);
+        }
+    }
+    let h = crack_history(&t, &x, d, c2);
+    assert_eq!(h.bursts, 2);
+    assert!((h.burst_speed_m_s.unwrap() - 1500.0).abs() < 1e-6, "{h:?}");
+    assert!((h.initiation_s.unwrap() - 100e-6).abs() < 1e-18);
+    let avg = 9.0 * d / (t[9] - t[0]);
+    assert!((h.average_speed_m_s.unwrap() - avg).abs() < 1e-9 && avg < 1500.0);
+    assert!((h.first_departure_after_initiation_s.unwrap() - 4.0 * d / 1500.0).abs() < 1e-15);
+}

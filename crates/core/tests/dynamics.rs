@@ -78,7 +78,10 @@ fn dt_crit_estimate_matches_bisection() {
         }
         let found = 0.5 * (lo + hi);
         let rel = (est - found).abs() / found;
-        assert!(rel < 0.05, "{name}: estimate {est:.4e} s vs bisection {found:.4e} s ({:.2} %)", 100.0 * rel);
+        // 14 halvings of [0.5, 2]·est leave an interval of 1.5·2⁻¹⁴ = 9.2e-5 of the estimate,
+        // and Lanczos has converged to 1e-10: the two agree to the bisection's resolution
+        // (measured 1.5e-5 on all three lattices).
+        assert!(rel < 1.5 / 16384.0, "{name}: estimate {est:.4e} s vs bisection {found:.4e} s ({:.2e})", rel);
         // The estimate must not be optimistic by more than the bisection resolution.
         assert!(est <= found * 1.01, "{name}: estimate {est:.4e} above the true limit {found:.4e}");
     }
@@ -143,14 +146,16 @@ fn ledger_closes_undamped_with_random_velocities() {
 
 #[test]
 fn ledger_closes_with_damping() {
-    // The damping account removes exactly what the damped scheme loses for a linear system.
+    // The damping account removes exactly what the damped scheme loses for a linear system; what
+    // is left is geometric nonlinearity, second order in the strains (~1e-4 from a 0.1 m/s kick):
+    // ~1e-8 of the initial energy (measured 2.1e-8), bounded here at 1e-7.
     let l = small_square(8, 0);
     let mut s = free(&l);
     kick(&mut s, 8, 1e-6, 0.1);
     let dt = 0.5 * stability_limit(&s, 400).dt_crit_s;
     let out = run(&mut s, dt, 20_000, 3e5, false, 1.0);
     assert!(out.ledger.damped_j > 0.5 * out.ledger.initial_j, "damping barely acted: {:?}", out.ledger);
-    assert!(out.max_closure < 1e-3, "closure {:.3e}", out.max_closure);
+    assert!(out.max_closure < 1e-7, "closure {:.3e}", out.max_closure);
 }
 
 #[test]
@@ -169,7 +174,9 @@ fn ledger_closes_with_fracture() {
 
 #[test]
 fn crack_velocity_converges_first_order_in_dt() {
-    // Halving Δt twice: the changes of v/c2 shrink (first order: ratio near 2).
+    // Halving Δt twice: for first-order convergence the changes of v/c2 shrink by 2 each time
+    // (second order would give 4, no convergence 1); the break instant resolved to one step
+    // perturbs it (measured 1.68), so the observed order is asserted within 1.3 … 3.
     let v = |f: f64| {
         let r = run_strip(&small_strip(LatticeKind::Square, 60, 2, f, 3e5)).unwrap();
         assert_eq!(r.status, Status::Propagated, "at {f}: {:?}", r.status);
@@ -177,6 +184,6 @@ fn crack_velocity_converges_first_order_in_dt() {
     };
     let (v1, v2, v3) = (v(0.4), v(0.2), v(0.1));
     let (d1, d2) = ((v1 - v2).abs(), (v2 - v3).abs());
-    assert!(d2 < d1, "changes do not shrink: {v1} {v2} {v3}");
-    eprintln!("v/c2 at 0.4, 0.2, 0.1 dt_crit: {v1:.5} {v2:.5} {v3:.5}; ratio {:.2}", d1 / d2);
+    let ratio = d1 / d2;
+    assert!((1.3..3.0).contains(&ratio), "v/c2 at 0.4, 0.2, 0.1 dt_crit: {v1:.5} {v2:.5} {v3:.5}; change ratio {ratio:.2}");
 }

@@ -84,10 +84,18 @@ fn honeycomb_grid_rows_and_crack() {
     assert!((g.height_m - 59.0 * l).abs() < 1e-12, "height {} L", g.height_m / l);
     let cut: Vec<_> = g.walls.iter().filter(|w| w.cut).collect();
     assert_eq!(cut.len(), 5);
-    for w in cut {
+    // The middle row (19, odd) is shifted by half a cell: its vertical walls stand at
+    // x = (2k + 1)·(√3/2)·L, the first five cut, the sixth the first intact one (the tip), and
+    // a0 = 5·√3·L ends half a cell before it.
+    let half = 0.5 * 3f64.sqrt() * l;
+    let mut xs: Vec<f64> = cut.iter().map(|w| g.x[w.i as usize]).collect();
+    xs.sort_by(f64::total_cmp);
+    for (k, (w, x)) in cut.iter().zip(&xs).enumerate() {
         assert!((g.x[w.i as usize] - g.x[w.j as usize]).abs() < 1e-12, "cut walls are vertical");
+        assert!((x - (2 * k + 1) as f64 * half).abs() < 1e-12 * g.width_m, "cut wall {k} at {x}");
     }
-    assert!((g.tip0_x_m - g.x[0].min(g.tip0_x_m)) >= 0.0);
+    assert!((g.tip0_x_m - 11.0 * half).abs() < 1e-12 * g.width_m, "tip at {} L", g.tip0_x_m / l);
+    assert!((g.a0_m - 5.0 * 3f64.sqrt() * l).abs() < 1e-15 && (g.tip0_x_m - g.a0_m - half).abs() < 1e-12 * g.width_m);
 }
 
 #[test]
@@ -95,12 +103,21 @@ fn topology_check_refuses_inverted_cells_and_short_bonds() {
     let g = square_grid(6, 0.305, 0.2, 1, true).unwrap();
     let mut x = g.x.clone();
     let y = g.y.clone();
-    // Push node 7 past its right neighbour: its cells invert.
-    x[7] += 1.2 * g.spacing_m;
-    assert!(matches!(g.with_positions(x, y.clone()), Err(CoreError::Topology(_))));
+    // Push node 7 (row 1, column 1) diagonally into the cell above and to its right: no wall gets
+    // shorter than 0.8 l0, but that cell's corner at node 7 turns reflex: the cell inverts.
+    let mut yi = y.clone();
+    x[7] += 0.8 * g.spacing_m;
+    yi[7] += 0.8 * g.spacing_m;
+    match g.with_positions(x, yi) {
+        Err(CoreError::Topology(m)) => assert!(m.contains("inverted"), "refused for another reason: {m}"),
+        other => panic!("an inverted cell was accepted: {other:?}"),
+    }
     let mut x2 = g.x.clone();
-    x2[7] += 0.8 * g.spacing_m; // bond 7–8 shorter than 0.25 l0
-    assert!(matches!(g.with_positions(x2, y.clone()), Err(CoreError::Topology(_))));
+    x2[7] += 0.8 * g.spacing_m; // wall 7–8 is now 0.2 l0, below the 0.25 l0 limit
+    match g.with_positions(x2, y.clone()) {
+        Err(CoreError::Topology(m)) => assert!(m.contains("below the 0.25 limit"), "refused for another reason: {m}"),
+        other => panic!("a short wall was accepted: {other:?}"),
+    }
     let mut x3 = g.x.clone();
     x3[7] += 0.1 * g.spacing_m;
     assert!(g.with_positions(x3, y).is_ok());
