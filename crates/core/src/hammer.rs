@@ -80,7 +80,8 @@ impl Default for HammerScene {
             contact_particles: 10,
             k_factor: 1.5,
             damping_rate_per_s: 1e4,
-            time_step: TimeStep::FractionOfCritical(0.5),
+            // The square-grid default of the accuracy study, as the hammer study file has it.
+            time_step: TimeStep::FractionOfCritical(0.1),
             alpha: Alpha::Fixed(1e-3),
             max_time_s: 400e-6,
             stop_at: 0.9,
@@ -224,10 +225,52 @@ impl Effect for Hammer {
     }
 }
 
+impl HammerScene {
+    /// Check every number of the scene, so no value can make the run panic.
+    pub fn validate(&self) -> Result<(), CoreError> {
+        self.material.validate()?;
+        let bad = |k: &str, why: String| Err(CoreError::Invalid(format!("{k}: {why}")));
+        if self.nx < 20 || self.nx % 2 != 0 {
+            return bad("nx", format!("{} must be an even number of at least 20", self.nx));
+        }
+        if self.contact_particles == 0 || self.contact_particles > self.nx - 2 {
+            return bad("contact_particles", format!("{} must lie between 1 and nx − 2 = {}", self.contact_particles, self.nx - 2));
+        }
+        if self.sample_every == 0 {
+            return bad("sample_every", "must be at least 1 step".into());
+        }
+        for (k, v) in [("length_m", self.length_m), ("height_m", self.height_m), ("thickness_m", self.thickness_m), ("hammer_mass_kg", self.hammer_mass_kg), ("k_factor", self.k_factor), ("max_time_s", self.max_time_s), ("load_zone_spacings", self.load_zone_spacings), ("ledger_bound", self.ledger_bound)] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(k, format!("{v} must be a positive finite number"));
+            }
+        }
+        if !(self.notch_depth_over_h > 0.0 && self.notch_depth_over_h < 0.9) {
+            return bad("notch_depth_over_h", format!("{} must lie in (0, 0.9)", self.notch_depth_over_h));
+        }
+        if !(self.stop_at > 0.0 && self.stop_at <= 1.0) {
+            return bad("stop_at", format!("{} must lie in (0, 1]", self.stop_at));
+        }
+        if !(self.damping_rate_per_s.is_finite() && self.damping_rate_per_s >= 0.0) {
+            return bad("damping_rate_per_s", format!("{} must be finite and not negative", self.damping_rate_per_s));
+        }
+        if !self.impact_velocity_m_s.is_finite() {
+            return bad("impact_velocity_m_s", "must be finite".into());
+        }
+        match self.time_step {
+            TimeStep::FractionOfCritical(f) if !(f > 0.0 && f <= 1.0) => bad("dt_fraction", format!("{f} must lie in (0, 1]")),
+            TimeStep::Seconds(t) if !(t.is_finite() && t > 0.0) => bad("dt_s", format!("{t} must be a positive finite number")),
+            _ => match self.alpha {
+                Alpha::Fixed(a) if !(a.is_finite() && a > 0.0) => bad("alpha", format!("{a} must be a positive finite number")),
+                _ => Ok(()),
+            },
+        }
+    }
+}
+
 /// Run the hammer scene.
 pub fn run_hammer(sc: &HammerScene) -> Result<HammerResult, CoreError> {
     let started = std::time::Instant::now();
-    sc.material.validate()?;
+    sc.validate()?;
     let m = sc.material;
     let mut grid = square_grid(sc.nx, sc.length_m, sc.height_m, 0, true)?;
     let d0 = grid.spacing_m;

@@ -20,3 +20,23 @@ fn hammer_momentum_balance_matches_reaction_impulse() {
     let first = *r.tip_len_m.first().expect("no initiation within 150 µs");
     assert!(first > r.a0_m && first < r.a0_m + 3.0 * r.spacing_m, "first crack growth at {first} m");
 }
+
+#[test]
+fn hammer_scene_values_that_would_panic_are_refused() {
+    // Each of these used to panic (remainder by zero, an index out of bounds, an underflow).
+    use brittle_core::CoreError;
+    let d = HammerScene { nx: 40, ..Default::default() };
+    for (sc, key) in [
+        (HammerScene { sample_every: 0, ..d.clone() }, "sample_every"),
+        (HammerScene { contact_particles: 0, ..d.clone() }, "contact_particles"),
+        (HammerScene { contact_particles: 41, ..d.clone() }, "contact_particles"),
+        (HammerScene { nx: 41, ..d.clone() }, "nx"),
+        (HammerScene { max_time_s: f64::NAN, ..d.clone() }, "max_time_s"),
+        (HammerScene { notch_depth_over_h: 0.95, ..d.clone() }, "notch_depth_over_h"),
+    ] {
+        match run_hammer(&sc) {
+            Err(CoreError::Invalid(m)) => assert!(m.starts_with(key), "{key}: {m}"),
+            other => panic!("{key}: not refused: {:?}", other.map(|r| r.status)),
+        }
+    }
+}
