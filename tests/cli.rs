@@ -1,19 +1,12 @@
 //! End-to-end tests of the `brittle` program: reproducibility across thread counts, resuming an
 //! interrupted study, and bad input getting one clear line with exit status 2.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+use common::*;
+use std::path::Path;
+use std::process::Output;
 
-fn brittle() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_brittle"))
-}
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("brittle-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 const SMALL_STUDY: &str = r#"
 description = "test study"
@@ -26,23 +19,7 @@ lattice = "honeycomb"
 nx = 10
 "#;
 
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
 
-/// The CSV with the wall-clock column removed (the only column allowed to differ).
-fn csv_without_wall(path: &Path) -> Vec<String> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let wall = header.iter().position(|h| *h == "wall_s");
-    let keep = |l: &str| -> String {
-        l.split(',').enumerate().filter(|(k, _)| Some(*k) != wall).map(|(_, v)| v).collect::<Vec<_>>().join(",")
-    };
-    std::iter::once(keep(&header.join(","))).chain(lines.map(keep)).collect()
-}
 
 fn run_study(study: &Path, out: &Path, extra: &[&str]) -> Output {
     brittle().arg("study").arg(study).arg("--out").arg(out).args(extra).output().unwrap()
@@ -50,7 +27,7 @@ fn run_study(study: &Path, out: &Path, extra: &[&str]) -> Output {
 
 #[test]
 fn threads_one_and_two_write_identical_tables() {
-    let d = tmp("threads");
+    let d = tmp("test", "threads");
     let s = write(&d, "small.toml", SMALL_STUDY);
     let (a, b) = (d.join("t1"), d.join("t2"));
     let o1 = run_study(&s, &a, &["--threads", "1"]);
@@ -69,7 +46,7 @@ fn threads_one_and_two_write_identical_tables() {
 
 #[test]
 fn interrupted_study_resumes_without_redoing_runs() {
-    let d = tmp("resume");
+    let d = tmp("test", "resume");
     let study = SMALL_STUDY.replace("realisations = 3", "realisations = 8").replace("nx = 10", "nx = 14");
     let s = write(&d, "small.toml", &study);
     let (full, cut) = (d.join("full"), d.join("cut"));
@@ -116,7 +93,7 @@ fn assert_refused(o: &Output, file: &str, key: &str) {
 }
 
 fn scene_case(name: &str, text: &str, key: &str) {
-    let d = tmp(name);
+    let d = tmp("test", name);
     let f = write(&d, "scene.toml", text);
     let o = brittle().arg("run").arg(&f).output().unwrap();
     assert_refused(&o, "scene.toml", key);
@@ -161,14 +138,14 @@ fn bad_input_crack_longer_than_specimen() {
 
 #[test]
 fn bad_input_missing_study() {
-    let d = tmp("missing");
+    let d = tmp("test", "missing");
     let o = brittle().arg("study").arg(d.join("no-such-study.toml")).output().unwrap();
     assert_refused(&o, "no-such-study.toml", "no such study");
 }
 
 #[test]
 fn bad_input_in_a_study_leaves_existing_results_untouched() {
-    let d = tmp("untouched");
+    let d = tmp("test", "untouched");
     let out = d.join("out");
     std::fs::create_dir_all(&out).unwrap();
     std::fs::write(out.join("runs.csv"), "precious").unwrap();
@@ -183,7 +160,7 @@ fn bad_input_in_a_study_leaves_existing_results_untouched() {
 
 #[test]
 fn bad_input_unwritable_output_folder() {
-    let d = tmp("unwritable");
+    let d = tmp("test", "unwritable");
     let s = write(&d, "small.toml", SMALL_STUDY);
     let blocker = write(&d, "a-file", "x");
     let o = run_study(&s, &blocker.join("sub"), &[]);
@@ -192,7 +169,7 @@ fn bad_input_unwritable_output_folder() {
 
 #[test]
 fn run_json_has_the_documented_fields() {
-    let d = tmp("json");
+    let d = tmp("test", "json");
     let f = write(&d, "scene.toml", "lattice = \"honeycomb\"\nnx = 10\ncrack_cells = 3\n");
     let o = brittle().arg("run").arg(&f).arg("--json").output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -208,7 +185,7 @@ fn run_json_has_the_documented_fields() {
 
 #[test]
 fn hammer_and_accuracy_quick_studies_write_their_outputs() {
-    let d = tmp("other-studies");
+    let d = tmp("test", "other-studies");
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let h = d.join("hammer");
     let o = brittle().arg("study").arg(root.join("studies/hammer.toml")).arg("--quick").arg("--out").arg(&h).output().unwrap();
@@ -237,7 +214,7 @@ fn sweep_study_crosses_axes_with_the_same_realisations() {
     // Two axes (2 × 2 points) over levels {0, 0.16} × 2 grids × 1 crack: 4 × 3 = 12 runs; every
     // table has a column per axis; the perturbed grids are the same at every point (common
     // random numbers), so their seeds and realised levels agree across points.
-    let d = tmp("sweep");
+    let d = tmp("test", "sweep");
     let s = write(
         &d,
         "sweep.toml",
@@ -270,7 +247,7 @@ fn sweep_study_crosses_axes_with_the_same_realisations() {
 
 #[test]
 fn bad_sweep_values_are_refused_naming_the_key() {
-    let d = tmp("bad-sweep");
+    let d = tmp("test", "bad-sweep");
     let base = "seed = 1\nlevels = [0.0]\nrealisations = 1\ncracks = [3]\n[scene]\nlattice = \"honeycomb\"\nnx = 10\n[sweep]\n";
     for (sweep, key, why) in [
         ("alpha = [1e-3, 1e-3]", "sweep.alpha", "appears twice"),
@@ -288,7 +265,7 @@ fn bad_sweep_values_are_refused_naming_the_key() {
 
 #[test]
 fn convention_studies_run_quick() {
-    let d = tmp("conventions");
+    let d = tmp("test", "conventions");
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let h = d.join("honeycomb");
     let o = brittle().arg("study").arg(root.join("studies/honeycomb-conventions.toml")).arg("--quick").arg("--out").arg(&h).output().unwrap();

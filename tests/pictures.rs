@@ -3,22 +3,15 @@
 //! line counts and the break times checked against the run; a replay checked bit for bit
 //! against the journal.
 
+mod common;
+use common::*;
 use base64::Engine;
 use quick_xml::events::Event;
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
-fn brittle() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_brittle"))
-}
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("brittle-pictures-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+
 
 /// A parsed `.vtp`: the Piece's counts and every DataArray decoded to f64.
 struct Vtp {
@@ -76,7 +69,7 @@ fn read_vtp(path: &Path) -> Vtp {
 
 #[test]
 fn run_out_writes_pictures_and_frames_that_read_back() {
-    let d = tmp("frames");
+    let d = tmp("pictures", "frames");
     let scene = d.join("scene.toml");
     std::fs::write(&scene, "lattice = \"honeycomb\"\nnx = 12\ncrack_cells = 3\n").unwrap();
     let out = d.join("out");
@@ -125,7 +118,7 @@ fn run_out_writes_pictures_and_frames_that_read_back() {
 
 #[test]
 fn replay_reproduces_the_journal_bit_for_bit() {
-    let d = tmp("replay");
+    let d = tmp("pictures", "replay");
     let study = d.join("s.toml");
     std::fs::write(&study, "description = \"replay\"\nseed = 3\nlevels = [0.0, 0.08]\nrealisations = 2\ncracks = [3, 5]\n[scene]\nlattice = \"honeycomb\"\nnx = 10\n").unwrap();
     let out = d.join("out");
@@ -149,7 +142,7 @@ fn replay_reproduces_the_journal_bit_for_bit() {
 
 #[test]
 fn hammer_picture_marks_notch_rollers_and_hammer() {
-    let d = tmp("hammer");
+    let d = tmp("pictures", "hammer");
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let o = brittle().arg("study").arg(root.join("studies/hammer.toml")).arg("--quick").arg("--out").arg(&d).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

@@ -2,36 +2,16 @@
 //! refusing missing and duplicated runs, the folder lock, SIGINT, a cut-off journal line, and
 //! input that cannot work refused fast with one line naming the file and the key.
 
-use std::path::{Path, PathBuf};
+mod common;
+use common::*;
+use std::path::Path;
 use std::process::{Command, Output};
 
-fn brittle() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_brittle"))
-}
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("brittle-runner-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 const STUDY: &str = "description = \"runner\"\nseed = 11\nlevels = [0.0, 0.08, 0.16]\nrealisations = 3\ncracks = [3, 5]\n[scene]\nlattice = \"honeycomb\"\nnx = 10\n";
 
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
 
-fn without_wall(path: &Path) -> Vec<String> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let wall = header.iter().position(|h| *h == "wall_s");
-    let keep = |l: &str| l.split(',').enumerate().filter(|(k, _)| Some(*k) != wall).map(|(_, v)| v).collect::<Vec<_>>().join(",");
-    std::iter::once(keep(&header.join(","))).chain(lines.map(keep)).collect()
-}
 
 fn study(s: &Path, out: &Path, extra: &[&str]) -> Output {
     brittle().arg("study").arg(s).arg("--out").arg(out).args(extra).output().unwrap()
@@ -47,7 +27,7 @@ fn refused(o: &Output, file: &str, key: &str) -> String {
 
 #[test]
 fn shards_merge_into_the_one_machine_tables() {
-    let d = tmp("shards");
+    let d = tmp("runner", "shards");
     let s = write(&d, "s.toml", STUDY);
     let (one, sh) = (d.join("one"), d.join("sharded"));
     assert!(study(&s, &one, &[]).status.success());
@@ -69,7 +49,7 @@ fn shards_merge_into_the_one_machine_tables() {
     let o = brittle().arg("merge").arg(&sh).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for t in ["runs.csv", "summary.csv", "level-tests.csv"] {
-        assert_eq!(without_wall(&sh.join(t)), without_wall(&one.join(t)), "{t}");
+        assert_eq!(csv_without_wall(&sh.join(t)), csv_without_wall(&one.join(t)), "{t}");
     }
     // A run duplicated into a second shard journal: refused, naming the run and both journals.
     let first = std::fs::read_to_string(sh.join("journal-shard-1-of-4.jsonl")).unwrap().lines().next().unwrap().to_string();
@@ -83,7 +63,7 @@ fn shards_merge_into_the_one_machine_tables() {
 
 #[test]
 fn a_locked_folder_is_refused_naming_the_holder() {
-    let d = tmp("lock");
+    let d = tmp("runner", "lock");
     let s = write(&d, "s.toml", STUDY);
     let out = d.join("out");
     std::fs::create_dir_all(&out).unwrap();
@@ -99,7 +79,7 @@ fn a_locked_folder_is_refused_naming_the_holder() {
 
 #[test]
 fn sigint_leaves_a_clean_journal_and_says_how_to_resume() {
-    let d = tmp("sigint");
+    let d = tmp("runner", "sigint");
     let s = write(&d, "s.toml", &STUDY.replace("realisations = 3", "realisations = 30").replace("nx = 10", "nx = 16"));
     let out = d.join("out");
     let child = brittle().arg("study").arg(&s).arg("--out").arg(&out).arg("--threads").arg("1").stderr(std::process::Stdio::piped()).spawn().unwrap();
@@ -119,7 +99,7 @@ fn sigint_leaves_a_clean_journal_and_says_how_to_resume() {
 
 #[test]
 fn a_cut_off_journal_line_is_repaired_with_a_warning() {
-    let d = tmp("torn");
+    let d = tmp("runner", "torn");
     let s = write(&d, "s.toml", STUDY);
     let (full, torn) = (d.join("full"), d.join("torn"));
     assert!(study(&s, &full, &[]).status.success());
@@ -131,7 +111,7 @@ fn a_cut_off_journal_line_is_repaired_with_a_warning() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("the last line was cut off"));
     let again = std::fs::read_to_string(torn.join("journal.jsonl")).unwrap();
     assert_eq!(again.lines().count(), 14, "the cut-off run redone once, on a line of its own");
-    assert_eq!(without_wall(&torn.join("summary.csv")), without_wall(&full.join("summary.csv")));
+    assert_eq!(csv_without_wall(&torn.join("summary.csv")), csv_without_wall(&full.join("summary.csv")));
     // Any other unreadable line is refused, naming it.
     std::fs::write(torn.join("journal.jsonl"), format!("garbage\n{again}")).unwrap();
     refused(&study(&s, &torn, &[]), "journal.jsonl", "line 1");
@@ -139,7 +119,7 @@ fn a_cut_off_journal_line_is_repaired_with_a_warning() {
 
 #[test]
 fn input_that_cannot_work_is_refused_fast() {
-    let d = tmp("refuse");
+    let d = tmp("runner", "refuse");
     let s = write(&d, "s.toml", STUDY);
     let t0 = std::time::Instant::now();
     let big = write(&d, "big.toml", "lattice = \"square\"\nnx = 2000000\n");

@@ -3,29 +3,14 @@
 //! but `wall_s`). Needs a running Slurm: `.ci/run` starts one with `scripts/local-slurm.sh` and
 //! exports `SLURM_CONF`; without it the test says it was skipped and checks nothing.
 
-use std::path::{Path, PathBuf};
+mod common;
+use common::*;
+use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-fn brittle() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_brittle"))
-}
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("brittle-slurm-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
-fn table_without_wall(path: &Path) -> Vec<String> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let wall = header.iter().position(|h| *h == "wall_s");
-    let keep = |l: &str| l.split(',').enumerate().filter(|(k, _)| Some(*k) != wall).map(|(_, v)| v).collect::<Vec<_>>().join(",");
-    std::iter::once(keep(&header.join(","))).chain(lines.map(keep)).collect()
-}
 
 fn in_queue(id: &str) -> bool {
     let o = Command::new("squeue").args(["-h", "-j", id, "-o", "%i"]).output().unwrap();
@@ -40,7 +25,7 @@ fn slurm_array_and_merge_match_a_local_run() {
     }
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let study = root.join("studies/perturbed-honeycomb.toml");
-    let d = tmp("array");
+    let d = tmp("slurm", "array");
     let (cluster, local) = (d.join("cluster"), d.join("local"));
     let started = Instant::now();
     let o = brittle().arg("slurm").arg(&study).args(["--quick", "--tasks", "4", "--submit", "--out"]).arg(&cluster).output().unwrap();
@@ -60,7 +45,7 @@ fn slurm_array_and_merge_match_a_local_run() {
     let o = brittle().arg("study").arg(&study).args(["--quick", "--out"]).arg(&local).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for t in ["runs.csv", "summary.csv", "level-tests.csv"] {
-        assert_eq!(table_without_wall(&cluster.join(t)), table_without_wall(&local.join(t)), "{t}");
+        assert_eq!(csv_without_wall(&cluster.join(t)), csv_without_wall(&local.join(t)), "{t}");
     }
     eprintln!("array {} + merge {} done in {:.1} s", ids[0], ids[1], started.elapsed().as_secs_f64());
 }

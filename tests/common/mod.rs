@@ -1,0 +1,36 @@
+//! Helpers the end-to-end tests share: the program, a fresh temporary folder per test, files,
+//! and tables compared without the one column allowed to differ (`wall_s`).
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The `brittle` program under test.
+pub fn brittle() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_brittle"))
+}
+
+/// An empty folder for one test, named after the test file, the process and `name`.
+pub fn tmp(suite: &str, name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("brittle-{suite}-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Write `text` to `dir/name`.
+pub fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// A CSV's lines with the wall-clock column removed (the only column allowed to differ).
+pub fn csv_without_wall(path: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let wall = header.iter().position(|h| *h == "wall_s");
+    let keep = |l: &str| -> String { l.split(',').enumerate().filter(|(k, _)| Some(*k) != wall).map(|(_, v)| v).collect::<Vec<_>>().join(",") };
+    std::iter::once(keep(&header.join(","))).chain(lines.map(keep)).collect()
+}
