@@ -173,22 +173,30 @@ fn by_sweep(records: &[RunRecord]) -> Vec<(u32, Vec<String>, Vec<RunRecord>)> {
 /// Summarise records (any order) into rows sorted by (sweep point, level, crack); Holm's
 /// adjustment runs over the whole table.
 pub fn summarise(records: &[RunRecord]) -> Vec<SummaryRow> {
-    let mut rows = Vec::new();
-    for (k, shown, part) in by_sweep(records) {
-        let mut r = summarise_one(&part);
-        r.iter_mut().for_each(|row| {
-            row.sweep_index = k;
-            row.sweep = shown.clone();
-        });
-        rows.extend(r);
-    }
-    let w = holm(&rows.iter().map(|r| r.welch_p_vs_regular).collect::<Vec<_>>());
-    let f = holm(&rows.iter().map(|r| r.fisher_p_vs_regular).collect::<Vec<_>>());
-    for (k, r) in rows.iter_mut().enumerate() {
-        r.welch_p_vs_regular_holm = w[k];
-        r.fisher_p_vs_regular_holm = f[k];
-    }
+    let mut rows = per_sweep(records, summarise_one, |r, k, shown| {
+        r.sweep_index = k;
+        r.sweep = shown.to_vec();
+    });
+    holm_column(&mut rows, |r| r.welch_p_vs_regular, |r, p| r.welch_p_vs_regular_holm = p);
+    holm_column(&mut rows, |r| r.fisher_p_vs_regular, |r, p| r.fisher_p_vs_regular_holm = p);
     rows
+}
+
+/// `one` applied to each sweep point's records, in sweep order, each row tagged with its point.
+fn per_sweep<T>(records: &[RunRecord], one: impl Fn(&[RunRecord]) -> Vec<T>, tag: impl Fn(&mut T, u32, &[String])) -> Vec<T> {
+    let mut out = Vec::new();
+    for (k, shown, part) in by_sweep(records) {
+        let mut rows = one(&part);
+        rows.iter_mut().for_each(|r| tag(r, k, &shown));
+        out.extend(rows);
+    }
+    out
+}
+
+/// Holm-adjust the p-values `p` of every row (the table is the family) into `adjusted`.
+fn holm_column<T>(rows: &mut [T], p: impl Fn(&T) -> Option<f64>, adjusted: impl Fn(&mut T, Option<f64>)) {
+    let h = holm(&rows.iter().map(p).collect::<Vec<_>>());
+    rows.iter_mut().zip(h).for_each(|(r, v)| adjusted(r, v));
 }
 
 /// The rows of one sweep point (Holm columns left empty).
@@ -293,21 +301,12 @@ pub struct LevelTest {
 /// point, sorted by (sweep point, crack, a, b); against the regular grid (level 0, one exact
 /// value) Welch's one-sample limit. Holm's adjustment runs over the whole table.
 pub fn level_tests(records: &[RunRecord]) -> Vec<LevelTest> {
-    let mut out = Vec::new();
-    for (k, shown, part) in by_sweep(records) {
-        let mut t = level_tests_one(&part);
-        t.iter_mut().for_each(|x| {
-            x.sweep_index = k;
-            x.sweep = shown.clone();
-        });
-        out.extend(t);
-    }
-    let w = holm(&out.iter().map(|t| t.welch_p).collect::<Vec<_>>());
-    let f = holm(&out.iter().map(|t| t.fisher_p).collect::<Vec<_>>());
-    for (k, t) in out.iter_mut().enumerate() {
-        t.welch_p_holm = w[k];
-        t.fisher_p_holm = f[k];
-    }
+    let mut out = per_sweep(records, level_tests_one, |t, k, shown| {
+        t.sweep_index = k;
+        t.sweep = shown.to_vec();
+    });
+    holm_column(&mut out, |t| t.welch_p, |t, p| t.welch_p_holm = p);
+    holm_column(&mut out, |t| t.fisher_p, |t, p| t.fisher_p_holm = p);
     out
 }
 

@@ -36,23 +36,21 @@ pub fn plan_seconds(plan: &Plan, path: &str, threads: usize) -> Result<f64, Ense
 
 /// Estimated wall seconds of one run of `keys` on one core.
 pub fn run_seconds(keys: &crate::scene_file::SceneKeys, path: &str) -> Result<f64, EnsembleError> {
-    {
-        let b = keys.build(path, None)?;
-        let sc = &b.scene;
-        let g = &sc.grid;
-        let m = sc.material;
-        let bonds = g.walls.len() as f64 * sc.wall_segments as f64;
-        let c_long = ((m.e_pa + m.g_pa()) / m.rho_kg_m3).sqrt();
-        let dt_crit = match g.kind {
-            LatticeKind::Square => g.spacing_m / c_long,
-            LatticeKind::Honeycomb => 2f64.sqrt() * g.spacing_m / c_long / sc.wall_segments as f64,
-        };
-        let dt = match sc.time_step {
-            brittle_core::TimeStep::FractionOfCritical(f) => f * dt_crit,
-            brittle_core::TimeStep::Seconds(s) => s,
-        };
-        let c2 = m.c2_m_s();
-        let t = 0.75 * (g.width_m - g.tip0_x_m) / (ASSUMED_SPEED_OVER_C2 * c2) + 2.0 * g.height_m / c2;
-        Ok(bonds * (t / dt) / BOND_STEPS_PER_S)
-    }
+    let b = keys.build(path, None)?;
+    let sc = &b.scene;
+    let g = &sc.grid;
+    let m = sc.material;
+    let bonds = g.walls.len() as f64 * sc.wall_segments as f64;
+    let c_long = ((m.e_pa + m.g_pa()) / m.rho_kg_m3).sqrt();
+    let dt_crit = match g.kind {
+        LatticeKind::Square => g.spacing_m / c_long,
+        LatticeKind::Honeycomb => 2f64.sqrt() * g.spacing_m / c_long / sc.wall_segments as f64,
+    };
+    let dt = match sc.time_step {
+        brittle_core::TimeStep::FractionOfCritical(f) => f * dt_crit,
+        brittle_core::TimeStep::Seconds(s) => s,
+    };
+    let c2 = m.c2_m_s();
+    let t = 0.75 * (g.width_m - g.tip0_x_m) / (ASSUMED_SPEED_OVER_C2 * c2) + 2.0 * g.height_m / c2;
+    Ok(bonds * (t / dt) / BOND_STEPS_PER_S)
 }
