@@ -4,9 +4,8 @@
 //! The band tip is the largest x among reference midpoints of broken bonds within a band around the
 //! crack line and connected to it: a break more than `max_jump_m` ahead of the tip (a bond
 //! snapped by a wave at the far edge, crushing under a load) is damage ahead of the crack, and
-//! joins the crack only when the tip reaches it. Bonds broken outside the band, or ahead and
-//! never reached, are off-crack damage; bonds broken inside the band that do not cross the
-//! crack line are branching; all are counted, never hidden.
+//! joins the crack only when the tip reaches it. The cluster does the counting of off-crack and
+//! branch damage; the band tip only gives its position, to set beside the cluster's front.
 
 /// Tracks the crack tip as bonds break.
 #[derive(Clone, Debug, Default)]
@@ -21,14 +20,6 @@ pub struct TipTracker {
     pub t_s: Vec<f64>,
     /// Tip x after each advance, m.
     pub x_m: Vec<f64>,
-    /// Broken bonds in the band that cross the crack line.
-    pub on_line: u32,
-    /// Broken bonds in the band that do not cross the crack line (branching, side cracks).
-    pub off_line: u32,
-    /// Broken bonds outside the band.
-    pub off_crack: u32,
-    /// Time of the last break, s.
-    pub last_break_s: f64,
     /// A break farther than this ahead of the tip is damage, not (yet) the crack, m.
     pub max_jump_m: f64,
     /// Reference x of in-band breaks ahead of the tip that the crack has not reached.
@@ -41,21 +32,9 @@ impl TipTracker {
         TipTracker { crack_y_m, band_m, tip_x_m: tip0_x_m, max_jump_m: f64::INFINITY, ..Default::default() }
     }
 
-    /// Record a bond between reference points (xi, yi) and (xj, yj) broken at `t_s`.
-    pub fn record(&mut self, t_s: f64, xi: f64, yi: f64, xj: f64, yj: f64) {
-        self.last_break_s = t_s;
-        let xm = 0.5 * (xi + xj);
-        let ym = 0.5 * (yi + yj);
-        if (ym - self.crack_y_m).abs() > self.band_m {
-            self.off_crack += 1;
-            return;
-        }
-        if (yi - self.crack_y_m) * (yj - self.crack_y_m) < 0.0 {
-            self.on_line += 1;
-        } else {
-            self.off_line += 1;
-        }
-        if xm <= self.tip_x_m {
+    /// Record a bond whose reference midpoint is (xm, ym), broken at `t_s`.
+    pub fn record(&mut self, t_s: f64, xm: f64, ym: f64) {
+        if (ym - self.crack_y_m).abs() > self.band_m || xm <= self.tip_x_m {
             return;
         }
         if xm > self.tip_x_m + self.max_jump_m {
@@ -81,11 +60,6 @@ impl TipTracker {
         self.ahead.drain(..k);
         self.t_s.push(t_s);
         self.x_m.push(self.tip_x_m);
-    }
-
-    /// Broken bonds in the band that never joined the crack, plus those outside the band.
-    pub fn off_crack_total(&self) -> u32 {
-        self.off_crack + self.ahead.len() as u32
     }
 }
 

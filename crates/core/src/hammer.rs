@@ -308,9 +308,7 @@ pub fn run_hammer(sc: &HammerScene) -> Result<HammerResult, CoreError> {
     solve_static_held(&mut st, &f_ext, &held, 1e-10, 20)?;
     let tip = (mid, a0);
     let near_tip = |k: usize, s: &System| {
-        let b = s.bid[k] as usize;
-        let (i, j) = (lat.bi[b] as usize, lat.bj[b] as usize);
-        let (xm, ym) = (0.5 * (lat.x[i] + lat.x[j]), 0.5 * (lat.y[i] + lat.y[j]));
+        let (xm, ym) = lat.bond_midpoint(s.bid[k] as usize);
         (xm - tip.0).hypot(ym - tip.1) <= 3.0 * d0
     };
     let psi0 = (0..st.bonds())
@@ -347,9 +345,7 @@ pub fn run_hammer(sc: &HammerScene) -> Result<HammerResult, CoreError> {
     let zone = sc.load_zone_spacings * d0;
     let anchors: Vec<usize> = contact.iter().chain(supports.iter()).copied().collect();
     for k in 0..s.bonds() {
-        let b = s.bid[k] as usize;
-        let (i, j) = (lat.bi[b] as usize, lat.bj[b] as usize);
-        let (xm, ym) = (0.5 * (lat.x[i] + lat.x[j]), 0.5 * (lat.y[i] + lat.y[j]));
+        let (xm, ym) = lat.bond_midpoint(s.bid[k] as usize);
         let near = anchors.iter().any(|&p| (lat.x[p] - xm).hypot(lat.y[p] - ym) < zone);
         s.bphi_crit[k] = if near { f64::INFINITY } else { psi0 * s.barea[k] * s.bl[k] };
     }
@@ -374,7 +370,7 @@ pub fn run_hammer(sc: &HammerScene) -> Result<HammerResult, CoreError> {
     let outcome = simulate(&mut s, &cfg, &mut effects, &mut |info| {
         for &b in info.broken {
             let (i, j) = (lat.bi[b as usize] as usize, lat.bj[b as usize] as usize);
-            let (xm, ym) = (0.5 * (lat.x[i] + lat.x[j]), 0.5 * (lat.y[i] + lat.y[j]));
+            let (xm, ym) = lat.bond_midpoint(b as usize);
             cluster.record(Break { t_s: info.t_s, along_m: ym, across_m: xm - mid, cells: lat.bond_cells[b as usize] });
             broken_pairs.push([i as u32, j as u32]);
         }

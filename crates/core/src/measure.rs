@@ -94,12 +94,11 @@ impl<'a> StripMeasure<'a> {
     /// Record lattice bond `b` broken at `t_s`.
     pub fn record(&mut self, t_s: f64, b: usize) {
         let lat = self.lat;
-        let (i, j) = (lat.bi[b] as usize, lat.bj[b] as usize);
-        let (xm, ym) = (0.5 * (lat.x[i] + lat.x[j]), 0.5 * (lat.y[i] + lat.y[j]));
+        let (xm, ym) = lat.bond_midpoint(b);
         if self.cluster.record(Break { t_s, along_m: xm, across_m: ym - lat.crack_y_m, cells: lat.bond_cells[b] }) {
             self.watch.advanced(t_s);
         }
-        self.band.record(t_s, lat.x[i], lat.y[i], lat.x[j], lat.y[j]);
+        self.band.record(t_s, xm, ym);
     }
 
     /// After a step at `t_s`: stop once the front passed the stop line or the crack arrested.

@@ -391,6 +391,12 @@ impl Lattice {
         self.bi.len()
     }
 
+    /// Reference midpoint (x, y) of bond `b`, m.
+    pub fn bond_midpoint(&self, b: usize) -> (f64, f64) {
+        let (i, j) = (self.bi[b] as usize, self.bj[b] as usize);
+        (0.5 * (self.x[i] + self.x[j]), 0.5 * (self.y[i] + self.y[j]))
+    }
+
     /// Total mass, kg.
     pub fn total_mass_kg(&self) -> f64 {
         self.mass_kg.iter().sum()
