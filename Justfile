@@ -14,7 +14,7 @@ test:
 
 # Bond-steps per second and runs per minute (medians).
 bench:
-    cargo run --release --quiet -p brittle-core --example bench
+    cargo run --release --quiet -p brittle-ensemble --example bench
 
 # The accuracy-versus-cost study.
 accuracy:

@@ -2,7 +2,9 @@
 //! watch, with an observer deciding when the measurement is complete.
 
 use crate::effects::{Effect, Effects};
-use crate::integrator::{forces, integrate, lambda_for};
+use crate::integrator::lambda_for;
+use crate::kernel::{forces, integrate, step_fused, Kernel, Scratch};
+use crate::pool::{Pool, Serial};
 use crate::ledger::Ledger;
 use crate::system::System;
 
@@ -57,31 +59,46 @@ pub struct StepConfig {
     pub max_steps: u64,
     /// A ledger closure above this marks the run unstable.
     pub ledger_bound: f64,
+    /// Which compiled copy of the step (the same bits either way).
+    pub kernel: Kernel,
 }
 
-/// Step `s` until the observer stops, `max_steps` is reached, or the state goes non-finite or
-/// breaks the ledger bound.
+/// Step `s` on this thread until the observer stops, `max_steps` is reached, or the state goes
+/// non-finite or breaks the ledger bound.
 pub fn simulate(
     s: &mut System,
     cfg: &StepConfig,
     extra: &mut [Box<dyn Effect>],
     observer: &mut dyn FnMut(&StepInfo) -> Control,
 ) -> Outcome {
+    simulate_in(s, cfg, &Serial, extra, observer)
+}
+
+/// [`simulate`] with the step's tasks run by `pool`: the same bits for any pool.
+pub fn simulate_in(
+    s: &mut System,
+    cfg: &StepConfig,
+    pool: &dyn Pool,
+    extra: &mut [Box<dyn Effect>],
+    observer: &mut dyn FnMut(&StepInfo) -> Control,
+) -> Outcome {
     let damping = cfg.effects.damping_rate_per_s > 0.0;
     match (cfg.effects.fracture, damping) {
-        (true, true) => run_loop::<true, true>(s, cfg, extra, observer),
-        (true, false) => run_loop::<true, false>(s, cfg, extra, observer),
-        (false, true) => run_loop::<false, true>(s, cfg, extra, observer),
-        (false, false) => run_loop::<false, false>(s, cfg, extra, observer),
+        (true, true) => run_loop::<true, true>(s, cfg, pool, extra, observer),
+        (true, false) => run_loop::<true, false>(s, cfg, pool, extra, observer),
+        (false, true) => run_loop::<false, true>(s, cfg, pool, extra, observer),
+        (false, false) => run_loop::<false, false>(s, cfg, pool, extra, observer),
     }
 }
 
 fn run_loop<const FRACTURE: bool, const DAMPING: bool>(
     s: &mut System,
     cfg: &StepConfig,
+    pool: &dyn Pool,
     extra: &mut [Box<dyn Effect>],
     observer: &mut dyn FnMut(&StepInfo) -> Control,
 ) -> Outcome {
+    let mut scratch = Scratch::default();
     let dt = cfg.dt_s;
     let lambda = if DAMPING { lambda_for(cfg.effects.damping_rate_per_s, dt) } else { 0.0 };
     let mut broken = Vec::with_capacity(256);
@@ -91,19 +108,30 @@ fn run_loop<const FRACTURE: bool, const DAMPING: bool>(
     let mut closure = 0.0;
     for step in 0..cfg.max_steps {
         let t = step as f64 * dt;
-        let (v, eb) = forces::<FRACTURE>(s, dt, &mut broken);
+        // One thread and no per-step hooks: the fused step (same bits, fewer cache misses).
+        let fused = extra.is_empty() && pool.threads() == 1;
+        let (v, eb);
+        let (mut ke, mut loss) = (0.0, 0.0);
+        if fused {
+            [v, eb, ke, loss] = step_fused::<FRACTURE, DAMPING>(s, dt, lambda, &mut broken, cfg.kernel, &mut scratch);
+        } else {
+            (v, eb) = forces::<FRACTURE>(s, dt, &mut broken, pool, cfg.kernel, &mut scratch);
+        }
         broken_ids.clear();
         if FRACTURE {
-            for &k in broken.iter().rev() {
+            for &k in &broken {
                 broken_ids.push(s.bid[k as usize]);
-                s.remove_bond(k as usize);
+                s.break_bond(k as usize);
             }
-            broken_ids.reverse();
+            // The observer sees a step's breaks in lattice order, whatever the slot order.
+            broken_ids.sort_unstable();
         }
-        for e in extra.iter_mut() {
-            e.before_integrate(s, t, dt);
+        if !fused {
+            for e in extra.iter_mut() {
+                e.before_integrate(s, t, dt);
+            }
+            (ke, loss) = integrate::<DAMPING>(s, dt, lambda, pool, cfg.kernel, &mut scratch);
         }
-        let (ke, loss) = integrate::<DAMPING>(s, dt, lambda);
         for e in extra.iter_mut() {
             e.after_integrate(s, t, dt);
         }

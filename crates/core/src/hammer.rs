@@ -311,9 +311,10 @@ pub fn run_hammer(sc: &HammerScene) -> Result<HammerResult, CoreError> {
         let (xm, ym) = lat.bond_midpoint(s.bid[k] as usize);
         (xm - tip.0).hypot(ym - tip.1) <= 3.0 * d0
     };
-    let psi0 = (0..st.bonds())
+    let psi0 = st
+        .intact()
         .filter(|&k| near_tip(k, &st))
-        .map(|k| bond_psi(m.e_pa, m.g_pa(), lat.bh[st.bid[k] as usize], &bond_strains(&st.frame(k), &st.dof(st.bi[k] as usize), &st.dof(st.bj[k] as usize))))
+        .map(|k| bond_psi(m.e_pa, m.g_pa(), lat.bh[st.bid[k] as usize], &bond_strains(&st.frame(k), &st.dof(st.ends(k).0), &st.dof(st.ends(k).1))))
         .fold(0.0, f64::max);
 
     // Dynamics from rest.
@@ -344,7 +345,7 @@ pub fn run_hammer(sc: &HammerScene) -> Result<HammerResult, CoreError> {
     // the steel yields locally. This is a choice of this scene, and it is reported.
     let zone = sc.load_zone_spacings * d0;
     let anchors: Vec<usize> = contact.iter().chain(supports.iter()).copied().collect();
-    for k in 0..s.bonds() {
+    for k in 0..s.slots() {
         let (xm, ym) = lat.bond_midpoint(s.bid[k] as usize);
         let near = anchors.iter().any(|&p| (lat.x[p] - xm).hypot(lat.y[p] - ym) < zone);
         s.bphi_crit[k] = if near { f64::INFINITY } else { psi0 * s.barea[k] * s.bl[k] };
@@ -365,6 +366,7 @@ pub fn run_hammer(sc: &HammerScene) -> Result<HammerResult, CoreError> {
         effects: Effects { fracture: true, damping_rate_per_s: sc.damping_rate_per_s },
         max_steps: (sc.max_time_s / dt).ceil() as u64,
         ledger_bound: sc.ledger_bound,
+        kernel: crate::kernel::Kernel::Dispatched,
     };
     let contact_ref = contact.clone();
     let outcome = simulate(&mut s, &cfg, &mut effects, &mut |info| {
@@ -434,7 +436,7 @@ pub fn run_hammer(sc: &HammerScene) -> Result<HammerResult, CoreError> {
             ux_m: s.ux.clone(),
             uy_m: s.uy.clone(),
             spacing_m: d0,
-            intact: (0..s.bonds()).map(|k| [s.bi[k], s.bj[k]]).collect(),
+            intact: s.intact().map(|k| [s.ends(k).0 as u32, s.ends(k).1 as u32]).collect(),
             broken: broken_pairs,
         },
     })

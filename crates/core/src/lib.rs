@@ -7,7 +7,8 @@
 //! stability limit ([`stability`]); the crack is the connected cluster of broken bonds
 //! ([`cluster`]), its front and velocity measured as it grows ([`measure`], [`crack`]) and every run closes an energy ledger ([`ledger`]).
 //!
-//! This crate does no I/O and starts no threads: parallelism is across runs, elsewhere.
+//! This crate does no I/O and starts no threads: the step's tasks run on a [`pool::Pool`] the
+//! caller hands in (rayon, in the ensemble crate), with the same bits for any pool.
 
 pub mod bond;
 pub mod cluster;
@@ -18,20 +19,23 @@ pub mod error;
 pub mod hammer;
 pub mod history;
 pub mod integrator;
+pub mod kernel;
 pub mod lattice;
 pub mod ledger;
 pub mod material;
 pub mod measure;
+pub mod pool;
 pub mod result;
 pub mod scene;
 pub mod stability;
 pub mod statics;
 pub mod strip;
 pub mod system;
+pub mod tiles;
 
 pub use error::CoreError;
 pub use lattice::{honeycomb::honeycomb_grid, square::square_grid, Alpha, Grid, Lattice, LatticeKind, MassRule};
 pub use material::Material;
 pub use result::{RunResult, Status};
 pub use scene::{Scene, StopRules, TimeStep};
-pub use strip::{run_strip, run_strip_with};
+pub use strip::{run_strip, run_strip_in, run_strip_with};

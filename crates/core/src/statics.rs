@@ -55,8 +55,8 @@ pub fn free_dof_map_except(s: &System, fixed: &[usize]) -> (Vec<u32>, usize) {
 pub fn energy_gradient(s: &System) -> (Vec<f64>, f64) {
     let mut g = vec![0.0; 3 * s.particles()];
     let mut fmax: f64 = 0.0;
-    for k in 0..s.bonds() {
-        let (i, j) = (s.bi[k] as usize, s.bj[k] as usize);
+    for k in s.intact() {
+        let (i, j) = s.ends(k);
         let gk = bond_gradient(&s.frame(k), &s.section(k), &s.dof(i), &s.dof(j));
         fmax = fmax.max(gk[0].hypot(gk[1]));
         for c in 0..3 {
@@ -69,9 +69,9 @@ pub fn energy_gradient(s: &System) -> (Vec<f64>, f64) {
 
 /// Tangent stiffness restricted to the free dofs, as triplets (both triangles).
 pub fn tangent_triplets(s: &System, map: &[u32]) -> Vec<Triplet<u32, u32, f64>> {
-    let mut t = Vec::with_capacity(36 * s.bonds());
-    for k in 0..s.bonds() {
-        let (i, j) = (s.bi[k] as usize, s.bj[k] as usize);
+    let mut t = Vec::with_capacity(36 * s.intact_bonds());
+    for k in s.intact() {
+        let (i, j) = s.ends(k);
         let h = bond_hessian(&s.frame(k), &s.section(k), &s.dof(i), &s.dof(j));
         let dofs = [3 * i, 3 * i + 1, 3 * i + 2, 3 * j, 3 * j + 1, 3 * j + 2];
         for (r, &dr) in dofs.iter().enumerate() {
@@ -93,7 +93,7 @@ pub fn tangent_triplets(s: &System, map: &[u32]) -> Vec<Triplet<u32, u32, f64>> 
 /// Scale for comparing a moment residual with a force residual: moments are divided by this
 /// length (the mean bond length), so both are in newtons.
 fn moment_arm(s: &System) -> f64 {
-    s.bl.iter().sum::<f64>() / s.bonds().max(1) as f64
+    s.bl.iter().sum::<f64>() / s.slots().max(1) as f64
 }
 
 /// Largest residual component over free dofs, in force units.

@@ -3,7 +3,8 @@
 //! still until the crack has crossed the measurement window or stopped.
 
 use crate::bond::{bond_strains, bond_psi};
-use crate::dynamics::{simulate, StepConfig, StepInfo};
+use crate::dynamics::{simulate_in, StepConfig, StepInfo};
+use crate::pool::{Pool, Serial};
 use crate::history::{Frame, FrameSink, History};
 use crate::effects::Effects;
 use crate::error::CoreError;
@@ -64,9 +65,10 @@ fn load(s: &mut System, lat: &Lattice, v0_m: f64) {
 
 /// Largest Ψ over the intact bonds, J/m³.
 fn max_psi(s: &System, lat: &Lattice, e: f64, g: f64) -> f64 {
-    (0..s.bonds())
+    s.intact()
         .map(|k| {
-            let st = bond_strains(&s.frame(k), &s.dof(s.bi[k] as usize), &s.dof(s.bj[k] as usize));
+            let (i, j) = s.ends(k);
+            let st = bond_strains(&s.frame(k), &s.dof(i), &s.dof(j));
             bond_psi(e, g, lat.bh[s.bid[k] as usize], &st)
         })
         .fold(0.0, f64::max)
@@ -94,7 +96,13 @@ pub fn run_strip(scene: &Scene) -> Result<RunResult, CoreError> {
 }
 
 /// Run the strip scene, handing frames to `sink` at the times it asks for.
-pub fn run_strip_with(scene: &Scene, mut sink: Option<&mut dyn FrameSink>) -> Result<RunResult, CoreError> {
+pub fn run_strip_with(scene: &Scene, sink: Option<&mut dyn FrameSink>) -> Result<RunResult, CoreError> {
+    run_strip_in(scene, sink, &Serial)
+}
+
+/// [`run_strip_with`] with the step's tasks on `pool` (one large run on several threads): the
+/// same result, bit for bit, for any pool.
+pub fn run_strip_in(scene: &Scene, mut sink: Option<&mut dyn FrameSink>, pool: &dyn Pool) -> Result<RunResult, CoreError> {
     let started = std::time::Instant::now();
     scene.validate()?;
     let m = scene.material;
@@ -132,7 +140,7 @@ pub fn run_strip_with(scene: &Scene, mut sink: Option<&mut dyn FrameSink>) -> Re
     let stat = solve_static(&mut s, STATIC_TOL, 30)?;
     let psi_max = max_psi(&s, &lat, e, g);
     let psi0 = (1.0 - PSI0_MARGIN) * psi_max;
-    for k in 0..s.bonds() {
+    for k in 0..s.slots() {
         s.bphi_crit[k] = psi0 * s.barea[k] * s.bl[k];
     }
 
@@ -148,8 +156,9 @@ pub fn run_strip_with(scene: &Scene, mut sink: Option<&mut dyn FrameSink>) -> Re
         effects: Effects { fracture: true, damping_rate_per_s: scene.damping_rate_per_s },
         max_steps: (max_time / dt).ceil() as u64,
         ledger_bound: scene.ledger_bound,
+        kernel: crate::kernel::Kernel::Dispatched,
     };
-    let outcome = simulate(&mut s, &cfg, &mut [], &mut |info| {
+    let outcome = simulate_in(&mut s, &cfg, pool, &mut [], &mut |info| {
         for &b in info.broken {
             let (i, j) = (lat.bi[b as usize] as usize, lat.bj[b as usize] as usize);
             measure.record(info.t_s, b as usize);
@@ -193,7 +202,7 @@ pub fn run_strip_with(scene: &Scene, mut sink: Option<&mut dyn FrameSink>) -> Re
         ux_m: s.ux.clone(),
         uy_m: s.uy.clone(),
         spacing_m: lat.spacing_m,
-        intact: (0..s.bonds()).map(|k| [s.bi[k], s.bj[k]]).collect(),
+        intact: s.intact().map(|k| [s.ends(k).0 as u32, s.ends(k).1 as u32]).collect(),
         broken: broken_pairs.clone(),
     });
     Ok(RunResult {

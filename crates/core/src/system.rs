@@ -1,10 +1,16 @@
 //! The solver's state as dense struct-of-arrays, indexed by `u32` particle and bond numbers.
 //!
-//! Bonds carry their precomputed frame (1/l, cos β, sin β) and stiffnesses so the hot loop reads
-//! a handful of contiguous arrays and does no trigonometry per bond: sin and cos of φ/2 are kept
-//! per particle and combined by the angle-addition formulas.
+//! Bonds carry their precomputed frame (l, 1/l, cos β, sin β) and stiffnesses so the hot loop
+//! reads a handful of contiguous arrays and does no trigonometry or division per bond: sin and
+//! cos of φ/2 are kept per particle and combined by the angle-addition formulas.
+//!
+//! Bond slots are sorted into tiles ([`crate::tiles`]): tiles of one parity share no particle,
+//! which is what lets [`crate::kernel`] thread the force scatter and keep a tile's data in
+//! cache. A broken bond keeps its slot with zero stiffness (it adds exact zeros), so the order
+//! never changes during a run; `bid` maps a slot to the lattice's bond index.
 
 use crate::bond::{BondFrame, Dof3, Section};
+use crate::tiles::{is_valid, tile, Tiles};
 use crate::lattice::Lattice;
 use crate::material::Material;
 
@@ -41,12 +47,20 @@ pub struct System {
     pub sh: Vec<f64>,
     /// cos(φ/2), kept in step with `phi`.
     pub ch: Vec<f64>,
-    /// Bond first particle.
-    pub bi: Vec<u32>,
+    /// Bond first particle (private: the colouring's no-shared-particle invariant rests on it).
+    bi: Vec<u32>,
     /// Bond second particle.
-    pub bj: Vec<u32>,
+    bj: Vec<u32>,
+    /// The tiling of slots and particles (private, with `bi`/`bj`: the kernel relies on it).
+    tiles: Tiles,
+    /// True while the bond in this slot is intact.
+    intact: Vec<bool>,
+    /// Number of intact bonds.
+    n_intact: usize,
     /// Initial length, m.
     pub bl: Vec<f64>,
+    /// 1/l, 1/m.
+    pub bil: Vec<f64>,
     /// cos β.
     pub bc: Vec<f64>,
     /// sin β.
@@ -62,7 +76,7 @@ pub struct System {
     pub g_over_e: f64,
     /// Cross-section area A, m².
     pub barea: Vec<f64>,
-    /// Index of the bond in the lattice (bonds are swap-removed when they break).
+    /// Index in the lattice of the bond in each slot.
     pub bid: Vec<u32>,
 }
 
@@ -72,6 +86,10 @@ impl System {
         let n = lattice.particles();
         let nb = lattice.bonds();
         let g = material.g_pa();
+        let tiles = tile(&lattice.x, &lattice.y, &lattice.bi, &lattice.bj);
+        // The kernel's unsynchronised scatter is sound only with a valid tiling.
+        assert!(is_valid(n, &lattice.bi, &lattice.bj, &tiles), "bond tiling shares a particle between tiles of one parity");
+        let order = tiles.order.clone();
         let mut s = System {
             ux: vec![0.0; n],
             uy: vec![0.0; n],
@@ -88,9 +106,13 @@ impl System {
             inv_j: vec![0.0; n],
             sh: vec![0.0; n],
             ch: vec![1.0; n],
-            bi: lattice.bi.clone(),
-            bj: lattice.bj.clone(),
+            bi: order.iter().map(|&k| lattice.bi[k as usize]).collect(),
+            bj: order.iter().map(|&k| lattice.bj[k as usize]).collect(),
+            tiles,
+            intact: vec![true; nb],
+            n_intact: nb,
             bl: Vec::with_capacity(nb),
+            bil: Vec::with_capacity(nb),
             bc: Vec::with_capacity(nb),
             bs: Vec::with_capacity(nb),
             bea: Vec::with_capacity(nb),
@@ -98,13 +120,15 @@ impl System {
             bei: Vec::with_capacity(nb),
             bphi_crit: vec![f64::INFINITY; nb],
             barea: Vec::with_capacity(nb),
-            bid: (0..nb as u32).collect(),
+            bid: order,
         };
-        for k in 0..nb {
+        for slot in 0..nb {
+            let k = s.bid[slot] as usize;
             let (i, j) = (lattice.bi[k] as usize, lattice.bj[k] as usize);
             let f = BondFrame::between(lattice.x[i], lattice.y[i], lattice.x[j], lattice.y[j]);
             let sec = Section::rectangular(material.e_pa, g, lattice.bh[k], thickness_m);
             s.bl.push(f.l_m);
+            s.bil.push(1.0 / f.l_m);
             s.bc.push(f.cos_b);
             s.bs.push(f.sin_b);
             s.bea.push(sec.ea_n);
@@ -123,9 +147,45 @@ impl System {
         self.ux.len()
     }
 
-    /// Number of intact bonds.
-    pub fn bonds(&self) -> usize {
+    /// Number of bond slots (intact and broken).
+    pub fn slots(&self) -> usize {
         self.bi.len()
+    }
+
+    /// Number of intact bonds.
+    pub fn intact_bonds(&self) -> usize {
+        self.n_intact
+    }
+
+    /// Slots of the intact bonds, ascending.
+    pub fn intact(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.slots()).filter(|&k| self.intact[k])
+    }
+
+    /// True while the bond in `slot` is intact.
+    pub fn is_intact(&self, slot: usize) -> bool {
+        self.intact[slot]
+    }
+
+    /// The two particles of the bond in `slot`.
+    #[inline]
+    pub fn ends(&self, slot: usize) -> (usize, usize) {
+        (self.bi[slot] as usize, self.bj[slot] as usize)
+    }
+
+    /// First particle of every slot.
+    pub fn bond_i(&self) -> &[u32] {
+        &self.bi
+    }
+
+    /// Second particle of every slot.
+    pub fn bond_j(&self) -> &[u32] {
+        &self.bj
+    }
+
+    /// The tiling the step runs in.
+    pub fn tiles(&self) -> &Tiles {
+        &self.tiles
     }
 
     /// Hold particle `p` still in all three degrees of freedom (it keeps its displacement).
@@ -169,23 +229,21 @@ impl System {
         }
     }
 
-    /// Remove intact bond `k` (swap-remove in every bond array).
-    pub fn remove_bond(&mut self, k: usize) {
-        self.bi.swap_remove(k);
-        self.bj.swap_remove(k);
-        self.bl.swap_remove(k);
-        self.bc.swap_remove(k);
-        self.bs.swap_remove(k);
-        self.bea.swap_remove(k);
-        self.bei.swap_remove(k);
-        self.bphi_crit.swap_remove(k);
-        self.barea.swap_remove(k);
-        self.bid.swap_remove(k);
+    /// Break the bond in `slot`: it keeps its slot with zero stiffness and an infinite break
+    /// energy, so it adds exact zeros to every sum from now on.
+    pub fn break_bond(&mut self, slot: usize) {
+        if self.intact[slot] {
+            self.intact[slot] = false;
+            self.n_intact -= 1;
+        }
+        self.bea[slot] = 0.0;
+        self.bei[slot] = 0.0;
+        self.bphi_crit[slot] = f64::INFINITY;
     }
 
     /// Total strain energy of the intact bonds, J.
     pub fn strain_energy(&self) -> f64 {
-        (0..self.bonds())
+        self.intact()
             .map(|k| crate::bond::bond_energy(&self.frame(k), &self.section(k), &self.dof(self.bi[k] as usize), &self.dof(self.bj[k] as usize)))
             .sum()
     }

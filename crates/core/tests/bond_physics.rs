@@ -75,8 +75,8 @@ fn hot_loop_forces_and_energy_match_the_reference_bond_model() {
         let n = s.particles();
         let mut want = vec![0.0; 3 * n];
         let mut want_e = 0.0;
-        for k in 0..s.bonds() {
-            let (i, j) = (s.bi[k] as usize, s.bj[k] as usize);
+        for k in s.intact() {
+            let (i, j) = s.ends(k);
             let g = bond_gradient(&s.frame(k), &s.section(k), &s.dof(i), &s.dof(j));
             want_e += bond_energy(&s.frame(k), &s.section(k), &s.dof(i), &s.dof(j));
             for c in 0..3 {

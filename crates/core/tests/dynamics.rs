@@ -33,7 +33,7 @@ fn kick(s: &mut System, seed: u64, disp_m: f64, vel_m_s: f64) {
 }
 
 fn run(s: &mut System, dt: f64, steps: u64, rate: f64, fracture: bool, bound: f64) -> brittle_core::dynamics::Outcome {
-    let cfg = StepConfig { dt_s: dt, effects: Effects { fracture, damping_rate_per_s: rate }, max_steps: steps, ledger_bound: bound };
+    let cfg = StepConfig { dt_s: dt, effects: Effects { fracture, damping_rate_per_s: rate }, max_steps: steps, ledger_bound: bound, kernel: Default::default() };
     simulate(s, &cfg, &mut [], &mut |_| Control::Continue)
 }
 

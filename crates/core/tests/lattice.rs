@@ -151,8 +151,8 @@ fn uniform_stretch_of_uncracked_strip_gives_analytic_psi() {
         let eps = v0 / h;
         let want = 0.5 * 196e9 * eps * eps;
         let mut worst: f64 = 0.0;
-        for k in 0..s.bonds() {
-            let st = brittle_core::bond::bond_strains(&s.frame(k), &s.dof(s.bi[k] as usize), &s.dof(s.bj[k] as usize));
+        for k in s.intact() {
+            let st = brittle_core::bond::bond_strains(&s.frame(k), &s.dof(s.ends(k).0), &s.dof(s.ends(k).1));
             let psi = brittle_core::bond::bond_psi(196e9, 196e9 / 2.6, lat.bh[k], &st);
             let vertical = s.bs[k].abs() > 0.5;
             let err = if vertical { (psi - want).abs() / want } else { psi / want };

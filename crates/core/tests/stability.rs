@@ -32,7 +32,7 @@ fn kick(s: &mut System, seed: u64, disp: f64, rot_scale_m: f64) {
 }
 
 fn cfg(dt: f64, steps: u64, fracture: bool, bound: f64) -> StepConfig {
-    StepConfig { dt_s: dt, effects: Effects { fracture, damping_rate_per_s: 0.0 }, max_steps: steps, ledger_bound: bound }
+    StepConfig { dt_s: dt, effects: Effects { fracture, damping_rate_per_s: 0.0 }, max_steps: steps, ledger_bound: bound, kernel: Default::default() }
 }
 
 /// 1e5 undamped steps at 0.99 of the estimated limit: the energy stays bounded. An unstable
@@ -96,7 +96,7 @@ fn spin(omega: f64) {
     let centrifugal = 2.0 * 7900.0 * omega * omega * 2e-4 / 196e9;
     let psi_bound = 0.5 * 196e9 * (centrifugal * centrifugal).max(1e-12);
     // Fracture on, with a threshold ten times the bound: a spurious strain would break bonds.
-    for k in 0..s.bonds() {
+    for k in 0..s.slots() {
         s.bphi_crit[k] = 10.0 * psi_bound * s.barea[k] * s.bl[k];
     }
     let dt = 0.5 * stability_limit(&s, 400).dt_crit_s;
@@ -122,8 +122,8 @@ fn spin(omega: f64) {
         worst_l = worst_l.max((lm - l_ref).abs() / l_ref.abs());
         if info.step % 97 == 0 {
             let sy = info.system;
-            for k in 0..sy.bonds() {
-                let st = bond_strains(&sy.frame(k), &sy.dof(sy.bi[k] as usize), &sy.dof(sy.bj[k] as usize));
+            for k in sy.intact() {
+                let st = bond_strains(&sy.frame(k), &sy.dof(sy.ends(k).0), &sy.dof(sy.ends(k).1));
                 worst_psi = worst_psi.max(bond_psi(196e9, 196e9 / 2.6, 1e-3, &st));
             }
         }
@@ -150,7 +150,7 @@ fn fragment() -> (Lattice, System, f64, usize, (f64, f64), f64) {
         s.vphi[p] = uniform(&mut r, -100.0, 100.0);
     }
     // Bonds break at a strain of about 1e-3.
-    for k in 0..s.bonds() {
+    for k in 0..s.slots() {
         s.bphi_crit[k] = 0.5 * 196e9 * 1e-6 * s.barea[k] * s.bl[k];
     }
     let p0 = (0..s.particles()).fold((0.0, 0.0), |a, p| (a.0 + s.mass[p] * s.vx[p], a.1 + s.mass[p] * s.vy[p]));
@@ -169,7 +169,7 @@ fn fragment() -> (Lattice, System, f64, usize, (f64, f64), f64) {
 fn stability_fragmentation_conserves_momentum() {
     // Pairwise-opposite bond forces: Σ m·v changes only by round-off, ~1e-16 × Σ m|v| per step.
     let (_, s, _, broken, p0, scale) = fragment();
-    assert!(broken > s.bonds(), "only {broken} bonds broke, {} intact", s.bonds());
+    assert!(broken > s.intact_bonds(), "only {broken} bonds broke, {} intact", s.intact_bonds());
     assert!((0..s.particles()).all(|p| [s.ux[p], s.uy[p], s.phi[p], s.vx[p], s.vy[p], s.vphi[p]].iter().all(|v| v.is_finite())));
     let p1: (f64, f64) = (0..s.particles()).fold((0.0, 0.0), |a, p| (a.0 + s.mass[p] * s.vx[p], a.1 + s.mass[p] * s.vy[p]));
     assert!((p1.0 - p0.0).abs() < 1e-10 * scale && (p1.1 - p0.1).abs() < 1e-10 * scale, "momentum {p0:?} → {p1:?} (scale {scale:.3e})");
@@ -181,9 +181,10 @@ fn stability_free_flight_after_last_bond_breaks() {
     // single bit and its position must advance by exactly v·dt each step.
     let (l, mut s, dt, ..) = fragment();
     let mut connected = vec![false; s.particles()];
-    for k in 0..s.bonds() {
-        connected[s.bi[k] as usize] = true;
-        connected[s.bj[k] as usize] = true;
+    for k in s.intact() {
+        let (i, j) = s.ends(k);
+        connected[i] = true;
+        connected[j] = true;
     }
     let free: Vec<usize> = (0..s.particles()).filter(|&p| !connected[p]).collect();
     assert!(!free.is_empty(), "no particle lost all its bonds");

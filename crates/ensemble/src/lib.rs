@@ -13,6 +13,7 @@ pub mod estimate;
 pub mod hammer_file;
 pub mod journal;
 pub mod perturb;
+pub mod pool;
 pub mod scene_file;
 pub mod shard;
 pub mod schedule;

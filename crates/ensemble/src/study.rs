@@ -205,7 +205,8 @@ impl Study {
         // Everything that decides a run's result, defaults resolved: a journal written with
         // other settings (or another default time step) is not resumed from.
         let dt_default = crate::scene_file::default_dt_fraction(kind);
-        let version = crate::schedule::CODE_VERSION;
+        // The kernel's operation order is named on its own too: any change to it moves bits.
+        let version = (crate::schedule::CODE_VERSION, brittle_core::kernel::KERNEL_VERSION);
         let fingerprint = if sweep.is_empty() {
             serde_json::to_string(&(self.seed, &self.scene, &self.levels, &self.cracks, self.realisations, dt_default, version)).unwrap_or_default()
         } else {

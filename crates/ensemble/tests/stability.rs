@@ -37,7 +37,7 @@ fn stability_dt_099_perturbed_honeycomb() {
         }
     }
     s.sync_half_angles();
-    let cfg = StepConfig { dt_s: 0.99 * dt, effects: Effects { fracture: false, damping_rate_per_s: 0.0 }, max_steps: 100_000, ledger_bound: 1.0 };
+    let cfg = StepConfig { dt_s: 0.99 * dt, effects: Effects { fracture: false, damping_rate_per_s: 0.0 }, max_steps: 100_000, ledger_bound: 1.0, kernel: Default::default() };
     let out = simulate(&mut s, &cfg, &mut [], &mut |_| Control::Continue);
     assert!(out.unstable.is_none(), "{:?}", out.unstable);
     // Bounded: what remains is geometric nonlinearity at strains ~1e-8/L.

@@ -106,9 +106,10 @@ pub fn frame_data(f: &Frame, lat: &Lattice, m: &Material) -> FrameData {
         d.velocity.extend_from_slice(&[s.vx[p], s.vy[p], 0.0]);
     }
     let (e, g) = (m.e_pa, m.g_pa());
-    for k in 0..s.bonds() {
-        let st = bond_strains(&s.frame(k), &s.dof(s.bi[k] as usize), &s.dof(s.bj[k] as usize));
-        d.connectivity.extend_from_slice(&[s.bi[k] as i64, s.bj[k] as i64]);
+    for k in s.intact() {
+        let (i, j) = s.ends(k);
+        let st = bond_strains(&s.frame(k), &s.dof(i), &s.dof(j));
+        d.connectivity.extend_from_slice(&[i as i64, j as i64]);
         d.psi_over_psi0.push(bond_psi(e, g, lat.bh[s.bid[k] as usize], &st) / f.psi0);
         d.broken.push(0);
         d.break_time_s.push(-1.0);

@@ -1,0 +1,517 @@
+//! The vectorised, threadable step: bond forces tile by tile, then the particle update.
+//!
+//! Shaped for SIMD, threads and cache without giving up a single bit of reproducibility:
+//! - bonds sit in tiles ([`crate::tiles`]); tiles of one parity never write the same particle,
+//!   so a pool runs the even tiles at once, then the odd ones; on one thread the step is fused,
+//!   each tile's particles moving right after its bonds while they are in cache;
+//! - a broken bond is masked (zero stiffness), never moved, so the order is stable;
+//! - each tile works in blocks of [`BLOCK`]: gather the two particles' state, compute every
+//!   bond of the block branch-free (the compiler vectorises it), test for breaks as a rare
+//!   path, scatter the forces (scalar, in slot order);
+//! - sums run in [`LANES`] fixed lanes inside a tile, and tiles combine in tile order, so the
+//!   result is the same for any thread count, fused or not;
+//! - the same source is compiled for AVX2 and for the portable baseline and selected at run
+//!   time (an AVX-512 copy measured slower: its gathers cost more than the scalar loads). No fused multiply-add is ever emitted (Rust does not contract
+//!   `a·b + c`, and no `mul_add` is called), so every copy does the same IEEE operations in the
+//!   same order: identical bits on every machine.
+
+use crate::integrator::{sin_cos_fast, sin_cos_poly};
+use crate::pool::Pool;
+use crate::system::System;
+use multiversion::multiversion;
+use crate::tiles::Tiles;
+use std::sync::Mutex;
+
+/// Bonds or particles per block: the stack arrays of a block stay in L1.
+pub const BLOCK: usize = 64;
+/// Accumulator lanes of every sum.
+pub const LANES: usize = 4;
+/// Names the kernel's operation order; part of the journal fingerprint, so a resumed study
+/// never mixes results of two orders.
+pub const KERNEL_VERSION: &str = "tiles-1";
+
+/// Which compiled copy of the step to use.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Kernel {
+    /// The fastest copy this CPU supports (chosen at run time).
+    #[default]
+    Dispatched,
+    /// The baseline x86-64 / generic copy: same bits, for checking that they are.
+    Portable,
+}
+
+/// What one tile adds to the step's sums.
+#[derive(Default)]
+struct TileOut {
+    energy_j: f64,
+    broken_energy_j: f64,
+    broken: Vec<u32>,
+    kinetic_j: f64,
+    damped_j: f64,
+}
+
+/// Per-tile outputs kept between steps (no allocation in the loop).
+#[derive(Default)]
+pub struct Scratch {
+    tiles: Vec<Mutex<TileOut>>,
+    /// True when the force arrays are known to be zero (a fused step consumed them).
+    forces_clear: bool,
+}
+
+impl Scratch {
+    fn ensure(&mut self, n: usize) -> &[Mutex<TileOut>] {
+        while self.tiles.len() < n {
+            self.tiles.push(Mutex::default());
+        }
+        &self.tiles[..n]
+    }
+}
+
+fn lock(m: &Mutex<TileOut>) -> std::sync::MutexGuard<'_, TileOut> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Raw pointers to the particle arrays. The step writes them from several tasks at once; the
+/// tiling guarantees that no two concurrent tasks touch the same entry (checked when the
+/// system is built), and raw pointers (not references) keep the fused step free of aliasing.
+#[derive(Clone, Copy)]
+struct Particles {
+    np: usize,
+    ux: *mut f64,
+    uy: *mut f64,
+    phi: *mut f64,
+    vx: *mut f64,
+    vy: *mut f64,
+    vphi: *mut f64,
+    sh: *mut f64,
+    ch: *mut f64,
+    fx: *mut f64,
+    fy: *mut f64,
+    fphi: *mut f64,
+    mass: *const f64,
+    inertia: *const f64,
+    inv_m: *const f64,
+    inv_j: *const f64,
+}
+unsafe impl Sync for Particles {}
+unsafe impl Send for Particles {}
+
+impl Particles {
+    fn of(s: &mut System) -> Particles {
+        let np = s.ux.len();
+        for a in [&s.uy, &s.phi, &s.vx, &s.vy, &s.vphi, &s.sh, &s.ch, &s.fx, &s.fy, &s.fphi, &s.mass, &s.inertia, &s.inv_m, &s.inv_j] {
+            assert_eq!(a.len(), np, "particle arrays of unequal length");
+        }
+        Particles {
+            np,
+            ux: s.ux.as_mut_ptr(),
+            uy: s.uy.as_mut_ptr(),
+            phi: s.phi.as_mut_ptr(),
+            vx: s.vx.as_mut_ptr(),
+            vy: s.vy.as_mut_ptr(),
+            vphi: s.vphi.as_mut_ptr(),
+            sh: s.sh.as_mut_ptr(),
+            ch: s.ch.as_mut_ptr(),
+            fx: s.fx.as_mut_ptr(),
+            fy: s.fy.as_mut_ptr(),
+            fphi: s.fphi.as_mut_ptr(),
+            mass: s.mass.as_ptr(),
+            inertia: s.inertia.as_ptr(),
+            inv_m: s.inv_m.as_ptr(),
+            inv_j: s.inv_j.as_ptr(),
+        }
+    }
+}
+
+/// The bond arrays (not written during a step).
+struct Bonds<'a> {
+    bi: &'a [u32],
+    bj: &'a [u32],
+    bl: &'a [f64],
+    bil: &'a [f64],
+    bc: &'a [f64],
+    bs: &'a [f64],
+    bea: &'a [f64],
+    bei: &'a [f64],
+    bcrit: &'a [f64],
+    g_over_e: f64,
+}
+
+/// Everything a step reads, split from the system so the particle arrays go through pointers.
+struct StepData<'a> {
+    p: Particles,
+    b: Bonds<'a>,
+    tiles: &'a Tiles,
+}
+
+fn step_data(s: &mut System) -> StepData<'_> {
+    let p = Particles::of(s);
+    let s = &*s;
+    let b = Bonds {
+        bi: s.bond_i(),
+        bj: s.bond_j(),
+        bl: &s.bl,
+        bil: &s.bil,
+        bc: &s.bc,
+        bs: &s.bs,
+        bea: &s.bea,
+        bei: &s.bei,
+        bcrit: &s.bphi_crit,
+        g_over_e: s.g_over_e,
+    };
+    StepData { p, b, tiles: s.tiles() }
+}
+
+/// Bond forces at the current state into `s.fx/fy/fphi`, even tiles then odd tiles on `pool`.
+/// Bonds reaching their break energy exert no force this step and are listed in `broken`
+/// (slots, tile by tile). Returns (strain energy of the bonds that stay, energy of those that
+/// broke), J; see [`crate::integrator::forces`] for the bookkeeping.
+pub fn forces<const FRACTURE: bool>(
+    s: &mut System,
+    dt_s: f64,
+    broken: &mut Vec<u32>,
+    pool: &dyn Pool,
+    kernel: Kernel,
+    scratch: &mut Scratch,
+) -> (f64, f64) {
+    broken.clear();
+    zero_forces(s);
+    scratch.forces_clear = false;
+    let d = step_data(s);
+    let nt = d.tiles.len();
+    let outs = scratch.ensure(nt);
+    for parity in 0..2 {
+        pool.run(nt.div_ceil(2), &|h| {
+            let t = 2 * h + parity;
+            if t < nt {
+                let mut o = lock(&outs[t]);
+                bond_tile::<FRACTURE>(&d, t, dt_s, kernel, &mut o);
+            }
+        });
+    }
+    let (mut energy, mut broken_energy) = (0.0, 0.0);
+    for o in outs {
+        let o = lock(o);
+        energy += o.energy_j;
+        broken_energy += o.broken_energy_j;
+        broken.extend_from_slice(&o.broken);
+    }
+    (energy, broken_energy)
+}
+
+/// One semi-implicit Euler step of every particle on `pool`; see
+/// [`crate::integrator::integrate`]. Returns (kinetic energy, energy removed by damping), J.
+pub fn integrate<const DAMPING: bool>(
+    s: &mut System,
+    dt_s: f64,
+    lambda: f64,
+    pool: &dyn Pool,
+    kernel: Kernel,
+    scratch: &mut Scratch,
+) -> (f64, f64) {
+    let d = step_data(s);
+    let nt = d.tiles.len();
+    let outs = scratch.ensure(nt);
+    pool.run(nt, &|t| {
+        let mut o = lock(&outs[t]);
+        particle_tile::<DAMPING, false>(&d, t, dt_s, lambda, kernel, &mut o);
+    });
+    let (mut ke, mut loss) = (0.0, 0.0);
+    for o in outs {
+        let o = lock(o);
+        ke += o.kinetic_j;
+        loss += o.damped_j;
+    }
+    (ke, loss)
+}
+
+/// [`forces`] then [`integrate`] on this thread, tile by tile in [`Tiles::sequence`]: each
+/// tile's particles move right after the last bonds touching them, while both are in cache.
+/// The same bits as the two calls. The update consumes the forces (leaves them zero, so the
+/// next fused step needs no clearing pass). Returns (strain, broken, kinetic, damped)
+/// energies, J.
+pub fn step_fused<const FRACTURE: bool, const DAMPING: bool>(
+    s: &mut System,
+    dt_s: f64,
+    lambda: f64,
+    broken: &mut Vec<u32>,
+    kernel: Kernel,
+    scratch: &mut Scratch,
+) -> [f64; 4] {
+    broken.clear();
+    if !scratch.forces_clear {
+        zero_forces(s);
+    }
+    let d = step_data(s);
+    let nt = d.tiles.len();
+    let outs = scratch.ensure(nt);
+    let mut sums = [0.0; 4];
+    for &t in &d.tiles.sequence {
+        let mut o = lock(&outs[t]);
+        bond_tile::<FRACTURE>(&d, t, dt_s, kernel, &mut o);
+        particle_tile::<DAMPING, true>(&d, t, dt_s, lambda, kernel, &mut o);
+    }
+    // Summed in the same order as `forces` and `integrate` sum them.
+    for o in outs {
+        let o = lock(o);
+        broken.extend_from_slice(&o.broken);
+        sums[0] += o.energy_j;
+        sums[1] += o.broken_energy_j;
+    }
+    for o in outs {
+        let o = lock(o);
+        sums[2] += o.kinetic_j;
+        sums[3] += o.damped_j;
+    }
+    scratch.forces_clear = true;
+    sums
+}
+
+fn zero_forces(s: &mut System) {
+    s.fx.fill(0.0);
+    s.fy.fill(0.0);
+    s.fphi.fill(0.0);
+}
+
+fn bond_tile<const FRACTURE: bool>(d: &StepData, t: usize, dt_s: f64, kernel: Kernel, out: &mut TileOut) {
+    let (k0, k1) = (d.tiles.bond_start[t], d.tiles.bond_start[t + 1]);
+    out.broken.clear();
+    match kernel {
+        Kernel::Dispatched => bond_task_fast::<FRACTURE>(&d.b, d.p, k0, k1, dt_s, out),
+        Kernel::Portable => bond_task::<FRACTURE>(&d.b, d.p, k0, k1, dt_s, out),
+    }
+}
+
+fn particle_tile<const DAMPING: bool, const CONSUME: bool>(d: &StepData, t: usize, dt_s: f64, lambda: f64, kernel: Kernel, out: &mut TileOut) {
+    let runs = &d.tiles.runs[d.tiles.run_start[t]..d.tiles.run_start[t + 1]];
+    let (ke, loss) = match kernel {
+        Kernel::Dispatched => particle_task_fast::<DAMPING, CONSUME>(d.p, runs, dt_s, lambda),
+        Kernel::Portable => particle_task::<DAMPING, CONSUME>(d.p, runs, dt_s, lambda),
+    };
+    out.kinetic_j = ke;
+    out.damped_j = loss;
+}
+
+#[multiversion(targets("x86_64+avx2+avx+fma"))]
+fn bond_task_fast<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, k1: usize, dt_s: f64, out: &mut TileOut) {
+    bond_task::<FRACTURE>(b, p, k0, k1, dt_s, out)
+}
+
+#[inline(always)]
+fn bond_task<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, k1: usize, dt_s: f64, out: &mut TileOut) {
+    // One bounds check per tile for every particle index below: the gathers run unchecked.
+    let top = b.bi[k0..k1].iter().chain(&b.bj[k0..k1]).fold(0u32, |m, &q| m.max(q));
+    assert!(k0 == k1 || (top as usize) < p.np, "bond particle index out of range");
+    let mut lanes = [0.0f64; LANES];
+    let mut k = k0;
+    out.broken_energy_j = 0.0;
+    while k < k1 {
+        let n = (k1 - k).min(BLOCK);
+        bond_block::<FRACTURE>(b, p, k, n, dt_s, &mut lanes, out);
+        k += n;
+    }
+    out.energy_j = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+}
+
+/// Per-bond results of one block, before the scatter.
+struct BlockOut {
+    gx: [f64; BLOCK],
+    gy: [f64; BLOCK],
+    mi: [f64; BLOCK],
+    mj: [f64; BLOCK],
+    e: [f64; BLOCK],
+}
+
+/// The gathered particle state of one block, as the bonds see it.
+struct BlockIn {
+    dux: [f64; BLOCK],
+    duy: [f64; BLOCK],
+    t1: [f64; BLOCK],
+    t2: [f64; BLOCK],
+    dphi: [f64; BLOCK],
+}
+
+#[inline(always)]
+fn bond_block<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, n: usize, dt_s: f64, lanes: &mut [f64; LANES], out: &mut TileOut) {
+    let (bi, bj) = (&b.bi[k0..k0 + n], &b.bj[k0..k0 + n]);
+    let mut g = BlockIn { dux: [0.0; BLOCK], duy: [0.0; BLOCK], t1: [0.0; BLOCK], t2: [0.0; BLOCK], dphi: [0.0; BLOCK] };
+    for q in 0..n {
+        let (i, j) = (bi[q] as usize, bj[q] as usize);
+        // SAFETY: every index of this tile was checked below `np` in `bond_task`; nothing
+        // writes these entries during the bond pass.
+        unsafe {
+            g.dux[q] = *p.ux.add(j) - *p.ux.add(i);
+            g.duy[q] = *p.uy.add(j) - *p.uy.add(i);
+            // θ = (φ_i + φ_j)/2 from the half angles kept per particle.
+            let (shi, chi, shj, chj) = (*p.sh.add(i), *p.ch.add(i), *p.sh.add(j), *p.ch.add(j));
+            g.t1[q] = shi * chj + chi * shj;
+            g.t2[q] = chi * chj - shi * shj;
+            g.dphi[q] = *p.phi.add(j) - *p.phi.add(i);
+        }
+    }
+    let mut o = BlockOut { gx: [0.0; BLOCK], gy: [0.0; BLOCK], mi: [0.0; BLOCK], mj: [0.0; BLOCK], e: [0.0; BLOCK] };
+    beam_block(b, k0, n, &g, &mut o);
+    if FRACTURE {
+        // A branch-free test of the whole block first: breaks are rare.
+        let crit = &b.bcrit[k0..k0 + n];
+        let any = (0..n).fold(false, |a, q| a | (o.e[q] >= crit[q]));
+        if any {
+            for q in 0..n {
+                if o.e[q] >= crit[q] {
+                    broken_bond(b, p, k0 + q, dt_s, &mut o, q, out);
+                }
+            }
+        }
+    }
+    for c in o.e.chunks_exact(LANES) {
+        for l in 0..LANES {
+            lanes[l] += c[l];
+        }
+    }
+    for q in 0..n {
+        let (i, j) = (bi[q] as usize, bj[q] as usize);
+        // SAFETY: indices checked in `bond_task`; tiles running at the same time share no
+        // particle, so no other task writes these entries.
+        unsafe {
+            *p.fx.add(i) += o.gx[q];
+            *p.fy.add(i) += o.gy[q];
+            *p.fx.add(j) -= o.gx[q];
+            *p.fy.add(j) -= o.gy[q];
+            *p.fphi.add(i) += o.mi[q];
+            *p.fphi.add(j) -= o.mj[q];
+        }
+    }
+}
+
+/// The beam of paper eq. (1) for every bond of a block: contiguous, branch-free, vectorised.
+#[inline(always)]
+fn beam_block(b: &Bonds, k0: usize, n: usize, g: &BlockIn, o: &mut BlockOut) {
+    let r = k0..k0 + n;
+    let (bl, il, bc, bs, bea, bei) = (&b.bl[r.clone()], &b.bil[r.clone()], &b.bc[r.clone()], &b.bs[r.clone()], &b.bea[r.clone()], &b.bei[r]);
+    let g_over_e = b.g_over_e;
+    for q in 0..n {
+        let (c, sn, il) = (bc[q], bs[q], il[q]);
+        let (dux, duy) = (g.dux[q], g.duy[q]);
+        let chi = (dux * c + duy * sn) * il;
+        let eta = (duy * c - dux * sn) * il;
+        let (t1, t2) = (g.t1[q], g.t2[q]);
+        let a = 1.0 + chi;
+        let eps = a * t2 + eta * t1 - 1.0;
+        let zeta = eta * t2 - a * t1;
+        let kappa = g.dphi[q] * il;
+        let nn = bea[q] * eps;
+        let qq = g_over_e * bea[q] * zeta;
+        let m = bei[q] * kappa;
+        o.e[q] = 0.5 * bl[q] * (nn * eps + qq * zeta + m * kappa);
+        let gx = nn * t2 - qq * t1;
+        let gy = nn * t1 + qq * t2;
+        o.gx[q] = gx * c - gy * sn;
+        o.gy[q] = gx * sn + gy * c;
+        let mt = 0.5 * bl[q] * (nn * zeta - qq * (1.0 + eps));
+        o.mi[q] = m - mt;
+        o.mj[q] = m + mt;
+    }
+}
+
+/// The rare path: the bond in slot `k` (row `q` of the block) reached its break energy. It
+/// exerts no force in this step. The scheme conserves the trapezoid of the forces at x_{n−1}
+/// and x_n; a bond dropped at x_n leaves out half its force over the last step, ½·Δx·f_b.
+/// Booking it with the bond keeps the ledger closed through any number of breaks.
+#[inline(never)]
+fn broken_bond(b: &Bonds, p: Particles, k: usize, dt_s: f64, o: &mut BlockOut, q: usize, out: &mut TileOut) {
+    let (i, j) = (b.bi[k] as usize, b.bj[k] as usize);
+    let (gxg, gyg) = (o.gx[q], o.gy[q]);
+    // SAFETY: indices checked in `bond_task`; velocities are not written in the bond pass.
+    let (vxi, vyi, vpi, vxj, vyj, vpj) = unsafe { (*p.vx.add(i), *p.vy.add(i), *p.vphi.add(i), *p.vx.add(j), *p.vy.add(j), *p.vphi.add(j)) };
+    let half_work = 0.5 * dt_s * (vxi * gxg + vyi * gyg + vpi * o.mi[q] - vxj * gxg - vyj * gyg - vpj * o.mj[q]);
+    out.broken_energy_j += o.e[q] + half_work;
+    out.broken.push(k as u32);
+    o.e[q] = 0.0;
+    o.gx[q] = 0.0;
+    o.gy[q] = 0.0;
+    o.mi[q] = 0.0;
+    o.mj[q] = 0.0;
+}
+
+#[multiversion(targets("x86_64+avx2+avx+fma"))]
+fn particle_task_fast<const DAMPING: bool, const CONSUME: bool>(p: Particles, runs: &[(u32, u32)], dt_s: f64, lambda: f64) -> (f64, f64) {
+    particle_task::<DAMPING, CONSUME>(p, runs, dt_s, lambda)
+}
+
+/// The update of the particles in `runs`: v ← (1 − λ)·v + a·Δt, u ← u + v·Δt, with the
+/// kinetic energy ½·u_{n−1}·M·u_n and the damping loss summed in lanes. With `CONSUME` the
+/// forces are zeroed once read.
+#[inline(always)]
+fn particle_task<const DAMPING: bool, const CONSUME: bool>(p: Particles, runs: &[(u32, u32)], dt_s: f64, lambda: f64) -> (f64, f64) {
+    let mut ke = [0.0f64; LANES];
+    let mut loss = [0.0f64; LANES];
+    for &(a, b) in runs {
+        let (a, b) = (a as usize, b as usize);
+        assert!(a <= b && b <= p.np, "particle run out of range");
+        // SAFETY: runs of all tiles are disjoint (checked when the system was built), so this
+        // task alone touches particles a..b; no bond task runs on them meanwhile.
+        let (ux, uy, phi, vx, vy, vphi, sh, ch, fx, fy, fphi, mass, inertia, inv_m, inv_j) = unsafe {
+            let n = b - a;
+            let m = |q: *mut f64| std::slice::from_raw_parts_mut(q.add(a), n);
+            let r = |q: *const f64| std::slice::from_raw_parts(q.add(a), n);
+            (m(p.ux), m(p.uy), m(p.phi), m(p.vx), m(p.vy), m(p.vphi), m(p.sh), m(p.ch), m(p.fx), m(p.fy), m(p.fphi), r(p.mass), r(p.inertia), r(p.inv_m), r(p.inv_j))
+        };
+        let keep = 1.0 - lambda;
+        let n = b - a;
+        let mut b0 = 0;
+        while b0 < n {
+            let b1 = (b0 + BLOCK).min(n);
+            let mut kb = [0.0f64; BLOCK];
+            let mut lb = [0.0f64; BLOCK];
+            for q in 0..b1 - b0 {
+                let k = b0 + q;
+                let (ox, oy, ow) = (vx[k], vy[k], vphi[k]);
+                let (nx, ny, nw) = if DAMPING {
+                    (keep * ox + fx[k] * inv_m[k] * dt_s, keep * oy + fy[k] * inv_m[k] * dt_s, keep * ow + fphi[k] * inv_j[k] * dt_s)
+                } else {
+                    (ox + fx[k] * inv_m[k] * dt_s, oy + fy[k] * inv_m[k] * dt_s, ow + fphi[k] * inv_j[k] * dt_s)
+                };
+                kb[q] = 0.5 * (mass[k] * (ox * nx + oy * ny) + inertia[k] * ow * nw);
+                if DAMPING {
+                    lb[q] = 0.5 * lambda * (mass[k] * (nx * (nx + ox) + ny * (ny + oy)) + inertia[k] * nw * (nw + ow));
+                }
+                if CONSUME {
+                    fx[k] = 0.0;
+                    fy[k] = 0.0;
+                    fphi[k] = 0.0;
+                }
+                vx[k] = nx;
+                vy[k] = ny;
+                vphi[k] = nw;
+                ux[k] += nx * dt_s;
+                uy[k] += ny * dt_s;
+                phi[k] += nw * dt_s;
+                let (s_, c_) = sin_cos_poly(0.5 * phi[k]);
+                sh[k] = s_;
+                ch[k] = c_;
+            }
+            // The polynomial holds for |φ/2| ≤ 0.5; the rare larger rotation takes the library.
+            let big = (b0..b1).fold(false, |a, k| a | ((0.5 * phi[k]).abs() > HALF_ANGLE_POLY_MAX));
+            if big {
+                for k in b0..b1 {
+                    if (0.5 * phi[k]).abs() > HALF_ANGLE_POLY_MAX {
+                        (sh[k], ch[k]) = sin_cos_fast(0.5 * phi[k]);
+                    }
+                }
+            }
+            for l in 0..BLOCK / LANES {
+                for c in 0..LANES {
+                    ke[c] += kb[l * LANES + c];
+                    if DAMPING {
+                        loss[c] += lb[l * LANES + c];
+                    }
+                }
+            }
+            b0 = b1;
+        }
+    }
+    ((ke[0] + ke[1]) + (ke[2] + ke[3]), (loss[0] + loss[1]) + (loss[2] + loss[3]))
+}
+
+/// Where [`sin_cos_poly`] stops being exact to an ulp or two.
+const HALF_ANGLE_POLY_MAX: f64 = 0.5;

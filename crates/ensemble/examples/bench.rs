@@ -1,0 +1,126 @@
+//! `just bench`: throughput of the step loop (bond-steps per second, fracture and damping on)
+//! on the full strip grids and on a large grid with one and two threads, and runs per minute
+//! of whole runs. Medians of repeated runs.
+
+use brittle_core::dynamics::{simulate_in, Control, StepConfig};
+use brittle_core::effects::Effects;
+use brittle_core::kernel::Kernel;
+use brittle_core::pool::{Pool, Serial};
+use brittle_core::strip::{build_lattice, critical_time_step};
+use brittle_core::system::System;
+use brittle_core::*;
+use brittle_ensemble::pool::RayonPool;
+use std::time::Instant;
+
+fn scene(kind: LatticeKind, nx: usize, crack: usize) -> Scene {
+    let grid = match kind {
+        LatticeKind::Square => square_grid(nx, 0.305, 0.23, crack, true).unwrap(),
+        LatticeKind::Honeycomb => honeycomb_grid(nx, 0.305, 0.23, crack, 0.1).unwrap(),
+    };
+    Scene {
+        grid,
+        wall_segments: 1,
+        material: Material::NILSSON_STEEL,
+        thickness_m: 1e-4,
+        mass_rule: MassRule::Cell,
+        alpha: Alpha::Fixed(1e-3),
+        time_step: TimeStep::FractionOfCritical(0.5),
+        damping_rate_per_s: 3e5,
+        stop: StopRules::default(),
+        ledger_bound: 1e-3,
+        keep_final_state: false,
+        keep_history: false,
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// A strained strip, clamped rows held, fracture on with a threshold no bond reaches (the
+/// break test runs every step at full cost), and its time step.
+fn loaded(kind: LatticeKind, nx: usize, dt_s: Option<f64>) -> (System, f64) {
+    let sc = scene(kind, nx, 2);
+    let lat = build_lattice(&sc, &sc.grid).unwrap();
+    let dt = dt_s.unwrap_or_else(|| 0.5 * critical_time_step(&sc, &lat));
+    let mut s = System::new(&lat, &sc.material, sc.thickness_m);
+    let h = 0.5 * lat.height_m;
+    for p in 0..s.particles() {
+        s.uy[p] = 1e-4 * (lat.y[p] - lat.crack_y_m) / h;
+        if lat.clamped_top[p] || lat.clamped_bottom[p] {
+            s.prescribe(p);
+        }
+    }
+    for k in 0..s.slots() {
+        s.bphi_crit[k] = 1e9;
+    }
+    (s, dt)
+}
+
+/// Median bond-steps/s of `reps` runs of `steps` steps on `pool`, and the final state of one.
+fn rate(base: &System, dt: f64, steps: u64, reps: usize, pool: &dyn Pool) -> (f64, System) {
+    let cfg = StepConfig {
+        dt_s: dt,
+        effects: Effects { fracture: true, damping_rate_per_s: 3e5 },
+        max_steps: steps,
+        ledger_bound: 1.0,
+        kernel: Kernel::Dispatched,
+    };
+    let mut rates = Vec::new();
+    let mut last = None;
+    for _ in 0..reps {
+        let mut s = base.clone();
+        let t = Instant::now();
+        let out = simulate_in(&mut s, &cfg, pool, &mut [], &mut |_| Control::Continue);
+        let el = t.elapsed().as_secs_f64();
+        assert!(out.unstable.is_none());
+        rates.push(out.steps as f64 * s.intact_bonds() as f64 / el);
+        last = Some(s);
+    }
+    (median(rates), last.unwrap())
+}
+
+fn step_loop(name: &str, kind: LatticeKind, nx: usize, steps: u64, reps: usize) {
+    let (s, dt) = loaded(kind, nx, None);
+    let (r, _) = rate(&s, dt, steps, reps, &Serial);
+    println!("{name} ({} particles, {} bonds) bond-steps/s = {r:.3e} (median of {reps} runs of {steps} steps)", s.particles(), s.slots());
+}
+
+fn big(steps: u64, reps: usize) {
+    // The 200-spacing strip's step scaled by the spacing (Δt_crit ∝ l0 at fixed material).
+    let (_, dt200) = loaded(LatticeKind::Square, 200, None);
+    let (s, dt) = loaded(LatticeKind::Square, 1000, Some(dt200 * 0.2));
+    let (r1, s1) = rate(&s, dt, steps, reps, &Serial);
+    println!("big-square-1000x760 threads=1 ({} particles, {} bonds) bond-steps/s = {r1:.3e} (median of {reps} runs of {steps} steps)", s.particles(), s.slots());
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let (r2, s2) = pool.install(|| rate(&s, dt, steps, reps, &RayonPool));
+    let same = s1.ux.iter().zip(&s2.ux).chain(s1.vphi.iter().zip(&s2.vphi)).all(|(a, b)| a.to_bits() == b.to_bits());
+    println!("big-square-1000x760 threads=2 speedup = {:.2} (bond-steps/s = {r2:.3e}; final state bit-identical to threads=1: {same})", r2 / r1);
+}
+
+fn runs_per_minute(name: &str, kind: LatticeKind, nx: usize, crack: usize, reps: usize) {
+    let sc = scene(kind, nx, crack);
+    let mut t = Vec::new();
+    let mut last = None;
+    for _ in 0..reps {
+        let r = run_strip(&sc).unwrap();
+        t.push(r.wall_s);
+        last = Some(r);
+    }
+    let r = last.unwrap();
+    println!(
+        "{name} runs/min = {:.1} (median of {reps} whole runs: static pre-load, dt_crit, {} steps, status {})",
+        60.0 / median(t),
+        r.steps,
+        r.status.name()
+    );
+}
+
+fn main() {
+    step_loop("strip-square-200x152", LatticeKind::Square, 200, 2000, 5);
+    step_loop("strip-honeycomb-46", LatticeKind::Honeycomb, 46, 20000, 5);
+    big(40, 3);
+    runs_per_minute("run-square-a0=2", LatticeKind::Square, 200, 2, 3);
+    runs_per_minute("run-honeycomb-5cells", LatticeKind::Honeycomb, 46, 5, 5);
+}
