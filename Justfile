@@ -19,3 +19,7 @@ bench:
 # The accuracy-versus-cost study.
 accuracy:
     cargo run --release --quiet -- study accuracy-cost
+
+# Cost and peak memory of one run against grid size, with the fitted exponent.
+scaling *SIZES:
+    cargo run --release --quiet -p brittle-ensemble --example scaling -- {{SIZES}}

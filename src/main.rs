@@ -202,7 +202,7 @@ fn run(path: &Path, json: bool, out: Option<PathBuf>, frames: run_cmd::FramePlan
             built.scene.validate().map_err(|e| Failure::input(core_error_line(&p, &keys, &e)))?;
             run_cmd::run_with_outputs(&built.scene, dir, &identity, frames)?
         }
-        None => brittle_core::run_strip(&built.scene).map_err(|e| Failure::input(core_error_line(&p, &keys, &e)))?,
+        None => brittle_core::run_strip_in(&built.scene, None, &brittle_ensemble::pool::RayonPool).map_err(|e| Failure::input(core_error_line(&p, &keys, &e)))?,
     };
     let mut r = r;
     r.history = None;

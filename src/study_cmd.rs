@@ -237,7 +237,7 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
     // when no run propagated, the first planned run of the most perturbed level.
     let (pick, rule) = representative(plan, records);
     if let Some(run) = pick {
-        let rec = run_one(plan, run, path, true);
+        let rec = run_one(plan, run, path, true, &brittle_ensemble::pool::RayonPool);
         if let Some(state) = rec.result.as_ref().and_then(|r| r.final_state.as_ref()) {
             let v = rec.result.as_ref().and_then(|r| r.v_over_c2).map(|v| format!(", v/c2 = {v:.4}")).unwrap_or_default();
             let t = format!("{} {}: r̃Δ/l0 = {}, realisation {}, crack {}, {}{v} ({rule})", study.name, run.id, run.level, run.realisation, run.crack, rec.status);

@@ -1,9 +1,13 @@
-//! Running a plan: one rayon task per run, longest expected first, every core busy. Each run is
-//! deterministic and depends only on its key, so results do not depend on the thread count or
-//! on which runs were already in the journal.
+//! Running a plan: one rayon task per run, longest expected first, every core busy. When there
+//! are fewer runs than threads, each run also splits its step over the pool ([`RayonPool`]).
+//! Each run is deterministic and depends only on its key (the step gives the same bits on any
+//! pool), so results do not depend on the thread count or on which runs were already in the
+//! journal.
 
 use crate::journal::RunRecord;
 use crate::study::{Plan, PlannedRun};
+use crate::pool::RayonPool;
+use brittle_core::pool::{Pool, Serial};
 use brittle_core::Status;
 use rayon::prelude::*;
 
@@ -11,8 +15,9 @@ use rayon::prelude::*;
 /// crate version and a hash of the solver's and the ensemble's source (see `build.rs`).
 pub const CODE_VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), "+", env!("BRITTLE_SOURCE_HASH"));
 
-/// Run one planned run of `plan` (any failure becomes a record with status `failed`).
-pub fn run_one(plan: &Plan, run: &PlannedRun, path: &str, keep_final_state: bool) -> RunRecord {
+/// Run one planned run of `plan`, its step on `pool` (any failure becomes a record with status
+/// `failed`).
+pub fn run_one(plan: &Plan, run: &PlannedRun, path: &str, keep_final_state: bool, pool: &dyn Pool) -> RunRecord {
     let study = &plan.study;
     let keys = study.scene_at(&plan.sweep, run.sweep, run.level, run.crack, path);
     let mut rec = RunRecord {
@@ -38,7 +43,7 @@ pub fn run_one(plan: &Plan, run: &PlannedRun, path: &str, keep_final_state: bool
             rec.level_realised = built.mean_displacement;
             rec.rejected_draws = built.rejected_draws;
             built.scene.keep_final_state = keep_final_state;
-            match brittle_core::run_strip(&built.scene) {
+            match brittle_core::run_strip_in(&built.scene, None, pool) {
                 Ok(r) => {
                     rec.status = r.status;
                     rec.result = Some(r);
@@ -61,11 +66,13 @@ pub fn run_all(
     done: &(dyn Fn(&RunRecord) + Sync),
 ) -> Result<Vec<RunRecord>, String> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
+    // Threads inside a run only when the runs alone cannot fill the pool.
+    let inner: &dyn Pool = if todo.len() < pool.current_num_threads() { &RayonPool } else { &Serial };
     Ok(pool.install(|| {
         todo.par_iter()
             .with_max_len(1)
             .map(|run| {
-                let rec = run_one(plan, run, path, false);
+                let rec = run_one(plan, run, path, false, inner);
                 done(&rec);
                 rec
             })
