@@ -169,7 +169,8 @@ impl CrackCluster {
         self.crack_breaks().filter(|b| b.across_m.abs() > tol_m).count() as u32
     }
 
-    fn crack_breaks(&self) -> impl Iterator<Item = &Break> {
+    /// The breaks that are part of the crack, in break order.
+    pub fn crack_breaks(&self) -> impl Iterator<Item = &Break> {
         self.breaks.iter().zip(&self.in_crack).filter(|(_, &m)| m).map(|(b, _)| b)
     }
 
@@ -194,6 +195,51 @@ impl CrackCluster {
             line += step_m;
         }
         best
+    }
+}
+
+/// Where a crack starts and which way it runs: `along` is the unit vector of the direction it
+/// is expected to run from `origin_m`, `across` the unit normal that counts as positive. The
+/// strip's crack runs along x from its crack line, the hammer's along y from the notch line;
+/// axis-aligned frames give the coordinates exactly (a product with 0 or 1 rounds nothing).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CrackFrame {
+    /// A point of the crack line, m.
+    pub origin_m: (f64, f64),
+    /// Unit vector of the running direction.
+    pub along: (f64, f64),
+    /// Unit normal counted positive.
+    pub across: (f64, f64),
+}
+
+impl CrackFrame {
+    /// A crack running in +x along the line y = `y_m`, positive across towards +y.
+    pub fn along_x(y_m: f64) -> Self {
+        CrackFrame { origin_m: (0.0, y_m), along: (1.0, 0.0), across: (0.0, 1.0) }
+    }
+
+    /// A crack running in +y along the line x = `x_m`, positive across towards +x.
+    pub fn along_y(x_m: f64) -> Self {
+        CrackFrame { origin_m: (x_m, 0.0), along: (0.0, 1.0), across: (1.0, 0.0) }
+    }
+
+    /// (along, across) of the point (x, y), m.
+    pub fn coords(&self, (x, y): (f64, f64)) -> (f64, f64) {
+        let (dx, dy) = (x - self.origin_m.0, y - self.origin_m.1);
+        (dx * self.along.0 + dy * self.along.1, dx * self.across.0 + dy * self.across.1)
+    }
+
+    /// Lattice bond `b`, broken at `t_s`, as a cluster sees it.
+    pub fn break_of(&self, lat: &crate::lattice::Lattice, t_s: f64, b: usize) -> Break {
+        let (along_m, across_m) = self.coords(lat.bond_midpoint(b));
+        Break { t_s, along_m, across_m, cells: lat.bond_cells[b] }
+    }
+
+    /// A cluster grown from the cut walls bordering `seed_cells` with midpoints
+    /// `seed_midpoints` (x, y), its front starting at `front0_m` (along).
+    pub fn cluster(&self, join: Join, cells: usize, seed_cells: &[u32], seed_midpoints: &[(f64, f64)], front0_m: f64) -> CrackCluster {
+        let seeds: Vec<(f64, f64)> = seed_midpoints.iter().map(|&p| self.coords(p)).collect();
+        CrackCluster::new(join, cells, seed_cells, &seeds, front0_m)
     }
 }
 

@@ -8,22 +8,27 @@
 //! midpoint lies at y ≤ a0, and the first intact one sits on the rounded tip.
 
 use crate::bond::{bond_psi, bond_strains};
-use crate::cluster::{Break, CrackCluster, Join};
-use crate::dynamics::{simulate, Control, StepConfig};
-use crate::effects::{Effect, Effects};
+use crate::cluster::{CrackCluster, CrackFrame, Join};
+use crate::dynamics::{Control, StepInfo};
+use crate::effects::Effect;
 use crate::error::CoreError;
 use crate::lattice::{square::square_grid, Alpha, Lattice, MassRule};
 use crate::ledger::Ledger;
 use crate::material::Material;
+use crate::pipeline::{self, Experiment, Run, Setup};
+use crate::pool::{Pool, Serial};
 use crate::result::{FinalState, Status};
 use crate::scene::TimeStep;
-use crate::stability::stability_limit;
 use crate::statics::solve_static_held;
 use crate::system::System;
 
 /// Radius of the unbreakable load-introduction zones around the hammer's contact and the
-/// supports, in grid spacings (a choice of this scene: see `run_hammer`).
+/// supports, in grid spacings (a choice of this scene: see [`HammerTest::prepare`]).
 pub const DEFAULT_LOAD_ZONE_SPACINGS: f64 = 5.0;
+/// Ψ0 is the largest Ψ of the static run's bonds within this many spacings of the notch tip.
+pub const TIP_SEARCH_SPACINGS: f64 = 3.0;
+/// Static residual target of the calibration run (linear at this load: two Newton steps).
+pub const HAMMER_STATIC_TOL: f64 = 1e-10;
 
 /// Everything the hammer run needs. Defaults are the paper's.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -173,16 +178,27 @@ impl Effect for Rollers {
     }
 }
 
+/// The direction a [`Hammer`] moves in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Axis {
+    /// Along x.
+    X,
+    /// Along y.
+    Y,
+}
+
 /// The drop hammer: its contact particles move with it, and it slows by their reaction,
-/// m_h·dv_h/dt = F_r.
+/// m_h·dv_h/dt = F_r. With an infinite mass it is a driven edge moving at a constant speed.
 pub struct Hammer {
+    /// The direction of motion.
+    pub axis: Axis,
     /// Contact particles (prescribed, their mass counted with the hammer).
     pub particles: Vec<usize>,
     /// Hammer mass, kg.
     pub mass_kg: f64,
     /// Hammer velocity, m/s.
     pub v_m_s: f64,
-    /// Hammer displacement, m.
+    /// Hammer displacement along its axis, m.
     pub y_m: f64,
     /// Σ F_r·Δt, N·s.
     pub impulse_n_s: f64,
@@ -193,9 +209,14 @@ pub struct Hammer {
 }
 
 impl Hammer {
-    /// A hammer of `mass_kg` at `v0` (m/s) on `particles`.
+    /// A hammer of `mass_kg` moving along y at `v0` (m/s) on `particles`.
     pub fn new(particles: Vec<usize>, mass_kg: f64, v0: f64) -> Self {
-        Hammer { particles, mass_kg, v_m_s: v0, y_m: 0.0, impulse_n_s: 0.0, reaction_n: 0.0, last_dy: 0.0, work_j: 0.0 }
+        Hammer { axis: Axis::Y, particles, mass_kg, v_m_s: v0, y_m: 0.0, impulse_n_s: 0.0, reaction_n: 0.0, last_dy: 0.0, work_j: 0.0 }
+    }
+
+    /// `particles` driven along `axis` at a constant `v_m_s` (an infinite mass).
+    pub fn driven(particles: Vec<usize>, axis: Axis, v_m_s: f64) -> Self {
+        Hammer { axis, ..Hammer::new(particles, f64::INFINITY, v_m_s) }
     }
 }
 
@@ -204,8 +225,9 @@ impl Effect for Hammer {
         "hammer"
     }
     fn before_integrate(&mut self, s: &mut System, _t: f64, dt: f64) {
-        // The lattice pushes the contact particles with Σ f_y: that is the reaction on the hammer.
-        let f: f64 = self.particles.iter().map(|&p| s.fy[p]).sum();
+        // The lattice pushes the contact particles with Σ f: that is the reaction on the hammer.
+        let force = if self.axis == Axis::X { &s.fx } else { &s.fy };
+        let f: f64 = self.particles.iter().map(|&p| force[p]).sum();
         // Work on the lattice over the last move, by the trapezoid the scheme conserves.
         self.work_j -= 0.5 * (self.reaction_n + f) * self.last_dy;
         self.reaction_n = f;
@@ -215,9 +237,10 @@ impl Effect for Hammer {
         self.y_m += self.last_dy;
     }
     fn after_integrate(&mut self, s: &mut System, _t: f64, _dt: f64) {
+        let (u, v) = if self.axis == Axis::X { (&mut s.ux, &mut s.vx) } else { (&mut s.uy, &mut s.vy) };
         for &p in &self.particles {
-            s.uy[p] = self.y_m;
-            s.vy[p] = self.v_m_s;
+            u[p] = self.y_m;
+            v[p] = self.v_m_s;
         }
     }
     fn external_work_j(&self) -> f64 {
@@ -269,177 +292,242 @@ impl HammerScene {
 
 /// Run the hammer scene.
 pub fn run_hammer(sc: &HammerScene) -> Result<HammerResult, CoreError> {
-    let started = std::time::Instant::now();
-    sc.validate()?;
-    let m = sc.material;
-    let mut grid = square_grid(sc.nx, sc.length_m, sc.height_m, 0, true)?;
-    let d0 = grid.spacing_m;
-    let nx = sc.nx;
-    let ny = grid.len() / nx;
-    let a0 = sc.notch_depth_over_h * sc.height_m;
-    let mid = 0.5 * grid.width_m;
-    for w in grid.walls.iter_mut() {
-        let (xi, yi, xj, yj) = (grid.x[w.i as usize], grid.y[w.i as usize], grid.x[w.j as usize], grid.y[w.j as usize]);
-        let horizontal = (yi - yj).abs() < 1e-12 * d0;
-        if horizontal && (0.5 * (xi + xj) - mid).abs() < 0.25 * d0 && 0.5 * (yi + yj) <= a0 {
-            w.cut = true;
+    run_hammer_in(sc, &Serial)
+}
+
+/// [`run_hammer`] with the step's tasks on `pool`: the same bits for any pool.
+pub fn run_hammer_in(sc: &HammerScene, pool: &dyn Pool) -> Result<HammerResult, CoreError> {
+    pipeline::run(HammerTest::new(sc)?, None, pool)
+}
+
+/// The hammer test as an [`Experiment`].
+pub struct HammerTest<'s> {
+    sc: &'s HammerScene,
+    lat: Lattice,
+    contact: Vec<usize>,
+    supports: Vec<usize>,
+    mid_m: f64,
+    a0_m: f64,
+    force_n: f64,
+    frame: CrackFrame,
+    cluster: Option<CrackCluster>,
+    series: Series,
+    dt_s: f64,
+}
+
+/// What the hammer records while it runs.
+#[derive(Default)]
+struct Series {
+    t_s: Vec<f64>,
+    crack_len_m: Vec<f64>,
+    reaction_n: Vec<f64>,
+    hammer_v_m_s: Vec<f64>,
+    reaction_impulse_n_s: f64,
+    last_v_m_s: f64,
+}
+
+impl<'s> HammerTest<'s> {
+    /// The beam of `sc`, checked, its notch cut and its lattice built.
+    ///
+    /// The notch is a slit one spacing wide at mid-span, between the two middle columns, from
+    /// the bottom edge to depth a0: every horizontal bond whose midpoint lies inside it is cut.
+    pub fn new(sc: &'s HammerScene) -> Result<Self, CoreError> {
+        sc.validate()?;
+        let mut grid = square_grid(sc.nx, sc.length_m, sc.height_m, 0, true)?;
+        let d0 = grid.spacing_m;
+        let nx = sc.nx;
+        let ny = grid.len() / nx;
+        let a0 = sc.notch_depth_over_h * sc.height_m;
+        let mid = 0.5 * grid.width_m;
+        for w in grid.walls.iter_mut() {
+            let (xi, yi, xj, yj) = (grid.x[w.i as usize], grid.y[w.i as usize], grid.x[w.j as usize], grid.y[w.j as usize]);
+            let horizontal = (yi - yj).abs() < 1e-12 * d0;
+            if horizontal && (0.5 * (xi + xj) - mid).abs() < 0.25 * d0 && 0.5 * (yi + yj) <= a0 {
+                w.cut = true;
+            }
+        }
+        if !grid.walls.iter().any(|w| w.cut) {
+            return Err(CoreError::Invalid("the notch cuts no bond: nx must be even so mid-span lies between two columns".into()));
+        }
+        let lat = Lattice::from_grid(&grid, 1, sc.thickness_m, sc.material.rho_kg_m3, MassRule::Cell, sc.alpha)?;
+        let top = ny - 1;
+        let c0 = nx / 2 - sc.contact_particles / 2;
+        let contact: Vec<usize> = (c0..c0 + sc.contact_particles).map(|c| top * nx + c).collect();
+        // Static force at mid-span with K_I = F·L/(B·h^{3/2})·f = K_c.
+        let m = sc.material;
+        let force_n = m.kc_pa_sqrt_m * sc.thickness_m * sc.height_m.powf(1.5) / (sc.length_m * sc.k_factor);
+        let series = Series { last_v_m_s: sc.impact_velocity_m_s, ..Series::default() };
+        // The crack runs upwards from the notch along x = L/2.
+        let frame = CrackFrame::along_y(mid);
+        Ok(HammerTest { sc, lat, contact, supports: vec![0, nx - 1], mid_m: mid, a0_m: a0, force_n, frame, cluster: None, series, dt_s: f64::NAN })
+    }
+
+    /// The contact particles move with the hammer: prescribed, their mass the hammer's.
+    fn hold_contact(&self, s: &mut System) {
+        for &p in &self.contact {
+            s.prescribe(p);
+            s.mass[p] = 0.0;
+            s.inertia[p] = 0.0;
         }
     }
-    if !grid.walls.iter().any(|w| w.cut) {
-        return Err(CoreError::Invalid("the notch cuts no bond: nx must be even so mid-span lies between two columns".into()));
-    }
-    grid.clamped_bottom.iter_mut().for_each(|c| *c = false);
-    grid.clamped_top.iter_mut().for_each(|c| *c = false);
-    let lat = Lattice::from_grid(&grid, 1, sc.thickness_m, m.rho_kg_m3, MassRule::Cell, sc.alpha)?;
-    let top = ny - 1;
-    let c0 = nx / 2 - sc.contact_particles / 2;
-    let contact: Vec<usize> = (c0..c0 + sc.contact_particles).map(|c| top * nx + c).collect();
-    let supports = vec![0, nx - 1];
 
-    // Static run: a force F at mid-span with K_I = F·L/(B·h^{3/2})·f = K_c.
-    let force = m.kc_pa_sqrt_m * sc.thickness_m * sc.height_m.powf(1.5) / (sc.length_m * sc.k_factor);
-    let mut st = System::new(&lat, &m, sc.thickness_m);
-    let mut f_ext = vec![0.0; 3 * st.particles()];
-    for &p in &contact {
-        f_ext[3 * p + 1] = -force / contact.len() as f64;
-    }
-    let held = [3 * supports[0] + 1, 3 * supports[1] + 1, 3 * supports[0]];
-    // The beam is linear at this load: two Newton steps from rest reach equilibrium.
-    solve_static_held(&mut st, &f_ext, &held, 1e-10, 20)?;
-    let tip = (mid, a0);
-    let near_tip = |k: usize, s: &System| {
-        let (xm, ym) = lat.bond_midpoint(s.bid[k] as usize);
-        (xm - tip.0).hypot(ym - tip.1) <= 3.0 * d0
-    };
-    let psi0 = st
-        .intact()
-        .filter(|&k| near_tip(k, &st))
-        .map(|k| bond_psi(m.e_pa, m.g_pa(), lat.bh[st.bid[k] as usize], &bond_strains(&st.frame(k), &st.dof(st.ends(k).0), &st.dof(st.ends(k).1))))
-        .fold(0.0, f64::max);
-
-    // Dynamics from rest.
-    let mut s = System::new(&lat, &m, sc.thickness_m);
-    for &p in &contact {
-        s.prescribe(p);
-        // Moving with the hammer, their mass belongs to it: out of the lattice's kinetic energy.
-        s.mass[p] = 0.0;
-        s.inertia[p] = 0.0;
-    }
-    let mut limit_sys = s.clone();
-    for &p in &supports {
-        limit_sys.prescribe(p);
-    }
-    let dt_crit = stability_limit(&limit_sys, 300).dt_crit_s;
-    drop(limit_sys);
-    let dt = match sc.time_step {
-        TimeStep::FractionOfCritical(f) => f * dt_crit,
-        TimeStep::Seconds(x) => x,
-    };
-    if dt > dt_crit {
-        return Err(CoreError::TimeStepTooLarge { dt_s: dt, dt_crit_s: dt_crit });
-    }
-    // Load introduction zones: the bonds within 5 spacings of a contact or support particle
-    // are kept unbreakable. A rigid 10-particle punch and point supports are singular in a
-    // brittle lattice: left breakable they are crushed past Ψ0 (at the punch corners and the
-    // supports) long before the notch initiates, where the real tup and rollers are rounded and
-    // the steel yields locally. This is a choice of this scene, and it is reported.
-    let zone = sc.load_zone_spacings * d0;
-    let anchors: Vec<usize> = contact.iter().chain(supports.iter()).copied().collect();
-    for k in 0..s.slots() {
-        let (xm, ym) = lat.bond_midpoint(s.bid[k] as usize);
-        let near = anchors.iter().any(|&p| (lat.x[p] - xm).hypot(lat.y[p] - ym) < zone);
-        s.bphi_crit[k] = if near { f64::INFINITY } else { psi0 * s.barea[k] * s.bl[k] };
-    }
-    // The crack runs upwards from the notch along x = L/2: the cluster's "along" is y. A
-    // crushed bond under the hammer joins only if the crack reaches its cells.
-    let seeds: Vec<(f64, f64)> = lat.precrack_midpoints.iter().map(|&(x, y)| (y, x - mid)).collect();
-    let mut cluster = CrackCluster::new(Join::Cells, lat.cells, &lat.precrack_cells, &seeds, a0);
-    let mut effects: Vec<Box<dyn Effect>> = vec![Box::new(Rollers { particles: supports.clone() }), Box::new(Hammer::new(contact.clone(), sc.hammer_mass_kg, sc.impact_velocity_m_s))];
-    let mut broken_pairs = Vec::new();
-    let (mut t_s, mut crack_len, mut fy_sum_series) = (Vec::new(), Vec::new(), Vec::new());
-    let mut hv = Vec::new();
-    let mut reaction_impulse = 0.0;
-    let mut last_v = sc.impact_velocity_m_s;
-    let stop_len = a0 + sc.stop_at * (sc.height_m - a0);
-    let cfg = StepConfig {
-        dt_s: dt,
-        effects: Effects { fracture: true, damping_rate_per_s: sc.damping_rate_per_s },
-        max_steps: (sc.max_time_s / dt).ceil() as u64,
-        ledger_bound: sc.ledger_bound,
-        kernel: crate::kernel::Kernel::Dispatched,
-    };
-    let contact_ref = contact.clone();
-    let outcome = simulate(&mut s, &cfg, &mut effects, &mut |info| {
-        for &b in info.broken {
-            let (i, j) = (lat.bi[b as usize] as usize, lat.bj[b as usize] as usize);
-            let (xm, ym) = lat.bond_midpoint(b as usize);
-            cluster.record(Break { t_s: info.t_s, along_m: ym, across_m: xm - mid, cells: lat.bond_cells[b as usize] });
-            broken_pairs.push([i as u32, j as u32]);
+    /// Ψ0: the largest Ψ near the notch tip of the static run at the force that gives K_c.
+    fn calibrate(&self) -> Result<f64, CoreError> {
+        let (sc, lat) = (self.sc, &self.lat);
+        let m = sc.material;
+        let mut st = System::new(lat, &m, sc.thickness_m);
+        let mut f_ext = vec![0.0; 3 * st.particles()];
+        for &p in &self.contact {
+            f_ext[3 * p + 1] = -self.force_n / self.contact.len() as f64;
         }
+        let sup = &self.supports;
+        let held = [3 * sup[0] + 1, 3 * sup[1] + 1, 3 * sup[0]];
+        solve_static_held(&mut st, &f_ext, &held, HAMMER_STATIC_TOL, 20)?;
+        let tip = (self.mid_m, self.a0_m);
+        let near_tip = |k: usize| {
+            let (xm, ym) = lat.bond_midpoint(st.bid[k] as usize);
+            (xm - tip.0).hypot(ym - tip.1) <= TIP_SEARCH_SPACINGS * lat.spacing_m
+        };
+        let psi = |k: usize| bond_psi(m.e_pa, m.g_pa(), lat.bh[st.bid[k] as usize], &bond_strains(&st.frame(k), &st.dof(st.ends(k).0), &st.dof(st.ends(k).1)));
+        Ok(st.intact().filter(|&k| near_tip(k)).map(psi).fold(0.0, f64::max))
+    }
+}
+
+impl Experiment for HammerTest<'_> {
+    type Output = HammerResult;
+
+    fn lattice(&self) -> &Lattice {
+        &self.lat
+    }
+
+    fn setup(&self) -> Setup {
+        let sc = self.sc;
+        Setup {
+            material: sc.material,
+            thickness_m: sc.thickness_m,
+            time_step: sc.time_step,
+            damping_rate_per_s: sc.damping_rate_per_s,
+            ledger_bound: sc.ledger_bound,
+            keep_final_state: true,
+            keep_history: false,
+        }
+    }
+
+    fn hold_for_stability(&self, s: &mut System) {
+        self.hold_contact(s);
+        for &p in &self.supports {
+            s.prescribe(p);
+        }
+    }
+
+    /// Load introduction zones: the bonds within `load_zone_spacings` of a contact or support
+    /// particle are kept unbreakable. A rigid 10-particle punch and point supports are singular
+    /// in a brittle lattice: left breakable they are crushed past Ψ0 (at the punch corners and
+    /// the supports) long before the notch initiates, where the real tup and rollers are rounded
+    /// and the steel yields locally. This is a choice of this scene, and it is reported.
+    fn prepare(&mut self, s: &mut System, dt_s: f64) -> Result<f64, CoreError> {
+        self.dt_s = dt_s;
+        let psi0 = self.calibrate()?;
+        self.hold_contact(s);
+        let lat = &self.lat;
+        let zone = self.sc.load_zone_spacings * lat.spacing_m;
+        let anchors: Vec<usize> = self.contact.iter().chain(self.supports.iter()).copied().collect();
+        for k in 0..s.slots() {
+            let (xm, ym) = lat.bond_midpoint(s.bid[k] as usize);
+            let near = anchors.iter().any(|&p| (lat.x[p] - xm).hypot(lat.y[p] - ym) < zone);
+            s.bphi_crit[k] = if near { f64::INFINITY } else { psi0 * s.barea[k] * s.bl[k] };
+        }
+        // A crushed bond under the hammer joins the crack only if the crack reaches its cells.
+        self.cluster = Some(self.frame.cluster(Join::Cells, lat.cells, &lat.precrack_cells, &lat.precrack_midpoints, self.a0_m));
+        Ok(psi0)
+    }
+
+    fn max_time_s(&self) -> f64 {
+        self.sc.max_time_s
+    }
+
+    fn effects(&mut self) -> Vec<Box<dyn Effect>> {
+        vec![Box::new(Rollers { particles: self.supports.clone() }), Box::new(Hammer::new(self.contact.clone(), self.sc.hammer_mass_kg, self.sc.impact_velocity_m_s))]
+    }
+
+    fn record_break(&mut self, t_s: f64, b: usize) {
+        let br = self.frame.break_of(&self.lat, t_s, b);
+        self.cluster.as_mut().expect("prepared").record(br);
+    }
+
+    fn control(&mut self, info: &StepInfo) -> Control {
+        let front = self.cluster.as_ref().expect("prepared").front_m;
+        let se = &mut self.series;
         // Independent bookkeeping of the reaction impulse from the forces of this step.
-        let f: f64 = contact_ref.iter().map(|&p| info.system.fy[p]).sum();
-        reaction_impulse += f * dt;
-        last_v = info.system.vy[contact_ref[0]];
-        if info.step % sc.sample_every == 0 {
-            t_s.push(info.t_s);
-            crack_len.push(cluster.front_m);
-            fy_sum_series.push(f);
-            hv.push(last_v);
+        let f: f64 = self.contact.iter().map(|&p| info.system.fy[p]).sum();
+        se.reaction_impulse_n_s += f * self.dt_s;
+        se.last_v_m_s = info.system.vy[self.contact[0]];
+        if info.step % self.sc.sample_every == 0 {
+            se.t_s.push(info.t_s);
+            se.crack_len_m.push(front);
+            se.reaction_n.push(f);
+            se.hammer_v_m_s.push(se.last_v_m_s);
         }
-        if cluster.front_m >= stop_len {
+        if front >= self.stop_len_m() {
             Control::Stop
         } else {
             Control::Continue
         }
-    });
-    let status = if outcome.unstable.is_some() {
-        Status::Unstable
-    } else if cluster.front_m >= stop_len {
-        Status::Propagated
-    } else if cluster.t_s.is_empty() {
-        Status::NoInitiation
-    } else {
-        Status::Timeout
-    };
-    Ok(HammerResult {
-        status,
-        diagnostic: outcome.unstable.clone(),
-        spacing_m: d0,
-        a0_m: a0,
-        c2_m_s: m.c2_m_s(),
-        static_force_n: force,
-        psi0,
-        dt_s: dt,
-        dt_crit_s: dt_crit,
-        steps: outcome.steps,
-        initiation_s: cluster.t_s.first().copied(),
-        tip_t_s: cluster.t_s.clone(),
-        tip_len_m: cluster.front_series_m.clone(),
-        t_s,
-        hammer_v_m_s: hv,
-        reaction_n: fy_sum_series,
-        crack_len_m: crack_len,
-        hammer_momentum_change_n_s: sc.hammer_mass_kg * (last_v - sc.impact_velocity_m_s),
-        reaction_impulse_n_s: reaction_impulse,
-        broken_bonds: broken_pairs.len() as u32,
-        off_crack_broken: cluster.off_crack(),
-        crack_bonds: cluster.members,
-        crack_x_extent_m: cluster.across_extent_m(),
-        ledger: outcome.ledger,
-        max_ledger_closure: outcome.max_closure,
-        wall_s: started.elapsed().as_secs_f64(),
-        support_particles: supports.iter().map(|&p| p as u32).collect(),
-        contact_particles: contact.iter().map(|&p| p as u32).collect(),
-        final_state: FinalState {
-            x_m: lat.x.clone(),
-            y_m: lat.y.clone(),
-            ux_m: s.ux.clone(),
-            uy_m: s.uy.clone(),
-            spacing_m: d0,
-            intact: s.intact().map(|k| [s.ends(k).0 as u32, s.ends(k).1 as u32]).collect(),
-            broken: broken_pairs,
-        },
-    })
+    }
+
+    fn finish(self, run: Run<'_>) -> HammerResult {
+        let sc = self.sc;
+        let cluster = self.cluster.as_ref().expect("prepared");
+        let outcome = &run.outcome;
+        let status = if outcome.unstable.is_some() {
+            Status::Unstable
+        } else if cluster.front_m >= self.stop_len_m() {
+            Status::Propagated
+        } else if cluster.t_s.is_empty() {
+            Status::NoInitiation
+        } else {
+            Status::Timeout
+        };
+        let se = self.series;
+        HammerResult {
+            status,
+            diagnostic: outcome.unstable.clone(),
+            spacing_m: self.lat.spacing_m,
+            a0_m: self.a0_m,
+            c2_m_s: sc.material.c2_m_s(),
+            static_force_n: self.force_n,
+            psi0: run.psi0,
+            dt_s: run.dt_s,
+            dt_crit_s: run.dt_crit_s,
+            steps: outcome.steps,
+            initiation_s: cluster.t_s.first().copied(),
+            tip_t_s: cluster.t_s.clone(),
+            tip_len_m: cluster.front_series_m.clone(),
+            t_s: se.t_s,
+            hammer_v_m_s: se.hammer_v_m_s,
+            reaction_n: se.reaction_n,
+            crack_len_m: se.crack_len_m,
+            hammer_momentum_change_n_s: sc.hammer_mass_kg * (se.last_v_m_s - sc.impact_velocity_m_s),
+            reaction_impulse_n_s: se.reaction_impulse_n_s,
+            broken_bonds: run.broken_pairs.len() as u32,
+            off_crack_broken: cluster.off_crack(),
+            crack_bonds: cluster.members,
+            crack_x_extent_m: cluster.across_extent_m(),
+            ledger: outcome.ledger,
+            max_ledger_closure: outcome.max_closure,
+            wall_s: run.wall_s,
+            support_particles: self.supports.iter().map(|&p| p as u32).collect(),
+            contact_particles: self.contact.iter().map(|&p| p as u32).collect(),
+            final_state: run.final_state.unwrap_or_default(),
+        }
+    }
+}
+
+impl HammerTest<'_> {
+    /// The crack length at which the run stops, m.
+    fn stop_len_m(&self) -> f64 {
+        self.a0_m + self.sc.stop_at * (self.sc.height_m - self.a0_m)
+    }
 }
 
 /// Headline numbers of a hammer run's crack history.

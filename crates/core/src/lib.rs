@@ -24,6 +24,7 @@ pub mod lattice;
 pub mod ledger;
 pub mod material;
 pub mod measure;
+pub mod pipeline;
 pub mod pool;
 pub mod result;
 pub mod scene;

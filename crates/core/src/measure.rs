@@ -5,7 +5,7 @@
 //! Kept apart from the time loop so the stop rules and the status logic are one small piece of
 //! code that can be tested on synthetic break sequences.
 
-use crate::cluster::{ArrestWatch, Break, CrackCluster, Join};
+use crate::cluster::{ArrestWatch, CrackCluster, CrackFrame, Join};
 use crate::crack::{fit_velocity, TipTracker, VelocityFit};
 use crate::dynamics::Control;
 use crate::lattice::{Lattice, LatticeKind};
@@ -31,8 +31,9 @@ pub fn cell_pitch_m(lat: &Lattice) -> f64 {
 }
 
 /// The strip's measurement in progress.
-pub struct StripMeasure<'a> {
-    lat: &'a Lattice,
+pub struct StripMeasure {
+    /// The crack runs along x from the crack line.
+    pub frame: CrackFrame,
     /// The crack cluster.
     pub cluster: CrackCluster,
     /// The straight-band tip (±`band_rows` rows), for comparison.
@@ -62,9 +63,9 @@ pub struct StripOutcome {
     pub max_branches: u32,
 }
 
-impl<'a> StripMeasure<'a> {
+impl StripMeasure {
     /// Set up from the scene's stop rules; `relaxation_s` is the slowest relaxation time.
-    pub fn new(scene: &Scene, lat: &'a Lattice, c2_m_s: f64, relaxation_s: f64) -> Self {
+    pub fn new(scene: &Scene, lat: &Lattice, c2_m_s: f64, relaxation_s: f64) -> Self {
         let st = scene.stop;
         let x_end = lat.x.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         let lig = x_end - lat.tip0_x_m;
@@ -72,15 +73,15 @@ impl<'a> StripMeasure<'a> {
             Some(d) => Join::Distance(d),
             None => Join::Cells,
         };
-        let seeds: Vec<(f64, f64)> = lat.precrack_midpoints.iter().map(|&(x, y)| (x, y - lat.crack_y_m)).collect();
-        let cluster = CrackCluster::new(join, lat.cells, &lat.precrack_cells, &seeds, lat.tip0_x_m);
+        let frame = CrackFrame::along_x(lat.crack_y_m);
+        let cluster = frame.cluster(join, lat.cells, &lat.precrack_cells, &lat.precrack_midpoints, lat.tip0_x_m);
         let mut band = TipTracker::new(lat.crack_y_m, st.band_rows * lat.row_pitch_m, lat.tip0_x_m);
         band.max_jump_m = st.band_rows * lat.row_pitch_m;
         let transit = ARREST_TRANSITS * lat.height_m / c2_m_s;
         let relax = if relaxation_s.is_finite() { ARREST_RELAXATIONS * relaxation_s } else { 0.0 };
         let base = st.arrest_window_s.unwrap_or(transit.max(relax));
         StripMeasure {
-            lat,
+            frame,
             cluster,
             band,
             watch: ArrestWatch::new(base, ARREST_PACE_FACTOR),
@@ -91,11 +92,10 @@ impl<'a> StripMeasure<'a> {
         }
     }
 
-    /// Record lattice bond `b` broken at `t_s`.
-    pub fn record(&mut self, t_s: f64, b: usize) {
-        let lat = self.lat;
+    /// Record bond `b` of `lat` broken at `t_s`.
+    pub fn record(&mut self, lat: &Lattice, t_s: f64, b: usize) {
         let (xm, ym) = lat.bond_midpoint(b);
-        if self.cluster.record(Break { t_s, along_m: xm, across_m: ym - lat.crack_y_m, cells: lat.bond_cells[b] }) {
+        if self.cluster.record(self.frame.break_of(lat, t_s, b)) {
             self.watch.advanced(t_s);
         }
         self.band.record(t_s, xm, ym);
@@ -113,8 +113,8 @@ impl<'a> StripMeasure<'a> {
         Control::Continue
     }
 
-    /// The status and fits. `unstable`: the time loop stopped on a bad state.
-    pub fn finish(&self, unstable: bool) -> StripOutcome {
+    /// The status and fits on `lat`. `unstable`: the time loop stopped on a bad state.
+    pub fn finish(&self, lat: &Lattice, unstable: bool) -> StripOutcome {
         let c = &self.cluster;
         let status = if unstable {
             Status::Unstable
@@ -127,14 +127,14 @@ impl<'a> StripMeasure<'a> {
         };
         let fit = fit_velocity(&c.t_s, &c.front_series_m, self.x_lo, self.x_hi);
         let band_fit = (self.band.tip_x_m >= self.x_hi).then(|| fit_velocity(&self.band.t_s, &self.band.x_m, self.x_lo, self.x_hi)).flatten();
-        let pitch = cell_pitch_m(self.lat);
-        let gap = BRANCH_GAP_ROWS * self.lat.row_pitch_m;
+        let pitch = cell_pitch_m(lat);
+        let gap = BRANCH_GAP_ROWS * lat.row_pitch_m;
         StripOutcome {
             status,
             fit,
             band_fit,
             branches: if c.front_m >= self.x_hi { c.paths_at(self.x_hi, 0.5 * pitch, gap) } else { 0 },
-            max_branches: c.max_paths(self.lat.tip0_x_m, pitch, 0.5 * pitch, gap),
+            max_branches: c.max_paths(lat.tip0_x_m, pitch, 0.5 * pitch, gap),
         }
     }
 }

@@ -14,7 +14,7 @@ use faer::sparse::{SparseColMat, Triplet};
 use faer::{Mat, Side};
 
 /// How the static solve ended.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StaticReport {
     /// Newton iterations taken.
     pub iterations: u32,

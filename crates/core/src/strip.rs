@@ -2,27 +2,28 @@
 //! crack present, Ψ0 read off the static state, then the dynamic phase with the edges held
 //! still until the crack has crossed the measurement window or stopped.
 
-use crate::bond::{bond_strains, bond_psi};
-use crate::dynamics::{simulate_in, StepConfig, StepInfo};
-use crate::pool::{Pool, Serial};
-use crate::history::{Frame, FrameSink, History};
-use crate::effects::Effects;
+use crate::bond::{bond_psi, bond_strains};
+use crate::dynamics::{Control, StepInfo};
+use crate::effects::Effect;
 use crate::error::CoreError;
+use crate::history::{FrameSink, History};
 use crate::integrator::lambda_for;
 use crate::lattice::{Grid, Lattice};
-use crate::result::{FinalState, RunResult, Status};
-use crate::scene::{Scene, TimeStep};
 use crate::measure::StripMeasure;
-use crate::stability::{lowest_ritz_omega_sq, relaxation_time_s, stability_limit};
-use crate::statics::solve_static;
+use crate::pipeline::{self, Experiment, Run, Setup};
+use crate::pool::{Pool, Serial};
+use crate::result::{RunResult, Status};
+use crate::scene::Scene;
+use crate::stability::{lowest_ritz_omega_sq, relaxation_time_s};
+use crate::statics::{solve_static, StaticReport};
 use crate::system::System;
+
+pub use crate::pipeline::LANCZOS_STEPS;
 
 /// Static residual target, relative to the largest bond force.
 pub const STATIC_TOL: f64 = 1e-10;
 /// Ψ0 = (1 − this) × the largest Ψ of the static state, so the critical bond breaks in step 0.
 pub const PSI0_MARGIN: f64 = 1e-9;
-/// Lanczos steps for Δt_crit.
-pub const LANCZOS_STEPS: usize = 300;
 /// Default simulated time limit in transits of the width at c2: long enough for a slow crack
 /// (v ≈ 0.015·c2) to cross the measurement window.
 pub const MAX_TIME_TRANSITS: f64 = 100.0;
@@ -79,15 +80,45 @@ pub fn build_lattice(scene: &Scene, grid: &Grid) -> Result<Lattice, CoreError> {
     Lattice::from_grid(grid, scene.wall_segments, scene.thickness_m, scene.material.rho_kg_m3, scene.mass_rule, scene.alpha)
 }
 
-/// Δt_crit of a lattice with its clamped rows held, at the reference state, s.
-pub fn critical_time_step(scene: &Scene, lat: &Lattice) -> f64 {
-    let mut s = System::new(lat, &scene.material, scene.thickness_m);
+/// Hold the clamped rows.
+fn clamp(s: &mut System, lat: &Lattice) {
     for p in 0..s.particles() {
         if lat.clamped_top[p] || lat.clamped_bottom[p] {
             s.prescribe(p);
         }
     }
-    stability_limit(&s, LANCZOS_STEPS).dt_crit_s
+}
+
+/// Δt_crit of a lattice with its clamped rows held, at the reference state, s.
+pub fn critical_time_step(scene: &Scene, lat: &Lattice) -> f64 {
+    let mut s = System::new(lat, &scene.material, scene.thickness_m);
+    clamp(&mut s, lat);
+    crate::stability::stability_limit(&s, LANCZOS_STEPS).dt_crit_s
+}
+
+/// The edge displacement at which the pre-crack is critical, v_c = h·K_c(1 − ν²)/(E√(πa0)), m.
+pub fn critical_opening_m(scene: &Scene, lat: &Lattice) -> f64 {
+    let m = scene.material;
+    0.5 * lat.height_m * m.kc_pa_sqrt_m * (1.0 - m.nu * m.nu) / (m.e_pa * (std::f64::consts::PI * lat.a0_m).sqrt())
+}
+
+/// The static pre-load of `s` (a system of `lat`) at v0 = v_c: the static report and the
+/// largest Ψ of the static state, J/m³.
+fn preload(scene: &Scene, lat: &Lattice, s: &mut System) -> Result<(StaticReport, f64), CoreError> {
+    load(s, lat, critical_opening_m(scene, lat));
+    let stat = solve_static(s, STATIC_TOL, 30)?;
+    Ok((stat, max_psi(s, lat, scene.material.e_pa, scene.material.g_pa())))
+}
+
+/// Ψ0 of a strip scene: (1 − [`PSI0_MARGIN`]) × the largest Ψ of its static state at v_c —
+/// the threshold at which its pre-crack is critical. Other experiments calibrate on a strip of
+/// their own lattice with this.
+pub fn calibrate_psi0(scene: &Scene) -> Result<f64, CoreError> {
+    scene.validate()?;
+    let lat = build_lattice(scene, &scene.grid)?;
+    let mut s = System::new(&lat, &scene.material, scene.thickness_m);
+    let (_, psi_max) = preload(scene, &lat, &mut s)?;
+    Ok((1.0 - PSI0_MARGIN) * psi_max)
 }
 
 /// Run the strip scene.
@@ -102,85 +133,131 @@ pub fn run_strip_with(scene: &Scene, sink: Option<&mut dyn FrameSink>) -> Result
 
 /// [`run_strip_with`] with the step's tasks on `pool` (one large run on several threads): the
 /// same result, bit for bit, for any pool.
-pub fn run_strip_in(scene: &Scene, mut sink: Option<&mut dyn FrameSink>, pool: &dyn Pool) -> Result<RunResult, CoreError> {
-    let started = std::time::Instant::now();
-    scene.validate()?;
-    let m = scene.material;
-    let (e, g, nu) = (m.e_pa, m.g_pa(), m.nu);
-    let lat = build_lattice(scene, &scene.grid)?;
-    if scene.grid.cut_walls == 0 {
-        return Err(CoreError::Invalid("the strip needs a pre-crack of at least one spacing or cell".into()));
+pub fn run_strip_in(scene: &Scene, sink: Option<&mut dyn FrameSink>, pool: &dyn Pool) -> Result<RunResult, CoreError> {
+    pipeline::run(Strip::new(scene)?, sink, pool)
+}
+
+/// The strip as an [`Experiment`].
+pub struct Strip<'s> {
+    scene: &'s Scene,
+    lat: Lattice,
+    measure: Option<StripMeasure>,
+    psi_far: f64,
+    stat: StaticReport,
+    relaxation_s: f64,
+}
+
+impl<'s> Strip<'s> {
+    /// The strip of `scene`, checked, its lattice built.
+    pub fn new(scene: &'s Scene) -> Result<Self, CoreError> {
+        scene.validate()?;
+        let lat = build_lattice(scene, &scene.grid)?;
+        if scene.grid.cut_walls == 0 {
+            return Err(CoreError::Invalid("the strip needs a pre-crack of at least one spacing or cell".into()));
+        }
+        Ok(Strip { scene, lat, measure: None, psi_far: f64::NAN, stat: StaticReport::default(), relaxation_s: f64::NAN })
     }
-    let dt_crit = critical_time_step(scene, &lat);
-    let dt = match scene.time_step {
-        TimeStep::FractionOfCritical(f) => f * dt_crit,
-        TimeStep::Seconds(s) => s,
-    };
-    if dt > dt_crit {
-        return Err(CoreError::TimeStepTooLarge { dt_s: dt, dt_crit_s: dt_crit });
+}
+
+impl Experiment for Strip<'_> {
+    type Output = RunResult;
+
+    fn lattice(&self) -> &Lattice {
+        &self.lat
     }
+
+    fn setup(&self) -> Setup {
+        let sc = self.scene;
+        Setup {
+            material: sc.material,
+            thickness_m: sc.thickness_m,
+            time_step: sc.time_step,
+            damping_rate_per_s: sc.damping_rate_per_s,
+            ledger_bound: sc.ledger_bound,
+            keep_final_state: sc.keep_final_state,
+            keep_history: sc.keep_history,
+        }
+    }
+
+    fn hold_for_stability(&self, s: &mut System) {
+        clamp(s, &self.lat);
+    }
+
+    fn prepare(&mut self, s: &mut System, _dt_s: f64) -> Result<f64, CoreError> {
+        let (sc, lat) = (self.scene, &self.lat);
+        let m = sc.material;
+        // Ψ_far: the same strip without the crack, at the same v0.
+        let mut uncut = sc.grid.clone();
+        uncut.walls.iter_mut().for_each(|w| w.cut = false);
+        let lat_far = build_lattice(sc, &uncut)?;
+        let mut far = System::new(&lat_far, &m, sc.thickness_m);
+        load(&mut far, &lat_far, critical_opening_m(sc, lat));
+        solve_static(&mut far, STATIC_TOL, 30)?;
+        self.psi_far = max_psi(&far, &lat_far, m.e_pa, m.g_pa());
+        drop(far);
+
+        let (stat, psi_max) = preload(sc, lat, s)?;
+        self.stat = stat;
+        let psi0 = (1.0 - PSI0_MARGIN) * psi_max;
+        for k in 0..s.slots() {
+            s.bphi_crit[k] = psi0 * s.barea[k] * s.bl[k];
+        }
+        self.relaxation_s = relaxation_time_s(lowest_ritz_omega_sq(s, &strip_trials(lat)), sc.damping_rate_per_s);
+        self.measure = Some(StripMeasure::new(sc, lat, m.c2_m_s(), self.relaxation_s));
+        Ok(psi0)
+    }
+
+    fn max_time_s(&self) -> f64 {
+        self.scene.stop.max_time_s.unwrap_or(MAX_TIME_TRANSITS * self.lat.width_m / self.scene.material.c2_m_s())
+    }
+
+    fn effects(&mut self) -> Vec<Box<dyn Effect>> {
+        Vec::new()
+    }
+
+    fn record_break(&mut self, t_s: f64, b: usize) {
+        self.measure.as_mut().expect("prepared").record(&self.lat, t_s, b);
+    }
+
+    fn control(&mut self, info: &StepInfo) -> Control {
+        self.measure.as_mut().expect("prepared").control(info.t_s)
+    }
+
+    fn finish(self, mut run: Run<'_>) -> RunResult {
+        let (sc, lat) = (self.scene, &self.lat);
+        let measure = self.measure.expect("prepared");
+        let mut history = run.history.take();
+        if let Some(h) = history.as_mut() {
+            record_breaks(h, &measure, lat);
+        }
+        strip_result(sc, lat, &measure, &run, history, self.psi_far, &self.stat, self.relaxation_s)
+    }
+}
+
+/// Every break of the run into the history, with whether it joined the crack.
+fn record_breaks(h: &mut History, measure: &StripMeasure, lat: &Lattice) {
+    for (b, &m) in measure.cluster.breaks.iter().zip(&measure.cluster.in_crack) {
+        h.break_t_s.push(b.t_s);
+        h.break_x_m.push(b.along_m);
+        h.break_y_m.push(b.across_m + lat.crack_y_m);
+        h.break_in_crack.push(m);
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn strip_result(sc: &Scene, lat: &Lattice, measure: &StripMeasure, run: &Run<'_>, history: Option<History>, psi_far: f64, stat: &StaticReport, relaxation: f64) -> RunResult {
+    let m = sc.material;
+    let (e, nu) = (m.e_pa, m.nu);
+    let outcome = &run.outcome;
     let h = 0.5 * lat.height_m;
     let a0 = lat.a0_m;
-    let v_c = h * m.kc_pa_sqrt_m * (1.0 - nu * nu) / (e * (std::f64::consts::PI * a0).sqrt());
+    let v_c = critical_opening_m(sc, lat);
     let gamma_f = v_c * v_c * e / (2.0 * h * (1.0 - nu * nu));
     let gamma_0 = m.kc_pa_sqrt_m * m.kc_pa_sqrt_m / (2.0 * e);
-
-    // Ψ_far: the same strip without the crack, at the same v0.
-    let mut uncut = scene.grid.clone();
-    uncut.walls.iter_mut().for_each(|w| w.cut = false);
-    let lat_far = build_lattice(scene, &uncut)?;
-    let mut far = System::new(&lat_far, &m, scene.thickness_m);
-    load(&mut far, &lat_far, v_c);
-    solve_static(&mut far, STATIC_TOL, 30)?;
-    let psi_far = max_psi(&far, &lat_far, e, g);
-    drop(far);
-
-    let mut s = System::new(&lat, &m, scene.thickness_m);
-    load(&mut s, &lat, v_c);
-    let stat = solve_static(&mut s, STATIC_TOL, 30)?;
-    let psi_max = max_psi(&s, &lat, e, g);
-    let psi0 = (1.0 - PSI0_MARGIN) * psi_max;
-    for k in 0..s.slots() {
-        s.bphi_crit[k] = psi0 * s.barea[k] * s.bl[k];
-    }
-
     let c2 = m.c2_m_s();
-    let relaxation = relaxation_time_s(lowest_ritz_omega_sq(&s, &strip_trials(&lat)), scene.damping_rate_per_s);
-    let mut measure = StripMeasure::new(scene, &lat, c2, relaxation);
-    let max_time = scene.stop.max_time_s.unwrap_or(MAX_TIME_TRANSITS * lat.width_m / c2);
-    let mut broken_pairs: Vec<[u32; 2]> = Vec::new();
-    let mut history = scene.keep_history.then(History::new);
-    let mut frames = FrameClock::default();
-    let cfg = StepConfig {
-        dt_s: dt,
-        effects: Effects { fracture: true, damping_rate_per_s: scene.damping_rate_per_s },
-        max_steps: (max_time / dt).ceil() as u64,
-        ledger_bound: scene.ledger_bound,
-        kernel: crate::kernel::Kernel::Dispatched,
-    };
-    let outcome = simulate_in(&mut s, &cfg, pool, &mut [], &mut |info| {
-        for &b in info.broken {
-            let (i, j) = (lat.bi[b as usize] as usize, lat.bj[b as usize] as usize);
-            measure.record(info.t_s, b as usize);
-            broken_pairs.push([i as u32, j as u32]);
-        }
-        if let Some(h) = history.as_mut() {
-            h.sample(info.step, info.t_s, info.ledger);
-        }
-        if let Some(k) = sink.as_deref_mut() {
-            frames.offer(k, info, psi0);
-        }
-        measure.control(info.t_s)
-    });
-    if let Some(h) = history.as_mut() {
-        for (b, &m) in measure.cluster.breaks.iter().zip(&measure.cluster.in_crack) {
-            h.break_t_s.push(b.t_s);
-            h.break_x_m.push(b.along_m);
-            h.break_y_m.push(b.across_m + lat.crack_y_m);
-            h.break_in_crack.push(m);
-        }
-    }
-    let m_out = measure.finish(outcome.unstable.is_some());
+    let psi0 = run.psi0;
+    let dt = run.dt_s;
+    let m_out = measure.finish(lat, outcome.unstable.is_some());
     let status = m_out.status;
     let fit = m_out.fit;
     // A crack can cross the window in jumps (damage ahead joining it): it propagated, but with
@@ -196,16 +273,7 @@ pub fn run_strip_in(scene: &Scene, mut sink: Option<&mut dyn FrameSink>, pool: &
     let tracker = &measure.band;
     let run_distance = cluster.front_m - lat.tip0_x_m;
     let last_t = cluster.t_s.last().copied().unwrap_or(0.0);
-    let final_state = scene.keep_final_state.then(|| FinalState {
-        x_m: lat.x.clone(),
-        y_m: lat.y.clone(),
-        ux_m: s.ux.clone(),
-        uy_m: s.uy.clone(),
-        spacing_m: lat.spacing_m,
-        intact: s.intact().map(|k| [s.ends(k).0 as u32, s.ends(k).1 as u32]).collect(),
-        broken: broken_pairs.clone(),
-    });
-    Ok(RunResult {
+    RunResult {
         status,
         diagnostic,
         lattice: lat.kind.name().to_string(),
@@ -241,12 +309,12 @@ pub fn run_strip_in(scene: &Scene, mut sink: Option<&mut dyn FrameSink>, pool: &
         run_distance_m: run_distance,
         mean_speed_m_s: if last_t > 0.0 { run_distance / last_t } else { 0.0 },
         dt_s: dt,
-        dt_crit_s: dt_crit,
-        damping_rate_per_s: scene.damping_rate_per_s,
-        lambda_per_step: lambda_for(scene.damping_rate_per_s, dt),
+        dt_crit_s: run.dt_crit_s,
+        damping_rate_per_s: sc.damping_rate_per_s,
+        lambda_per_step: lambda_for(sc.damping_rate_per_s, dt),
         steps: outcome.steps,
         t_end_s: outcome.steps as f64 * dt,
-        broken_bonds: broken_pairs.len() as u32,
+        broken_bonds: run.broken_pairs.len() as u32,
         branch_broken: cluster.off_line(0.5 * lat.row_pitch_m),
         off_crack_broken: cluster.off_crack(),
         ledger: outcome.ledger,
@@ -254,44 +322,13 @@ pub fn run_strip_in(scene: &Scene, mut sink: Option<&mut dyn FrameSink>, pool: &
         max_ledger_closure: outcome.max_closure,
         static_residual: stat.residual,
         static_iterations: stat.iterations,
-        wall_s: started.elapsed().as_secs_f64(),
+        wall_s: run.wall_s,
         tip_t_s: cluster.t_s.clone(),
         tip_x_m: cluster.front_series_m.clone(),
         band_t_s: tracker.t_s.clone(),
         band_x_m: tracker.x_m.clone(),
         history,
-        frames_error: frames.error,
-        final_state,
-    })
-}
-
-/// Hands frames to a sink at the times it wants, with the bonds broken since the last one.
-#[derive(Default)]
-struct FrameClock {
-    next: usize,
-    emitted: usize,
-    broken_since: Vec<(u32, f64)>,
-    error: Option<String>,
-}
-
-impl FrameClock {
-    fn offer(&mut self, sink: &mut dyn FrameSink, info: &StepInfo, psi0: f64) {
-        self.broken_since.extend(info.broken.iter().map(|&b| (b, info.t_s)));
-        if self.error.is_some() {
-            return;
-        }
-        let times = sink.times_s();
-        if self.next >= times.len() || info.t_s < times[self.next] {
-            return;
-        }
-        while self.next < times.len() && times[self.next] <= info.t_s {
-            self.next += 1;
-        }
-        let f = Frame { index: self.emitted, t_s: info.t_s, system: info.system, psi0, broken_since: &self.broken_since };
-        if let Err(e) = sink.frame(&f) {
-            self.error = Some(e);
-        }
-        self.emitted += 1;
-        self.broken_since.clear();
+        frames_error: run.frames_error.clone(),
+        final_state: run.final_state.clone(),
     }
 }
