@@ -135,6 +135,7 @@ struct Bonds<'a> {
     bei: &'a [f64],
     bcrit: &'a [f64],
     g_over_e: f64,
+    tension_only: bool,
 }
 
 /// Everything a step reads, split from the system so the particle arrays go through pointers.
@@ -158,6 +159,7 @@ fn step_data(s: &mut System) -> StepData<'_> {
         bei: &s.bei,
         bcrit: &s.bphi_crit,
         g_over_e: s.g_over_e,
+        tension_only: s.break_rule == crate::system::BreakRule::EnergyInTension,
     };
     StepData { p, b, tiles: s.tiles() }
 }
@@ -357,7 +359,7 @@ fn bond_block<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, n: usize
         let any = (0..n).fold(false, |a, q| a | (o.e[q] >= crit[q]));
         if any {
             for q in 0..n {
-                if o.e[q] >= crit[q] {
+                if o.e[q] >= crit[q] && (!b.tension_only || stretched(b, k0 + q, &g, q)) {
                     broken_bond(b, p, k0 + q, dt_s, &mut o, q, out);
                 }
             }
@@ -411,6 +413,15 @@ fn beam_block(b: &Bonds, k0: usize, n: usize, g: &BlockIn, o: &mut BlockOut) {
         o.mi[q] = m - mt;
         o.mj[q] = m + mt;
     }
+}
+
+/// The axial strain ε of the bond in slot `k` (row `q` of the block) is positive: the same
+/// operations as [`beam_block`]'s, for the rare bond at its break energy.
+fn stretched(b: &Bonds, k: usize, g: &BlockIn, q: usize) -> bool {
+    let (c, sn, il) = (b.bc[k], b.bs[k], b.bil[k]);
+    let chi = (g.dux[q] * c + g.duy[q] * sn) * il;
+    let eta = (g.duy[q] * c - g.dux[q] * sn) * il;
+    (1.0 + chi) * g.t2[q] + eta * g.t1[q] - 1.0 > 0.0
 }
 
 /// The rare path: the bond in slot `k` (row `q` of the block) reached its break energy. It

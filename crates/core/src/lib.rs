@@ -19,6 +19,7 @@ pub mod error;
 pub mod hammer;
 pub mod history;
 pub mod integrator;
+pub mod kalthoff;
 pub mod kernel;
 pub mod lattice;
 pub mod ledger;

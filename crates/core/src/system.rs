@@ -74,10 +74,25 @@ pub struct System {
     /// G/E of the material: G·A = (G/E)·E·A for every bond (one material per lattice), so the
     /// hot loop reads one stiffness array fewer.
     pub g_over_e: f64,
+    /// Which bonds at their break energy break.
+    pub break_rule: BreakRule,
     /// Cross-section area A, m².
     pub barea: Vec<f64>,
     /// Index in the lattice of the bond in each slot.
     pub bid: Vec<u32>,
+}
+
+/// Which bonds break once their energy reaches Ψ0·A·l.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BreakRule {
+    /// Every such bond, stretched or compressed (the paper's Ψ ≥ Ψ0).
+    #[default]
+    Energy,
+    /// Only a stretched one (axial strain ε > 0), as bond-based peridynamics breaks on
+    /// stretch: without contact, a compressed bond that breaks lets its particles pass through
+    /// each other, which an impact does at once.
+    EnergyInTension,
 }
 
 impl System {
@@ -117,6 +132,7 @@ impl System {
             bs: Vec::with_capacity(nb),
             bea: Vec::with_capacity(nb),
             g_over_e: g / material.e_pa,
+            break_rule: BreakRule::Energy,
             bei: Vec::with_capacity(nb),
             bphi_crit: vec![f64::INFINITY; nb],
             barea: Vec::with_capacity(nb),
