@@ -13,12 +13,14 @@ pub enum FileKind {
     Accuracy,
     /// A hammer study (`kind = "hammer"`).
     Hammer,
+    /// A Kalthoff–Winkler study (`kind = "kalthoff-winkler"`).
+    Kalthoff,
     /// A scene file.
     Scene,
 }
 
 /// The `kind` values a file may carry.
-pub const KINDS: [&str; 2] = ["accuracy", "hammer"];
+pub const KINDS: [&str; 3] = ["accuracy", "hammer", "kalthoff-winkler"];
 
 impl FileKind {
     /// Any of the study kinds.
@@ -38,6 +40,7 @@ pub fn classify(text: &str, p: &str) -> Result<Option<FileKind>, Failure> {
         return match k.as_str() {
             Some("accuracy") => Ok(Some(FileKind::Accuracy)),
             Some("hammer") => Ok(Some(FileKind::Hammer)),
+            Some("kalthoff-winkler") => Ok(Some(FileKind::Kalthoff)),
             _ => Err(Failure::input(format!("{p}: kind: {k} is not one of {} (a strip study or a scene file has no kind)", KINDS.join(", ")))),
         };
     }

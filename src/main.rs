@@ -4,10 +4,12 @@
 mod file_kind;
 mod guard;
 mod hammer_cmd;
+mod kalthoff_cmd;
 mod run_cmd;
 mod slurm_cmd;
 mod study_cmd;
 
+use brittle_ensemble::kalthoff_file::SceneKind;
 use brittle_ensemble::scene_file::SceneKeys;
 use brittle_ensemble::study::Study;
 use clap::{Parser, Subcommand};
@@ -187,10 +189,20 @@ fn frame_plan(frames: Option<usize>, every_s: Option<f64>) -> Result<run_cmd::Fr
     }
 }
 
+fn scene_kind(text: &str, p: &str) -> Result<SceneKind, Failure> {
+    brittle_ensemble::kalthoff_file::scene_kind(text, p).map_err(|e| Failure::input(e.to_string()))
+}
+
 fn run(path: &Path, json: bool, out: Option<PathBuf>, frames: run_cmd::FramePlan) -> Result<u8, Failure> {
     let p = path.display().to_string();
     let text = read(path)?;
     file_kind::expect(&text, &p, file_kind::FileKind::is_scene, "a scene file")?;
+    if scene_kind(&text, &p)? == SceneKind::KalthoffWinkler {
+        if frames != run_cmd::FramePlan::None {
+            return Err(Failure::input(format!("{p}: --frames: frames are written for strip scenes only")));
+        }
+        return kalthoff_cmd::run(&text, &p, json, out);
+    }
     let keys = SceneKeys::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
     let built = keys.build(&p, None).map_err(|e| Failure::input(e.to_string()))?;
     if out.is_none() && frames != run_cmd::FramePlan::None {
@@ -287,6 +299,12 @@ fn check(path: &Path) -> Result<u8, Failure> {
             }
             println!("  sweep: {} hammer runs over {}", sweep.len(), sweep.names().join(" × "));
         }
+    } else if study_cmd::kind_is(&text, "kalthoff-winkler") {
+        let s = brittle_ensemble::kalthoff_file::KalthoffStudy::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
+        let runs = s.plan(&p).map_err(|e| Failure::input(e.to_string()))?;
+        let quick = s.quick().plan(&p).map_err(|e| Failure::input(e.to_string()))?;
+        let lattices: Vec<&str> = s.lattices.iter().map(|k| k.name()).collect();
+        println!("{p}: Kalthoff–Winkler study — {} plates ({} lattices × {} levels, {} realisations each, level 0 once), seed {}; --quick: {} plates", runs.len(), lattices.join(" and "), s.levels.len(), s.realisations, s.seed, quick.len());
     } else if is_study {
         let study = Study::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
         let plan = study.plan(&p).map_err(|e| Failure::input(e.to_string()))?;
@@ -317,18 +335,25 @@ fn check(path: &Path) -> Result<u8, Failure> {
         );
         let q = study.quick().plan(&p).map_err(|e| Failure::input(e.to_string()))?;
         println!("  --quick: {} runs", q.runs.len());
+    } else if scene_kind(&text, &p)? == SceneKind::KalthoffWinkler {
+        let keys = brittle_ensemble::kalthoff_file::KalthoffKeys::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
+        let b = keys.build(&p, None).map_err(|e| Failure::input(e.to_string()))?;
+        let n = &b.scene.notches;
+        println!(
+            "{p}: scene kalthoff-winkler on a {} grid, {} nodes, {} walls, notch tips at x = {:.1} mm, {} struck nodes, realised perturbation {:.4}",
+            keys.lattice.name(),
+            b.scene.grid.len(),
+            b.scene.grid.walls.len(),
+            n.tip_x_m[0] * 1e3,
+            n.struck.len(),
+            b.mean_displacement
+        );
     } else {
         let keys = SceneKeys::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
         let b = keys.build(&p, None).map_err(|e| Failure::input(e.to_string()))?;
         let lat = brittle_core::strip::build_lattice(&b.scene, &b.scene.grid).map_err(|e| Failure::input(core_error_line(&p, &keys, &e)))?;
         let dt_crit = brittle_core::strip::critical_time_step(&b.scene, &lat);
-        let dt = match b.scene.time_step {
-            brittle_core::TimeStep::FractionOfCritical(f) => f * dt_crit,
-            brittle_core::TimeStep::Seconds(s) => s,
-        };
-        if dt > dt_crit {
-            return Err(Failure::input(core_error_line(&p, &keys, &brittle_core::CoreError::TimeStepTooLarge { dt_s: dt, dt_crit_s: dt_crit })));
-        }
+        let dt = brittle_core::pipeline::choose_time_step(b.scene.time_step, dt_crit).map_err(|e| Failure::input(core_error_line(&p, &keys, &e)))?;
         println!(
             "{p}: scene {} on a {} lattice, {} particles, {} bonds, a0 = {:.2} mm, dt = {:.3e} s (dt_crit {:.3e} s), damping {:.3e} 1/s, realised perturbation {:.4}",
             keys.scene,

@@ -73,6 +73,9 @@ pub fn study(a: StudyArgs) -> Result<u8, Failure> {
     if kind_is(&text, "hammer") {
         return crate::hammer_cmd::hammer(&text, &p, a.out, threads, a.quick);
     }
+    if kind_is(&text, "kalthoff-winkler") {
+        return crate::kalthoff_cmd::study(&text, &p, a.out, threads, a.quick);
+    }
     let mut study = Study::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
     if a.quick {
         study = study.quick();

@@ -12,6 +12,7 @@ pub mod error;
 pub mod estimate;
 pub mod hammer_file;
 pub mod journal;
+pub mod kalthoff_file;
 pub mod perturb;
 pub mod pool;
 pub mod scene_file;

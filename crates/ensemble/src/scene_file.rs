@@ -7,6 +7,44 @@ use crate::EnsembleError;
 use brittle_core::{honeycomb_grid, square_grid, Alpha, LatticeKind, MassRule, Material, Scene, StopRules, TimeStep};
 use serde::{Deserialize, Serialize};
 
+/// Which experiment a scene file describes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SceneKind {
+    /// The Nilsson strip (paper 3.1).
+    #[default]
+    Strip,
+    /// The Kalthoff–Winkler impact.
+    KalthoffWinkler,
+}
+
+impl SceneKind {
+    /// The name scene files use.
+    pub fn name(self) -> &'static str {
+        match self {
+            SceneKind::Strip => "strip",
+            SceneKind::KalthoffWinkler => "kalthoff-winkler",
+        }
+    }
+}
+
+impl std::fmt::Display for SceneKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The `scene` of a scene file's text (strip when absent); an unknown one names the valid ones.
+pub fn scene_kind(text: &str, path: &str) -> Result<SceneKind, EnsembleError> {
+    let Ok(t) = text.parse::<toml::Table>() else { return Ok(SceneKind::Strip) };
+    match t.get("scene").map(|v| v.as_str()) {
+        None => Ok(SceneKind::Strip),
+        Some(Some("strip")) => Ok(SceneKind::Strip),
+        Some(Some("kalthoff-winkler")) => Ok(SceneKind::KalthoffWinkler),
+        Some(other) => Err(EnsembleError::bad(path, "scene", format!("{} is not one of strip, kalthoff-winkler", other.map(|s| format!("\"{s}\"")).unwrap_or_else(|| "a non-string".into())))),
+    }
+}
+
 /// Material and specimen geometry (`[material]`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -48,8 +86,9 @@ pub enum AlphaKey {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SceneKeys {
-    /// "strip" (the hammer scene is not built yet).
-    pub scene: String,
+    /// Which experiment: "strip" here (a "kalthoff-winkler" file has its own keys,
+    /// [`crate::kalthoff_file::KalthoffKeys`]; the hammer is a study kind).
+    pub scene: SceneKind,
     /// "square" or "honeycomb".
     pub lattice: String,
     /// Square: particles across w; honeycomb: cells across w.
@@ -93,7 +132,7 @@ pub struct SceneKeys {
 impl Default for SceneKeys {
     fn default() -> Self {
         SceneKeys {
-            scene: "strip".into(),
+            scene: SceneKind::Strip,
             lattice: "square".into(),
             nx: None,
             a0_over_l0: None,
@@ -219,8 +258,8 @@ impl SceneKeys {
 
     /// Build the core scene for realisation `key` (its level is `self.perturbation`).
     pub fn build(&self, path: &str, key: Option<RealisationKey>) -> Result<BuiltScene, EnsembleError> {
-        if self.scene != "strip" {
-            return Err(EnsembleError::bad(path, "scene", format!("\"{}\" is not a known scene (strip)", self.scene)));
+        if self.scene != SceneKind::Strip {
+            return Err(EnsembleError::bad(path, "scene", format!("\"{}\" has its own keys; a strip study's [scene] must be a strip", self.scene)));
         }
         let kind = self.kind(path)?;
         let m = &self.material;

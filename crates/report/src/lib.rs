@@ -6,6 +6,7 @@ pub mod accuracy;
 pub mod atomic;
 pub mod crack_svg;
 pub mod hammer;
+pub mod kalthoff;
 pub mod plot;
 pub mod run_plots;
 pub mod tables;
