@@ -32,6 +32,7 @@ pub mod scene;
 pub mod stability;
 pub mod statics;
 pub mod strip;
+pub mod striker;
 pub mod system;
 pub mod tiles;
 

@@ -42,7 +42,7 @@ fn blows_up(l: &Lattice, clamp: bool, dt: f64, steps: u64) -> bool {
     let mut s = free(l);
     if clamp {
         for p in 0..s.particles() {
-            if l.clamped_top[p] || l.clamped_bottom[p] {
+            if l.top_edge[p] || l.bottom_edge[p] {
                 s.prescribe(p);
             }
         }
@@ -60,7 +60,7 @@ fn dt_crit_estimate_matches_bisection() {
         let mut s = free(&l);
         if clamp {
             for p in 0..s.particles() {
-                if l.clamped_top[p] || l.clamped_bottom[p] {
+                if l.top_edge[p] || l.bottom_edge[p] {
                     s.prescribe(p);
                 }
             }
@@ -106,7 +106,7 @@ fn dt_crit_above_limit_is_caught_unstable_and_below_is_bounded() {
     let dt_crit = critical_time_step(&scene, &l);
     let mut s = free(&l);
     for p in 0..s.particles() {
-        if l.clamped_top[p] || l.clamped_bottom[p] {
+        if l.top_edge[p] || l.bottom_edge[p] {
             s.prescribe(p);
         }
     }

@@ -136,7 +136,7 @@ fn uniform_stretch_of_uncracked_strip_gives_analytic_psi() {
         let v0 = 1e-4;
         for p in 0..lat.particles() {
             s.uy[p] = v0 * (lat.y[p] - lat.crack_y_m) / h;
-            if lat.clamped_top[p] || lat.clamped_bottom[p] {
+            if lat.top_edge[p] || lat.bottom_edge[p] {
                 s.prescribe(p);
             }
         }

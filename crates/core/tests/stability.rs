@@ -13,7 +13,7 @@ use common::*;
 
 fn clamp_rows(s: &mut System, l: &Lattice) {
     for p in 0..s.particles() {
-        if l.clamped_top[p] || l.clamped_bottom[p] {
+        if l.top_edge[p] || l.bottom_edge[p] {
             s.prescribe(p);
         }
     }
@@ -218,8 +218,8 @@ fn stability_elastica_cantilever_bent_beyond_90_degrees() {
         bi: (0..n as u32 - 1).collect(),
         bj: (1..n as u32).collect(),
         bh: vec![h; n - 1],
-        clamped_bottom: (0..n).map(|k| k == 0).collect(),
-        clamped_top: vec![false; n],
+        bottom_edge: (0..n).map(|k| k == 0).collect(),
+        top_edge: vec![false; n],
         mass_kg: vec![1e-3; n],
         alpha_m2: vec![1e-3; n],
         spacing_m: l,

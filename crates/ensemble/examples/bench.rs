@@ -48,7 +48,7 @@ fn loaded(kind: LatticeKind, nx: usize, dt_s: Option<f64>) -> (System, f64) {
     let h = 0.5 * lat.height_m;
     for p in 0..s.particles() {
         s.uy[p] = 1e-4 * (lat.y[p] - lat.crack_y_m) / h;
-        if lat.clamped_top[p] || lat.clamped_bottom[p] {
+        if lat.top_edge[p] || lat.bottom_edge[p] {
             s.prescribe(p);
         }
     }

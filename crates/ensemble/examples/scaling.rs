@@ -37,8 +37,8 @@ fn static_seconds(sc: &Scene, v0_m: f64) -> f64 {
     let lat = build_lattice(sc, &sc.grid).unwrap();
     let mut s = System::new(&lat, &sc.material, sc.thickness_m);
     for p in 0..s.particles() {
-        if lat.clamped_top[p] || lat.clamped_bottom[p] {
-            s.uy[p] = if lat.clamped_top[p] { v0_m } else { -v0_m };
+        if lat.top_edge[p] || lat.bottom_edge[p] {
+            s.uy[p] = if lat.top_edge[p] { v0_m } else { -v0_m };
             s.prescribe(p);
         }
     }

@@ -1,7 +1,7 @@
 //! Seeded random perturbation of grid nodes (paper section 5).
 //!
 //! Every node moves by a vector drawn uniformly from a disc of radius R = 1.5·r̃Δ, so the
-//! expected magnitude is r̃Δ; nodes on a clamped edge move only along it. A draw that would
+//! expected magnitude is r̃Δ; nodes on the top and bottom edges move only along them. A draw that would
 //! invert a cell or make a wall shorter than 0.25·l0 is rejected whole and drawn again from the
 //! same stream (counted); a level that keeps failing is refused, never silently reduced.
 //! The stream depends only on the realisation key, never on threads or other runs.
@@ -77,7 +77,7 @@ pub fn perturb(grid: &Grid, level: f64, key: &RealisationKey) -> Result<Perturbe
             let r = r_max * rng.random::<f64>().sqrt();
             let a = std::f64::consts::TAU * rng.random::<f64>();
             let (dx, dy) = (r * a.cos(), r * a.sin());
-            if grid.clamped_bottom[p] || grid.clamped_top[p] {
+            if grid.bottom_edge[p] || grid.top_edge[p] {
                 x[p] += dx;
                 sum += dx.abs();
             } else {

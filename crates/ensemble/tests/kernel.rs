@@ -33,7 +33,7 @@ fn shaken_strip() -> System {
         s.phi[p] = 1e-4 * (r.random::<f64>() - 0.5);
         s.vx[p] = 0.5 * (r.random::<f64>() - 0.5);
         s.vy[p] = 0.5 * (r.random::<f64>() - 0.5);
-        if l.clamped_top[p] || l.clamped_bottom[p] {
+        if l.top_edge[p] || l.bottom_edge[p] {
             s.prescribe(p);
         }
     }

@@ -21,7 +21,7 @@ fn stability_dt_099_perturbed_honeycomb() {
     let l = Lattice::from_grid(&p.grid, 1, 1e-4, 7900.0, MassRule::Cell, Alpha::Fixed(1e-3)).unwrap();
     let mut s = System::new(&l, &Material::NILSSON_STEEL, 1e-4);
     for q in 0..s.particles() {
-        if l.clamped_top[q] || l.clamped_bottom[q] {
+        if l.top_edge[q] || l.bottom_edge[q] {
             s.prescribe(q);
         }
     }

@@ -61,7 +61,7 @@ fn perturbation_depends_only_on_its_key() {
     assert_eq!(a.grid.x, d.grid.x);
     // Clamped nodes move only along their edge.
     for p in 0..g.len() {
-        if g.clamped_top[p] || g.clamped_bottom[p] {
+        if g.top_edge[p] || g.bottom_edge[p] {
             assert_eq!(a.grid.y[p], g.y[p]);
         }
     }

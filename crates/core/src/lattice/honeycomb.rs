@@ -78,8 +78,8 @@ pub fn honeycomb_grid(
     let ymin = y.iter().cloned().fold(f64::INFINITY, f64::min);
     let ymax = y.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
     let tol = 1e-9 * l;
-    let clamped_bottom = y.iter().map(|&v| v < ymin + tol).collect();
-    let clamped_top = y.iter().map(|&v| v > ymax - tol).collect();
+    let bottom_edge = y.iter().map(|&v| v < ymin + tol).collect();
+    let top_edge = y.iter().map(|&v| v > ymax - tol).collect();
     let xmax = x.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
     let mut grid = Grid {
         kind: LatticeKind::Honeycomb,
@@ -88,8 +88,8 @@ pub fn honeycomb_grid(
         walls,
         cell_start,
         cell_nodes,
-        clamped_bottom,
-        clamped_top,
+        bottom_edge,
+        top_edge,
         spacing_m: l,
         crack_y_m: crack_y_key as f64 * sy,
         height_m: ymax - ymin,

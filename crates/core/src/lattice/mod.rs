@@ -60,10 +60,11 @@ pub struct Grid {
     pub cell_start: Vec<u32>,
     /// Node indices of all cells.
     pub cell_nodes: Vec<u32>,
-    /// Per node: true for nodes on the clamped bottom edge.
-    pub clamped_bottom: Vec<bool>,
-    /// Per node: true for nodes on the clamped top edge.
-    pub clamped_top: Vec<bool>,
+    /// Per node: on the bottom edge (geometry: the strip clamps these, a perturbation slides
+    /// them along the edge).
+    pub bottom_edge: Vec<bool>,
+    /// Per node: on the top edge.
+    pub top_edge: Vec<bool>,
     /// Nominal spacing: l0 for square grids, the wall length L for honeycombs, m.
     pub spacing_m: f64,
     /// y of the crack line, m.
@@ -226,10 +227,10 @@ pub struct Lattice {
     pub bj: Vec<u32>,
     /// Bond in-plane width h, m.
     pub bh: Vec<f64>,
-    /// Per particle: clamped bottom edge.
-    pub clamped_bottom: Vec<bool>,
-    /// Per particle: clamped top edge.
-    pub clamped_top: Vec<bool>,
+    /// Per particle: on the bottom edge.
+    pub bottom_edge: Vec<bool>,
+    /// Per particle: on the top edge.
+    pub top_edge: Vec<bool>,
     /// Particle mass, kg.
     pub mass_kg: Vec<f64>,
     /// Rotational inertia factor actually used, m² per particle (J = α·m).
@@ -277,8 +278,8 @@ impl Lattice {
         }
         let mut x = grid.x.clone();
         let mut y = grid.y.clone();
-        let mut cb = grid.clamped_bottom.clone();
-        let mut ct = grid.clamped_top.clone();
+        let mut cb = grid.bottom_edge.clone();
+        let mut ct = grid.top_edge.clone();
         let (mut bi, mut bj, mut bh) = (Vec::new(), Vec::new(), Vec::new());
         let wall_cells = grid.wall_cells();
         let mut bond_cells = Vec::new();
@@ -363,8 +364,8 @@ impl Lattice {
             bi,
             bj,
             bh,
-            clamped_bottom: cb,
-            clamped_top: ct,
+            bottom_edge: cb,
+            top_edge: ct,
             mass_kg: mass,
             alpha_m2,
             spacing_m: grid.spacing_m,

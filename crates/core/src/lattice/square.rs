@@ -71,8 +71,8 @@ pub fn square_grid(
             cell_start.push(cell_nodes.len() as u32);
         }
     }
-    let clamped_bottom = (0..n).map(|p| p / nx == 0).collect();
-    let clamped_top = (0..n).map(|p| p / nx == ny - 1).collect();
+    let bottom_edge = (0..n).map(|p| p / nx == 0).collect();
+    let top_edge = (0..n).map(|p| p / nx == ny - 1).collect();
     let mut grid = Grid {
         kind: LatticeKind::Square,
         x,
@@ -80,8 +80,8 @@ pub fn square_grid(
         walls,
         cell_start,
         cell_nodes,
-        clamped_bottom,
-        clamped_top,
+        bottom_edge,
+        top_edge,
         spacing_m: l0,
         crack_y_m: crack_y,
         height_m: rows as f64 * l0,

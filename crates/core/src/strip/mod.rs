@@ -6,17 +6,19 @@ use crate::bond::{bond_psi, bond_strains};
 use crate::dynamics::{Control, StepInfo};
 use crate::effects::Effect;
 use crate::error::CoreError;
-use crate::history::{FrameSink, History};
-use crate::integrator::lambda_for;
+use crate::history::FrameSink;
 use crate::lattice::{Grid, Lattice};
 use crate::measure::StripMeasure;
 use crate::pipeline::{self, Experiment, Run, Setup};
 use crate::pool::{Pool, Serial};
-use crate::result::{RunResult, Status};
+use crate::result::RunResult;
 use crate::scene::Scene;
 use crate::stability::{lowest_ritz_omega_sq, relaxation_time_s};
 use crate::statics::{solve_static, StaticReport};
 use crate::system::System;
+
+mod result;
+use result::{record_breaks, strip_result};
 
 pub use crate::pipeline::LANCZOS_STEPS;
 
@@ -53,10 +55,10 @@ fn load(s: &mut System, lat: &Lattice, v0_m: f64) {
         s.ux[p] = 0.0;
         s.phi[p] = 0.0;
         s.uy[p] = v0_m * (lat.y[p] - lat.crack_y_m) / h;
-        if lat.clamped_top[p] {
+        if lat.top_edge[p] {
             s.uy[p] = v0_m;
             s.prescribe(p);
-        } else if lat.clamped_bottom[p] {
+        } else if lat.bottom_edge[p] {
             s.uy[p] = -v0_m;
             s.prescribe(p);
         }
@@ -83,7 +85,7 @@ pub fn build_lattice(scene: &Scene, grid: &Grid) -> Result<Lattice, CoreError> {
 /// Hold the clamped rows.
 fn clamp(s: &mut System, lat: &Lattice) {
     for p in 0..s.particles() {
-        if lat.clamped_top[p] || lat.clamped_bottom[p] {
+        if lat.top_edge[p] || lat.bottom_edge[p] {
             s.prescribe(p);
         }
     }
@@ -231,104 +233,5 @@ impl Experiment for Strip<'_> {
             record_breaks(h, &measure, lat);
         }
         strip_result(sc, lat, &measure, &run, history, self.psi_far, &self.stat, self.relaxation_s)
-    }
-}
-
-/// Every break of the run into the history, with whether it joined the crack.
-fn record_breaks(h: &mut History, measure: &StripMeasure, lat: &Lattice) {
-    for (b, &m) in measure.cluster.breaks.iter().zip(&measure.cluster.in_crack) {
-        h.break_t_s.push(b.t_s);
-        h.break_x_m.push(b.along_m);
-        h.break_y_m.push(b.across_m + lat.crack_y_m);
-        h.break_in_crack.push(m);
-    }
-}
-
-#[allow(clippy::too_many_arguments)]
-fn strip_result(sc: &Scene, lat: &Lattice, measure: &StripMeasure, run: &Run<'_>, history: Option<History>, psi_far: f64, stat: &StaticReport, relaxation: f64) -> RunResult {
-    let m = sc.material;
-    let (e, nu) = (m.e_pa, m.nu);
-    let outcome = &run.outcome;
-    let h = 0.5 * lat.height_m;
-    let a0 = lat.a0_m;
-    let v_c = critical_opening_m(sc, lat);
-    let gamma_f = v_c * v_c * e / (2.0 * h * (1.0 - nu * nu));
-    let gamma_0 = m.kc_pa_sqrt_m * m.kc_pa_sqrt_m / (2.0 * e);
-    let c2 = m.c2_m_s();
-    let psi0 = run.psi0;
-    let dt = run.dt_s;
-    let m_out = measure.finish(lat, outcome.unstable.is_some());
-    let status = m_out.status;
-    let fit = m_out.fit;
-    // A crack can cross the window in jumps (damage ahead joining it): it propagated, but with
-    // fewer than three front advances there is no velocity to fit, and the result says so.
-    let diagnostic = match (&outcome.unstable, status, fit) {
-        (Some(d), _, _) => Some(d.clone()),
-        (None, Status::Propagated, None) => Some("the front crossed the velocity window in fewer than 3 advances: no velocity".into()),
-        _ => None,
-    };
-    let v = if status == Status::Propagated { fit.map(|f| f.v_m_s) } else { None };
-    let band_v = if status == Status::Propagated { m_out.band_fit.map(|f| f.v_m_s) } else { None };
-    let cluster = &measure.cluster;
-    let tracker = &measure.band;
-    let run_distance = cluster.front_m - lat.tip0_x_m;
-    let last_t = cluster.t_s.last().copied().unwrap_or(0.0);
-    RunResult {
-        status,
-        diagnostic,
-        lattice: lat.kind.name().to_string(),
-        particles: lat.particles(),
-        bonds: lat.bonds(),
-        a0_m: a0,
-        a0_over_l0: a0 / lat.spacing_m,
-        spacing_m: lat.spacing_m,
-        h_m: h,
-        v_c_m: v_c,
-        c2_m_s: c2,
-        gamma_f_j_m2: gamma_f,
-        gamma_0_j_m2: gamma_0,
-        gamma_f_over_gamma_0: gamma_f / gamma_0,
-        psi0,
-        psi_far,
-        psi0_over_psi_far: psi0 / psi_far,
-        v_m_s: v,
-        v_over_c2: v.map(|v| v / c2),
-        fit_r2: if status == Status::Propagated { fit.map(|f| f.r2) } else { None },
-        fit_points: fit.map(|f| f.points).unwrap_or(0),
-        band_v_m_s: band_v,
-        band_v_over_c2: band_v.map(|v| v / c2),
-        branches: m_out.branches,
-        max_branches: m_out.max_branches,
-        branched: m_out.max_branches >= 2,
-        crack_y_extent_m: cluster.across_extent_m(),
-        crack_bonds: cluster.members,
-        arrest_window_s: measure.watch.window_s(),
-        relaxation_time_s: relaxation,
-        window_from_m: measure.x_lo,
-        window_to_m: measure.x_hi,
-        run_distance_m: run_distance,
-        mean_speed_m_s: if last_t > 0.0 { run_distance / last_t } else { 0.0 },
-        dt_s: dt,
-        dt_crit_s: run.dt_crit_s,
-        damping_rate_per_s: sc.damping_rate_per_s,
-        lambda_per_step: lambda_for(sc.damping_rate_per_s, dt),
-        steps: outcome.steps,
-        t_end_s: outcome.steps as f64 * dt,
-        broken_bonds: run.broken_pairs.len() as u32,
-        branch_broken: cluster.off_line(0.5 * lat.row_pitch_m),
-        off_crack_broken: cluster.off_crack(),
-        ledger: outcome.ledger,
-        ledger_closure: outcome.closure,
-        max_ledger_closure: outcome.max_closure,
-        static_residual: stat.residual,
-        static_iterations: stat.iterations,
-        wall_s: run.wall_s,
-        tip_t_s: cluster.t_s.clone(),
-        tip_x_m: cluster.front_series_m.clone(),
-        band_t_s: tracker.t_s.clone(),
-        band_x_m: tracker.x_m.clone(),
-        history,
-        frames_error: run.frames_error.clone(),
-        final_state: run.final_state.clone(),
     }
 }
