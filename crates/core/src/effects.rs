@@ -2,8 +2,8 @@
 //!
 //! Fracture and damping are compile-time switches of the hot loop (see [`crate::integrator`]);
 //! clamped particles are prescribed through a zero inverse mass. Anything else — such as the
-//! drop hammer — implements [`Effect`] and is called once per step, never per bond, so adding one
-//! touches nothing else and a scene without it pays nothing.
+//! drop hammer of [`crate::striker`] — implements [`Effect`] and is called once per step,
+//! never per bond, so adding one touches nothing else and a scene without it pays nothing.
 
 use crate::system::System;
 

@@ -1,11 +1,14 @@
 //! `brittle-core`: the particle–beam fracture solver of Persson & Isaksson (2015), corrected.
 //!
-//! A [`Scene`] goes in, a [`RunResult`] comes out. Particles carry (u_x, u_y, φ); bonds are
+//! An experiment goes in, its result comes out, through one pipeline ([`pipeline`]): the
+//! Nilsson strip ([`strip`]: a [`Scene`] in, a [`RunResult`] out), the drop hammer
+//! ([`hammer`]) and the Kalthoff–Winkler impact ([`kalthoff`]). Particles carry (u_x, u_y, φ); bonds are
 //! geometrically nonlinear beams ([`bond`]); lattices are square or honeycomb grids
 //! ([`lattice`]); the pre-load is solved statically ([`statics`]); dynamics is semi-implicit
 //! Euler with a damping rate ([`integrator`], [`dynamics`]) at a step below the estimated
 //! stability limit ([`stability`]); the crack is the connected cluster of broken bonds
-//! ([`cluster`]), its front and velocity measured as it grows ([`measure`], [`crack`]) and every run closes an energy ledger ([`ledger`]).
+//! ([`cluster`]), its front and velocity measured as it grows ([`measure`], [`crack`]) and
+//! every run closes an energy ledger ([`ledger`]).
 //!
 //! This crate does no I/O and starts no threads: the step's tasks run on a [`pool::Pool`] the
 //! caller hands in (rayon, in the ensemble crate), with the same bits for any pool.

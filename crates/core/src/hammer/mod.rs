@@ -33,6 +33,8 @@ pub const DEFAULT_LOAD_ZONE_SPACINGS: f64 = 5.0;
 pub const TIP_SEARCH_SPACINGS: f64 = 3.0;
 /// Static residual target of the calibration run (linear at this load: two Newton steps).
 pub const HAMMER_STATIC_TOL: f64 = 1e-10;
+/// Newton iterations allowed for it.
+pub const HAMMER_STATIC_ITERATIONS: u32 = 20;
 
 /// Run the hammer scene.
 pub fn run_hammer(sc: &HammerScene) -> Result<HammerResult, CoreError> {
@@ -126,7 +128,7 @@ impl<'s> HammerTest<'s> {
         }
         let sup = &self.supports;
         let held = [3 * sup[0] + 1, 3 * sup[1] + 1, 3 * sup[0]];
-        solve_static_held(&mut st, &f_ext, &held, HAMMER_STATIC_TOL, 20)?;
+        solve_static_held(&mut st, &f_ext, &held, HAMMER_STATIC_TOL, HAMMER_STATIC_ITERATIONS)?;
         let tip = (self.mid_m, self.a0_m);
         let near_tip = |k: usize| {
             let (xm, ym) = lat.bond_midpoint(st.bid[k] as usize);

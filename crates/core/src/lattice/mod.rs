@@ -1,7 +1,7 @@
 //! Lattices: where the particles sit and which pairs are joined by beams.
 //!
 //! A lattice is built in two stages so that perturbed grids can come from outside `core`:
-//! a [`Grid`] (nodes, walls, cells, edge and clamp flags, the pre-crack cut) is generated
+//! a [`Grid`] (nodes, walls, cells, edge flags, the pre-crack cut) is generated
 //! regular, may get new node positions (checked by [`Grid::with_positions`]), and is then
 //! turned into a [`Lattice`] of particles and bonds (walls split into `wall_segments` beams).
 

@@ -24,6 +24,8 @@ pub use crate::pipeline::LANCZOS_STEPS;
 
 /// Static residual target, relative to the largest bond force.
 pub const STATIC_TOL: f64 = 1e-10;
+/// Newton iterations allowed for the static pre-load (it converges in 3–6).
+pub const STATIC_MAX_ITERATIONS: u32 = 30;
 /// Ψ0 = (1 − this) × the largest Ψ of the static state, so the critical bond breaks in step 0.
 pub const PSI0_MARGIN: f64 = 1e-9;
 /// Default simulated time limit in transits of the width at c2: long enough for a slow crack
@@ -108,7 +110,7 @@ pub fn critical_opening_m(scene: &Scene, lat: &Lattice) -> f64 {
 /// largest Ψ of the static state, J/m³.
 fn preload(scene: &Scene, lat: &Lattice, s: &mut System) -> Result<(StaticReport, f64), CoreError> {
     load(s, lat, critical_opening_m(scene, lat));
-    let stat = solve_static(s, STATIC_TOL, 30)?;
+    let stat = solve_static(s, STATIC_TOL, STATIC_MAX_ITERATIONS)?;
     Ok((stat, max_psi(s, lat, scene.material.e_pa, scene.material.g_pa())))
 }
 
@@ -194,7 +196,7 @@ impl Experiment for Strip<'_> {
         let lat_far = build_lattice(sc, &uncut)?;
         let mut far = System::new(&lat_far, &m, sc.thickness_m);
         load(&mut far, &lat_far, critical_opening_m(sc, lat));
-        solve_static(&mut far, STATIC_TOL, 30)?;
+        solve_static(&mut far, STATIC_TOL, STATIC_MAX_ITERATIONS)?;
         self.psi_far = max_psi(&far, &lat_far, m.e_pa, m.g_pa());
         drop(far);
 
