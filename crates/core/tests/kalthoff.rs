@@ -23,7 +23,7 @@ fn square_plate_cracks_kink_near_seventy_degrees_mirror_symmetric() {
     assert_eq!(r.upper.bonds, r.lower.bonds);
     assert!((up - 70.5).abs() < 5.0, "kink angle {up:.2}°");
     // Initiation after the shear wave reaches the tips (50 mm at c2 ≈ 3.1 km/s: 16 µs), and
-    // well before the end; the experiment's cracks start at about 25 µs.
+    // well before the end of the run.
     let t0 = r.upper.initiation_s.unwrap();
     assert!(t0 > 16e-6 && t0 < 40e-6, "initiation at {:.1} µs", t0 * 1e6);
     // The cracks run most of the way to the plate's edge (75 mm at 70° from the tip).
