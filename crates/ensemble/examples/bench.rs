@@ -12,25 +12,10 @@ use brittle_core::*;
 use brittle_ensemble::pool::RayonPool;
 use std::time::Instant;
 
+mod common;
+
 fn scene(kind: LatticeKind, nx: usize, crack: usize) -> Scene {
-    let grid = match kind {
-        LatticeKind::Square => square_grid(nx, 0.305, 0.23, crack, true).unwrap(),
-        LatticeKind::Honeycomb => honeycomb_grid(nx, 0.305, 0.23, crack, 0.1).unwrap(),
-    };
-    Scene {
-        grid,
-        wall_segments: 1,
-        material: Material::NILSSON_STEEL,
-        thickness_m: 1e-4,
-        mass_rule: MassRule::Cell,
-        alpha: Alpha::Fixed(1e-3),
-        time_step: TimeStep::FractionOfCritical(0.5),
-        damping_rate_per_s: 3e5,
-        stop: StopRules::default(),
-        ledger_bound: 1e-3,
-        keep_final_state: false,
-        keep_history: false,
-    }
+    common::strip_scene(kind, nx, crack)
 }
 
 fn median(mut v: Vec<f64>) -> f64 {

@@ -9,21 +9,10 @@ use brittle_core::system::System;
 use brittle_core::*;
 use std::time::Instant;
 
+mod common;
+
 fn scene(nx: usize) -> Scene {
-    Scene {
-        grid: square_grid(nx, 0.305, 0.23, nx / 25, true).unwrap(),
-        wall_segments: 1,
-        material: Material::NILSSON_STEEL,
-        thickness_m: 1e-4,
-        mass_rule: MassRule::Cell,
-        alpha: Alpha::Fixed(1e-3),
-        time_step: TimeStep::FractionOfCritical(0.5),
-        damping_rate_per_s: 3e5,
-        stop: StopRules::default(),
-        ledger_bound: 1e-3,
-        keep_final_state: false,
-        keep_history: false,
-    }
+    common::strip_scene(LatticeKind::Square, nx, nx / 25)
 }
 
 /// Peak resident set of this process so far, MB (Linux `VmHWM`).
