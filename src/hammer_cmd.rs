@@ -25,7 +25,8 @@ pub fn hammer(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: 
     let spinner = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
     spinner.set_message(format!("{name}: hammer on a {}-particle span", scene.nx));
     spinner.enable_steady_tick(std::time::Duration::from_millis(200));
-    let r = brittle_core::hammer::run_hammer(&scene).map_err(|e| Failure::input(format!("{p}: {e}")))?;
+    // One run: its step on every core (the same bits as on one).
+    let r = brittle_core::hammer::run_hammer_in(&scene, &brittle_ensemble::pool::RayonPool).map_err(|e| Failure::input(format!("{p}: {e}")))?;
     spinner.finish_and_clear();
     let fail = |e: String| Failure { code: 1, message: e };
     let mut crack = brittle_report::hammer::crack_frame(&r).map_err(|e| fail(e.to_string()))?;
