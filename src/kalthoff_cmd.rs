@@ -115,14 +115,16 @@ fn write_outputs(dir: &Path, name: &str, st: &KalthoffStudy, results: &[(KwRun, 
     write_atomic(&dir.join("manifest.json"), serde_json::to_string_pretty(&manifest).unwrap_or_default().as_bytes()).map_err(|e| fail(e.to_string()))?;
     println!("{name}: {} plates → {}", results.len(), dir.display());
     for s in &summary {
-        let f = |x: Option<f64>| x.map(|v| format!("{v:.1}")).unwrap_or_else(|| "—".into());
+        let f = |x: Option<f64>| x.map(|v| format!("{v:.1}°")).unwrap_or_else(|| "—".into());
         println!(
-            "  {:<9} r̃Δ/l0 = {:<5} angle {}° ± {}° over {} cracks ({} of {} plates propagated; experiment 70°)",
+            "  {:<9} r̃Δ/l0 = {:<5} angle {} ± {} over {} cracks, outer branch {} ± {} ({} of {} plates propagated; experiment 70°)",
             s.lattice.name(),
             s.level,
             f(s.angle_mean_deg),
             f(s.angle_sd_deg),
             s.cracks,
+            f(s.outer_angle_mean_deg),
+            f(s.outer_angle_sd_deg),
             s.propagated,
             s.runs
         );

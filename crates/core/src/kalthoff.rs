@@ -263,6 +263,12 @@ pub struct CrackPath {
     pub fit_rms_m: Option<f64>,
     /// Bonds in the fit.
     pub fit_bonds: u32,
+    /// The same fit over the crack bonds on the outer side only (across > half a spacing,
+    /// away from the struck part), degrees: the kinked branch alone where the struck part
+    /// also shears out along the notch line and joins the cluster (the honeycomb).
+    pub outer_angle_deg: Option<f64>,
+    /// Bonds in the outer fit.
+    pub outer_fit_bonds: u32,
 }
 
 /// What a Kalthoff–Winkler run measured.
@@ -360,6 +366,8 @@ impl<'s> Kalthoff<'s> {
         let behind = FIT_BEHIND_TIP_SPACINGS * self.lat.spacing_m;
         let pts: Vec<(f64, f64)> = c.crack_breaks().map(|b| (b.along_m - tip, b.across_m)).filter(|&(a, _)| a >= -behind).collect();
         let fit = (pts.len() >= MIN_FIT_BONDS).then(|| line_through_origin(&pts));
+        let outer: Vec<(f64, f64)> = pts.iter().copied().filter(|&(_, c)| c > 0.5 * self.lat.spacing_m).collect();
+        let outer_fit = (outer.len() >= MIN_FIT_BONDS).then(|| line_through_origin(&outer));
         CrackPath {
             initiation_s: c.crack_breaks().map(|b| b.t_s).next(),
             bonds: c.members,
@@ -367,6 +375,8 @@ impl<'s> Kalthoff<'s> {
             angle_deg: fit.map(|f| f.0),
             fit_rms_m: fit.map(|f| f.1),
             fit_bonds: if fit.is_some() { pts.len() as u32 } else { 0 },
+            outer_angle_deg: outer_fit.map(|f| f.0),
+            outer_fit_bonds: if outer_fit.is_some() { outer.len() as u32 } else { 0 },
         }
     }
 }

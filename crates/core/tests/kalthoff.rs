@@ -22,6 +22,10 @@ fn square_plate_cracks_kink_near_seventy_degrees_mirror_symmetric() {
     assert!((up - lo).abs() < 1e-9, "mirror images: {up} vs {lo}");
     assert_eq!(r.upper.bonds, r.lower.bonds);
     assert!((up - 70.5).abs() < 5.0, "kink angle {up:.2}°");
+    // The square grid's crack lies on the outer side but for its first straight-ahead bonds on
+    // the notch line, which the outer fit leaves out: the two fits agree to a degree or two.
+    let outer = r.upper.outer_angle_deg.expect("outer angle");
+    assert!((outer - up).abs() < 2.0, "outer {outer:.2}° vs {up:.2}°");
     // Initiation after the shear wave reaches the tips (50 mm at c2 ≈ 3.1 km/s: 16 µs), and
     // well before the end of the run.
     let t0 = r.upper.initiation_s.unwrap();

@@ -383,6 +383,12 @@ pub struct AngleRow {
     pub angle_ci95_deg: Option<(f64, f64)>,
     /// Mean minus the experiment's 70°, degrees.
     pub minus_experiment_deg: Option<f64>,
+    /// Cracks with an outer-branch angle.
+    pub outer_cracks: u32,
+    /// Mean outer-branch angle, degrees.
+    pub outer_angle_mean_deg: Option<f64>,
+    /// Its standard deviation, degrees.
+    pub outer_angle_sd_deg: Option<f64>,
     /// Mean initiation time, µs.
     pub initiation_us: Option<f64>,
     /// Mean crack length from the tip, mm.
@@ -413,6 +419,7 @@ pub fn summarise_angles(results: &[(LatticeKind, f64, &KalthoffResult)]) -> Vec<
             let inits: Vec<f64> = rs.iter().flat_map(|r| [r.upper.initiation_s, r.lower.initiation_s]).flatten().map(|t| t * 1e6).collect();
             let lens: Vec<f64> = rs.iter().flat_map(|r| [&r.upper, &r.lower]).filter(|c| c.bonds > 0).map(|c| c.length_m * 1e3).collect();
             let am = mean(&angles);
+            let outer: Vec<f64> = rs.iter().flat_map(|r| [r.upper.outer_angle_deg, r.lower.outer_angle_deg]).flatten().collect();
             AngleRow {
                 lattice: kind,
                 level,
@@ -423,6 +430,9 @@ pub fn summarise_angles(results: &[(LatticeKind, f64, &KalthoffResult)]) -> Vec<
                 angle_sd_deg: (angles.len() >= 2).then(|| mean_sd(&angles).1),
                 angle_ci95_deg: ci95(&per_plate),
                 minus_experiment_deg: am.map(|a| a - kw::EXPERIMENT_ANGLE_DEG),
+                outer_cracks: outer.len() as u32,
+                outer_angle_mean_deg: mean(&outer),
+                outer_angle_sd_deg: (outer.len() >= 2).then(|| mean_sd(&outer).1),
                 initiation_us: mean(&inits),
                 length_mm: mean(&lens),
                 off_crack: rs.iter().map(|r| r.off_crack_broken as f64).sum::<f64>() / rs.len().max(1) as f64,

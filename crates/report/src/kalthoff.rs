@@ -37,6 +37,8 @@ pub fn runs_frame(rows: &[PlateRow]) -> PolarsResult<DataFrame> {
         Column::new("status".into(), rows.iter().map(|r| r.result.status.name()).collect::<Vec<_>>()),
         Column::new("angle_upper_deg".into(), o(&|r| r.upper.angle_deg)),
         Column::new("angle_lower_deg".into(), o(&|r| r.lower.angle_deg)),
+        Column::new("outer_angle_upper_deg".into(), o(&|r| r.upper.outer_angle_deg)),
+        Column::new("outer_angle_lower_deg".into(), o(&|r| r.lower.outer_angle_deg)),
         Column::new("initiation_upper_us".into(), o(&|r| r.upper.initiation_s.map(|t| t * 1e6))),
         Column::new("initiation_lower_us".into(), o(&|r| r.lower.initiation_s.map(|t| t * 1e6))),
         Column::new("length_upper_mm".into(), f(&|r| r.upper.length_m * 1e3)),
@@ -73,22 +75,25 @@ pub fn summary_frame(rows: &[AngleRow]) -> PolarsResult<DataFrame> {
         Column::new("angle_ci95_hi_deg".into(), o(&|r| r.angle_ci95_deg.map(|c| c.1))),
         Column::new("experiment_deg".into(), vec![EXPERIMENT_ANGLE_DEG; rows.len()]),
         Column::new("minus_experiment_deg".into(), o(&|r| r.minus_experiment_deg)),
+        Column::new("outer_cracks".into(), rows.iter().map(|r| r.outer_cracks).collect::<Vec<u32>>()),
+        Column::new("outer_angle_mean_deg".into(), o(&|r| r.outer_angle_mean_deg)),
+        Column::new("outer_angle_sd_deg".into(), o(&|r| r.outer_angle_sd_deg)),
         Column::new("initiation_us".into(), o(&|r| r.initiation_us)),
         Column::new("length_mm".into(), o(&|r| r.length_mm)),
         Column::new("off_crack_broken_mean".into(), rows.iter().map(|r| r.off_crack).collect::<Vec<f64>>()),
     ])
 }
 
-/// SVG of the mean angle ± sd against the level, one series per lattice, the experiment's 70°
-/// as a line.
+/// SVG of the mean angle ± sd against the level, one series per lattice (filled), the outer
+/// branch's mean beside it (open), the experiment's 70° as a line.
 pub fn angles_svg(rows: &[AngleRow], title: &str) -> Result<String, String> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (820, 560)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let lmax = rows.iter().map(|r| r.level).fold(0.0, f64::max).max(0.01);
-        let lo = rows.iter().filter_map(|r| Some(r.angle_mean_deg? - r.angle_sd_deg.unwrap_or(0.0))).fold(EXPERIMENT_ANGLE_DEG, f64::min);
-        let hi = rows.iter().filter_map(|r| Some(r.angle_mean_deg? + r.angle_sd_deg.unwrap_or(0.0))).fold(EXPERIMENT_ANGLE_DEG, f64::max);
+        let lo = rows.iter().filter_map(|r| Some(r.angle_mean_deg? - r.angle_sd_deg.unwrap_or(0.0))).chain(rows.iter().filter_map(|r| r.outer_angle_mean_deg)).fold(EXPERIMENT_ANGLE_DEG, f64::min);
+        let hi = rows.iter().filter_map(|r| Some(r.angle_mean_deg? + r.angle_sd_deg.unwrap_or(0.0))).chain(rows.iter().filter_map(|r| r.outer_angle_mean_deg)).fold(EXPERIMENT_ANGLE_DEG, f64::max);
         let pad = 0.1 * (hi - lo).max(10.0);
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 18))
@@ -124,6 +129,13 @@ pub fn angles_svg(rows: &[AngleRow], title: &str) -> Result<String, String> {
                 .label(format!("{} grid", kind.name()))
                 .legend(move |(x, y)| Circle::new((x + 10, y), 4, ShapeStyle::from(&color).filled()));
             chart.draw_series(pts.iter().map(|&(l, m, _)| Circle::new((l, m), 4, ShapeStyle::from(&color).filled()))).map_err(|e| e.to_string())?;
+            // The outer branch alone (crack bonds on the side away from the struck part).
+            let outer: Vec<(f64, f64)> = rows.iter().filter(|r| r.lattice == kind).filter_map(|r| Some((r.level + dx, r.outer_angle_mean_deg?))).collect();
+            chart
+                .draw_series(outer.iter().map(|&p| Circle::new(p, 5, ShapeStyle::from(&color).stroke_width(1))))
+                .map_err(|e| e.to_string())?
+                .label(format!("{} grid, outer branch only", kind.name()))
+                .legend(move |(x, y)| Circle::new((x + 10, y), 5, ShapeStyle::from(&color).stroke_width(1)));
         }
         crate::plot::draw_legend(&mut chart, SeriesLabelPosition::LowerRight)?;
         root.present().map_err(|e| e.to_string())?;
