@@ -24,7 +24,7 @@ use crate::material::Material;
 use crate::pipeline::{self, Experiment, Run, Setup};
 use crate::pool::{Pool, Serial};
 use crate::result::{FinalState, Status};
-use crate::scene::{Scene, StopRules, TimeStep};
+use crate::scene::{check_step_and_alpha, Scene, StopRules, TimeStep};
 use crate::system::{BreakRule, System};
 
 /// Particles across the calibration strip's width (square grid): the paper's 200.
@@ -205,14 +205,7 @@ impl KalthoffScene {
         if self.notches.walls.iter().flatten().any(|&k| k as usize >= self.grid.walls.len()) || self.notches.struck.iter().any(|&p| p as usize >= self.grid.len()) {
             return bad("grid", "the notches do not belong to this grid".into());
         }
-        match self.time_step {
-            TimeStep::FractionOfCritical(f) if !(f > 0.0 && f <= 1.0) => bad("dt_fraction", format!("{f} must lie in (0, 1]")),
-            TimeStep::Seconds(t) if !(t.is_finite() && t > 0.0) => bad("dt_s", format!("{t} must be a positive finite number")),
-            _ => match self.alpha {
-                Alpha::Fixed(a) if !(a.is_finite() && a > 0.0) => bad("alpha", format!("{a} must be a positive finite number")),
-                _ => Ok(()),
-            },
-        }
+        check_step_and_alpha(self.time_step, self.alpha)
     }
 
     /// The strip whose critical state sets Ψ0: the same lattice, spacing, walls and material,

@@ -15,6 +15,20 @@ pub enum TimeStep {
     Seconds(f64),
 }
 
+/// The checks of an impact scene's time step (a fraction in (0, 1] or positive seconds) and
+/// rotational inertia (positive), naming the scene-file keys.
+pub fn check_step_and_alpha(time_step: TimeStep, alpha: Alpha) -> Result<(), CoreError> {
+    let bad = |k: &str, why: String| Err(CoreError::Invalid(format!("{k}: {why}")));
+    match time_step {
+        TimeStep::FractionOfCritical(f) if !(f > 0.0 && f <= 1.0) => bad("dt_fraction", format!("{f} must lie in (0, 1]")),
+        TimeStep::Seconds(t) if !(t.is_finite() && t > 0.0) => bad("dt_s", format!("{t} must be a positive finite number")),
+        _ => match alpha {
+            Alpha::Fixed(a) if !(a.is_finite() && a > 0.0) => bad("alpha", format!("{a} must be a positive finite number")),
+            _ => Ok(()),
+        },
+    }
+}
+
 /// When a run's measurement is complete. Scene files use it as their `[stop]` table.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]

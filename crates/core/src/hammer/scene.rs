@@ -7,7 +7,7 @@ use crate::lattice::Alpha;
 use crate::ledger::Ledger;
 use crate::material::Material;
 use crate::result::{FinalState, Status};
-use crate::scene::TimeStep;
+use crate::scene::{check_step_and_alpha, TimeStep};
 
 /// Everything the hammer run needs. Defaults are the paper's.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -170,13 +170,6 @@ impl HammerScene {
         if !self.impact_velocity_m_s.is_finite() {
             return bad("impact_velocity_m_s", "must be finite".into());
         }
-        match self.time_step {
-            TimeStep::FractionOfCritical(f) if !(f > 0.0 && f <= 1.0) => bad("dt_fraction", format!("{f} must lie in (0, 1]")),
-            TimeStep::Seconds(t) if !(t.is_finite() && t > 0.0) => bad("dt_s", format!("{t} must be a positive finite number")),
-            _ => match self.alpha {
-                Alpha::Fixed(a) if !(a.is_finite() && a > 0.0) => bad("alpha", format!("{a} must be a positive finite number")),
-                _ => Ok(()),
-            },
-        }
+        check_step_and_alpha(self.time_step, self.alpha)
     }
 }
