@@ -130,14 +130,13 @@ pub fn run<E: Experiment>(mut exp: E, mut sink: Option<&mut dyn FrameSink>, pool
         ledger_bound: st.ledger_bound,
         kernel: Kernel::Dispatched,
     };
-    let mut broken_pairs: Vec<[u32; 2]> = Vec::new();
+    let mut broken_ids: Vec<u32> = Vec::new();
     let mut history = st.keep_history.then(History::new);
     let mut frames = FrameClock::default();
-    let (bi, bj) = (exp.lattice().bi.clone(), exp.lattice().bj.clone());
     let outcome = simulate_in(&mut s, &cfg, pool, &mut effects, &mut |info| {
         for &b in info.broken {
             exp.record_break(info.t_s, b as usize);
-            broken_pairs.push([bi[b as usize], bj[b as usize]]);
+            broken_ids.push(b);
         }
         if let Some(h) = history.as_mut() {
             h.sample(info.step, info.t_s, info.ledger);
@@ -147,7 +146,9 @@ pub fn run<E: Experiment>(mut exp: E, mut sink: Option<&mut dyn FrameSink>, pool
         }
         exp.control(info)
     });
-    let final_state = st.keep_final_state.then(|| final_state(exp.lattice(), &s, &broken_pairs));
+    let lat = exp.lattice();
+    let broken_pairs: Vec<[u32; 2]> = broken_ids.iter().map(|&b| [lat.bi[b as usize], lat.bj[b as usize]]).collect();
+    let final_state = st.keep_final_state.then(|| final_state(lat, &s, &broken_pairs));
     let wall_s = started.elapsed().as_secs_f64();
     Ok(exp.finish(Run { system: &s, outcome, dt_s: dt, dt_crit_s: dt_crit, psi0, broken_pairs, history, frames_error: frames.error, final_state, wall_s }))
 }
