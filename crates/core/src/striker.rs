@@ -44,19 +44,19 @@ pub struct Hammer {
     /// Hammer velocity, m/s.
     pub v_m_s: f64,
     /// Hammer displacement along its axis, m.
-    pub y_m: f64,
+    pub u_m: f64,
     /// Σ F_r·Δt, N·s.
     pub impulse_n_s: f64,
     /// The last reaction, N.
     pub reaction_n: f64,
-    last_dy: f64,
+    last_du: f64,
     work_j: f64,
 }
 
 impl Hammer {
     /// A hammer of `mass_kg` moving along y at `v0` (m/s) on `particles`.
     pub fn new(particles: Vec<usize>, mass_kg: f64, v0: f64) -> Self {
-        Hammer { axis: Axis::Y, particles, mass_kg, v_m_s: v0, y_m: 0.0, impulse_n_s: 0.0, reaction_n: 0.0, last_dy: 0.0, work_j: 0.0 }
+        Hammer { axis: Axis::Y, particles, mass_kg, v_m_s: v0, u_m: 0.0, impulse_n_s: 0.0, reaction_n: 0.0, last_du: 0.0, work_j: 0.0 }
     }
 
     /// `particles` driven along `axis` at a constant `v_m_s` (an infinite mass).
@@ -74,17 +74,17 @@ impl Effect for Hammer {
         let force = if self.axis == Axis::X { &s.fx } else { &s.fy };
         let f: f64 = self.particles.iter().map(|&p| force[p]).sum();
         // Work on the lattice over the last move, by the trapezoid the scheme conserves.
-        self.work_j -= 0.5 * (self.reaction_n + f) * self.last_dy;
+        self.work_j -= 0.5 * (self.reaction_n + f) * self.last_du;
         self.reaction_n = f;
         self.impulse_n_s += f * dt;
         self.v_m_s += f / self.mass_kg * dt;
-        self.last_dy = self.v_m_s * dt;
-        self.y_m += self.last_dy;
+        self.last_du = self.v_m_s * dt;
+        self.u_m += self.last_du;
     }
     fn after_integrate(&mut self, s: &mut System, _t: f64, _dt: f64) {
         let (u, v) = if self.axis == Axis::X { (&mut s.ux, &mut s.vx) } else { (&mut s.uy, &mut s.vy) };
         for &p in &self.particles {
-            u[p] = self.y_m;
+            u[p] = self.u_m;
             v[p] = self.v_m_s;
         }
     }
