@@ -2,10 +2,9 @@
 //! and manifest, or with a `[sweep]`, one run per sweep point on the pool and a conventions
 //! table that sets each against the paper's numbers.
 
-use crate::study_cmd::{machine, output_dir, unix_now};
+use crate::study_cmd::{manifest_of, output_dir, unix_now};
 use crate::Failure;
 use brittle_ensemble::hammer_file::HammerKeys;
-use brittle_ensemble::schedule::CODE_VERSION;
 use brittle_report::tables::write_frame;
 use brittle_report::write_atomic;
 use indicatif::{ProgressBar, ProgressDrawTarget};
@@ -79,19 +78,6 @@ fn hammer_marks(r: &brittle_core::hammer::HammerResult) -> Vec<brittle_report::c
     marks
 }
 
-
-/// The manifest fields every hammer study writes.
-fn manifest_of(keys: &HammerKeys, p: &str, quick: bool, started: f64) -> serde_json::Value {
-    serde_json::json!({
-        "study": keys,
-        "study_file": p,
-        "quick": quick,
-        "code_version": CODE_VERSION,
-        "machine": machine(),
-        "start_unix_s": started,
-        "end_unix_s": unix_now(),
-    })
-}
 
 /// A hammer study with a `[sweep]`: every point on the pool, a conventions table against the
 /// paper, and a crack-growth plot and crack picture per point.

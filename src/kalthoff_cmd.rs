@@ -2,12 +2,11 @@
 //! on the pool, a table per plate, the angle summary per lattice and level, the angle plot and
 //! a crack picture per lattice and level; and `brittle run` of a Kalthoff–Winkler scene file.
 
-use crate::study_cmd::{machine, output_dir, unix_now};
+use crate::study_cmd::{manifest_of, output_dir, unix_now};
 use crate::Failure;
 use brittle_core::kalthoff::{run_kalthoff_in, KalthoffResult};
 use brittle_ensemble::kalthoff_file::{summarise_angles, KalthoffKeys, KalthoffStudy, KwRun};
 use brittle_ensemble::pool::RayonPool;
-use brittle_ensemble::schedule::CODE_VERSION;
 use brittle_report::kalthoff::{angles_svg, marks, runs_frame, summary_frame, thinned, PlateRow};
 use brittle_report::tables::write_frame;
 use brittle_report::write_atomic;
@@ -28,6 +27,10 @@ fn angles_line(r: &KalthoffResult) -> String {
 pub fn study(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: bool) -> Result<u8, Failure> {
     use rayon::prelude::*;
     let base = KalthoffStudy::parse(text, p).map_err(|e| Failure::input(e.to_string()))?;
+    if quick {
+        // The full study is checked too, so --quick never hides a value the full run refuses.
+        base.plan(p).map_err(|e| Failure::input(e.to_string()))?;
+    }
     let st = if quick { base.quick() } else { base.clone() };
     let runs = st.plan(p).map_err(|e| Failure::input(e.to_string()))?;
     let stem = Path::new(p).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "kalthoff-winkler".into());
@@ -102,16 +105,8 @@ fn write_outputs(dir: &Path, name: &str, st: &KalthoffStudy, results: &[(KwRun, 
             write_atomic(&dir.join(format!("crack-{}-L{}.svg", r.lattice.name(), run.key.level)), pic.as_bytes()).map_err(|e| fail(e.to_string()))?;
         }
     }
-    let manifest = serde_json::json!({
-        "study": st,
-        "study_file": p,
-        "quick": quick,
-        "code_version": CODE_VERSION,
-        "machine": machine(),
-        "start_unix_s": started,
-        "end_unix_s": unix_now(),
-        "summary": summary,
-    });
+    let mut manifest = manifest_of(st, p, quick, started);
+    manifest["summary"] = serde_json::json!(summary);
     write_atomic(&dir.join("manifest.json"), serde_json::to_string_pretty(&manifest).unwrap_or_default().as_bytes()).map_err(|e| fail(e.to_string()))?;
     println!("{name}: {} plates → {}", results.len(), dir.display());
     for s in &summary {

@@ -22,6 +22,19 @@ pub fn machine() -> serde_json::Value {
     })
 }
 
+/// The manifest fields every hammer and Kalthoff–Winkler study writes.
+pub fn manifest_of(study: &impl serde::Serialize, p: &str, quick: bool, started: f64) -> serde_json::Value {
+    serde_json::json!({
+        "study": study,
+        "study_file": p,
+        "quick": quick,
+        "code_version": CODE_VERSION,
+        "machine": machine(),
+        "start_unix_s": started,
+        "end_unix_s": unix_now(),
+    })
+}
+
 pub fn unix_now() -> f64 {
     std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs_f64()).unwrap_or(0.0)
 }

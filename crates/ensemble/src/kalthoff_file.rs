@@ -302,7 +302,8 @@ pub struct KwRun {
 }
 
 impl KalthoffStudy {
-    /// Parse and check the file at `path`.
+    /// Parse the file at `path` and check its keys (its values are checked by [`Self::plan`],
+    /// which builds every plate).
     pub fn parse(text: &str, path: &str) -> Result<KalthoffStudy, EnsembleError> {
         let s: KalthoffStudy = toml::from_str(text).map_err(|e| toml_error(path, text, e))?;
         if s.kind != "kalthoff-winkler" {
@@ -315,7 +316,6 @@ impl KalthoffStudy {
                 }
             }
         }
-        s.plan(path)?;
         Ok(s)
     }
 
