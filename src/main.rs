@@ -266,6 +266,7 @@ pub fn core_error_line(path: &str, keys: &SceneKeys, e: &brittle_core::CoreError
         brittle_core::CoreError::Topology(_) => "perturbation",
         brittle_core::CoreError::Static(_) => "(static pre-load)",
         brittle_core::CoreError::Invalid(_) => "(scene)",
+        brittle_core::CoreError::Bad { key, reason } => return format!("{path}: {key}: {reason}"),
     };
     format!("{path}: {key}: {e}")
 }

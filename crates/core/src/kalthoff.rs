@@ -85,11 +85,11 @@ pub fn kalthoff_grid(kind: LatticeKind, nx: usize, width_m: f64, height_m: f64, 
     };
     let d = grid.spacing_m;
     if !(notch_length_m > d && notch_length_m < grid.width_m - 2.0 * d) {
-        return Err(CoreError::Invalid(format!("notch_length_m = {notch_length_m} must leave at least two spacings of ligament and cut at least one wall")));
+        return Err(CoreError::bad("notch_length_m", format!("{notch_length_m} must leave at least two spacings of ligament and cut at least one wall")));
     }
     let centre = 0.5 * grid.height_m;
     if !(notch_offset_m > d && notch_offset_m < centre - 2.0 * d) {
-        return Err(CoreError::Invalid(format!("notch_offset_m = {notch_offset_m} must lie between one spacing and the plate's half height less two spacings")));
+        return Err(CoreError::bad("notch_offset_m", format!("{notch_offset_m} must lie between one spacing and the plate's half height less two spacings")));
     }
     let mut line_y_m = [0.0; 2];
     let mut tip_x_m = [0.0; 2];
@@ -187,7 +187,7 @@ impl KalthoffScene {
     /// Check every number, so no value can make the run panic.
     pub fn validate(&self) -> Result<(), CoreError> {
         self.material.validate()?;
-        let bad = |k: &str, why: String| Err(CoreError::Invalid(format!("{k}: {why}")));
+        let bad = |k: &str, why: String| Err(CoreError::bad(k, why));
         for (k, v) in [("thickness_m", self.thickness_m), ("max_time_s", self.max_time_s), ("ledger_bound", self.ledger_bound)] {
             if !(v.is_finite() && v > 0.0) {
                 return bad(k, format!("{v} must be a positive finite number"));

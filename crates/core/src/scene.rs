@@ -18,7 +18,7 @@ pub enum TimeStep {
 /// The checks of an impact scene's time step (a fraction in (0, 1] or positive seconds) and
 /// rotational inertia (positive), naming the scene-file keys.
 pub fn check_step_and_alpha(time_step: TimeStep, alpha: Alpha) -> Result<(), CoreError> {
-    let bad = |k: &str, why: String| Err(CoreError::Invalid(format!("{k}: {why}")));
+    let bad = |k: &str, why: String| Err(CoreError::bad(k, why));
     match time_step {
         TimeStep::FractionOfCritical(f) if !(f > 0.0 && f <= 1.0) => bad("dt_fraction", format!("{f} must lie in (0, 1]")),
         TimeStep::Seconds(t) if !(t.is_finite() && t > 0.0) => bad("dt_s", format!("{t} must be a positive finite number")),

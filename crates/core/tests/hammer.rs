@@ -35,7 +35,7 @@ fn hammer_scene_values_that_would_panic_are_refused() {
         (HammerScene { notch_depth_over_h: 0.95, ..d.clone() }, "notch_depth_over_h"),
     ] {
         match run_hammer(&sc) {
-            Err(CoreError::Invalid(m)) => assert!(m.starts_with(key), "{key}: {m}"),
+            Err(CoreError::Bad { key: k, reason }) => assert_eq!(k, key, "{reason}"),
             other => panic!("{key}: not refused: {:?}", other.map(|r| r.status)),
         }
     }

@@ -74,7 +74,7 @@ fn the_angle_fit_recovers_a_line_through_the_tip() {
 #[test]
 fn kalthoff_values_that_cannot_be_built_are_refused() {
     let bad = |r: Result<KalthoffScene, CoreError>, key: &str| match r {
-        Err(CoreError::Invalid(m)) => assert!(m.contains(key), "{key}: {m}"),
+        Err(CoreError::Bad { key: k, reason }) => assert_eq!(k, key, "{reason}"),
         other => panic!("{key}: expected a refusal, got {:?}", other.map(|_| ())),
     };
     bad(kalthoff_grid(LatticeKind::Square, 51, 0.1, 0.2, 0.2, 0.025, 0.1).map(|_| unreachable!()), "notch_length_m");
@@ -87,7 +87,7 @@ fn kalthoff_values_that_cannot_be_built_are_refused() {
         (KalthoffScene { time_step: brittle_core::TimeStep::FractionOfCritical(1.5), ..ok.clone() }, "dt_fraction"),
     ] {
         match run_kalthoff(&sc) {
-            Err(CoreError::Invalid(m)) => assert!(m.contains(key), "{key}: {m}"),
+            Err(CoreError::Bad { key: k, reason }) => assert_eq!(k, key, "{reason}"),
             other => panic!("{key}: expected a refusal, got {:?}", other.map(|r| r.status)),
         }
     }

@@ -141,12 +141,13 @@ pub struct BuiltKalthoff {
     pub rejected_draws: u32,
 }
 
-/// The file's key a core refusal names ("key: reason"), or `fallback`.
+/// A core refusal as the file's error: a named value under its file key (the plate's under
+/// `[plate]`), anything else under `fallback`.
 fn core_bad(path: &str, fallback: &str, e: CoreError) -> EnsembleError {
-    let text = e.to_string();
-    match text.split_once(": ") {
-        Some((k, why)) if !k.contains(' ') => EnsembleError::bad(path, k, why),
-        _ => EnsembleError::bad(path, fallback, text),
+    match e {
+        CoreError::Bad { key, reason } if key.starts_with("notch_") => EnsembleError::bad(path, &format!("plate.{key}"), reason),
+        CoreError::Bad { key, reason } => EnsembleError::bad(path, &key, reason),
+        other => EnsembleError::bad(path, fallback, other.to_string()),
     }
 }
 

@@ -143,7 +143,7 @@ impl HammerScene {
     /// Check every number of the scene, so no value can make the run panic.
     pub fn validate(&self) -> Result<(), CoreError> {
         self.material.validate()?;
-        let bad = |k: &str, why: String| Err(CoreError::Invalid(format!("{k}: {why}")));
+        let bad = |k: &str, why: String| Err(CoreError::bad(k, why));
         if self.nx < 20 || self.nx % 2 != 0 {
             return bad("nx", format!("{} must be an even number of at least 20", self.nx));
         }
