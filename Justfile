@@ -12,9 +12,9 @@ run SCENE *ARGS:
 test:
     if cargo nextest --version >/dev/null 2>&1; then cargo nextest run --workspace --release; else cargo test --workspace --release; fi
 
-# Bond-steps per second and runs per minute (medians).
-bench:
-    cargo run --release --quiet -p brittle-ensemble --example bench
+# Bond-steps per second and runs per minute (medians); FILTER picks the lines whose name holds it.
+bench *FILTER:
+    cargo run --release --quiet -p brittle-ensemble --example bench -- {{FILTER}}
 
 # The accuracy-versus-cost study.
 accuracy:

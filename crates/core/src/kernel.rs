@@ -307,9 +307,12 @@ fn bond_task<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, k1: usize
     let mut lanes = [0.0f64; LANES];
     let mut k = k0;
     out.broken_energy_j = 0.0;
+    // Zeroed once per tile, not per block (a per-block clear was 4 % of the step).
+    let mut g = BlockIn { dux: [0.0; BLOCK], duy: [0.0; BLOCK], t1: [0.0; BLOCK], t2: [0.0; BLOCK], dphi: [0.0; BLOCK] };
+    let mut o = BlockOut { gx: [0.0; BLOCK], gy: [0.0; BLOCK], mi: [0.0; BLOCK], mj: [0.0; BLOCK], e: [0.0; BLOCK] };
     while k < k1 {
         let n = (k1 - k).min(BLOCK);
-        bond_block::<FRACTURE>(b, p, k, n, dt_s, &mut lanes, out);
+        bond_block::<FRACTURE>(b, p, k, n, dt_s, &mut g, &mut o, &mut lanes, out);
         k += n;
     }
     out.energy_j = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
@@ -334,9 +337,9 @@ struct BlockIn {
 }
 
 #[inline(always)]
-fn bond_block<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, n: usize, dt_s: f64, lanes: &mut [f64; LANES], out: &mut TileOut) {
+#[allow(clippy::too_many_arguments)]
+fn bond_block<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, n: usize, dt_s: f64, g: &mut BlockIn, o: &mut BlockOut, lanes: &mut [f64; LANES], out: &mut TileOut) {
     let (bi, bj) = (&b.bi[k0..k0 + n], &b.bj[k0..k0 + n]);
-    let mut g = BlockIn { dux: [0.0; BLOCK], duy: [0.0; BLOCK], t1: [0.0; BLOCK], t2: [0.0; BLOCK], dphi: [0.0; BLOCK] };
     for q in 0..n {
         let (i, j) = (bi[q] as usize, bj[q] as usize);
         // SAFETY: every index of this tile was checked below `np` in `bond_task`; nothing
@@ -351,16 +354,17 @@ fn bond_block<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, n: usize
             g.dphi[q] = *p.phi.add(j) - *p.phi.add(i);
         }
     }
-    let mut o = BlockOut { gx: [0.0; BLOCK], gy: [0.0; BLOCK], mi: [0.0; BLOCK], mj: [0.0; BLOCK], e: [0.0; BLOCK] };
-    beam_block(b, k0, n, &g, &mut o);
+    beam_block(b, k0, n, g, o);
+    // The lane sums below run over the whole block: a short last block adds zeros, as always.
+    o.e[n..].fill(0.0);
     if FRACTURE {
         // A branch-free test of the whole block first: breaks are rare.
         let crit = &b.bcrit[k0..k0 + n];
         let any = (0..n).fold(false, |a, q| a | (o.e[q] >= crit[q]));
         if any {
             for q in 0..n {
-                if o.e[q] >= crit[q] && (!b.tension_only || stretched(b, k0 + q, &g, q)) {
-                    broken_bond(b, p, k0 + q, dt_s, &mut o, q, out);
+                if o.e[q] >= crit[q] && (!b.tension_only || stretched(b, k0 + q, g, q)) {
+                    broken_bond(b, p, k0 + q, dt_s, o, q, out);
                 }
             }
         }

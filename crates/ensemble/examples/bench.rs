@@ -102,10 +102,23 @@ fn runs_per_minute(name: &str, kind: LatticeKind, nx: usize, crack: usize, reps:
     );
 }
 
+/// `just bench [FILTER]`: only the lines whose name contains FILTER (all without one).
 fn main() {
-    step_loop("strip-square-200x152", LatticeKind::Square, 200, 2000, 5);
-    step_loop("strip-honeycomb-46", LatticeKind::Honeycomb, 46, 20000, 5);
-    big(40, 3);
-    runs_per_minute("run-square-a0=2", LatticeKind::Square, 200, 2, 3);
-    runs_per_minute("run-honeycomb-5cells", LatticeKind::Honeycomb, 46, 5, 5);
+    let filter = std::env::args().nth(1).unwrap_or_default();
+    let on = |name: &str| name.contains(filter.as_str());
+    if on("strip-square-200x152") {
+        step_loop("strip-square-200x152", LatticeKind::Square, 200, 2000, 5);
+    }
+    if on("strip-honeycomb-46") {
+        step_loop("strip-honeycomb-46", LatticeKind::Honeycomb, 46, 20000, 5);
+    }
+    if on("big-square-1000x760") {
+        big(40, 3);
+    }
+    if on("run-square-a0=2") {
+        runs_per_minute("run-square-a0=2", LatticeKind::Square, 200, 2, 3);
+    }
+    if on("run-honeycomb-5cells") {
+        runs_per_minute("run-honeycomb-5cells", LatticeKind::Honeycomb, 46, 5, 5);
+    }
 }
