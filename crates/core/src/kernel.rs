@@ -501,6 +501,9 @@ fn particle_task<const DAMPING: bool, const CONSUME: bool>(p: Particles, runs: &
                 ux[k] += nx * dt_s;
                 uy[k] += ny * dt_s;
                 phi[k] += nw * dt_s;
+            }
+            // A loop of its own: fewer live values than inside the update (no spills).
+            for k in b0..b1 {
                 let (s_, c_) = sin_cos_poly(0.5 * phi[k]);
                 sh[k] = s_;
                 ch[k] = c_;

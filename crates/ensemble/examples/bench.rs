@@ -109,6 +109,11 @@ fn main() {
     if on("strip-square-200x152") {
         step_loop("strip-square-200x152", LatticeKind::Square, 200, 2000, 5);
     }
+    // The same strip on a grid whose whole state stays in the L2 cache: the step's compute
+    // alone, against the 200-spacing grid's compute and memory traffic.
+    if on("strip-square-50x38") {
+        step_loop("strip-square-50x38", LatticeKind::Square, 50, 20000, 5);
+    }
     if on("strip-honeycomb-46") {
         step_loop("strip-honeycomb-46", LatticeKind::Honeycomb, 46, 20000, 5);
     }
