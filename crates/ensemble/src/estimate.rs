@@ -11,7 +11,7 @@ use brittle_core::LatticeKind;
 
 /// Bond-steps per second of one core, as `just bench` measures on the strip (fracture and
 /// damping on): the figure the estimate divides by.
-pub const BOND_STEPS_PER_S: f64 = 9.0e7;
+pub const BOND_STEPS_PER_S: f64 = 1.0e8;
 /// Assumed front speed for the estimate, in units of c2.
 pub const ASSUMED_SPEED_OVER_C2: f64 = 0.25;
 
