@@ -460,6 +460,9 @@ fn particle_task_fast<const DAMPING: bool, const CONSUME: bool>(p: Particles, ru
 fn particle_task<const DAMPING: bool, const CONSUME: bool>(p: Particles, runs: &[(u32, u32)], dt_s: f64, lambda: f64) -> (f64, f64) {
     let mut ke = [0.0f64; LANES];
     let mut loss = [0.0f64; LANES];
+    // Per-particle energies of a block: cleared once per task, like the bond pass's scratch.
+    let mut kb = [0.0f64; BLOCK];
+    let mut lb = [0.0f64; BLOCK];
     for &(a, b) in runs {
         let (a, b) = (a as usize, b as usize);
         assert!(a <= b && b <= p.np, "particle run out of range");
@@ -476,8 +479,9 @@ fn particle_task<const DAMPING: bool, const CONSUME: bool>(p: Particles, runs: &
         let mut b0 = 0;
         while b0 < n {
             let b1 = (b0 + BLOCK).min(n);
-            let mut kb = [0.0f64; BLOCK];
-            let mut lb = [0.0f64; BLOCK];
+            // The lane sums below run over the whole block: a short block adds zeros, as always.
+            kb[b1 - b0..].fill(0.0);
+            lb[b1 - b0..].fill(0.0);
             for q in 0..b1 - b0 {
                 let k = b0 + q;
                 let (ox, oy, ow) = (vx[k], vy[k], vphi[k]);
