@@ -307,7 +307,8 @@ fn bond_task<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, k1: usize
     let mut lanes = [0.0f64; LANES];
     let mut k = k0;
     out.broken_energy_j = 0.0;
-    // Zeroed once per tile, not per block (a per-block clear was 4 % of the step).
+    // Cleared once per tile, not per block: a 5 kB clear every 64 bonds cost 12 % of the
+    // square strip's step and 17 % of the honeycomb's.
     let mut g = BlockIn { dux: [0.0; BLOCK], duy: [0.0; BLOCK], t1: [0.0; BLOCK], t2: [0.0; BLOCK], dphi: [0.0; BLOCK] };
     let mut o = BlockOut { gx: [0.0; BLOCK], gy: [0.0; BLOCK], mi: [0.0; BLOCK], mj: [0.0; BLOCK], e: [0.0; BLOCK] };
     while k < k1 {

@@ -102,28 +102,28 @@ fn runs_per_minute(name: &str, kind: LatticeKind, nx: usize, crack: usize, reps:
     );
 }
 
-/// `just bench [FILTER]`: only the lines whose name contains FILTER (all without one).
+/// `just bench [FILTER]`: only the lines whose name contains FILTER (all without one); a
+/// filter that names no line is refused with the names.
 fn main() {
+    type Line = (&'static str, fn());
+    let lines: [Line; 6] = [
+        ("strip-square-200x152", || step_loop("strip-square-200x152", LatticeKind::Square, 200, 2000, 5)),
+        // The same strip on a grid whose whole state stays in the L2 cache: the step's compute
+        // alone, against the 200-spacing grid's compute and memory traffic.
+        ("strip-square-50x38", || step_loop("strip-square-50x38", LatticeKind::Square, 50, 20000, 5)),
+        ("strip-honeycomb-46", || step_loop("strip-honeycomb-46", LatticeKind::Honeycomb, 46, 20000, 5)),
+        ("big-square-1000x760", || big(40, 3)),
+        ("run-square-a0=2", || runs_per_minute("run-square-a0=2", LatticeKind::Square, 200, 2, 3)),
+        ("run-honeycomb-5cells", || runs_per_minute("run-honeycomb-5cells", LatticeKind::Honeycomb, 46, 5, 5)),
+    ];
     let filter = std::env::args().nth(1).unwrap_or_default();
-    let on = |name: &str| name.contains(filter.as_str());
-    if on("strip-square-200x152") {
-        step_loop("strip-square-200x152", LatticeKind::Square, 200, 2000, 5);
+    let chosen: Vec<&Line> = lines.iter().filter(|(name, _)| name.contains(filter.as_str())).collect();
+    if chosen.is_empty() {
+        let names: Vec<&str> = lines.iter().map(|l| l.0).collect();
+        eprintln!("bench: no line named like \"{filter}\"; the lines are {}", names.join(", "));
+        std::process::exit(2);
     }
-    // The same strip on a grid whose whole state stays in the L2 cache: the step's compute
-    // alone, against the 200-spacing grid's compute and memory traffic.
-    if on("strip-square-50x38") {
-        step_loop("strip-square-50x38", LatticeKind::Square, 50, 20000, 5);
-    }
-    if on("strip-honeycomb-46") {
-        step_loop("strip-honeycomb-46", LatticeKind::Honeycomb, 46, 20000, 5);
-    }
-    if on("big-square-1000x760") {
-        big(40, 3);
-    }
-    if on("run-square-a0=2") {
-        runs_per_minute("run-square-a0=2", LatticeKind::Square, 200, 2, 3);
-    }
-    if on("run-honeycomb-5cells") {
-        runs_per_minute("run-honeycomb-5cells", LatticeKind::Honeycomb, 46, 5, 5);
+    for (_, line) in chosen {
+        line();
     }
 }

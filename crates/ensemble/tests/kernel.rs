@@ -98,7 +98,8 @@ fn issue_12_step_bits_identical_across_kernels_threads_and_fusion() {
     }
 }
 
-/// FNV-1a over the run's bits: state, ledger, then every (step, bond) break.
+/// FNV-1a over the run's bits: state, ledger, then every (step, bond) break. Written out (two
+/// folds) so the recorded value never depends on a hashing crate's version.
 fn fingerprint(r: &Run) -> u64 {
     let words = r.state.iter().chain(&r.ledger).copied().chain(r.breaks.iter().flat_map(|&(s, b)| [s, b as u64]));
     words.fold(0xcbf2_9ce4_8422_2325u64, |h, w| w.to_le_bytes().iter().fold(h, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)))
@@ -106,7 +107,7 @@ fn fingerprint(r: &Run) -> u64 {
 
 /// The bits of the shaken strip's run under the `tiles-1` kernel, recorded with it before the
 /// kernel's later rewrites (which must keep them, or change `KERNEL_VERSION` and this).
-const SCATTER_KERNEL_FINGERPRINT: u64 = 0x576f_0bf5_0023_6a4b;
+const TILES_1_FINGERPRINT: u64 = 0x576f_0bf5_0023_6a4b;
 
 #[test]
 fn issue_12_kernel_rewrites_keep_the_tiles_1_bits() {
@@ -115,5 +116,5 @@ fn issue_12_kernel_rewrites_keep_the_tiles_1_bits() {
     // test compares the kernel's copies with each other, this one with the recorded order, so
     // a rewrite that reorders a sum fails even when all copies agree.
     let r = run(Kernel::Dispatched, &Serial, true);
-    assert_eq!(fingerprint(&r), SCATTER_KERNEL_FINGERPRINT);
+    assert_eq!(fingerprint(&r), TILES_1_FINGERPRINT);
 }
