@@ -7,7 +7,10 @@
 //! - a broken bond is masked (zero stiffness), never moved, so the order is stable;
 //! - each tile works in blocks of [`BLOCK`]: gather the two particles' state, compute every
 //!   bond of the block branch-free (the compiler vectorises it), test for breaks as a rare
-//!   path, scatter the forces (scalar, in slot order);
+//!   path, scatter the forces in slot order. A square row's (right, upper) bond pairs
+//!   ([`crate::tiles::PairRun`]) are gathered and scattered row by row with contiguous loads
+//!   and stores, each particle's additions still in slot order (the same bits); other bonds
+//!   one at a time;
 //! - sums run in [`LANES`] fixed lanes inside a tile, and tiles combine in tile order, so the
 //!   result is the same for any thread count, fused or not;
 //! - the same source is compiled for AVX2 and for the portable baseline and selected at run
@@ -19,7 +22,7 @@ use crate::integrator::{sin_cos_fast, sin_cos_poly};
 use crate::pool::Pool;
 use crate::system::System;
 use multiversion::multiversion;
-use crate::tiles::Tiles;
+use crate::tiles::{PairRun, Tiles};
 use std::sync::Mutex;
 
 /// Bonds or particles per block: the stack arrays of a block stay in L1.
@@ -136,6 +139,8 @@ struct Bonds<'a> {
     bcrit: &'a [f64],
     g_over_e: f64,
     tension_only: bool,
+    pair_start: &'a [u32],
+    pairs: &'a [PairRun],
 }
 
 /// Everything a step reads, split from the system so the particle arrays go through pointers.
@@ -160,6 +165,8 @@ fn step_data(s: &mut System) -> StepData<'_> {
         bcrit: &s.bphi_crit,
         g_over_e: s.g_over_e,
         tension_only: s.break_rule == crate::system::BreakRule::EnergyInTension,
+        pair_start: &s.tiles().pair_start,
+        pairs: &s.tiles().pairs,
     };
     StepData { p, b, tiles: s.tiles() }
 }
@@ -340,21 +347,16 @@ struct BlockIn {
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn bond_block<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, n: usize, dt_s: f64, g: &mut BlockIn, o: &mut BlockOut, lanes: &mut [f64; LANES], out: &mut TileOut) {
-    let (bi, bj) = (&b.bi[k0..k0 + n], &b.bj[k0..k0 + n]);
-    for q in 0..n {
-        let (i, j) = (bi[q] as usize, bj[q] as usize);
-        // SAFETY: every index of this tile was checked below `np` in `bond_task`; nothing
-        // writes these entries during the bond pass.
-        unsafe {
-            g.dux[q] = *p.ux.add(j) - *p.ux.add(i);
-            g.duy[q] = *p.uy.add(j) - *p.uy.add(i);
-            // θ = (φ_i + φ_j)/2 from the half angles kept per particle.
-            let (shi, chi, shj, chj) = (*p.sh.add(i), *p.ch.add(i), *p.sh.add(j), *p.ch.add(j));
-            g.t1[q] = shi * chj + chi * shj;
-            g.t2[q] = chi * chj - shi * shj;
-            g.dphi[q] = *p.phi.add(j) - *p.phi.add(i);
-        }
+    let blk = k0 / BLOCK;
+    let runs = &b.pairs[b.pair_start[blk] as usize..b.pair_start[blk + 1] as usize];
+    let mut q = 0;
+    for r in runs {
+        let at = r.slot as usize - k0;
+        gather(b, p, k0, q..at, g);
+        gather_pairs(p, r, at, g);
+        q = at + 2 * r.nodes as usize;
     }
+    gather(b, p, k0, q..n, g);
     beam_block(b, k0, n, g, o);
     // The lane sums below run over the whole block: a short last block adds zeros, as always.
     o.e[n..].fill(0.0);
@@ -375,17 +377,110 @@ fn bond_block<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, n: usize
             lanes[l] += c[l];
         }
     }
-    for q in 0..n {
-        let (i, j) = (bi[q] as usize, bj[q] as usize);
+    let mut q = 0;
+    for r in runs {
+        let at = r.slot as usize - k0;
+        scatter(b, p, k0, q..at, o);
+        scatter_pairs(p, r, at, o);
+        q = at + 2 * r.nodes as usize;
+    }
+    scatter(b, p, k0, q..n, o);
+}
+
+/// The state of block rows `rows` (slots `k0 + rows`), one bond at a time.
+#[inline(always)]
+fn gather(b: &Bonds, p: Particles, k0: usize, rows: std::ops::Range<usize>, g: &mut BlockIn) {
+    let slots = k0 + rows.start..k0 + rows.end;
+    let (bi, bj) = (&b.bi[slots.clone()], &b.bj[slots]);
+    let (dux, duy, t1, t2, dphi) = (&mut g.dux[rows.clone()], &mut g.duy[rows.clone()], &mut g.t1[rows.clone()], &mut g.t2[rows.clone()], &mut g.dphi[rows]);
+    for (q, (&i, &j)) in bi.iter().zip(bj).enumerate() {
+        let (i, j) = (i as usize, j as usize);
+        // SAFETY: every index of this tile was checked below `np` in `bond_task`; nothing
+        // writes these entries during the bond pass.
+        unsafe {
+            dux[q] = *p.ux.add(j) - *p.ux.add(i);
+            duy[q] = *p.uy.add(j) - *p.uy.add(i);
+            // θ = (φ_i + φ_j)/2 from the half angles kept per particle.
+            let (shi, chi, shj, chj) = (*p.sh.add(i), *p.ch.add(i), *p.sh.add(j), *p.ch.add(j));
+            t1[q] = shi * chj + chi * shj;
+            t2[q] = chi * chj - shi * shj;
+            dphi[q] = *p.phi.add(j) - *p.phi.add(i);
+        }
+    }
+}
+
+/// The state of a regular pair run from block row `at`: the same operations as [`gather`],
+/// from contiguous particles, so the compiler vectorises them.
+#[inline(always)]
+fn gather_pairs(p: Particles, r: &PairRun, at: usize, g: &mut BlockIn) {
+    let (m, a, c) = (r.nodes as usize, r.first as usize, (r.first + r.stride) as usize);
+    // SAFETY: the run matches the slots' particles (validated with the system), whose indices
+    // were checked below `np` in `bond_task`: particles a..=a+m and c..c+m exist, and nothing
+    // writes them during the bond pass.
+    let row = |q: *mut f64| unsafe { (std::slice::from_raw_parts(q.add(a), m + 1), std::slice::from_raw_parts(q.add(c), m)) };
+    let ((ux, uxv), (uy, uyv), (sh, shv), (ch, chv), (ph, phv)) = (row(p.ux), row(p.uy), row(p.sh), row(p.ch), row(p.phi));
+    let rows = at..at + 2 * m;
+    let (dux, duy, t1, t2, dphi) = (&mut g.dux[rows.clone()], &mut g.duy[rows.clone()], &mut g.t1[rows.clone()], &mut g.t2[rows.clone()], &mut g.dphi[rows]);
+    for q in 0..m {
+        let (shi, chi) = (sh[q], ch[q]);
+        dux[2 * q] = ux[q + 1] - ux[q];
+        dux[2 * q + 1] = uxv[q] - ux[q];
+        duy[2 * q] = uy[q + 1] - uy[q];
+        duy[2 * q + 1] = uyv[q] - uy[q];
+        t1[2 * q] = shi * ch[q + 1] + chi * sh[q + 1];
+        t1[2 * q + 1] = shi * chv[q] + chi * shv[q];
+        t2[2 * q] = chi * ch[q + 1] - shi * sh[q + 1];
+        t2[2 * q + 1] = chi * chv[q] - shi * shv[q];
+        dphi[2 * q] = ph[q + 1] - ph[q];
+        dphi[2 * q + 1] = phv[q] - ph[q];
+    }
+}
+
+/// The forces of block rows `rows` into the particles, one bond at a time, in slot order.
+#[inline(always)]
+fn scatter(b: &Bonds, p: Particles, k0: usize, rows: std::ops::Range<usize>, o: &BlockOut) {
+    let slots = k0 + rows.start..k0 + rows.end;
+    let (bi, bj) = (&b.bi[slots.clone()], &b.bj[slots]);
+    let (gx, gy, mi, mj) = (&o.gx[rows.clone()], &o.gy[rows.clone()], &o.mi[rows.clone()], &o.mj[rows]);
+    for (q, (&i, &j)) in bi.iter().zip(bj).enumerate() {
+        let (i, j) = (i as usize, j as usize);
         // SAFETY: indices checked in `bond_task`; tiles running at the same time share no
         // particle, so no other task writes these entries.
         unsafe {
-            *p.fx.add(i) += o.gx[q];
-            *p.fy.add(i) += o.gy[q];
-            *p.fx.add(j) -= o.gx[q];
-            *p.fy.add(j) -= o.gy[q];
-            *p.fphi.add(i) += o.mi[q];
-            *p.fphi.add(j) -= o.mj[q];
+            *p.fx.add(i) += gx[q];
+            *p.fy.add(i) += gy[q];
+            *p.fx.add(j) -= gx[q];
+            *p.fy.add(j) -= gy[q];
+            *p.fphi.add(i) += mi[q];
+            *p.fphi.add(j) -= mj[q];
+        }
+    }
+}
+
+/// The forces of a regular pair run from block row `at`, row by row: particle `a + q` takes
+/// −(right bond q − 1), +(right bond q), +(upper bond q), particle `c + q` −(upper bond q) —
+/// each particle's additions in slot order, the same operations as [`scatter`], with
+/// contiguous loads and stores the compiler vectorises.
+#[inline(always)]
+fn scatter_pairs(p: Particles, r: &PairRun, at: usize, o: &BlockOut) {
+    let (m, a, c) = (r.nodes as usize, r.first as usize, (r.first + r.stride) as usize);
+    let rows = at..at + 2 * m;
+    let (gx, gy, mi, mj) = (&o.gx[rows.clone()], &o.gy[rows.clone()], &o.mi[rows.clone()], &o.mj[rows]);
+    // SAFETY: the run matches the slots' particles (validated with the system), whose indices
+    // were checked below `np` in `bond_task`; a..=a+m and c..c+m are disjoint (stride > m);
+    // tiles running at the same time share no particle, so no other task writes them.
+    let rows_of = |q: *mut f64| unsafe { (std::slice::from_raw_parts_mut(q.add(a), m + 1), std::slice::from_raw_parts_mut(q.add(c), m)) };
+    // Per component: the particle arrays, what the first particle of a bond adds, what the
+    // second subtracts.
+    for ((near, far), mine, theirs) in [(rows_of(p.fx), gx, gx), (rows_of(p.fy), gy, gy), (rows_of(p.fphi), mi, mj)] {
+        // The first particle: no right bond before it in the run.
+        near[0] = (near[0] + mine[0]) + mine[1];
+        for q in 1..m {
+            near[q] = ((near[q] - theirs[2 * q - 2]) + mine[2 * q]) + mine[2 * q + 1];
+        }
+        near[m] -= theirs[2 * m - 2];
+        for q in 0..m {
+            far[q] -= theirs[2 * q + 1];
         }
     }
 }

@@ -15,8 +15,10 @@
 //! particle, so a step sweeps the particle arrays once per class, which held it to 5.8·10⁷
 //! bond-steps/s (cache bandwidth); ordering each tile's bonds by colour, so that consecutive
 //! bonds never add into the same particle, changed nothing (8.6 against 8.8·10⁷). The scatter
-//! stays scalar and in slot order (AVX2 has no scatter; AVX-512's gathers measured slower than
-//! AVX2 here), so SIMD lanes need no colouring either.
+//! stays in slot order (AVX2 has no scatter; AVX-512's gathers measured slower than AVX2
+//! here), so SIMD lanes need no colouring either. The tiling also records the pair runs of
+//! each block (a square row's right and upper bonds), which the step gathers and scatters
+//! row by row with contiguous loads and stores.
 
 /// Target bonds per tile: a tile's bonds and particles (~0.4 MB) stay in the L2 cache (measured on
 /// the 200 × 152 strip: 512 → 8.1, 1024 → 8.6, 2048 → 9.0, 4096 → 9.2·10⁷ bond-steps/s).
@@ -36,6 +38,64 @@ pub struct Tiles {
     pub run_start: Vec<usize>,
     /// Particle ranges (start, end).
     pub runs: Vec<(u32, u32)>,
+    /// Runs of bond pairs with a regular layout, block by block (blocks of
+    /// [`crate::kernel::BLOCK`] slots from slot 0): `pairs[pair_start[b]..pair_start[b+1]]` of
+    /// block b. The step gathers and scatters them with contiguous loads and stores.
+    pub pair_start: Vec<u32>,
+    /// See [`Tiles::pair_start`].
+    pub pairs: Vec<PairRun>,
+}
+
+/// `nodes` consecutive pairs of slots from `slot`: pair q joins particle `first + q` to
+/// `first + q + 1` (its first slot) and to `first + q + stride` (its second), as a square
+/// grid's right and upper bonds of one row do. `stride > nodes`, so the far particles of the
+/// second bonds are none of `first..=first + nodes`: each particle's additions from the run
+/// come in slot order whether the step adds them bond by bond or row by row.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PairRun {
+    /// First slot of the run.
+    pub slot: u32,
+    /// Pairs in the run.
+    pub nodes: u32,
+    /// Particle of the first pair.
+    pub first: u32,
+    /// Index offset of the second bond's far particle.
+    pub stride: u32,
+}
+
+/// Fewer pairs than this are gathered and scattered one bond at a time.
+const MIN_PAIR_RUN: u32 = 4;
+
+/// The regular pair runs of slots with particles `si`–`sj` (slot order), block by block.
+fn pair_runs(si: &[u32], sj: &[u32]) -> (Vec<u32>, Vec<PairRun>) {
+    let block = crate::kernel::BLOCK;
+    let nb = si.len();
+    let mut pair_start = vec![0u32];
+    let mut pairs = Vec::new();
+    for b0 in (0..nb).step_by(block) {
+        let b1 = (b0 + block).min(nb);
+        let is_pair = |s: usize| s + 1 < b1 && si[s] == si[s + 1] && sj[s] == si[s] + 1 && sj[s + 1] > si[s] + 1;
+        let mut s = b0;
+        while s < b1 {
+            if !is_pair(s) {
+                s += 1;
+                continue;
+            }
+            let (first, stride) = (si[s], sj[s + 1] - si[s]);
+            let mut m = 1;
+            while m + 1 < stride && is_pair(s + 2 * m as usize) && si[s + 2 * m as usize] == first + m && sj[s + 2 * m as usize + 1] == first + m + stride {
+                m += 1;
+            }
+            if m >= MIN_PAIR_RUN {
+                pairs.push(PairRun { slot: s as u32, nodes: m, first, stride });
+                s += 2 * m as usize;
+            } else {
+                s += 1;
+            }
+        }
+        pair_start.push(pairs.len() as u32);
+    }
+    (pair_start, pairs)
 }
 
 impl Tiles {
@@ -142,12 +202,14 @@ fn build(np: usize, bi: &[u32], bj: &[u32], sorted: Vec<u32>, size: usize) -> Ti
         runs.extend(r);
         run_start.push(runs.len());
     }
-    Tiles { order, bond_start, sequence, run_start, runs }
+    let (si, sj): (Vec<u32>, Vec<u32>) = order.iter().map(|&k| (bi[k as usize], bj[k as usize])).unzip();
+    let (pair_start, pairs) = pair_runs(&si, &sj);
+    Tiles { order, bond_start, sequence, run_start, runs, pair_start, pairs }
 }
 
 /// True when `t` is a valid tiling of these bonds: every bond once, tiles of one parity
 /// sharing no particle, every particle owned once, by a tile that comes at or after every tile
-/// touching it in the sequence.
+/// touching it in the sequence, and the pair runs those of the slots.
 pub fn is_valid(np: usize, bi: &[u32], bj: &[u32], t: &Tiles) -> bool {
     let mut count = vec![0u32; bi.len()];
     for &k in &t.order {
@@ -184,5 +246,6 @@ pub fn is_valid(np: usize, bi: &[u32], bj: &[u32], t: &Tiles) -> bool {
             }
         }
     }
-    owned.iter().all(|&o| o != usize::MAX)
+    let (si, sj): (Vec<u32>, Vec<u32>) = t.order.iter().map(|&k| (bi[k as usize], bj[k as usize])).unzip();
+    owned.iter().all(|&o| o != usize::MAX) && (t.pair_start.clone(), t.pairs.clone()) == pair_runs(&si, &sj)
 }
