@@ -105,6 +105,9 @@ impl Particles {
         for a in [&s.uy, &s.phi, &s.vx, &s.vy, &s.vphi, &s.sh, &s.ch, &s.fx, &s.fy, &s.fphi, &s.mass, &s.inertia, &s.inv_m, &s.inv_j] {
             assert_eq!(a.len(), np, "particle arrays of unequal length");
         }
+        // The tiling was validated for this many particles (every bond's particle index below
+        // it), which is what lets the step read and write them unchecked.
+        assert_eq!(np, s.particles_built(), "particle arrays resized after the system was built");
         Particles {
             np,
             ux: s.ux.as_mut_ptr(),
@@ -308,9 +311,6 @@ fn bond_task_fast<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, k1: 
 
 #[inline(always)]
 fn bond_task<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, k1: usize, dt_s: f64, out: &mut TileOut) {
-    // One bounds check per tile for every particle index below: the gathers run unchecked.
-    let top = b.bi[k0..k1].iter().chain(&b.bj[k0..k1]).fold(0u32, |m, &q| m.max(q));
-    assert!(k0 == k1 || (top as usize) < p.np, "bond particle index out of range");
     let mut lanes = [0.0f64; LANES];
     let mut k = k0;
     out.broken_energy_j = 0.0;
@@ -395,7 +395,8 @@ fn gather(b: &Bonds, p: Particles, k0: usize, rows: std::ops::Range<usize>, g: &
     let (dux, duy, t1, t2, dphi) = (&mut g.dux[rows.clone()], &mut g.duy[rows.clone()], &mut g.t1[rows.clone()], &mut g.t2[rows.clone()], &mut g.dphi[rows]);
     for (q, (&i, &j)) in bi.iter().zip(bj).enumerate() {
         let (i, j) = (i as usize, j as usize);
-        // SAFETY: every index of this tile was checked below `np` in `bond_task`; nothing
+        // SAFETY: every bond's particle index is below `np` (validated with the system's
+        // tiling, the arrays' length checked in `Particles::of`); nothing
         // writes these entries during the bond pass.
         unsafe {
             dux[q] = *p.ux.add(j) - *p.ux.add(i);
@@ -415,7 +416,7 @@ fn gather(b: &Bonds, p: Particles, k0: usize, rows: std::ops::Range<usize>, g: &
 fn gather_pairs(p: Particles, r: &PairRun, at: usize, g: &mut BlockIn) {
     let (m, a, c) = (r.nodes as usize, r.first as usize, (r.first + r.stride) as usize);
     // SAFETY: the run matches the slots' particles (validated with the system), whose indices
-    // were checked below `np` in `bond_task`: particles a..=a+m and c..c+m exist, and nothing
+    // are below `np` (validated with the system, see `Particles::of`): particles a..=a+m and c..c+m exist, and nothing
     // writes them during the bond pass.
     let row = |q: *mut f64| unsafe { (std::slice::from_raw_parts(q.add(a), m + 1), std::slice::from_raw_parts(q.add(c), m)) };
     let ((ux, uxv), (uy, uyv), (sh, shv), (ch, chv), (ph, phv)) = (row(p.ux), row(p.uy), row(p.sh), row(p.ch), row(p.phi));
@@ -444,7 +445,7 @@ fn scatter(b: &Bonds, p: Particles, k0: usize, rows: std::ops::Range<usize>, o: 
     let (gx, gy, mi, mj) = (&o.gx[rows.clone()], &o.gy[rows.clone()], &o.mi[rows.clone()], &o.mj[rows]);
     for (q, (&i, &j)) in bi.iter().zip(bj).enumerate() {
         let (i, j) = (i as usize, j as usize);
-        // SAFETY: indices checked in `bond_task`; tiles running at the same time share no
+        // SAFETY: indices below `np` (see `gather`); tiles running at the same time share no
         // particle, so no other task writes these entries.
         unsafe {
             *p.fx.add(i) += gx[q];
@@ -467,7 +468,7 @@ fn scatter_pairs(p: Particles, r: &PairRun, at: usize, o: &BlockOut) {
     let rows = at..at + 2 * m;
     let (gx, gy, mi, mj) = (&o.gx[rows.clone()], &o.gy[rows.clone()], &o.mi[rows.clone()], &o.mj[rows]);
     // SAFETY: the run matches the slots' particles (validated with the system), whose indices
-    // were checked below `np` in `bond_task`; a..=a+m and c..c+m are disjoint (stride > m);
+    // are below `np` (validated with the system, see `Particles::of`); a..=a+m and c..c+m are disjoint (stride > m);
     // tiles running at the same time share no particle, so no other task writes them.
     let rows_of = |q: *mut f64| unsafe { (std::slice::from_raw_parts_mut(q.add(a), m + 1), std::slice::from_raw_parts_mut(q.add(c), m)) };
     // Per component: the particle arrays, what the first particle of a bond adds, what the
@@ -532,7 +533,7 @@ fn stretched(b: &Bonds, k: usize, g: &BlockIn, q: usize) -> bool {
 fn broken_bond(b: &Bonds, p: Particles, k: usize, dt_s: f64, o: &mut BlockOut, q: usize, out: &mut TileOut) {
     let (i, j) = (b.bi[k] as usize, b.bj[k] as usize);
     let (gxg, gyg) = (o.gx[q], o.gy[q]);
-    // SAFETY: indices checked in `bond_task`; velocities are not written in the bond pass.
+    // SAFETY: indices below `np` (see `gather`); velocities are not written in the bond pass.
     let (vxi, vyi, vpi, vxj, vyj, vpj) = unsafe { (*p.vx.add(i), *p.vy.add(i), *p.vphi.add(i), *p.vx.add(j), *p.vy.add(j), *p.vphi.add(j)) };
     let half_work = 0.5 * dt_s * (vxi * gxg + vyi * gyg + vpi * o.mi[q] - vxj * gxg - vyj * gyg - vpj * o.mj[q]);
     out.broken_energy_j += o.e[q] + half_work;

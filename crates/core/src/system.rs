@@ -53,6 +53,9 @@ pub struct System {
     bj: Vec<u32>,
     /// The tiling of slots and particles (private, with `bi`/`bj`: the kernel relies on it).
     tiles: Tiles,
+    /// Particles the tiling was validated for (the particle arrays are public and could be
+    /// resized; the step checks they were not).
+    np_built: usize,
     /// True while the bond in this slot is intact.
     intact: Vec<bool>,
     /// Number of intact bonds.
@@ -124,6 +127,7 @@ impl System {
             bi: order.iter().map(|&k| lattice.bi[k as usize]).collect(),
             bj: order.iter().map(|&k| lattice.bj[k as usize]).collect(),
             tiles,
+            np_built: n,
             intact: vec![true; nb],
             n_intact: nb,
             bl: Vec::with_capacity(nb),
@@ -197,6 +201,11 @@ impl System {
     /// Second particle of every slot.
     pub fn bond_j(&self) -> &[u32] {
         &self.bj
+    }
+
+    /// Particles the system was built with (and its tiling validated for).
+    pub fn particles_built(&self) -> usize {
+        self.np_built
     }
 
     /// The tiling the step runs in.

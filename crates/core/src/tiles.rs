@@ -207,10 +207,14 @@ fn build(np: usize, bi: &[u32], bj: &[u32], sorted: Vec<u32>, size: usize) -> Ti
     Tiles { order, bond_start, sequence, run_start, runs, pair_start, pairs }
 }
 
-/// True when `t` is a valid tiling of these bonds: every bond once, tiles of one parity
+/// True when `t` is a valid tiling of these bonds of `np` particles: every particle index
+/// below `np`, every bond once, tiles of one parity
 /// sharing no particle, every particle owned once, by a tile that comes at or after every tile
 /// touching it in the sequence, and the pair runs those of the slots.
 pub fn is_valid(np: usize, bi: &[u32], bj: &[u32], t: &Tiles) -> bool {
+    if bi.len() != bj.len() || bi.iter().chain(bj).any(|&p| p as usize >= np) {
+        return false;
+    }
     let mut count = vec![0u32; bi.len()];
     for &k in &t.order {
         count[k as usize] += 1;
