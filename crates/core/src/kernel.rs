@@ -415,9 +415,9 @@ fn gather(b: &Bonds, p: Particles, k0: usize, rows: std::ops::Range<usize>, g: &
 #[inline(always)]
 fn gather_pairs(p: Particles, r: &PairRun, at: usize, g: &mut BlockIn) {
     let (m, a, c) = (r.nodes as usize, r.first as usize, (r.first + r.stride) as usize);
-    // SAFETY: the run matches the slots' particles (validated with the system), whose indices
-    // are below `np` (validated with the system, see `Particles::of`): particles a..=a+m and c..c+m exist, and nothing
-    // writes them during the bond pass.
+    // SAFETY: the run matches the slots' particles and their indices are below `np` (both
+    // validated with the system, see `Particles::of`): particles a..=a+m and c..c+m exist,
+    // and nothing writes them during the bond pass.
     let row = |q: *mut f64| unsafe { (std::slice::from_raw_parts(q.add(a), m + 1), std::slice::from_raw_parts(q.add(c), m)) };
     let ((ux, uxv), (uy, uyv), (sh, shv), (ch, chv), (ph, phv)) = (row(p.ux), row(p.uy), row(p.sh), row(p.ch), row(p.phi));
     let rows = at..at + 2 * m;
@@ -467,9 +467,10 @@ fn scatter_pairs(p: Particles, r: &PairRun, at: usize, o: &BlockOut) {
     let (m, a, c) = (r.nodes as usize, r.first as usize, (r.first + r.stride) as usize);
     let rows = at..at + 2 * m;
     let (gx, gy, mi, mj) = (&o.gx[rows.clone()], &o.gy[rows.clone()], &o.mi[rows.clone()], &o.mj[rows]);
-    // SAFETY: the run matches the slots' particles (validated with the system), whose indices
-    // are below `np` (validated with the system, see `Particles::of`); a..=a+m and c..c+m are disjoint (stride > m);
-    // tiles running at the same time share no particle, so no other task writes them.
+    // SAFETY: the run matches the slots' particles and their indices are below `np` (both
+    // validated with the system, see `Particles::of`); a..=a+m and c..c+m are disjoint
+    // (stride > m); tiles running at the same time share no particle, so no other task
+    // writes them.
     let rows_of = |q: *mut f64| unsafe { (std::slice::from_raw_parts_mut(q.add(a), m + 1), std::slice::from_raw_parts_mut(q.add(c), m)) };
     // Per component: the particle arrays, what the first particle of a bond adds, what the
     // second subtracts.
