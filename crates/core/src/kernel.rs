@@ -23,7 +23,10 @@ use crate::pool::Pool;
 use crate::system::System;
 use multiversion::multiversion;
 use crate::tiles::{PairRun, Tiles};
+use rows::{RunBonds, RunOut};
 use std::sync::Mutex;
+
+mod rows;
 
 /// Bonds or particles per block: the stack arrays of a block stay in L1.
 pub const BLOCK: usize = 64;
@@ -59,6 +62,8 @@ pub struct Scratch {
     tiles: Vec<Mutex<TileOut>>,
     /// True when the force arrays are known to be zero (a fused step consumed them).
     forces_clear: bool,
+    /// The pair runs' bond parameters in run order, copied at the first step.
+    run_bonds: Option<RunBonds>,
 }
 
 impl Scratch {
@@ -67,6 +72,21 @@ impl Scratch {
             self.tiles.push(Mutex::default());
         }
         &self.tiles[..n]
+    }
+
+    /// The run-order copy of `s`'s pair-run bonds, made on first use: a scratch serves one run
+    /// of the time loop, whose only change to the bond arrays is [`Scratch::broke`].
+    fn run_bonds(&mut self, s: &System) {
+        if !self.run_bonds.as_ref().is_some_and(|r| r.fits(s.slots())) {
+            self.run_bonds = Some(RunBonds::of(s));
+        }
+    }
+
+    /// The bond in `slot` broke ([`System::break_bond`]): keeps the copy equal to the system.
+    pub fn broke(&mut self, slot: usize) {
+        if let Some(r) = &mut self.run_bonds {
+            r.broke(slot);
+        }
     }
 }
 
@@ -189,15 +209,17 @@ pub fn forces<const FRACTURE: bool>(
     broken.clear();
     zero_forces(s);
     scratch.forces_clear = false;
+    scratch.run_bonds(s);
     let d = step_data(s);
     let nt = d.tiles.len();
-    let outs = scratch.ensure(nt);
+    scratch.ensure(nt);
+    let (outs, rb) = (&scratch.tiles[..nt], scratch.run_bonds.as_ref().expect("made above"));
     for parity in 0..2 {
         pool.run(nt.div_ceil(2), &|h| {
             let t = 2 * h + parity;
             if t < nt {
                 let mut o = lock(&outs[t]);
-                bond_tile::<FRACTURE>(&d, t, dt_s, kernel, &mut o);
+                bond_tile::<FRACTURE>(&d, rb, t, dt_s, kernel, &mut o);
             }
         });
     }
@@ -254,13 +276,15 @@ pub fn step_fused<const FRACTURE: bool, const DAMPING: bool>(
     if !scratch.forces_clear {
         zero_forces(s);
     }
+    scratch.run_bonds(s);
     let d = step_data(s);
     let nt = d.tiles.len();
-    let outs = scratch.ensure(nt);
+    scratch.ensure(nt);
+    let (outs, rb) = (&scratch.tiles[..nt], scratch.run_bonds.as_ref().expect("made above"));
     let mut sums = [0.0; 4];
     for &t in &d.tiles.sequence {
         let mut o = lock(&outs[t]);
-        bond_tile::<FRACTURE>(&d, t, dt_s, kernel, &mut o);
+        bond_tile::<FRACTURE>(&d, rb, t, dt_s, kernel, &mut o);
         particle_tile::<DAMPING, true>(&d, t, dt_s, lambda, kernel, &mut o);
     }
     // Summed in the same order as `forces` and `integrate` sum them.
@@ -285,12 +309,12 @@ fn zero_forces(s: &mut System) {
     s.fphi.fill(0.0);
 }
 
-fn bond_tile<const FRACTURE: bool>(d: &StepData, t: usize, dt_s: f64, kernel: Kernel, out: &mut TileOut) {
+fn bond_tile<const FRACTURE: bool>(d: &StepData, rb: &RunBonds, t: usize, dt_s: f64, kernel: Kernel, out: &mut TileOut) {
     let (k0, k1) = (d.tiles.bond_start[t], d.tiles.bond_start[t + 1]);
     out.broken.clear();
     match kernel {
-        Kernel::Dispatched => bond_task_fast::<FRACTURE>(&d.b, d.p, k0, k1, dt_s, out),
-        Kernel::Portable => bond_task::<FRACTURE>(&d.b, d.p, k0, k1, dt_s, out),
+        Kernel::Dispatched => bond_task_fast::<FRACTURE>(&d.b, rb, d.p, k0, k1, dt_s, out),
+        Kernel::Portable => bond_task::<FRACTURE>(&d.b, rb, d.p, k0, k1, dt_s, out),
     }
 }
 
@@ -305,12 +329,12 @@ fn particle_tile<const DAMPING: bool, const CONSUME: bool>(d: &StepData, t: usiz
 }
 
 #[multiversion(targets("x86_64+avx2+avx+fma"))]
-fn bond_task_fast<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, k1: usize, dt_s: f64, out: &mut TileOut) {
-    bond_task::<FRACTURE>(b, p, k0, k1, dt_s, out)
+fn bond_task_fast<const FRACTURE: bool>(b: &Bonds, rb: &RunBonds, p: Particles, k0: usize, k1: usize, dt_s: f64, out: &mut TileOut) {
+    bond_task::<FRACTURE>(b, rb, p, k0, k1, dt_s, out)
 }
 
 #[inline(always)]
-fn bond_task<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, k1: usize, dt_s: f64, out: &mut TileOut) {
+fn bond_task<const FRACTURE: bool>(b: &Bonds, rb: &RunBonds, p: Particles, k0: usize, k1: usize, dt_s: f64, out: &mut TileOut) {
     let mut lanes = [0.0f64; LANES];
     let mut k = k0;
     out.broken_energy_j = 0.0;
@@ -318,9 +342,10 @@ fn bond_task<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, k1: usize
     // square strip's step and 17 % of the honeycomb's.
     let mut g = BlockIn { dux: [0.0; BLOCK], duy: [0.0; BLOCK], t1: [0.0; BLOCK], t2: [0.0; BLOCK], dphi: [0.0; BLOCK] };
     let mut o = BlockOut { gx: [0.0; BLOCK], gy: [0.0; BLOCK], mi: [0.0; BLOCK], mj: [0.0; BLOCK], e: [0.0; BLOCK] };
+    let mut ro = RunOut::new();
     while k < k1 {
         let n = (k1 - k).min(BLOCK);
-        bond_block::<FRACTURE>(b, p, k, n, dt_s, &mut g, &mut o, &mut lanes, out);
+        bond_block::<FRACTURE>(b, rb, p, k, n, dt_s, (&mut g, &mut o, &mut ro), &mut lanes, out);
         k += n;
     }
     out.energy_j = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
@@ -346,45 +371,52 @@ struct BlockIn {
 
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn bond_block<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, n: usize, dt_s: f64, g: &mut BlockIn, o: &mut BlockOut, lanes: &mut [f64; LANES], out: &mut TileOut) {
+fn bond_block<const FRACTURE: bool>(b: &Bonds, rb: &RunBonds, p: Particles, k0: usize, n: usize, dt_s: f64, (g, o, ro): (&mut BlockIn, &mut BlockOut, &mut RunOut), lanes: &mut [f64; LANES], out: &mut TileOut) {
     let blk = k0 / BLOCK;
-    let runs = &b.pairs[b.pair_start[blk] as usize..b.pair_start[blk + 1] as usize];
+    let first_run = b.pair_start[blk] as usize;
+    let runs = &b.pairs[first_run..b.pair_start[blk + 1] as usize];
+    // Rows in slot order, a stretch of single bonds, then a pair run, …: breaks are booked and
+    // forces added in slot order.
     let mut q = 0;
-    for r in runs {
+    for (ri, r) in runs.iter().enumerate() {
         let at = r.slot as usize - k0;
-        gather(b, p, k0, q..at, g);
-        gather_pairs(p, r, at, g);
+        singles::<FRACTURE>(b, p, k0, q..at, dt_s, g, o, out);
+        rows::run::<FRACTURE>(b, rb, p, first_run + ri, r, at, dt_s, ro, &mut o.e, out);
         q = at + 2 * r.nodes as usize;
     }
-    gather(b, p, k0, q..n, g);
-    beam_block(b, k0, n, g, o);
+    singles::<FRACTURE>(b, p, k0, q..n, dt_s, g, o, out);
     // The lane sums below run over the whole block: a short last block adds zeros, as always.
     o.e[n..].fill(0.0);
-    if FRACTURE {
-        // A branch-free test of the whole block first: breaks are rare.
-        let crit = &b.bcrit[k0..k0 + n];
-        let any = (0..n).fold(false, |a, q| a | (o.e[q] >= crit[q]));
-        if any {
-            for q in 0..n {
-                if o.e[q] >= crit[q] && (!b.tension_only || stretched(b, k0 + q, g, q)) {
-                    broken_bond(b, p, k0 + q, dt_s, o, q, out);
-                }
-            }
-        }
-    }
     for c in o.e.chunks_exact(LANES) {
         for l in 0..LANES {
             lanes[l] += c[l];
         }
     }
-    let mut q = 0;
-    for r in runs {
-        let at = r.slot as usize - k0;
-        scatter(b, p, k0, q..at, o);
-        scatter_pairs(p, r, at, o);
-        q = at + 2 * r.nodes as usize;
+}
+
+/// Block rows `rows` bond by bond: gather, beams, breaks, scatter.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn singles<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, rows: std::ops::Range<usize>, dt_s: f64, g: &mut BlockIn, o: &mut BlockOut, out: &mut TileOut) {
+    if rows.is_empty() {
+        return;
     }
-    scatter(b, p, k0, q..n, o);
+    gather(b, p, k0, rows.clone(), g);
+    beam_block(b, k0, rows.clone(), g, o);
+    if FRACTURE {
+        // A branch-free test first: breaks are rare.
+        let crit = &b.bcrit[k0 + rows.start..k0 + rows.end];
+        let e = &o.e[rows.clone()];
+        let any = e.iter().zip(crit).fold(false, |a, (e, c)| a | (e >= c));
+        if any {
+            for q in rows.clone() {
+                if o.e[q] >= b.bcrit[k0 + q] && (!b.tension_only || stretched(b, k0 + q, g, q)) {
+                    broken_bond(b, p, k0 + q, dt_s, o, q, out);
+                }
+            }
+        }
+    }
+    scatter(b, p, k0, rows, o);
 }
 
 /// The state of block rows `rows` (slots `k0 + rows`), one bond at a time.
@@ -410,33 +442,6 @@ fn gather(b: &Bonds, p: Particles, k0: usize, rows: std::ops::Range<usize>, g: &
     }
 }
 
-/// The state of a regular pair run from block row `at`: the same operations as [`gather`],
-/// from contiguous particles, so the compiler vectorises them.
-#[inline(always)]
-fn gather_pairs(p: Particles, r: &PairRun, at: usize, g: &mut BlockIn) {
-    let (m, a, c) = (r.nodes as usize, r.first as usize, (r.first + r.stride) as usize);
-    // SAFETY: the run matches the slots' particles and their indices are below `np` (both
-    // validated with the system, see `Particles::of`): particles a..=a+m and c..c+m exist,
-    // and nothing writes them during the bond pass.
-    let row = |q: *mut f64| unsafe { (std::slice::from_raw_parts(q.add(a), m + 1), std::slice::from_raw_parts(q.add(c), m)) };
-    let ((ux, uxv), (uy, uyv), (sh, shv), (ch, chv), (ph, phv)) = (row(p.ux), row(p.uy), row(p.sh), row(p.ch), row(p.phi));
-    let rows = at..at + 2 * m;
-    let (dux, duy, t1, t2, dphi) = (&mut g.dux[rows.clone()], &mut g.duy[rows.clone()], &mut g.t1[rows.clone()], &mut g.t2[rows.clone()], &mut g.dphi[rows]);
-    for q in 0..m {
-        let (shi, chi) = (sh[q], ch[q]);
-        dux[2 * q] = ux[q + 1] - ux[q];
-        dux[2 * q + 1] = uxv[q] - ux[q];
-        duy[2 * q] = uy[q + 1] - uy[q];
-        duy[2 * q + 1] = uyv[q] - uy[q];
-        t1[2 * q] = shi * ch[q + 1] + chi * sh[q + 1];
-        t1[2 * q + 1] = shi * chv[q] + chi * shv[q];
-        t2[2 * q] = chi * ch[q + 1] - shi * sh[q + 1];
-        t2[2 * q + 1] = chi * chv[q] - shi * shv[q];
-        dphi[2 * q] = ph[q + 1] - ph[q];
-        dphi[2 * q + 1] = phv[q] - ph[q];
-    }
-}
-
 /// The forces of block rows `rows` into the particles, one bond at a time, in slot order.
 #[inline(always)]
 fn scatter(b: &Bonds, p: Particles, k0: usize, rows: std::ops::Range<usize>, o: &BlockOut) {
@@ -458,72 +463,67 @@ fn scatter(b: &Bonds, p: Particles, k0: usize, rows: std::ops::Range<usize>, o: 
     }
 }
 
-/// The forces of a regular pair run from block row `at`, row by row: particle `a + q` takes
-/// −(right bond q − 1), +(right bond q), +(upper bond q), particle `c + q` −(upper bond q) —
-/// each particle's additions in slot order, the same operations as [`scatter`], with
-/// contiguous loads and stores the compiler vectorises.
-#[inline(always)]
-fn scatter_pairs(p: Particles, r: &PairRun, at: usize, o: &BlockOut) {
-    let (m, a, c) = (r.nodes as usize, r.first as usize, (r.first + r.stride) as usize);
-    let rows = at..at + 2 * m;
-    let (gx, gy, mi, mj) = (&o.gx[rows.clone()], &o.gy[rows.clone()], &o.mi[rows.clone()], &o.mj[rows]);
-    // SAFETY: the run matches the slots' particles and their indices are below `np` (both
-    // validated with the system, see `Particles::of`); a..=a+m and c..c+m are disjoint
-    // (stride > m); tiles running at the same time share no particle, so no other task
-    // writes them.
-    let rows_of = |q: *mut f64| unsafe { (std::slice::from_raw_parts_mut(q.add(a), m + 1), std::slice::from_raw_parts_mut(q.add(c), m)) };
-    // Per component: the particle arrays, what the first particle of a bond adds, what the
-    // second subtracts.
-    for ((near, far), mine, theirs) in [(rows_of(p.fx), gx, gx), (rows_of(p.fy), gy, gy), (rows_of(p.fphi), mi, mj)] {
-        // The first particle: no right bond before it in the run.
-        near[0] = (near[0] + mine[0]) + mine[1];
-        for q in 1..m {
-            near[q] = ((near[q] - theirs[2 * q - 2]) + mine[2 * q]) + mine[2 * q + 1];
-        }
-        near[m] -= theirs[2 * m - 2];
-        for q in 0..m {
-            far[q] -= theirs[2 * q + 1];
-        }
-    }
+/// One beam of paper eq. (1): a bond's energy, force (on its first particle, lattice frame)
+/// and end moments.
+struct Beam {
+    e: f64,
+    gx: f64,
+    gy: f64,
+    mi: f64,
+    mj: f64,
 }
 
-/// The beam of paper eq. (1) for every bond of a block: contiguous, branch-free, vectorised.
+/// The beam of a bond with relative displacement (`dux`, `duy`), mean rotation θ given by
+/// (`t1`, `t2`) = (sin θ, cos θ), relative rotation `dphi`, length `bl` (1/`il`), direction
+/// (`c`, `sn`) and stiffnesses `ea`, `ei`. The one place its operations are written, so every
+/// path does them in this order.
 #[inline(always)]
-fn beam_block(b: &Bonds, k0: usize, n: usize, g: &BlockIn, o: &mut BlockOut) {
-    let r = k0..k0 + n;
+#[allow(clippy::too_many_arguments)]
+fn beam(dux: f64, duy: f64, t1: f64, t2: f64, dphi: f64, bl: f64, il: f64, c: f64, sn: f64, ea: f64, ei: f64, g_over_e: f64) -> Beam {
+    let chi = (dux * c + duy * sn) * il;
+    let eta = (duy * c - dux * sn) * il;
+    let a = 1.0 + chi;
+    let eps = a * t2 + eta * t1 - 1.0;
+    let zeta = eta * t2 - a * t1;
+    let kappa = dphi * il;
+    let nn = ea * eps;
+    let qq = g_over_e * ea * zeta;
+    let m = ei * kappa;
+    let e = 0.5 * bl * (nn * eps + qq * zeta + m * kappa);
+    let gx = nn * t2 - qq * t1;
+    let gy = nn * t1 + qq * t2;
+    let mt = 0.5 * bl * (nn * zeta - qq * (1.0 + eps));
+    Beam { e, gx: gx * c - gy * sn, gy: gx * sn + gy * c, mi: m - mt, mj: m + mt }
+}
+
+/// The beams of block rows `rows`: contiguous, branch-free, vectorised.
+#[inline(always)]
+fn beam_block(b: &Bonds, k0: usize, rows: std::ops::Range<usize>, g: &BlockIn, o: &mut BlockOut) {
+    let r = k0 + rows.start..k0 + rows.end;
     let (bl, il, bc, bs, bea, bei) = (&b.bl[r.clone()], &b.bil[r.clone()], &b.bc[r.clone()], &b.bs[r.clone()], &b.bea[r.clone()], &b.bei[r]);
     let g_over_e = b.g_over_e;
-    for q in 0..n {
-        let (c, sn, il) = (bc[q], bs[q], il[q]);
-        let (dux, duy) = (g.dux[q], g.duy[q]);
-        let chi = (dux * c + duy * sn) * il;
-        let eta = (duy * c - dux * sn) * il;
-        let (t1, t2) = (g.t1[q], g.t2[q]);
-        let a = 1.0 + chi;
-        let eps = a * t2 + eta * t1 - 1.0;
-        let zeta = eta * t2 - a * t1;
-        let kappa = g.dphi[q] * il;
-        let nn = bea[q] * eps;
-        let qq = g_over_e * bea[q] * zeta;
-        let m = bei[q] * kappa;
-        o.e[q] = 0.5 * bl[q] * (nn * eps + qq * zeta + m * kappa);
-        let gx = nn * t2 - qq * t1;
-        let gy = nn * t1 + qq * t2;
-        o.gx[q] = gx * c - gy * sn;
-        o.gy[q] = gx * sn + gy * c;
-        let mt = 0.5 * bl[q] * (nn * zeta - qq * (1.0 + eps));
-        o.mi[q] = m - mt;
-        o.mj[q] = m + mt;
+    for (q, row) in rows.enumerate() {
+        let x = beam(g.dux[row], g.duy[row], g.t1[row], g.t2[row], g.dphi[row], bl[q], il[q], bc[q], bs[q], bea[q], bei[q], g_over_e);
+        o.e[row] = x.e;
+        o.gx[row] = x.gx;
+        o.gy[row] = x.gy;
+        o.mi[row] = x.mi;
+        o.mj[row] = x.mj;
     }
 }
 
 /// The axial strain ε of the bond in slot `k` (row `q` of the block) is positive: the same
 /// operations as [`beam_block`]'s, for the rare bond at its break energy.
 fn stretched(b: &Bonds, k: usize, g: &BlockIn, q: usize) -> bool {
-    let (c, sn, il) = (b.bc[k], b.bs[k], b.bil[k]);
-    let chi = (g.dux[q] * c + g.duy[q] * sn) * il;
-    let eta = (g.duy[q] * c - g.dux[q] * sn) * il;
-    (1.0 + chi) * g.t2[q] + eta * g.t1[q] - 1.0 > 0.0
+    stretched_state(g.dux[q], g.duy[q], g.t1[q], g.t2[q], b.bc[k], b.bs[k], b.bil[k])
+}
+
+/// ε > 0 for a bond's state and frame: [`beam`]'s operations up to ε.
+#[inline(always)]
+fn stretched_state(dux: f64, duy: f64, t1: f64, t2: f64, c: f64, sn: f64, il: f64) -> bool {
+    let chi = (dux * c + duy * sn) * il;
+    let eta = (duy * c - dux * sn) * il;
+    (1.0 + chi) * t2 + eta * t1 - 1.0 > 0.0
 }
 
 /// The rare path: the bond in slot `k` (row `q` of the block) reached its break energy. It
@@ -533,17 +533,25 @@ fn stretched(b: &Bonds, k: usize, g: &BlockIn, q: usize) -> bool {
 #[inline(never)]
 fn broken_bond(b: &Bonds, p: Particles, k: usize, dt_s: f64, o: &mut BlockOut, q: usize, out: &mut TileOut) {
     let (i, j) = (b.bi[k] as usize, b.bj[k] as usize);
-    let (gxg, gyg) = (o.gx[q], o.gy[q]);
-    // SAFETY: indices below `np` (see `gather`); velocities are not written in the bond pass.
-    let (vxi, vyi, vpi, vxj, vyj, vpj) = unsafe { (*p.vx.add(i), *p.vy.add(i), *p.vphi.add(i), *p.vx.add(j), *p.vy.add(j), *p.vphi.add(j)) };
-    let half_work = 0.5 * dt_s * (vxi * gxg + vyi * gyg + vpi * o.mi[q] - vxj * gxg - vyj * gyg - vpj * o.mj[q]);
-    out.broken_energy_j += o.e[q] + half_work;
+    out.broken_energy_j += book_break(p, i, j, dt_s, o.e[q], o.gx[q], o.gy[q], o.mi[q], o.mj[q]);
     out.broken.push(k as u32);
     o.e[q] = 0.0;
     o.gx[q] = 0.0;
     o.gy[q] = 0.0;
     o.mi[q] = 0.0;
     o.mj[q] = 0.0;
+}
+
+/// What a bond between particles `i` and `j` with energy `e`, force (`gx`, `gy`) and end
+/// moments `mi`, `mj` books when it breaks: its energy and the half of its work over the last
+/// step that the scheme leaves out.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn book_break(p: Particles, i: usize, j: usize, dt_s: f64, e: f64, gx: f64, gy: f64, mi: f64, mj: f64) -> f64 {
+    // SAFETY: indices below `np` (see `gather`); velocities are not written in the bond pass.
+    let (vxi, vyi, vpi, vxj, vyj, vpj) = unsafe { (*p.vx.add(i), *p.vy.add(i), *p.vphi.add(i), *p.vx.add(j), *p.vy.add(j), *p.vphi.add(j)) };
+    let half_work = 0.5 * dt_s * (vxi * gx + vyi * gy + vpi * mi - vxj * gx - vyj * gy - vpj * mj);
+    e + half_work
 }
 
 #[multiversion(targets("x86_64+avx2+avx+fma"))]
@@ -580,45 +588,16 @@ fn particle_task<const DAMPING: bool, const CONSUME: bool>(p: Particles, runs: &
             // The lane sums below run over the whole block: a short block adds zeros, as always.
             kb[b1 - b0..].fill(0.0);
             lb[b1 - b0..].fill(0.0);
-            for q in 0..b1 - b0 {
-                let k = b0 + q;
-                let (ox, oy, ow) = (vx[k], vy[k], vphi[k]);
-                let (nx, ny, nw) = if DAMPING {
-                    (keep * ox + fx[k] * inv_m[k] * dt_s, keep * oy + fy[k] * inv_m[k] * dt_s, keep * ow + fphi[k] * inv_j[k] * dt_s)
-                } else {
-                    (ox + fx[k] * inv_m[k] * dt_s, oy + fy[k] * inv_m[k] * dt_s, ow + fphi[k] * inv_j[k] * dt_s)
-                };
-                kb[q] = 0.5 * (mass[k] * (ox * nx + oy * ny) + inertia[k] * ow * nw);
-                if DAMPING {
-                    lb[q] = 0.5 * lambda * (mass[k] * (nx * (nx + ox) + ny * (ny + oy)) + inertia[k] * nw * (nw + ow));
-                }
-                if CONSUME {
-                    fx[k] = 0.0;
-                    fy[k] = 0.0;
-                    fphi[k] = 0.0;
-                }
-                vx[k] = nx;
-                vy[k] = ny;
-                vphi[k] = nw;
-                ux[k] += nx * dt_s;
-                uy[k] += ny * dt_s;
-                phi[k] += nw * dt_s;
-            }
-            // A loop of its own: fewer live values than inside the update (no spills).
-            for k in b0..b1 {
-                let (s_, c_) = sin_cos_poly(0.5 * phi[k]);
-                sh[k] = s_;
-                ch[k] = c_;
-            }
-            // The polynomial holds for |φ/2| ≤ 0.5; the rare larger rotation takes the library.
-            let big = (b0..b1).fold(false, |a, k| a | ((0.5 * phi[k]).abs() > HALF_ANGLE_POLY_MAX));
-            if big {
-                for k in b0..b1 {
-                    if (0.5 * phi[k]).abs() > HALF_ANGLE_POLY_MAX {
-                        (sh[k], ch[k]) = sin_cos_fast(0.5 * phi[k]);
-                    }
-                }
-            }
+            let r = b0..b1;
+            update_block::<DAMPING, CONSUME>(
+                &mut ux[r.clone()], &mut uy[r.clone()], &mut phi[r.clone()],
+                &mut vx[r.clone()], &mut vy[r.clone()], &mut vphi[r.clone()],
+                &mut fx[r.clone()], &mut fy[r.clone()], &mut fphi[r.clone()],
+                &mut sh[r.clone()], &mut ch[r.clone()],
+                &mass[r.clone()], &inertia[r.clone()], &inv_m[r.clone()], &inv_j[r],
+                &mut kb, &mut lb,
+                dt_s, lambda, keep,
+            );
             for l in 0..BLOCK / LANES {
                 for c in 0..LANES {
                     ke[c] += kb[l * LANES + c];
@@ -631,6 +610,64 @@ fn particle_task<const DAMPING: bool, const CONSUME: bool>(p: Particles, runs: &
         }
     }
     ((ke[0] + ke[1]) + (ke[2] + ke[3]), (loss[0] + loss[1]) + (loss[2] + loss[3]))
+}
+
+/// One block of [`particle_task`]: each array its own reference, so the compiler knows that
+/// none overlaps another (slices made from the raw pointers made it check every pair at run
+/// time, a fifth of the update's time).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+#[rustfmt::skip]
+fn update_block<const DAMPING: bool, const CONSUME: bool>(
+    ux: &mut [f64], uy: &mut [f64], phi: &mut [f64],
+    vx: &mut [f64], vy: &mut [f64], vphi: &mut [f64],
+    fx: &mut [f64], fy: &mut [f64], fphi: &mut [f64],
+    sh: &mut [f64], ch: &mut [f64],
+    mass: &[f64], inertia: &[f64], inv_m: &[f64], inv_j: &[f64],
+    kb: &mut [f64; BLOCK], lb: &mut [f64; BLOCK],
+    dt_s: f64, lambda: f64, keep: f64,
+) {
+    let n = ux.len();
+    let (uy, phi, vx, vy, vphi, fx, fy, fphi, sh, ch) = (&mut uy[..n], &mut phi[..n], &mut vx[..n], &mut vy[..n], &mut vphi[..n], &mut fx[..n], &mut fy[..n], &mut fphi[..n], &mut sh[..n], &mut ch[..n]);
+    let (mass, inertia, inv_m, inv_j) = (&mass[..n], &inertia[..n], &inv_m[..n], &inv_j[..n]);
+    for k in 0..n {
+        let (ox, oy, ow) = (vx[k], vy[k], vphi[k]);
+        let (nx, ny, nw) = if DAMPING {
+            (keep * ox + fx[k] * inv_m[k] * dt_s, keep * oy + fy[k] * inv_m[k] * dt_s, keep * ow + fphi[k] * inv_j[k] * dt_s)
+        } else {
+            (ox + fx[k] * inv_m[k] * dt_s, oy + fy[k] * inv_m[k] * dt_s, ow + fphi[k] * inv_j[k] * dt_s)
+        };
+        kb[k] = 0.5 * (mass[k] * (ox * nx + oy * ny) + inertia[k] * ow * nw);
+        if DAMPING {
+            lb[k] = 0.5 * lambda * (mass[k] * (nx * (nx + ox) + ny * (ny + oy)) + inertia[k] * nw * (nw + ow));
+        }
+        if CONSUME {
+            fx[k] = 0.0;
+            fy[k] = 0.0;
+            fphi[k] = 0.0;
+        }
+        vx[k] = nx;
+        vy[k] = ny;
+        vphi[k] = nw;
+        ux[k] += nx * dt_s;
+        uy[k] += ny * dt_s;
+        phi[k] += nw * dt_s;
+    }
+    // A loop of its own: fewer live values than inside the update (no spills).
+    for k in 0..n {
+        let (s_, c_) = sin_cos_poly(0.5 * phi[k]);
+        sh[k] = s_;
+        ch[k] = c_;
+    }
+    // The polynomial holds for |φ/2| ≤ 0.5; the rare larger rotation takes the library.
+    let big = phi.iter().fold(false, |a, &f| a | ((0.5 * f).abs() > HALF_ANGLE_POLY_MAX));
+    if big {
+        for k in 0..n {
+            if (0.5 * phi[k]).abs() > HALF_ANGLE_POLY_MAX {
+                (sh[k], ch[k]) = sin_cos_fast(0.5 * phi[k]);
+            }
+        }
+    }
 }
 
 /// Where [`sin_cos_poly`] stops being exact to an ulp or two.
