@@ -29,7 +29,7 @@ use std::sync::Mutex;
 mod rows;
 
 /// Bonds or particles per block: the stack arrays of a block stay in L1.
-pub const BLOCK: usize = 64;
+pub const BLOCK: usize = 128;
 /// Accumulator lanes of every sum.
 pub const LANES: usize = 4;
 /// Names the kernel's operation order; part of the journal fingerprint, so a resumed study
