@@ -9,6 +9,8 @@ mod run_cmd;
 mod slurm_cmd;
 mod study_cmd;
 
+brittle_ensemble::huge_page_allocator!();
+
 use brittle_ensemble::kalthoff_file::SceneKind;
 use brittle_ensemble::scene_file::SceneKeys;
 use brittle_ensemble::study::Study;

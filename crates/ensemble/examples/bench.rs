@@ -14,6 +14,8 @@ use std::time::Instant;
 
 mod common;
 
+brittle_ensemble::huge_page_allocator!();
+
 fn scene(kind: LatticeKind, nx: usize, crack: usize) -> Scene {
     common::strip_scene(kind, nx, crack)
 }

@@ -11,6 +11,8 @@ use std::time::Instant;
 
 mod common;
 
+brittle_ensemble::huge_page_allocator!();
+
 fn scene(nx: usize) -> Scene {
     common::strip_scene(LatticeKind::Square, nx, nx / 25)
 }

@@ -6,6 +6,7 @@
 //! [`journal`]), and summarised with Student-t intervals, Welch tests, Wilson intervals, Fisher's exact
 //! test and Holm's adjustment ([`aggregate`], [`stats`]).
 
+pub mod huge_pages;
 pub mod accuracy;
 pub mod aggregate;
 pub mod error;
