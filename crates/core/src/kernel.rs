@@ -310,11 +310,11 @@ fn zero_forces(s: &mut System) {
 }
 
 fn bond_tile<const FRACTURE: bool>(d: &StepData, rb: &RunBonds, t: usize, dt_s: f64, kernel: Kernel, out: &mut TileOut) {
-    let (k0, k1) = (d.tiles.bond_start[t], d.tiles.bond_start[t + 1]);
+    let slots = (d.tiles.bond_start[t], d.tiles.bond_start[t + 1]);
     out.broken.clear();
     match kernel {
-        Kernel::Dispatched => bond_task_fast::<FRACTURE>(&d.b, rb, d.p, k0, k1, dt_s, out),
-        Kernel::Portable => bond_task::<FRACTURE>(&d.b, rb, d.p, k0, k1, dt_s, out),
+        Kernel::Dispatched => bond_task_fast::<FRACTURE>(&d.b, rb, d.p, t, slots, dt_s, out),
+        Kernel::Portable => bond_task::<FRACTURE>(&d.b, rb, d.p, t, slots, dt_s, out),
     }
 }
 
@@ -329,26 +329,91 @@ fn particle_tile<const DAMPING: bool, const CONSUME: bool>(d: &StepData, t: usiz
 }
 
 #[multiversion(targets("x86_64+avx2+avx+fma"))]
-fn bond_task_fast<const FRACTURE: bool>(b: &Bonds, rb: &RunBonds, p: Particles, k0: usize, k1: usize, dt_s: f64, out: &mut TileOut) {
-    bond_task::<FRACTURE>(b, rb, p, k0, k1, dt_s, out)
+fn bond_task_fast<const FRACTURE: bool>(b: &Bonds, rb: &RunBonds, p: Particles, t: usize, slots: (usize, usize), dt_s: f64, out: &mut TileOut) {
+    bond_task::<FRACTURE>(b, rb, p, t, slots, dt_s, out)
 }
 
 #[inline(always)]
-fn bond_task<const FRACTURE: bool>(b: &Bonds, rb: &RunBonds, p: Particles, k0: usize, k1: usize, dt_s: f64, out: &mut TileOut) {
-    let mut lanes = [0.0f64; LANES];
-    let mut k = k0;
+fn bond_task<const FRACTURE: bool>(b: &Bonds, rb: &RunBonds, p: Particles, t: usize, (k0, k1): (usize, usize), dt_s: f64, out: &mut TileOut) {
+    let mut lanes = Lanes::default();
     out.broken_energy_j = 0.0;
     // Cleared once per tile, not per block: a 5 kB clear every 64 bonds cost 12 % of the
     // square strip's step and 17 % of the honeycomb's.
     let mut g = BlockIn { dux: [0.0; BLOCK], duy: [0.0; BLOCK], t1: [0.0; BLOCK], t2: [0.0; BLOCK], dphi: [0.0; BLOCK] };
     let mut o = BlockOut { gx: [0.0; BLOCK], gy: [0.0; BLOCK], mi: [0.0; BLOCK], mj: [0.0; BLOCK], e: [0.0; BLOCK] };
     let mut ro = RunOut::new();
-    while k < k1 {
-        let n = (k1 - k).min(BLOCK);
-        bond_block::<FRACTURE>(b, rb, p, k, n, dt_s, (&mut g, &mut o, &mut ro), &mut lanes, out);
-        k += n;
+    // Slots in order, a stretch of single bonds, then a pair run, …: breaks are booked,
+    // forces added and energies summed in slot order.
+    let first_run = b.pair_start[t] as usize;
+    let runs = &b.pairs[first_run..b.pair_start[t + 1] as usize];
+    let mut k = k0;
+    for (ri, r) in runs.iter().enumerate() {
+        let at = r.slot as usize;
+        singles::<FRACTURE>(b, p, k0, k..at, dt_s, (&mut g, &mut o), &mut lanes, out);
+        rows::run::<FRACTURE>(b, rb, p, first_run + ri, r, at - k0, dt_s, &mut ro, &mut lanes, out);
+        k = at + 2 * r.nodes as usize;
     }
-    out.energy_j = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+    singles::<FRACTURE>(b, p, k0, k..k1, dt_s, (&mut g, &mut o), &mut lanes, out);
+    out.energy_j = lanes.total();
+}
+
+/// The [`LANES`] accumulators of a tile's strain energy: the bond at tile position q adds to
+/// lane q mod 4, each lane in slot order, so the sum's order is fixed by the slots alone.
+#[derive(Default)]
+struct Lanes([f64; LANES]);
+
+impl Lanes {
+    /// The lanes seen from tile position `pos`: entry i is the lane of position pos + i.
+    #[inline(always)]
+    fn from(&self, pos: usize) -> [f64; LANES] {
+        std::array::from_fn(|i| self.0[(pos + i) % LANES])
+    }
+
+    /// Stores lanes seen from `pos` (see [`Lanes::from`]).
+    #[inline(always)]
+    fn set_from(&mut self, pos: usize, l: [f64; LANES]) {
+        for (i, x) in l.into_iter().enumerate() {
+            self.0[(pos + i) % LANES] = x;
+        }
+    }
+
+    /// Adds `e[q]` for the bond at tile position `pos + q`, q in order.
+    #[inline(always)]
+    fn add(&mut self, pos: usize, e: &[f64]) {
+        let mut l = self.from(pos);
+        let mut chunks = e.chunks_exact(LANES);
+        for c in &mut chunks {
+            for i in 0..LANES {
+                l[i] += c[i];
+            }
+        }
+        for (i, &x) in chunks.remainder().iter().enumerate() {
+            l[i] += x;
+        }
+        self.set_from(pos, l);
+    }
+
+    /// Adds a pair run's energies: `right[q]` at tile position `pos + 2q`, `upper[q]` at
+    /// `pos + 2q + 1`.
+    #[inline(always)]
+    fn add_pairs(&mut self, pos: usize, right: &[f64], upper: &[f64]) {
+        let mut l = self.from(pos);
+        let (mut r, mut u) = (right.chunks_exact(2), upper.chunks_exact(2));
+        for (r, u) in (&mut r).zip(&mut u) {
+            for (i, x) in [r[0], u[0], r[1], u[1]].into_iter().enumerate() {
+                l[i] += x;
+            }
+        }
+        if let (&[r], &[u]) = (r.remainder(), u.remainder()) {
+            l[0] += r;
+            l[1] += u;
+        }
+        self.set_from(pos, l);
+    }
+
+    fn total(&self) -> f64 {
+        (self.0[0] + self.0[1]) + (self.0[2] + self.0[3])
+    }
 }
 
 /// Per-bond results of one block, before the scatter.
@@ -369,54 +434,33 @@ struct BlockIn {
     dphi: [f64; BLOCK],
 }
 
+/// Slots `slots` of the tile at `k0` bond by bond, a block at a time: gather, beams, breaks,
+/// scatter, energies.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn bond_block<const FRACTURE: bool>(b: &Bonds, rb: &RunBonds, p: Particles, k0: usize, n: usize, dt_s: f64, (g, o, ro): (&mut BlockIn, &mut BlockOut, &mut RunOut), lanes: &mut [f64; LANES], out: &mut TileOut) {
-    let blk = k0 / BLOCK;
-    let first_run = b.pair_start[blk] as usize;
-    let runs = &b.pairs[first_run..b.pair_start[blk + 1] as usize];
-    // Rows in slot order, a stretch of single bonds, then a pair run, …: breaks are booked and
-    // forces added in slot order.
-    let mut q = 0;
-    for (ri, r) in runs.iter().enumerate() {
-        let at = r.slot as usize - k0;
-        singles::<FRACTURE>(b, p, k0, q..at, dt_s, g, o, out);
-        rows::run::<FRACTURE>(b, rb, p, first_run + ri, r, at, dt_s, ro, &mut o.e, out);
-        q = at + 2 * r.nodes as usize;
-    }
-    singles::<FRACTURE>(b, p, k0, q..n, dt_s, g, o, out);
-    // The lane sums below run over the whole block: a short last block adds zeros, as always.
-    o.e[n..].fill(0.0);
-    for c in o.e.chunks_exact(LANES) {
-        for l in 0..LANES {
-            lanes[l] += c[l];
-        }
-    }
-}
-
-/// Block rows `rows` bond by bond: gather, beams, breaks, scatter.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn singles<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, rows: std::ops::Range<usize>, dt_s: f64, g: &mut BlockIn, o: &mut BlockOut, out: &mut TileOut) {
-    if rows.is_empty() {
-        return;
-    }
-    gather(b, p, k0, rows.clone(), g);
-    beam_block(b, k0, rows.clone(), g, o);
-    if FRACTURE {
-        // A branch-free test first: breaks are rare.
-        let crit = &b.bcrit[k0 + rows.start..k0 + rows.end];
-        let e = &o.e[rows.clone()];
-        let any = e.iter().zip(crit).fold(false, |a, (e, c)| a | (e >= c));
-        if any {
-            for q in rows.clone() {
-                if o.e[q] >= b.bcrit[k0 + q] && (!b.tension_only || stretched(b, k0 + q, g, q)) {
-                    broken_bond(b, p, k0 + q, dt_s, o, q, out);
+fn singles<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, slots: std::ops::Range<usize>, dt_s: f64, (g, o): (&mut BlockIn, &mut BlockOut), lanes: &mut Lanes, out: &mut TileOut) {
+    let mut k = slots.start;
+    while k < slots.end {
+        let n = (slots.end - k).min(BLOCK);
+        let rows = 0..n;
+        gather(b, p, k, rows.clone(), g);
+        beam_block(b, k, rows.clone(), g, o);
+        if FRACTURE {
+            // A branch-free test first: breaks are rare.
+            let crit = &b.bcrit[k..k + n];
+            let any = o.e[..n].iter().zip(crit).fold(false, |a, (e, c)| a | (e >= c));
+            if any {
+                for q in rows.clone() {
+                    if o.e[q] >= b.bcrit[k + q] && (!b.tension_only || stretched(b, k + q, g, q)) {
+                        broken_bond(b, p, k + q, dt_s, o, q, out);
+                    }
                 }
             }
         }
+        lanes.add(k - k0, &o.e[..n]);
+        scatter(b, p, k, rows, o);
+        k += n;
     }
-    scatter(b, p, k0, rows, o);
 }
 
 /// The state of block rows `rows` (slots `k0 + rows`), one bond at a time.

@@ -17,8 +17,8 @@
 //! bonds never add into the same particle, changed nothing (8.6 against 8.8·10⁷). The scatter
 //! stays in slot order (AVX2 has no scatter; AVX-512's gathers measured slower than AVX2
 //! here), so SIMD lanes need no colouring either. The tiling also records the pair runs of
-//! each block (a square row's right and upper bonds), which the step gathers and scatters
-//! row by row with contiguous loads and stores.
+//! each tile (a square row's right and upper bonds), which the step computes from contiguous
+//! rows of particles.
 
 /// Target bonds per tile: a tile's bonds and particles (~0.4 MB) stay in the L2 cache (measured on
 /// the 200 × 152 strip: 512 → 8.1, 1024 → 8.6, 2048 → 9.0, 4096 → 9.2·10⁷ bond-steps/s).
@@ -38,9 +38,9 @@ pub struct Tiles {
     pub run_start: Vec<usize>,
     /// Particle ranges (start, end).
     pub runs: Vec<(u32, u32)>,
-    /// Runs of bond pairs with a regular layout, block by block (blocks of
-    /// [`crate::kernel::BLOCK`] slots from slot 0): `pairs[pair_start[b]..pair_start[b+1]]` of
-    /// block b. The step gathers and scatters them with contiguous loads and stores.
+    /// Runs of bond pairs with a regular layout, tile by tile, each of at most
+    /// [`MAX_PAIR_RUN`] pairs: `pairs[pair_start[t]..pair_start[t+1]]` of tile t. The step
+    /// computes them from contiguous rows of particles.
     pub pair_start: Vec<u32>,
     /// See [`Tiles::pair_start`].
     pub pairs: Vec<PairRun>,
@@ -66,14 +66,15 @@ pub struct PairRun {
 /// Fewer pairs than this are gathered and scattered one bond at a time.
 const MIN_PAIR_RUN: u32 = 4;
 
-/// The regular pair runs of slots with particles `si`–`sj` (slot order), block by block.
-fn pair_runs(si: &[u32], sj: &[u32]) -> (Vec<u32>, Vec<PairRun>) {
-    let block = crate::kernel::BLOCK;
-    let nb = si.len();
+/// Most pairs in one run (a longer row is cut into several): the step's per-run scratch.
+pub const MAX_PAIR_RUN: u32 = 64;
+
+/// The regular pair runs of slots with particles `si`–`sj` (slot order), tile by tile.
+fn pair_runs(si: &[u32], sj: &[u32], bond_start: &[usize]) -> (Vec<u32>, Vec<PairRun>) {
     let mut pair_start = vec![0u32];
     let mut pairs = Vec::new();
-    for b0 in (0..nb).step_by(block) {
-        let b1 = (b0 + block).min(nb);
+    for t in bond_start.windows(2) {
+        let (b0, b1) = (t[0], t[1]);
         let is_pair = |s: usize| s + 1 < b1 && si[s] == si[s + 1] && sj[s] == si[s] + 1 && sj[s + 1] > si[s] + 1;
         let mut s = b0;
         while s < b1 {
@@ -83,7 +84,7 @@ fn pair_runs(si: &[u32], sj: &[u32]) -> (Vec<u32>, Vec<PairRun>) {
             }
             let (first, stride) = (si[s], sj[s + 1] - si[s]);
             let mut m = 1;
-            while m + 1 < stride && is_pair(s + 2 * m as usize) && si[s + 2 * m as usize] == first + m && sj[s + 2 * m as usize + 1] == first + m + stride {
+            while m < MAX_PAIR_RUN && m + 1 < stride && is_pair(s + 2 * m as usize) && si[s + 2 * m as usize] == first + m && sj[s + 2 * m as usize + 1] == first + m + stride {
                 m += 1;
             }
             if m >= MIN_PAIR_RUN {
@@ -203,7 +204,7 @@ fn build(np: usize, bi: &[u32], bj: &[u32], sorted: Vec<u32>, size: usize) -> Ti
         run_start.push(runs.len());
     }
     let (si, sj): (Vec<u32>, Vec<u32>) = order.iter().map(|&k| (bi[k as usize], bj[k as usize])).unzip();
-    let (pair_start, pairs) = pair_runs(&si, &sj);
+    let (pair_start, pairs) = pair_runs(&si, &sj, &bond_start);
     Tiles { order, bond_start, sequence, run_start, runs, pair_start, pairs }
 }
 
@@ -251,5 +252,5 @@ pub fn is_valid(np: usize, bi: &[u32], bj: &[u32], t: &Tiles) -> bool {
         }
     }
     let (si, sj): (Vec<u32>, Vec<u32>) = t.order.iter().map(|&k| (bi[k as usize], bj[k as usize])).unzip();
-    owned.iter().all(|&o| o != usize::MAX) && (t.pair_start.clone(), t.pairs.clone()) == pair_runs(&si, &sj)
+    owned.iter().all(|&o| o != usize::MAX) && (t.pair_start.clone(), t.pairs.clone()) == pair_runs(&si, &sj, &t.bond_start)
 }

@@ -13,12 +13,12 @@
 //! particle's additions come in slot order, a run's energies go to the block's lanes at their
 //! slots, and breaks are booked in slot order.
 
-use super::{beam, book_break, stretched_state, Bonds, Particles, TileOut, BLOCK};
+use super::{beam, book_break, stretched_state, Bonds, Lanes, Particles, TileOut};
 use crate::system::System;
 use crate::tiles::PairRun;
 
-/// Most pairs a run of one block can hold.
-pub(super) const RUN_MAX: usize = BLOCK / 2;
+/// Most pairs of a run.
+pub(super) const RUN_MAX: usize = crate::tiles::MAX_PAIR_RUN as usize;
 
 /// Marks a slot outside every pair run.
 const NOT_IN_RUN: u32 = u32::MAX;
@@ -117,11 +117,11 @@ fn rows<'a>(q: *mut f64, a: usize, c: usize, m: usize) -> (&'a [f64], &'a [f64])
     unsafe { (std::slice::from_raw_parts(q.add(a), m + 1), std::slice::from_raw_parts(q.add(c), m)) }
 }
 
-/// Pair run `ri` (`r`, from block row `at` of the block at slot `k0`): beams, breaks, energies
-/// into the block's `e` at their rows, forces into the particles.
+/// Pair run `ri` (`r`, from tile position `at`): beams, breaks, energies into the tile's
+/// lanes, forces into the particles.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(super) fn run<const FRACTURE: bool>(b: &Bonds, rb: &RunBonds, p: Particles, ri: usize, r: &PairRun, at: usize, dt_s: f64, ro: &mut RunOut, e: &mut [f64; BLOCK], out: &mut TileOut) {
+pub(super) fn run<const FRACTURE: bool>(b: &Bonds, rb: &RunBonds, p: Particles, ri: usize, r: &PairRun, at: usize, dt_s: f64, ro: &mut RunOut, lanes: &mut Lanes, out: &mut TileOut) {
     let m = r.nodes as usize;
     let (a, c) = (r.first as usize, (r.first + r.stride) as usize);
     beams(b.g_over_e, rb, p, rb.start[ri] as usize, m, a, c, ro);
@@ -133,10 +133,7 @@ pub(super) fn run<const FRACTURE: bool>(b: &Bonds, rb: &RunBonds, p: Particles, 
             breaks(b, rb, p, o0, r, dt_s, ro, out);
         }
     }
-    for q in 0..m {
-        e[at + 2 * q] = ro.e[0][q];
-        e[at + 2 * q + 1] = ro.e[1][q];
-    }
+    lanes.add_pairs(at, &ro.e[0][..m], &ro.e[1][..m]);
     forces(p, m, a, c, ro);
 }
 
