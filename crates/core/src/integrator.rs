@@ -55,20 +55,25 @@ pub fn sin_cos_fast(x: f64) -> (f64, f64) {
 /// The Taylor polynomials of [`sin_cos_fast`], exact to an ulp or two for |x| ≤ 0.5.
 #[inline(always)]
 pub fn sin_cos_poly(x: f64) -> (f64, f64) {
+    sin_cos_terms::<8>(x)
+}
+
+/// sin x and cos x from the Taylor series: the first `K` terms of sin (K ≤ 8) and `K + 1` of
+/// cos, by Horner's rule in x² with fused multiply-adds (one rounding a term).
+#[inline(always)]
+pub fn sin_cos_terms<const K: usize>(x: f64) -> (f64, f64) {
+    const S: [f64; 8] = [1.0, -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362_880.0, -1.0 / 39_916_800.0, 1.0 / 6_227_020_800.0, -1.0 / 1_307_674_368_000.0];
+    const C: [f64; 9] = [1.0, -0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40_320.0, -1.0 / 3_628_800.0, 1.0 / 479_001_600.0, -1.0 / 87_178_291_200.0, 1.0 / 20_922_789_888_000.0];
     let x2 = x * x;
-    // sin: x·Σ (−1)^k x^{2k}/(2k+1)!, k ≤ 7;  cos: Σ (−1)^k x^{2k}/(2k)!, k ≤ 8.
-    let s = x * (1.0
-        + x2 * (-1.0 / 6.0
-            + x2 * (1.0 / 120.0
-                + x2 * (-1.0 / 5040.0
-                    + x2 * (1.0 / 362_880.0
-                        + x2 * (-1.0 / 39_916_800.0 + x2 * (1.0 / 6_227_020_800.0 + x2 * (-1.0 / 1_307_674_368_000.0))))))));
-    let c = 1.0
-        + x2 * (-0.5
-            + x2 * (1.0 / 24.0
-                + x2 * (-1.0 / 720.0
-                    + x2 * (1.0 / 40_320.0
-                        + x2 * (-1.0 / 3_628_800.0
-                            + x2 * (1.0 / 479_001_600.0 + x2 * (-1.0 / 87_178_291_200.0 + x2 * (1.0 / 20_922_789_888_000.0))))))));
-    (s, c)
+    let ks = K.min(8);
+    let mut s = S[ks - 1];
+    for k in (0..ks - 1).rev() {
+        s = s.mul_add(x2, S[k]);
+    }
+    let kc = (K + 1).min(9);
+    let mut c = C[kc - 1];
+    for k in (0..kc - 1).rev() {
+        c = c.mul_add(x2, C[k]);
+    }
+    (x * s, c)
 }

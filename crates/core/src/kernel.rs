@@ -5,20 +5,23 @@
 //!   so a pool runs the even tiles at once, then the odd ones; on one thread the step is fused,
 //!   each tile's particles moving right after its bonds while they are in cache;
 //! - a broken bond is masked (zero stiffness), never moved, so the order is stable;
-//! - each tile works in blocks of [`BLOCK`]: gather the two particles' state, compute every
-//!   bond of the block branch-free (the compiler vectorises it), test for breaks as a rare
-//!   path, scatter the forces in slot order. A square row's (right, upper) bond pairs
-//!   ([`crate::tiles::PairRun`]) are gathered and scattered row by row with contiguous loads
-//!   and stores, each particle's additions still in slot order (the same bits); other bonds
-//!   one at a time;
-//! - sums run in [`LANES`] fixed lanes inside a tile, and tiles combine in tile order, so the
-//!   result is the same for any thread count, fused or not;
-//! - the same source is compiled for AVX2 and for the portable baseline and selected at run
-//!   time (an AVX-512 copy measured slower: its gathers cost more than the scalar loads). No fused multiply-add is ever emitted (Rust does not contract
-//!   `a·b + c`, and no `mul_add` is called), so every copy does the same IEEE operations in the
-//!   same order: identical bits on every machine.
+//! - a square row's (right, upper) bond pairs ([`crate::tiles::PairRun`]) are computed straight
+//!   from the contiguous rows of particles ([`rows`]); other bonds go in blocks of [`BLOCK`]:
+//!   gather the two particles' state, compute every bond of the block branch-free (the
+//!   compiler vectorises it), test for breaks as a rare path, scatter the forces. Either way
+//!   each particle's additions come in slot order;
+//! - sums run in [`LANES`] fixed lanes inside a tile (a bond's lane is its tile position mod
+//!   4), and tiles combine in tile order, so the result is the same for any thread count,
+//!   fused or not;
+//! - every array a loop reads or writes is its own reference to the compiler, so it vectorises
+//!   without run-time overlap checks (which cost a fifth of the particle update);
+//! - the same source is compiled for AVX2 + FMA and for the portable baseline and selected at
+//!   run time (an AVX-512 copy measured no faster). Fused multiply-adds are written out
+//!   (`mul_add`) where the step uses them and nowhere else (Rust never contracts `a·b + c`):
+//!   the AVX2 copy does them in hardware, the baseline copy calls the correctly rounded
+//!   library `fma`, slower but the same bits, so every machine gives identical results.
 
-use crate::integrator::{sin_cos_fast, sin_cos_poly};
+use crate::integrator::{sin_cos_fast, sin_cos_poly, sin_cos_terms};
 use crate::pool::Pool;
 use crate::system::System;
 use multiversion::multiversion;
@@ -33,8 +36,10 @@ pub const BLOCK: usize = 128;
 /// Accumulator lanes of every sum.
 pub const LANES: usize = 4;
 /// Names the kernel's operation order; part of the journal fingerprint, so a resumed study
-/// never mixes results of two orders.
-pub const KERNEL_VERSION: &str = "tiles-1";
+/// never mixes results of two orders. `tiles-2`: the `tiles-1` order of sums, with fused
+/// multiply-adds in the beam and the update and the short half-angle polynomial for small
+/// rotations ([`HALF_ANGLE_SHORT_MAX`]).
+pub const KERNEL_VERSION: &str = "tiles-2";
 
 /// Which compiled copy of the step to use.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -524,20 +529,20 @@ struct Beam {
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn beam(dux: f64, duy: f64, t1: f64, t2: f64, dphi: f64, bl: f64, il: f64, c: f64, sn: f64, ea: f64, ei: f64, g_over_e: f64) -> Beam {
-    let chi = (dux * c + duy * sn) * il;
-    let eta = (duy * c - dux * sn) * il;
+    let chi = dux.mul_add(c, duy * sn) * il;
+    let eta = duy.mul_add(c, -(dux * sn)) * il;
     let a = 1.0 + chi;
-    let eps = a * t2 + eta * t1 - 1.0;
-    let zeta = eta * t2 - a * t1;
+    let eps = a.mul_add(t2, eta.mul_add(t1, -1.0));
+    let zeta = eta.mul_add(t2, -(a * t1));
     let kappa = dphi * il;
     let nn = ea * eps;
     let qq = g_over_e * ea * zeta;
     let m = ei * kappa;
-    let e = 0.5 * bl * (nn * eps + qq * zeta + m * kappa);
-    let gx = nn * t2 - qq * t1;
-    let gy = nn * t1 + qq * t2;
-    let mt = 0.5 * bl * (nn * zeta - qq * (1.0 + eps));
-    Beam { e, gx: gx * c - gy * sn, gy: gx * sn + gy * c, mi: m - mt, mj: m + mt }
+    let e = 0.5 * bl * nn.mul_add(eps, qq.mul_add(zeta, m * kappa));
+    let gx = nn.mul_add(t2, -(qq * t1));
+    let gy = nn.mul_add(t1, qq * t2);
+    let mt = 0.5 * bl * nn.mul_add(zeta, -(qq * (1.0 + eps)));
+    Beam { e, gx: gx.mul_add(c, -(gy * sn)), gy: gx.mul_add(sn, gy * c), mi: m - mt, mj: m + mt }
 }
 
 /// The beams of block rows `rows`: contiguous, branch-free, vectorised.
@@ -677,13 +682,13 @@ fn update_block<const DAMPING: bool, const CONSUME: bool>(
     for k in 0..n {
         let (ox, oy, ow) = (vx[k], vy[k], vphi[k]);
         let (nx, ny, nw) = if DAMPING {
-            (keep * ox + fx[k] * inv_m[k] * dt_s, keep * oy + fy[k] * inv_m[k] * dt_s, keep * ow + fphi[k] * inv_j[k] * dt_s)
+            (keep.mul_add(ox, fx[k] * inv_m[k] * dt_s), keep.mul_add(oy, fy[k] * inv_m[k] * dt_s), keep.mul_add(ow, fphi[k] * inv_j[k] * dt_s))
         } else {
-            (ox + fx[k] * inv_m[k] * dt_s, oy + fy[k] * inv_m[k] * dt_s, ow + fphi[k] * inv_j[k] * dt_s)
+            ((fx[k] * inv_m[k]).mul_add(dt_s, ox), (fy[k] * inv_m[k]).mul_add(dt_s, oy), (fphi[k] * inv_j[k]).mul_add(dt_s, ow))
         };
-        kb[k] = 0.5 * (mass[k] * (ox * nx + oy * ny) + inertia[k] * ow * nw);
+        kb[k] = 0.5 * mass[k].mul_add(ox.mul_add(nx, oy * ny), inertia[k] * ow * nw);
         if DAMPING {
-            lb[k] = 0.5 * lambda * (mass[k] * (nx * (nx + ox) + ny * (ny + oy)) + inertia[k] * nw * (nw + ow));
+            lb[k] = 0.5 * lambda * mass[k].mul_add(nx.mul_add(nx + ox, ny * (ny + oy)), inertia[k] * nw * (nw + ow));
         }
         if CONSUME {
             fx[k] = 0.0;
@@ -693,15 +698,21 @@ fn update_block<const DAMPING: bool, const CONSUME: bool>(
         vx[k] = nx;
         vy[k] = ny;
         vphi[k] = nw;
-        ux[k] += nx * dt_s;
-        uy[k] += ny * dt_s;
-        phi[k] += nw * dt_s;
+        ux[k] = nx.mul_add(dt_s, ux[k]);
+        uy[k] = ny.mul_add(dt_s, uy[k]);
+        phi[k] = nw.mul_add(dt_s, phi[k]);
     }
-    // A loop of its own: fewer live values than inside the update (no spills).
-    for k in 0..n {
-        let (s_, c_) = sin_cos_poly(0.5 * phi[k]);
-        sh[k] = s_;
-        ch[k] = c_;
+    // A loop of its own: fewer live values than inside the update (no spills). A block whose
+    // rotations are all small takes the short polynomial, exact to the same ulp.
+    let amax = phi.iter().fold(0.0f64, |a, &f| a.max((0.5 * f).abs()));
+    if amax <= HALF_ANGLE_SHORT_MAX {
+        for k in 0..n {
+            (sh[k], ch[k]) = sin_cos_terms::<HALF_ANGLE_SHORT_TERMS>(0.5 * phi[k]);
+        }
+    } else {
+        for k in 0..n {
+            (sh[k], ch[k]) = sin_cos_poly(0.5 * phi[k]);
+        }
     }
     // The polynomial holds for |φ/2| ≤ 0.5; the rare larger rotation takes the library.
     let big = phi.iter().fold(false, |a, &f| a | ((0.5 * f).abs() > HALF_ANGLE_POLY_MAX));
@@ -713,6 +724,16 @@ fn update_block<const DAMPING: bool, const CONSUME: bool>(
         }
     }
 }
+
+/// Below this |φ/2| (rad) [`HALF_ANGLE_SHORT_TERMS`] terms of each series suffice: the first
+/// terms left out, x⁸/9! of sin x / x and x¹⁰/10! of cos x, are below 10⁻²⁰, a ten-thousandth
+/// of an ulp. A block of particles whose rotations are all that small (the common case away
+/// from a crack's fragments) costs about half the full polynomial.
+pub const HALF_ANGLE_SHORT_MAX: f64 = 1.0 / 64.0;
+
+/// Terms of each series below [`HALF_ANGLE_SHORT_MAX`]: sin x = x·(1 − x²/6 + x⁴/120 −
+/// x⁶/5040), cos x = 1 − x²/2 + x⁴/24 − x⁶/720 + x⁸/40320.
+pub const HALF_ANGLE_SHORT_TERMS: usize = 4;
 
 /// Where [`sin_cos_poly`] stops being exact to an ulp or two.
 const HALF_ANGLE_POLY_MAX: f64 = 0.5;

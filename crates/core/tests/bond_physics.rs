@@ -182,3 +182,18 @@ fn fast_sin_cos_matches_the_library_to_an_ulp_or_two() {
         assert!((c - c0).abs() <= 4.0 * f64::EPSILON, "cos({x}) = {c} vs {c0}");
     }
 }
+
+#[test]
+fn short_half_angle_polynomial_matches_the_library_to_an_ulp_or_two() {
+    // The step's short series below HALF_ANGLE_SHORT_MAX: its truncation (< 1e-20) is far
+    // below an ulp, so it must agree with the library as closely as the full polynomial does.
+    use brittle_core::kernel::{HALF_ANGLE_SHORT_MAX, HALF_ANGLE_SHORT_TERMS};
+    let mut r = rng(10);
+    for _ in 0..200_000 {
+        let x = uniform(&mut r, -HALF_ANGLE_SHORT_MAX, HALF_ANGLE_SHORT_MAX) * if r.random::<bool>() { 1.0 } else { 1e-3 };
+        let (s, c) = brittle_core::integrator::sin_cos_terms::<HALF_ANGLE_SHORT_TERMS>(x);
+        let (s0, c0) = x.sin_cos();
+        assert!((s - s0).abs() <= 2.0 * f64::EPSILON * s0.abs(), "sin({x}) = {s} vs {s0}");
+        assert!((c - c0).abs() <= 2.0 * f64::EPSILON, "cos({x}) = {c} vs {c0}");
+    }
+}

@@ -105,16 +105,18 @@ fn fingerprint(r: &Run) -> u64 {
     words.fold(0xcbf2_9ce4_8422_2325u64, |h, w| w.to_le_bytes().iter().fold(h, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)))
 }
 
-/// The bits of the shaken strip's run under the `tiles-1` kernel, recorded with it before the
+/// The bits of the shaken strip's run under the `tiles-2` kernel, recorded with it before the
 /// kernel's later rewrites (which must keep them, or change `KERNEL_VERSION` and this).
-const TILES_1_FINGERPRINT: u64 = 0x576f_0bf5_0023_6a4b;
+const TILES_2_FINGERPRINT: u64 = 0x90a9_f7b3_87de_d1e8;
 
 #[test]
-fn issue_12_kernel_rewrites_keep_the_tiles_1_bits() {
-    // Cause guarded against: the step is rewritten for speed (block scratch, loop splits, and
-    // a pulled-force variant that was tried and measured slower on the honeycomb); the other
-    // test compares the kernel's copies with each other, this one with the recorded order, so
-    // a rewrite that reorders a sum fails even when all copies agree.
+fn issue_12_kernel_rewrites_keep_the_tiles_2_bits() {
+    // Cause guarded against: the step is rewritten for speed (block scratch, loop splits, the
+    // row path, a pulled-force variant that was tried and measured slower on the honeycomb);
+    // the other test compares the kernel's copies with each other, this one with the recorded
+    // order, so a rewrite that reorders a sum fails even when all copies agree. `tiles-2`
+    // (fused multiply-adds, the short half-angle series) was recorded when it was introduced;
+    // every rewrite before it kept the `tiles-1` value, 0x576f_0bf5_0023_6a4b.
     let r = run(Kernel::Dispatched, &Serial, true);
-    assert_eq!(fingerprint(&r), TILES_1_FINGERPRINT);
+    assert_eq!(fingerprint(&r), TILES_2_FINGERPRINT);
 }
