@@ -122,7 +122,6 @@ fn run_loop<const FRACTURE: bool, const DAMPING: bool>(
             for &k in &broken {
                 broken_ids.push(s.bid[k as usize]);
                 s.break_bond(k as usize);
-                scratch.broke(k as usize);
             }
             // The observer sees a step's breaks in lattice order, whatever the slot order.
             broken_ids.sort_unstable();

@@ -26,7 +26,8 @@ use crate::pool::Pool;
 use crate::system::System;
 use multiversion::multiversion;
 use crate::tiles::{PairRun, Tiles};
-use rows::{RunBonds, RunOut};
+pub(crate) use rows::RunBonds;
+use rows::RunOut;
 use std::sync::Mutex;
 
 mod rows;
@@ -67,8 +68,6 @@ pub struct Scratch {
     tiles: Vec<Mutex<TileOut>>,
     /// True when the force arrays are known to be zero (a fused step consumed them).
     forces_clear: bool,
-    /// The pair runs' bond parameters in run order, copied at the first step.
-    run_bonds: Option<RunBonds>,
 }
 
 impl Scratch {
@@ -77,21 +76,6 @@ impl Scratch {
             self.tiles.push(Mutex::default());
         }
         &self.tiles[..n]
-    }
-
-    /// The run-order copy of `s`'s pair-run bonds, made on first use: a scratch serves one run
-    /// of the time loop, whose only change to the bond arrays is [`Scratch::broke`].
-    fn run_bonds(&mut self, s: &System) {
-        if !self.run_bonds.as_ref().is_some_and(|r| r.fits(s.slots())) {
-            self.run_bonds = Some(RunBonds::of(s));
-        }
-    }
-
-    /// The bond in `slot` broke ([`System::break_bond`]): keeps the copy equal to the system.
-    pub fn broke(&mut self, slot: usize) {
-        if let Some(r) = &mut self.run_bonds {
-            r.broke(slot);
-        }
     }
 }
 
@@ -175,6 +159,7 @@ struct Bonds<'a> {
 struct StepData<'a> {
     p: Particles,
     b: Bonds<'a>,
+    rb: &'a RunBonds,
     tiles: &'a Tiles,
 }
 
@@ -196,7 +181,7 @@ fn step_data(s: &mut System) -> StepData<'_> {
         pair_start: &s.tiles().pair_start,
         pairs: &s.tiles().pairs,
     };
-    StepData { p, b, tiles: s.tiles() }
+    StepData { p, b, rb: s.run_bonds(), tiles: s.tiles() }
 }
 
 /// Bond forces at the current state into `s.fx/fy/fphi`, even tiles then odd tiles on `pool`.
@@ -214,11 +199,9 @@ pub fn forces<const FRACTURE: bool>(
     broken.clear();
     zero_forces(s);
     scratch.forces_clear = false;
-    scratch.run_bonds(s);
     let d = step_data(s);
     let nt = d.tiles.len();
-    scratch.ensure(nt);
-    let (outs, rb) = (&scratch.tiles[..nt], scratch.run_bonds.as_ref().expect("made above"));
+    let (outs, rb) = (scratch.ensure(nt), d.rb);
     for parity in 0..2 {
         pool.run(nt.div_ceil(2), &|h| {
             let t = 2 * h + parity;
@@ -281,11 +264,9 @@ pub fn step_fused<const FRACTURE: bool, const DAMPING: bool>(
     if !scratch.forces_clear {
         zero_forces(s);
     }
-    scratch.run_bonds(s);
     let d = step_data(s);
     let nt = d.tiles.len();
-    scratch.ensure(nt);
-    let (outs, rb) = (&scratch.tiles[..nt], scratch.run_bonds.as_ref().expect("made above"));
+    let (outs, rb) = (scratch.ensure(nt), d.rb);
     let mut sums = [0.0; 4];
     for &t in &d.tiles.sequence {
         let mut o = lock(&outs[t]);

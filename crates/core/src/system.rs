@@ -60,18 +60,23 @@ pub struct System {
     intact: Vec<bool>,
     /// Number of intact bonds.
     n_intact: usize,
+    // The bonds' frames and stiffnesses: set by `new`, changed only by `break_bond`, which keeps
+    // the step's run-order copy of them (`run_bonds`) equal; read them through `frame`,
+    // `section` and `length_m` outside the crate.
     /// Initial length, m.
-    pub bl: Vec<f64>,
+    pub(crate) bl: Vec<f64>,
     /// 1/l, 1/m.
-    pub bil: Vec<f64>,
+    pub(crate) bil: Vec<f64>,
     /// cos β.
-    pub bc: Vec<f64>,
+    pub(crate) bc: Vec<f64>,
     /// sin β.
-    pub bs: Vec<f64>,
+    pub(crate) bs: Vec<f64>,
     /// E·A, N.
-    pub bea: Vec<f64>,
+    pub(crate) bea: Vec<f64>,
     /// E·I, N·m².
-    pub bei: Vec<f64>,
+    pub(crate) bei: Vec<f64>,
+    /// The pair runs' bonds in run order, for the step ([`crate::kernel`]'s row path).
+    run_bonds: crate::kernel::RunBonds,
     /// Energy at which the bond breaks: Ψ0·A·l (Ψ ≥ Ψ0 ⟺ Φ ≥ Ψ0·A·l), J. +∞ without fracture.
     pub bphi_crit: Vec<f64>,
     /// G/E of the material: G·A = (G/E)·E·A for every bond (one material per lattice), so the
@@ -141,6 +146,7 @@ impl System {
             bphi_crit: vec![f64::INFINITY; nb],
             barea: Vec::with_capacity(nb),
             bid: order,
+            run_bonds: crate::kernel::RunBonds::default(),
         };
         for slot in 0..nb {
             let k = s.bid[slot] as usize;
@@ -159,6 +165,7 @@ impl System {
             s.inv_m[p] = 1.0 / s.mass[p];
             s.inv_j[p] = 1.0 / s.inertia[p];
         }
+        s.run_bonds = crate::kernel::RunBonds::of(&s);
         s
     }
 
@@ -213,6 +220,16 @@ impl System {
         &self.tiles
     }
 
+    /// The step's run-order copy of the pair runs' bonds.
+    pub(crate) fn run_bonds(&self) -> &crate::kernel::RunBonds {
+        &self.run_bonds
+    }
+
+    /// Initial length of the bond in `slot`, m.
+    pub fn length_m(&self, slot: usize) -> f64 {
+        self.bl[slot]
+    }
+
     /// Hold particle `p` still in all three degrees of freedom (it keeps its displacement).
     pub fn prescribe(&mut self, p: usize) {
         self.inv_m[p] = 0.0;
@@ -264,6 +281,7 @@ impl System {
         self.bea[slot] = 0.0;
         self.bei[slot] = 0.0;
         self.bphi_crit[slot] = f64::INFINITY;
+        self.run_bonds.broke(slot);
     }
 
     /// Total strain energy of the intact bonds, J.

@@ -154,7 +154,7 @@ fn uniform_stretch_of_uncracked_strip_gives_analytic_psi() {
         for k in s.intact() {
             let st = brittle_core::bond::bond_strains(&s.frame(k), &s.dof(s.ends(k).0), &s.dof(s.ends(k).1));
             let psi = brittle_core::bond::bond_psi(196e9, 196e9 / 2.6, lat.bh[k], &st);
-            let vertical = s.bs[k].abs() > 0.5;
+            let vertical = s.frame(k).sin_b.abs() > 0.5;
             let err = if vertical { (psi - want).abs() / want } else { psi / want };
             worst = worst.max(err);
         }

@@ -97,7 +97,7 @@ fn spin(omega: f64) {
     let psi_bound = 0.5 * 196e9 * (centrifugal * centrifugal).max(1e-12);
     // Fracture on, with a threshold ten times the bound: a spurious strain would break bonds.
     for k in 0..s.slots() {
-        s.bphi_crit[k] = 10.0 * psi_bound * s.barea[k] * s.bl[k];
+        s.bphi_crit[k] = 10.0 * psi_bound * s.barea[k] * s.length_m(k);
     }
     let dt = 0.5 * stability_limit(&s, 400).dt_crit_s;
     let steps = (3.0 * std::f64::consts::TAU / omega / dt).ceil() as u64;
@@ -151,7 +151,7 @@ fn fragment() -> (Lattice, System, f64, usize, (f64, f64), f64) {
     }
     // Bonds break at a strain of about 1e-3.
     for k in 0..s.slots() {
-        s.bphi_crit[k] = 0.5 * 196e9 * 1e-6 * s.barea[k] * s.bl[k];
+        s.bphi_crit[k] = 0.5 * 196e9 * 1e-6 * s.barea[k] * s.length_m(k);
     }
     let p0 = (0..s.particles()).fold((0.0, 0.0), |a, p| (a.0 + s.mass[p] * s.vx[p], a.1 + s.mass[p] * s.vy[p]));
     let scale: f64 = (0..s.particles()).map(|p| s.mass[p] * s.vx[p].hypot(s.vy[p])).sum();

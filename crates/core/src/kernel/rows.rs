@@ -23,9 +23,11 @@ pub(super) const RUN_MAX: usize = crate::tiles::MAX_PAIR_RUN as usize;
 /// Marks a slot outside every pair run.
 const NOT_IN_RUN: u32 = u32::MAX;
 
-/// The parameters of every pair run's bonds, run by run, each run's right bonds then its upper
-/// ones: a copy of the slot arrays, kept equal to them by [`RunBonds::broke`].
-pub(super) struct RunBonds {
+/// The frames and stiffnesses of every pair run's bonds, run by run, each run's right bonds
+/// then its upper ones: a copy of the system's slot arrays, made with the system and kept equal
+/// to them by [`System::break_bond`] (the break energies are read from the slots).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct RunBonds {
     /// Where run r's parameters begin.
     start: Vec<u32>,
     /// Index of each slot's copy, or [`NOT_IN_RUN`].
@@ -36,12 +38,11 @@ pub(super) struct RunBonds {
     s: Vec<f64>,
     ea: Vec<f64>,
     ei: Vec<f64>,
-    crit: Vec<f64>,
 }
 
 impl RunBonds {
     /// The copy of `sys`'s run bonds as they are now.
-    pub(super) fn of(sys: &System) -> RunBonds {
+    pub(crate) fn of(sys: &System) -> RunBonds {
         let pairs = &sys.tiles().pairs;
         let n: usize = pairs.iter().map(|r| 2 * r.nodes as usize).sum();
         let mut rb = RunBonds {
@@ -53,7 +54,6 @@ impl RunBonds {
             s: Vec::with_capacity(n),
             ea: Vec::with_capacity(n),
             ei: Vec::with_capacity(n),
-            crit: Vec::with_capacity(n),
         };
         for r in pairs {
             rb.start.push(rb.bl.len() as u32);
@@ -67,26 +67,19 @@ impl RunBonds {
                     rb.s.push(sys.bs[k]);
                     rb.ea.push(sys.bea[k]);
                     rb.ei.push(sys.bei[k]);
-                    rb.crit.push(sys.bphi_crit[k]);
                 }
             }
         }
         rb
     }
 
-    /// True when this copy was made for a system with `slots` bond slots.
-    pub(super) fn fits(&self, slots: usize) -> bool {
-        self.of_slot.len() == slots
-    }
-
     /// The bond in `slot` broke: what [`System::break_bond`] does to the slot arrays.
-    pub(super) fn broke(&mut self, slot: usize) {
+    pub(crate) fn broke(&mut self, slot: usize) {
         let at = self.of_slot[slot];
         if at != NOT_IN_RUN {
             let at = at as usize;
             self.ea[at] = 0.0;
             self.ei[at] = 0.0;
-            self.crit[at] = f64::INFINITY;
         }
     }
 }
@@ -127,8 +120,9 @@ pub(super) fn run<const FRACTURE: bool>(b: &Bonds, rb: &RunBonds, p: Particles, 
     beams(b.g_over_e, rb, p, rb.start[ri] as usize, m, a, c, ro);
     if FRACTURE {
         let o0 = rb.start[ri] as usize;
-        let crit = &rb.crit[o0..o0 + 2 * m];
-        let any = (0..m).fold(false, |x, q| x | (ro.e[0][q] >= crit[q]) | (ro.e[1][q] >= crit[m + q]));
+        // The break energies in slot order: right q at 2q, upper q at 2q + 1.
+        let crit = &b.bcrit[r.slot as usize..r.slot as usize + 2 * m];
+        let any = (0..m).fold(false, |x, q| x | (ro.e[0][q] >= crit[2 * q]) | (ro.e[1][q] >= crit[2 * q + 1]));
         if any {
             breaks(b, rb, p, o0, r, dt_s, ro, out);
         }
@@ -175,7 +169,7 @@ fn breaks(b: &Bonds, rb: &RunBonds, p: Particles, o0: usize, r: &PairRun, dt_s: 
     for q in 0..m {
         for side in 0..2 {
             let at = o0 + side * m + q;
-            if ro.e[side][q] < rb.crit[at] {
+            if ro.e[side][q] < b.bcrit[r.slot as usize + 2 * q + side] {
                 continue;
             }
             let (i, j) = (a + q, if side == 0 { a + q + 1 } else { c + q });
