@@ -62,15 +62,17 @@ fn one_thread_sequence_keeps_even_tiles_before_their_odd_neighbours() {
 
 #[test]
 fn square_rows_are_pair_runs_and_a_honeycomb_has_none() {
-    // A square grid's slots are mostly (right, upper) pairs of one row, which the step gathers
-    // and scatters row by row. Left out: row ends (an upper bond alone), pairs cut by a block
-    // boundary, the top row and the pre-crack. Measured 55 350 of 59 648 slots (0.928) at
-    // nx = 200; the bound sits just under it, so a change that loses the row path fails here,
-    // not only in a benchmark. The honeycomb's walls never pair that way.
+    // A square grid's slots are mostly (right, upper) pairs of one row, which the step computes
+    // row by row. Left out: row ends (an upper bond alone), the top row, the pre-crack, and the
+    // row at each tile boundary whose right bonds (midpoints on the row) fall in one tile and
+    // its upper bonds (half a spacing higher) in the next. Measured 56 326 of 59 648 slots
+    // (0.944) at nx = 200 (0.928 while runs were cut at every block); the bound sits just
+    // under it, so a change that loses the row path fails here, not only in a benchmark. The
+    // honeycomb's walls never pair that way.
     let l = small_square(200, 2);
     let t = tile(&l.x, &l.y, &l.bi, &l.bj);
     let paired: usize = t.pairs.iter().map(|r| 2 * r.nodes as usize).sum();
-    assert!(paired as f64 >= 0.92 * l.bonds() as f64 && paired < l.bonds(), "{paired} of {} slots in pair runs", l.bonds());
+    assert!(paired as f64 >= 0.94 * l.bonds() as f64 && paired < l.bonds(), "{paired} of {} slots in pair runs", l.bonds());
     assert!(t.pairs.iter().all(|r| r.stride > r.nodes), "a run longer than its stride");
     let h = small_honeycomb(46, 3, 1);
     assert!(tile(&h.x, &h.y, &h.bi, &h.bj).pairs.is_empty());
