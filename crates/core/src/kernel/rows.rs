@@ -4,14 +4,14 @@
 //! and upper bonds (to `first + q + stride`) sits in the slots interleaved — right q, upper q,
 //! right q + 1, … — the tiling's lattice order, which fixes every sum's order. Lining those
 //! slots up with the rows' contiguous state took a shuffle per value, and a round trip through
-//! the block arrays. Instead [`RunBonds`] keeps a copy of the run bonds' parameters in run
-//! order (a run's right bonds, then its upper ones), made once per run of the time loop, and
-//! the step computes a run's beams from the rows in one vectorised loop, then adds the forces
-//! row by row.
+//! the block arrays. Instead [`RunBonds`] keeps a copy of the run bonds' frames and
+//! stiffnesses in run order (a run's right bonds, then its upper ones), made with the system
+//! and kept by its `break_bond`, and the step computes a run's beams from the rows in one
+//! vectorised loop a side, then adds the forces row by row.
 //!
 //! Same bits as bond by bond: every value is [`super::beam`] on the same operands, each
-//! particle's additions come in slot order, a run's energies go to the block's lanes at their
-//! slots, and breaks are booked in slot order.
+//! particle's additions come in slot order, a run's energies go to the tile's lanes at their
+//! slot positions, and breaks are booked in slot order.
 
 use super::{beam, book_break, stretched_state, Bonds, Lanes, Particles, TileOut};
 use crate::system::System;
