@@ -201,13 +201,13 @@ pub fn forces<const FRACTURE: bool>(
     scratch.forces_clear = false;
     let d = step_data(s);
     let nt = d.tiles.len();
-    let (outs, rb) = (scratch.ensure(nt), d.rb);
+    let outs = scratch.ensure(nt);
     for parity in 0..2 {
         pool.run(nt.div_ceil(2), &|h| {
             let t = 2 * h + parity;
             if t < nt {
                 let mut o = lock(&outs[t]);
-                bond_tile::<FRACTURE>(&d, rb, t, dt_s, kernel, &mut o);
+                bond_tile::<FRACTURE>(&d, t, dt_s, kernel, &mut o);
             }
         });
     }
@@ -266,11 +266,11 @@ pub fn step_fused<const FRACTURE: bool, const DAMPING: bool>(
     }
     let d = step_data(s);
     let nt = d.tiles.len();
-    let (outs, rb) = (scratch.ensure(nt), d.rb);
+    let outs = scratch.ensure(nt);
     let mut sums = [0.0; 4];
     for &t in &d.tiles.sequence {
         let mut o = lock(&outs[t]);
-        bond_tile::<FRACTURE>(&d, rb, t, dt_s, kernel, &mut o);
+        bond_tile::<FRACTURE>(&d, t, dt_s, kernel, &mut o);
         particle_tile::<DAMPING, true>(&d, t, dt_s, lambda, kernel, &mut o);
     }
     // Summed in the same order as `forces` and `integrate` sum them.
@@ -295,12 +295,12 @@ fn zero_forces(s: &mut System) {
     s.fphi.fill(0.0);
 }
 
-fn bond_tile<const FRACTURE: bool>(d: &StepData, rb: &RunBonds, t: usize, dt_s: f64, kernel: Kernel, out: &mut TileOut) {
+fn bond_tile<const FRACTURE: bool>(d: &StepData, t: usize, dt_s: f64, kernel: Kernel, out: &mut TileOut) {
     let slots = (d.tiles.bond_start[t], d.tiles.bond_start[t + 1]);
     out.broken.clear();
     match kernel {
-        Kernel::Dispatched => bond_task_fast::<FRACTURE>(&d.b, rb, d.p, t, slots, dt_s, out),
-        Kernel::Portable => bond_task::<FRACTURE>(&d.b, rb, d.p, t, slots, dt_s, out),
+        Kernel::Dispatched => bond_task_fast::<FRACTURE>(&d.b, d.rb, d.p, t, slots, dt_s, out),
+        Kernel::Portable => bond_task::<FRACTURE>(&d.b, d.rb, d.p, t, slots, dt_s, out),
     }
 }
 
@@ -428,15 +428,14 @@ fn singles<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, slots: std:
     let mut k = slots.start;
     while k < slots.end {
         let n = (slots.end - k).min(BLOCK);
-        let rows = 0..n;
-        gather(b, p, k, rows.clone(), g);
-        beam_block(b, k, rows.clone(), g, o);
+        gather(b, p, k, n, g);
+        beam_block(b, k, n, g, o);
         if FRACTURE {
             // A branch-free test first: breaks are rare.
             let crit = &b.bcrit[k..k + n];
             let any = o.e[..n].iter().zip(crit).fold(false, |a, (e, c)| a | (e >= c));
             if any {
-                for q in rows.clone() {
+                for q in 0..n {
                     if o.e[q] >= b.bcrit[k + q] && (!b.tension_only || stretched(b, k + q, g, q)) {
                         broken_bond(b, p, k + q, dt_s, o, q, out);
                     }
@@ -444,17 +443,16 @@ fn singles<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, slots: std:
             }
         }
         lanes.add(k - k0, &o.e[..n]);
-        scatter(b, p, k, rows, o);
+        scatter(b, p, k, n, o);
         k += n;
     }
 }
 
-/// The state of block rows `rows` (slots `k0 + rows`), one bond at a time.
+/// The state of the `n` bonds from slot `k0` into the block's rows, one bond at a time.
 #[inline(always)]
-fn gather(b: &Bonds, p: Particles, k0: usize, rows: std::ops::Range<usize>, g: &mut BlockIn) {
-    let slots = k0 + rows.start..k0 + rows.end;
-    let (bi, bj) = (&b.bi[slots.clone()], &b.bj[slots]);
-    let (dux, duy, t1, t2, dphi) = (&mut g.dux[rows.clone()], &mut g.duy[rows.clone()], &mut g.t1[rows.clone()], &mut g.t2[rows.clone()], &mut g.dphi[rows]);
+fn gather(b: &Bonds, p: Particles, k0: usize, n: usize, g: &mut BlockIn) {
+    let (bi, bj) = (&b.bi[k0..k0 + n], &b.bj[k0..k0 + n]);
+    let (dux, duy, t1, t2, dphi) = (&mut g.dux[..n], &mut g.duy[..n], &mut g.t1[..n], &mut g.t2[..n], &mut g.dphi[..n]);
     for (q, (&i, &j)) in bi.iter().zip(bj).enumerate() {
         let (i, j) = (i as usize, j as usize);
         // SAFETY: every bond's particle index is below `np` (validated with the system's
@@ -472,12 +470,12 @@ fn gather(b: &Bonds, p: Particles, k0: usize, rows: std::ops::Range<usize>, g: &
     }
 }
 
-/// The forces of block rows `rows` into the particles, one bond at a time, in slot order.
+/// The forces of the block's first `n` rows (slots from `k0`) into the particles, one bond at
+/// a time, in slot order.
 #[inline(always)]
-fn scatter(b: &Bonds, p: Particles, k0: usize, rows: std::ops::Range<usize>, o: &BlockOut) {
-    let slots = k0 + rows.start..k0 + rows.end;
-    let (bi, bj) = (&b.bi[slots.clone()], &b.bj[slots]);
-    let (gx, gy, mi, mj) = (&o.gx[rows.clone()], &o.gy[rows.clone()], &o.mi[rows.clone()], &o.mj[rows]);
+fn scatter(b: &Bonds, p: Particles, k0: usize, n: usize, o: &BlockOut) {
+    let (bi, bj) = (&b.bi[k0..k0 + n], &b.bj[k0..k0 + n]);
+    let (gx, gy, mi, mj) = (&o.gx[..n], &o.gy[..n], &o.mi[..n], &o.mj[..n]);
     for (q, (&i, &j)) in bi.iter().zip(bj).enumerate() {
         let (i, j) = (i as usize, j as usize);
         // SAFETY: indices below `np` (see `gather`); tiles running at the same time share no
@@ -526,19 +524,20 @@ fn beam(dux: f64, duy: f64, t1: f64, t2: f64, dphi: f64, bl: f64, il: f64, c: f6
     Beam { e, gx: gx.mul_add(c, -(gy * sn)), gy: gx.mul_add(sn, gy * c), mi: m - mt, mj: m + mt }
 }
 
-/// The beams of block rows `rows`: contiguous, branch-free, vectorised.
+/// The beams of the block's first `n` rows (slots from `k0`): contiguous, branch-free,
+/// vectorised.
 #[inline(always)]
-fn beam_block(b: &Bonds, k0: usize, rows: std::ops::Range<usize>, g: &BlockIn, o: &mut BlockOut) {
-    let r = k0 + rows.start..k0 + rows.end;
+fn beam_block(b: &Bonds, k0: usize, n: usize, g: &BlockIn, o: &mut BlockOut) {
+    let r = k0..k0 + n;
     let (bl, il, bc, bs, bea, bei) = (&b.bl[r.clone()], &b.bil[r.clone()], &b.bc[r.clone()], &b.bs[r.clone()], &b.bea[r.clone()], &b.bei[r]);
     let g_over_e = b.g_over_e;
-    for (q, row) in rows.enumerate() {
-        let x = beam(g.dux[row], g.duy[row], g.t1[row], g.t2[row], g.dphi[row], bl[q], il[q], bc[q], bs[q], bea[q], bei[q], g_over_e);
-        o.e[row] = x.e;
-        o.gx[row] = x.gx;
-        o.gy[row] = x.gy;
-        o.mi[row] = x.mi;
-        o.mj[row] = x.mj;
+    for q in 0..n {
+        let x = beam(g.dux[q], g.duy[q], g.t1[q], g.t2[q], g.dphi[q], bl[q], il[q], bc[q], bs[q], bea[q], bei[q], g_over_e);
+        o.e[q] = x.e;
+        o.gx[q] = x.gx;
+        o.gy[q] = x.gy;
+        o.mi[q] = x.mi;
+        o.mj[q] = x.mj;
     }
 }
 
@@ -696,8 +695,7 @@ fn update_block<const DAMPING: bool, const CONSUME: bool>(
         }
     }
     // The polynomial holds for |φ/2| ≤ 0.5; the rare larger rotation takes the library.
-    let big = phi.iter().fold(false, |a, &f| a | ((0.5 * f).abs() > HALF_ANGLE_POLY_MAX));
-    if big {
+    if amax > HALF_ANGLE_POLY_MAX {
         for k in 0..n {
             if (0.5 * phi[k]).abs() > HALF_ANGLE_POLY_MAX {
                 (sh[k], ch[k]) = sin_cos_fast(0.5 * phi[k]);

@@ -3,7 +3,7 @@
 //! A step streams every particle and bond array once. On the 200 × 152 strip that is about
 //! 10 MB in 2,500 pages of 4 kB, more than the core's second-level TLB holds, so every step
 //! walks page tables again; backed by 2 MB pages the same arrays need a handful of entries
-//! (measured: 5–9 % more bond-steps/s on that strip). Most Linux systems leave transparent huge
+//! (measured: 3–6 % more bond-steps/s on that strip). Most Linux systems leave transparent huge
 //! pages to `madvise` (the default of `/sys/kernel/mm/transparent_hugepage/enabled`), so the
 //! program has to ask, and the system allocator asks only for blocks of 2 MB and more: the
 //! strip's arrays are 0.25–0.5 MB each. jemalloc packs such blocks into extents it advises

@@ -119,12 +119,11 @@ pub(super) fn run<const FRACTURE: bool>(b: &Bonds, rb: &RunBonds, p: Particles, 
     let (a, c) = (r.first as usize, (r.first + r.stride) as usize);
     beams(b.g_over_e, rb, p, rb.start[ri] as usize, m, a, c, ro);
     if FRACTURE {
-        let o0 = rb.start[ri] as usize;
         // The break energies in slot order: right q at 2q, upper q at 2q + 1.
         let crit = &b.bcrit[r.slot as usize..r.slot as usize + 2 * m];
         let any = (0..m).fold(false, |x, q| x | (ro.e[0][q] >= crit[2 * q]) | (ro.e[1][q] >= crit[2 * q + 1]));
         if any {
-            breaks(b, rb, p, o0, r, dt_s, ro, out);
+            breaks(b, p, r, dt_s, ro, out);
         }
     }
     lanes.add_pairs(at, &ro.e[0][..m], &ro.e[1][..m]);
@@ -132,7 +131,7 @@ pub(super) fn run<const FRACTURE: bool>(b: &Bonds, rb: &RunBonds, p: Particles, 
 }
 
 /// Both bonds of every pair of the run, from the rows: the operands of [`super::gather`] and
-/// [`super::beam_block`], in one loop the compiler vectorises.
+/// [`super::beam_block`], in a loop a side the compiler vectorises.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn beams(g_over_e: f64, rb: &RunBonds, p: Particles, o0: usize, m: usize, a: usize, c: usize, ro: &mut RunOut) {
@@ -161,31 +160,27 @@ fn beams(g_over_e: f64, rb: &RunBonds, p: Particles, o0: usize, m: usize, a: usi
 /// booked as [`super::broken_bond`] books them.
 #[cold]
 #[inline(never)]
-#[allow(clippy::too_many_arguments)]
-fn breaks(b: &Bonds, rb: &RunBonds, p: Particles, o0: usize, r: &PairRun, dt_s: f64, ro: &mut RunOut, out: &mut TileOut) {
+fn breaks(b: &Bonds, p: Particles, r: &PairRun, dt_s: f64, ro: &mut RunOut, out: &mut TileOut) {
     let m = r.nodes as usize;
     let (a, c) = (r.first as usize, (r.first + r.stride) as usize);
     let ((ux, uxv), (uy, uyv), (sh, shv), (ch, chv), _) = (rows(p.ux, a, c, m), rows(p.uy, a, c, m), rows(p.sh, a, c, m), rows(p.ch, a, c, m), rows(p.phi, a, c, m));
     for q in 0..m {
         for side in 0..2 {
-            let at = o0 + side * m + q;
-            if ro.e[side][q] < b.bcrit[r.slot as usize + 2 * q + side] {
+            let k = r.slot as usize + 2 * q + side;
+            if ro.e[side][q] < b.bcrit[k] {
                 continue;
             }
             let (i, j) = (a + q, if side == 0 { a + q + 1 } else { c + q });
             if b.tension_only {
+                // The far particle's state, then the operands `beams` forms.
+                let (fx, fy, fs, fc) = if side == 0 { (ux[q + 1], uy[q + 1], sh[q + 1], ch[q + 1]) } else { (uxv[q], uyv[q], shv[q], chv[q]) };
                 let (shi, chi) = (sh[q], ch[q]);
-                let (dux, duy, t1, t2) = if side == 0 {
-                    (ux[q + 1] - ux[q], uy[q + 1] - uy[q], shi * ch[q + 1] + chi * sh[q + 1], chi * ch[q + 1] - shi * sh[q + 1])
-                } else {
-                    (uxv[q] - ux[q], uyv[q] - uy[q], shi * chv[q] + chi * shv[q], chi * chv[q] - shi * shv[q])
-                };
-                if !stretched_state(dux, duy, t1, t2, rb.c[at], rb.s[at], rb.il[at]) {
+                if !stretched_state(fx - ux[q], fy - uy[q], shi * fc + chi * fs, chi * fc - shi * fs, b.bc[k], b.bs[k], b.bil[k]) {
                     continue;
                 }
             }
             out.broken_energy_j += book_break(p, i, j, dt_s, ro.e[side][q], ro.gx[side][q], ro.gy[side][q], ro.mi[side][q], ro.mj[side][q]);
-            out.broken.push(r.slot + (2 * q + side) as u32);
+            out.broken.push(k as u32);
             ro.e[side][q] = 0.0;
             ro.gx[side][q] = 0.0;
             ro.gy[side][q] = 0.0;
