@@ -5,6 +5,7 @@ mod file_kind;
 mod guard;
 mod hammer_cmd;
 mod kalthoff_cmd;
+mod properties_cmd;
 mod run_cmd;
 mod slurm_cmd;
 mod study_cmd;
@@ -105,6 +106,20 @@ enum Command {
         #[arg(long)]
         frames: Option<usize>,
     },
+    /// The lattice's own elastic constants and wave speeds, from static tests of periodic cells.
+    Properties {
+        /// A strip scene or study file.
+        file: PathBuf,
+        /// Print the table as one JSON object.
+        #[arg(long)]
+        json: bool,
+        /// Cell sizes in repeat units across, comma-separated (default 4,8,16,32).
+        #[arg(long, value_delimiter = ',')]
+        cells: Vec<usize>,
+        /// Realisations per perturbed level (default: the study's, or 20 for a scene).
+        #[arg(long, value_parser = at_least_one_u32)]
+        realisations: Option<u32>,
+    },
     /// Validate a study or scene file and print the plan.
     Check {
         /// Study or scene file.
@@ -147,6 +162,7 @@ fn main() -> ExitCode {
         Command::Run { scene, json, out, frames, frame_every_s } => frame_plan(frames, frame_every_s).and_then(|f| run(&scene, json, out, f)),
         Command::Replay { out, run_id, frames } => frame_plan(frames, None).and_then(|f| run_cmd::replay(&out, &run_id, f)),
         Command::Check { file } => check(&file),
+        Command::Properties { file, json, cells, realisations } => properties_cmd::properties(&properties_cmd::PropertiesArgs { file: &file, json, cells, realisations }),
     };
     match result {
         Ok(code) => ExitCode::from(code),
@@ -168,6 +184,10 @@ fn at_least_one(s: &str) -> Result<usize, String> {
         Ok(n) => Ok(n),
         Err(e) => Err(e.to_string()),
     }
+}
+
+fn at_least_one_u32(s: &str) -> Result<u32, String> {
+    at_least_one(s).and_then(|n| u32::try_from(n).map_err(|e| e.to_string()))
 }
 
 /// `K/N` with 1 ≤ K ≤ N.

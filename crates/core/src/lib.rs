@@ -8,7 +8,8 @@
 //! Euler with a damping rate ([`integrator`], [`dynamics`]) at a step below the estimated
 //! stability limit ([`stability`]); the crack is the connected cluster of broken bonds
 //! ([`cluster`]), its front and velocity measured as it grows ([`measure`], [`crack`]) and
-//! every run closes an energy ledger ([`ledger`]).
+//! every run closes an energy ledger ([`ledger`]). What a lattice itself is — its elastic
+//! constants and wave speeds, from static tests of a periodic cell — is [`properties`].
 //!
 //! This crate does no I/O and starts no threads: the step's tasks run on a [`pool::Pool`] the
 //! caller hands in (rayon, in the ensemble crate), with the same bits for any pool.
@@ -30,6 +31,7 @@ pub mod material;
 pub mod measure;
 pub mod pipeline;
 pub mod pool;
+pub mod properties;
 pub mod result;
 pub mod scene;
 pub mod stability;

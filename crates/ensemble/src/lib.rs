@@ -15,6 +15,7 @@ pub mod hammer_file;
 pub mod journal;
 pub mod kalthoff_file;
 pub mod perturb;
+pub mod properties;
 pub mod pool;
 pub mod scene_file;
 pub mod shard;

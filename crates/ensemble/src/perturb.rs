@@ -6,6 +6,7 @@
 //! same stream (counted); a level that keeps failing is refused, never silently reduced.
 //! The stream depends only on the realisation key, never on threads or other runs.
 
+use brittle_core::properties::PeriodicCell;
 use brittle_core::{Grid, LatticeKind};
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -73,10 +74,7 @@ pub fn perturb(grid: &Grid, level: f64, key: &RealisationKey) -> Result<Perturbe
         let mut y = grid.y.clone();
         let mut sum = 0.0;
         for p in 0..grid.len() {
-            // Uniform in the disc: radius ∝ √u.
-            let r = r_max * rng.random::<f64>().sqrt();
-            let a = std::f64::consts::TAU * rng.random::<f64>();
-            let (dx, dy) = (r * a.cos(), r * a.sin());
+            let (r, dx, dy) = disc_draw(&mut rng, r_max);
             if grid.bottom_edge[p] || grid.top_edge[p] {
                 x[p] += dx;
                 sum += dx.abs();
@@ -96,4 +94,42 @@ pub fn perturb(grid: &Grid, level: f64, key: &RealisationKey) -> Result<Perturbe
     Err(format!(
         "perturbation level {level} cannot keep the topology: {MAX_DRAWS} draws rejected (last: {last_reason})"
     ))
+}
+
+/// One draw uniform in the disc of radius `r_max`: (radius, dx, dy). The radius goes as √u so
+/// the density is uniform over the area.
+fn disc_draw(rng: &mut Xoshiro256PlusPlus, r_max: f64) -> (f64, f64, f64) {
+    let r = r_max * rng.random::<f64>().sqrt();
+    let a = std::f64::consts::TAU * rng.random::<f64>();
+    (r, r * a.cos(), r * a.sin())
+}
+
+/// Perturb a periodic cell as [`perturb`] does a grid: every node by a draw uniform in the disc
+/// of radius 1.5·r̃Δ (a periodic cell has no edges, so every node moves in both directions),
+/// rejected whole and redrawn while a wall gets shorter than 0.25 of the spacing or a cell
+/// inverts. Returns the cell and the realised mean |Δ| in spacings.
+pub fn perturb_cell(cell: &PeriodicCell, level: f64, key: &RealisationKey) -> Result<(PeriodicCell, f64), String> {
+    if !(level.is_finite() && level >= 0.0) {
+        return Err(format!("perturbation level {level} must be a finite number >= 0"));
+    }
+    if level == 0.0 {
+        return Ok((cell.clone(), 0.0));
+    }
+    let r_max = 1.5 * level * cell.spacing_m;
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(key.seed());
+    let mut last_reason = String::new();
+    for _ in 0..MAX_DRAWS {
+        let (mut x, mut y, mut sum) = (cell.x.clone(), cell.y.clone(), 0.0);
+        for p in 0..cell.len() {
+            let (r, dx, dy) = disc_draw(&mut rng, r_max);
+            x[p] += dx;
+            y[p] += dy;
+            sum += r;
+        }
+        match cell.with_positions(x, y) {
+            Ok(c) => return Ok((c, sum / cell.len() as f64 / cell.spacing_m)),
+            Err(e) => last_reason = e.to_string(),
+        }
+    }
+    Err(format!("perturbation level {level} cannot keep the topology: {MAX_DRAWS} draws rejected (last: {last_reason})"))
 }

@@ -167,6 +167,11 @@ pub struct BuiltScene {
     pub rejected_draws: u32,
 }
 
+/// Beams per wall above which a honeycomb is refused: the lattice grows as the count, and 64
+/// beams bring a wall's bending compliance within 1/64² of its limit (see
+/// `brittle_core::properties::closed_form`).
+pub const MAX_WALL_SEGMENTS: u32 = 64;
+
 /// The paper's damping rate: λ = 3e-6 per step at Δt = 0.01 ns.
 pub const PAPER_RATE_PER_S: f64 = 3e5;
 
@@ -310,6 +315,9 @@ impl SceneKeys {
                 }
                 if self.wall_segments < 1 {
                     return Err(EnsembleError::bad(path, "wall_segments", "must be at least 1"));
+                }
+                if self.wall_segments > MAX_WALL_SEGMENTS {
+                    return Err(EnsembleError::bad(path, "wall_segments", format!("{} beams per wall is above the limit of {MAX_WALL_SEGMENTS}", self.wall_segments)));
                 }
                 honeycomb_grid(nx, m.w_m, m.height_m, n, self.wall_width_over_l)
             }

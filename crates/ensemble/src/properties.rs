@@ -1,0 +1,254 @@
+//! `brittle properties`: a scene's or study's lattice measured by static tests of periodic
+//! cells of it ([`brittle_core::properties`]), at each perturbation level over seeded
+//! realisations, at several cell sizes so the size convergence is in the table.
+//!
+//! The cell has the scene's spacing (l0 = w/(nx − 1), or L = w/(nx·√3)), wall width, beams per
+//! wall, material and mass rule. A regular lattice's constants are exact for any whole number of
+//! repeat units, so its rows at every size agree to round-off; a perturbed cell's constants are
+//! a sample whose mean converges and whose scatter falls with the cell's size.
+
+use crate::perturb::{perturb_cell, RealisationKey};
+use crate::scene_file::SceneKeys;
+use crate::EnsembleError;
+use brittle_core::properties::closed_form::{regular_honeycomb, Isotropic, WallTheory};
+use brittle_core::properties::homogenize::effective_density;
+use brittle_core::properties::{gradient_stiffness, honeycomb_cell, square_cell, Constants, PeriodicCell, Rotations, WaveSpeeds};
+use brittle_core::{LatticeKind, MassRule, Material};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// Cell sizes measured when none are asked for: repeat units across (the cells are about
+/// square).
+pub const DEFAULT_CELLS: [usize; 4] = [4, 8, 16, 32];
+
+/// The smallest perturbed cell measured: fewer repeat units across leave the perturbation too
+/// few walls to average over (and a node's images too close to each other).
+pub const MIN_PERTURBED_CELLS: usize = 2;
+
+/// What to measure: the lattice of one scene at several levels.
+#[derive(Clone, Debug)]
+pub struct Request {
+    /// Grid family.
+    pub kind: LatticeKind,
+    /// l0 or L, m.
+    pub spacing_m: f64,
+    /// Honeycomb wall width over L.
+    pub wall_width_over_l: f64,
+    /// Beams per wall.
+    pub wall_segments: u32,
+    /// Bulk material.
+    pub material: Material,
+    /// Out-of-plane thickness B, m.
+    pub thickness_m: f64,
+    /// Mass rule.
+    pub mass_rule: MassRule,
+    /// Perturbation levels r̃Δ/l0.
+    pub levels: Vec<f64>,
+    /// Realisations per perturbed level.
+    pub realisations: u32,
+    /// Study seed of the realisations.
+    pub seed: u64,
+    /// Cell sizes, repeat units across.
+    pub cells: Vec<usize>,
+}
+
+impl Request {
+    /// The lattice of a strip scene file's keys, at `levels` (the scene's own perturbation when
+    /// empty).
+    pub fn from_scene(keys: &SceneKeys, path: &str, levels: Vec<f64>, realisations: u32, seed: u64, cells: Vec<usize>) -> Result<Request, EnsembleError> {
+        let built = keys.build(path, None)?;
+        let s = &built.scene;
+        let wall_width_over_l = keys.wall_width_over_l;
+        let levels = if levels.is_empty() { vec![keys.perturbation] } else { levels };
+        for &c in &cells {
+            if c < MIN_PERTURBED_CELLS {
+                return Err(EnsembleError::bad(path, "--cells", format!("{c} repeat units across is too small to measure (at least {MIN_PERTURBED_CELLS})")));
+            }
+        }
+        Ok(Request {
+            kind: s.grid.kind,
+            spacing_m: s.grid.spacing_m,
+            wall_width_over_l,
+            wall_segments: s.wall_segments,
+            material: s.material,
+            thickness_m: s.thickness_m,
+            mass_rule: s.mass_rule,
+            levels,
+            realisations: realisations.max(1),
+            seed,
+            cells: if cells.is_empty() { DEFAULT_CELLS.to_vec() } else { cells },
+        })
+    }
+
+    /// The regular periodic cell `n` repeat units across.
+    pub fn cell(&self, n: usize) -> Result<PeriodicCell, brittle_core::CoreError> {
+        match self.kind {
+            LatticeKind::Square => square_cell(n, n, self.spacing_m),
+            // Rows of pitch 1.5 L against cells of √3 L: the even row count nearest a square.
+            LatticeKind::Honeycomb => {
+                let rows = ((n as f64 * 3f64.sqrt() / 1.5 / 2.0).round() as usize).max(1) * 2;
+                honeycomb_cell(n, rows, self.spacing_m, self.wall_width_over_l)
+            }
+        }
+    }
+}
+
+/// What one cell measures.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Measured {
+    /// Young's modulus along x (the crack's direction), Pa.
+    pub e1_pa: f64,
+    /// Young's modulus along y, Pa.
+    pub e2_pa: f64,
+    /// Poisson's ratio ν12.
+    pub nu12: f64,
+    /// Poisson's ratio ν21.
+    pub nu21: f64,
+    /// Shear modulus, Pa.
+    pub g12_pa: f64,
+    /// Mass per volume over the bulk density (the relative density of a cellular lattice).
+    pub relative_density: f64,
+    /// Longitudinal wave speed along x, m/s (rotations free).
+    pub c1_x_m_s: f64,
+    /// Shear wave speed along x, m/s (rotations free).
+    pub c2_x_m_s: f64,
+    /// Longitudinal wave speed along y, m/s.
+    pub c1_y_m_s: f64,
+    /// Shear wave speed along y, m/s.
+    pub c2_y_m_s: f64,
+    /// Shear wave speed along x with rotations held (a large rotational inertia), m/s.
+    pub c2_x_held_m_s: f64,
+    /// Shear wave speed along y with rotations held, m/s.
+    pub c2_y_held_m_s: f64,
+}
+
+impl Measured {
+    const FIELDS: usize = 12;
+
+    fn to_array(self) -> [f64; Self::FIELDS] {
+        [self.e1_pa, self.e2_pa, self.nu12, self.nu21, self.g12_pa, self.relative_density, self.c1_x_m_s, self.c2_x_m_s, self.c1_y_m_s, self.c2_y_m_s, self.c2_x_held_m_s, self.c2_y_held_m_s]
+    }
+
+    fn from_array(a: [f64; Self::FIELDS]) -> Measured {
+        let [e1_pa, e2_pa, nu12, nu21, g12_pa, relative_density, c1_x_m_s, c2_x_m_s, c1_y_m_s, c2_y_m_s, c2_x_held_m_s, c2_y_held_m_s] = a;
+        Measured { e1_pa, e2_pa, nu12, nu21, g12_pa, relative_density, c1_x_m_s, c2_x_m_s, c1_y_m_s, c2_y_m_s, c2_x_held_m_s, c2_y_held_m_s }
+    }
+}
+
+/// Measure one periodic cell.
+pub fn measure_cell(req: &Request, cell: &PeriodicCell) -> Result<Measured, brittle_core::CoreError> {
+    let free = gradient_stiffness(cell, req.wall_segments, &req.material, req.thickness_m, Rotations::Free)?;
+    let held = gradient_stiffness(cell, req.wall_segments, &req.material, req.thickness_m, Rotations::Held)?;
+    let c = Constants::from_stiffness(&free)?;
+    let rho = effective_density(cell, &req.material, req.mass_rule);
+    let w = WaveSpeeds::from_stiffness(&free, rho);
+    let h = WaveSpeeds::from_stiffness(&held, rho);
+    Ok(Measured {
+        e1_pa: c.e1_pa,
+        e2_pa: c.e2_pa,
+        nu12: c.nu12,
+        nu21: c.nu21,
+        g12_pa: c.g12_pa,
+        relative_density: rho / req.material.rho_kg_m3,
+        c1_x_m_s: w.c1_x_m_s,
+        c2_x_m_s: w.c2_x_m_s,
+        c1_y_m_s: w.c1_y_m_s,
+        c2_y_m_s: w.c2_y_m_s,
+        c2_x_held_m_s: h.c2_x_m_s,
+        c2_y_held_m_s: h.c2_y_m_s,
+    })
+}
+
+/// One row of the table: a level at a cell size, over its realisations.
+#[derive(Clone, Debug, Serialize)]
+pub struct Row {
+    /// r̃Δ/l0.
+    pub level: f64,
+    /// Repeat units across the cell.
+    pub cells_across: usize,
+    /// Nodes of the cell (before walls are split).
+    pub nodes: usize,
+    /// Realisations measured.
+    pub realisations: u32,
+    /// Realised mean |Δ| over the realisations, in spacings.
+    pub level_realised: f64,
+    /// Means.
+    pub mean: Measured,
+    /// Sample standard deviations (zero for one realisation).
+    pub sd: Measured,
+}
+
+/// Measure every level at every cell size. Realisation k of a level is keyed by (seed, lattice,
+/// level, k): the same draws for any thread count.
+pub fn measure(req: &Request, path: &str) -> Result<Vec<Row>, EnsembleError> {
+    let mut rows = Vec::new();
+    for &level in &req.levels {
+        for &n in &req.cells {
+            let base = req.cell(n).map_err(|e| EnsembleError::bad(path, "lattice", e.to_string()))?;
+            let count = if level == 0.0 { 1 } else { req.realisations };
+            let each: Vec<Result<(Measured, f64), EnsembleError>> = (0..count)
+                .into_par_iter()
+                .map(|k| {
+                    let key = RealisationKey { study_seed: req.seed, kind: req.kind, level, index: k };
+                    let (cell, realised) = perturb_cell(&base, level, &key).map_err(|e| EnsembleError::bad(path, "perturbation", e))?;
+                    let m = measure_cell(req, &cell).map_err(|e| EnsembleError::bad(path, "lattice", e.to_string()))?;
+                    Ok((m, realised))
+                })
+                .collect();
+            let each: Vec<(Measured, f64)> = each.into_iter().collect::<Result<_, _>>()?;
+            let arrays: Vec<[f64; Measured::FIELDS]> = each.iter().map(|(m, _)| m.to_array()).collect();
+            let (mean, sd) = mean_sd(&arrays);
+            rows.push(Row {
+                level,
+                cells_across: n,
+                nodes: base.len(),
+                realisations: count,
+                level_realised: each.iter().map(|e| e.1).sum::<f64>() / count as f64,
+                mean: Measured::from_array(mean),
+                sd: Measured::from_array(sd),
+            });
+        }
+    }
+    Ok(rows)
+}
+
+fn mean_sd<const N: usize>(xs: &[[f64; N]]) -> ([f64; N], [f64; N]) {
+    use statrs::statistics::Statistics;
+    let col = |k: usize| xs.iter().map(|x| x[k]).collect::<Vec<f64>>();
+    let mean = std::array::from_fn(|k| col(k).mean());
+    let sd = std::array::from_fn(|k| if xs.len() > 1 { col(k).std_dev() } else { 0.0 });
+    (mean, sd)
+}
+
+/// A closed form the regular lattice is checked against, by name.
+#[derive(Clone, Debug, Serialize)]
+pub struct ClosedForm {
+    /// Which theory.
+    pub name: &'static str,
+    /// Young's modulus, Pa.
+    pub e_pa: f64,
+    /// Poisson's ratio.
+    pub nu: f64,
+    /// Shear modulus, Pa.
+    pub g_pa: f64,
+}
+
+/// The closed forms for the request's regular lattice: the discrete wall of its beams per wall,
+/// Timoshenko and Euler–Bernoulli walls, Gibson & Ashby's bending-only honeycomb; the square
+/// grid by construction.
+pub fn closed_forms(req: &Request) -> Vec<ClosedForm> {
+    let m = &req.material;
+    let f = |name, c: Isotropic| ClosedForm { name, e_pa: c.e_pa, nu: c.nu, g_pa: c.g_pa };
+    match req.kind {
+        LatticeKind::Square => vec![ClosedForm { name: "square grid by construction", e_pa: m.e_pa, nu: 0.0, g_pa: m.g_pa() / 2.0 }],
+        LatticeKind::Honeycomb => {
+            let t = req.wall_width_over_l;
+            vec![
+                f("this discretization (exact)", regular_honeycomb(m.e_pa, m.nu, t, WallTheory::Beams(req.wall_segments))),
+                f("Timoshenko walls (GA, κ = 1)", regular_honeycomb(m.e_pa, m.nu, t, WallTheory::Timoshenko)),
+                f("Euler-Bernoulli walls", regular_honeycomb(m.e_pa, m.nu, t, WallTheory::EulerBernoulli)),
+                f("Gibson-Ashby (bending only)", regular_honeycomb(m.e_pa, m.nu, t, WallTheory::BendingOnly)),
+            ]
+        }
+    }
+}
