@@ -8,9 +8,18 @@ study NAME *ARGS:
 run SCENE *ARGS:
     cargo run --release --quiet -- run {{SCENE}} {{ARGS}}
 
-# The test suite (release: physics tests need optimised code); nextest when installed.
+# The test suite (release: physics tests need optimised code); nextest when installed. The Slurm
+# test is ignored (counted as skipped) unless SLURM_CONF names a running Slurm.
 test:
-    if cargo nextest --version >/dev/null 2>&1; then cargo nextest run --workspace --release; else cargo test --workspace --release; fi
+    #!/usr/bin/env bash
+    set -euo pipefail
+    if cargo nextest --version >/dev/null 2>&1; then
+        if [ -n "${SLURM_CONF:-}" ]; then extra=(--run-ignored all); else extra=(); fi
+        cargo nextest run --workspace --release "${extra[@]}"
+    else
+        if [ -n "${SLURM_CONF:-}" ]; then extra=(-- --include-ignored); else extra=(); fi
+        cargo test --workspace --release "${extra[@]}"
+    fi
 
 # Bond-steps per second and runs per minute (medians); FILTER picks the lines whose name holds it.
 bench *FILTER:

@@ -15,26 +15,61 @@ use std::sync::{Arc, Mutex};
 /// Seconds between progress lines when stderr is not a terminal (and in `progress.log`).
 pub const PROGRESS_EVERY_S: u64 = 10;
 
+/// The held lock on an output folder: the file is removed when the holder is done, so a
+/// finished folder holds only results.
+pub struct FolderLock {
+    path: std::path::PathBuf,
+    _file: std::fs::File,
+}
+
+impl Drop for FolderLock {
+    fn drop(&mut self) {
+        // Removed while still held: a second brittle that opened the old file before this
+        // unlink finds, once it has the lock, that the path no longer names its file, and
+        // starts over on a new one (see `lock_folder`).
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
 /// Hold an exclusive lock on `dir` (one per shard, so the shards of a study can share it).
 /// A second study into the same folder is refused with the holder's pid.
-pub fn lock_folder(dir: &Path, shard: Option<(usize, usize)>) -> Result<std::fs::File, Failure> {
+pub fn lock_folder(dir: &Path, shard: Option<(usize, usize)>) -> Result<FolderLock, Failure> {
     let name = match shard {
         None => ".brittle.lock".to_string(),
         Some((k, n)) => format!(".brittle-shard-{k}-of-{n}.lock"),
     };
     let path = dir.join(name);
     let d = dir.display();
-    let mut f = std::fs::OpenOptions::new().create(true).truncate(false).read(true).write(true).open(&path).map_err(|e| Failure::input(format!("{d}: cannot create the lock file: {e}")))?;
-    match f.try_lock() {
-        Ok(()) => {
-            f.set_len(0).and_then(|_| writeln!(f, "{}", std::process::id())).map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
-            Ok(f)
+    for _ in 0..LOCK_ATTEMPTS {
+        let mut f = std::fs::OpenOptions::new().create(true).truncate(false).read(true).write(true).open(&path).map_err(|e| Failure::input(format!("{d}: cannot create the lock file: {e}")))?;
+        match f.try_lock() {
+            Ok(()) => {
+                if !same_file(&f, &path) {
+                    // The previous holder removed it between our open and our lock.
+                    continue;
+                }
+                f.set_len(0).and_then(|_| writeln!(f, "{}", std::process::id())).map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
+                return Ok(FolderLock { path, _file: f });
+            }
+            Err(std::fs::TryLockError::WouldBlock) => {
+                let pid = std::fs::read_to_string(&path).unwrap_or_default();
+                return Err(Failure::input(format!("{d}: another brittle (pid {}) is writing this folder; wait for it to finish or use another --out", pid.trim())));
+            }
+            Err(std::fs::TryLockError::Error(e)) => return Err(Failure::input(format!("{}: cannot lock: {e}", path.display()))),
         }
-        Err(std::fs::TryLockError::WouldBlock) => {
-            let pid = std::fs::read_to_string(&path).unwrap_or_default();
-            Err(Failure::input(format!("{d}: another brittle (pid {}) is writing this folder; wait for it to finish or use another --out", pid.trim())))
-        }
-        Err(std::fs::TryLockError::Error(e)) => Err(Failure::input(format!("{}: cannot lock: {e}", path.display()))),
+    }
+    Err(Failure::input(format!("{}: the lock file kept being replaced by another brittle", path.display())))
+}
+
+/// Opens of the lock file tried before giving up (each retry follows a holder that finished).
+const LOCK_ATTEMPTS: usize = 8;
+
+/// True when `path` still names the open file `f` (same device and inode).
+fn same_file(f: &std::fs::File, path: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (f.metadata(), std::fs::metadata(path)) {
+        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+        _ => false,
     }
 }
 

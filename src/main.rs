@@ -146,10 +146,7 @@ fn main() -> ExitCode {
         Ok(c) => c,
         Err(e) if matches!(e.kind(), clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion | clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand) => e.exit(),
         Err(e) => {
-            let text = e.render().to_string();
-            let first = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("error: bad arguments").trim();
-            let first = first.strip_prefix("error: ").unwrap_or(first);
-            eprintln!("error: {first} (see brittle --help)");
+            eprintln!("error: {} (see brittle --help)", usage_line(&e.render().to_string()));
             return ExitCode::from(2);
         }
     };
@@ -170,6 +167,32 @@ fn main() -> ExitCode {
             eprintln!("error: {}", f.message);
             ExitCode::from(f.code)
         }
+    }
+}
+
+/// clap's usage error as one line: its sentence, the arguments it names (a missing required
+/// one is listed on the lines below) and its tip (the nearest flag or subcommand), without the
+/// usage block.
+fn usage_line(text: &str) -> String {
+    let mut parts = Vec::new();
+    for l in text.lines() {
+        let t = l.trim();
+        if t.starts_with("Usage:") || t.starts_with("For more information") {
+            break;
+        }
+        if !t.is_empty() {
+            parts.push(t.strip_prefix("error: ").unwrap_or(t).to_string());
+        }
+    }
+    if parts.is_empty() {
+        return "bad arguments".into();
+    }
+    let (head, rest) = parts.split_at(1);
+    let head = head[0].trim_end_matches(':').to_string();
+    if rest.is_empty() {
+        head
+    } else {
+        format!("{head}: {}", rest.join("; "))
     }
 }
 
@@ -293,6 +316,17 @@ pub fn core_error_line(path: &str, keys: &SceneKeys, e: &brittle_core::CoreError
     format!("{path}: {key}: {e}")
 }
 
+/// Seconds as a person reads them: "0.4 s", "12 s", "7 min".
+fn human_seconds(secs: f64) -> String {
+    if secs < 10.0 {
+        format!("{secs:.1} s")
+    } else if secs < 120.0 {
+        format!("{secs:.0} s")
+    } else {
+        format!("{:.0} min", secs / 60.0)
+    }
+}
+
 fn check(path: &Path) -> Result<u8, Failure> {
     let p = path.display().to_string();
     let text = read(path)?;
@@ -315,6 +349,8 @@ fn check(path: &Path) -> Result<u8, Failure> {
             k.dt_fraction,
             k.max_time_s * 1e6
         );
+        let secs = brittle_ensemble::estimate::hammer_seconds(&k.scene(false));
+        println!("  estimated at most {} a run on one core (to the time limit, at {:.0e} bond-steps/s; a crack that crosses the ligament stops it sooner)", human_seconds(secs), brittle_ensemble::estimate::BOND_STEPS_PER_S);
         let sweep = brittle_ensemble::sweep::Sweep::from_table(&k.sweep, &p).map_err(|e| Failure::input(e.to_string()))?;
         if !sweep.is_empty() {
             for i in 0..sweep.len() {
@@ -352,7 +388,7 @@ fn check(path: &Path) -> Result<u8, Failure> {
         let secs = brittle_ensemble::estimate::plan_seconds(&plan, &p, threads).map_err(|e| Failure::input(e.to_string()))?;
         println!(
             "  estimated {} on {threads} threads (at {:.0e} bond-steps/s per core, fronts at {}·c2: a rough guess; slow and arrested cracks take longer)",
-            if secs < 120.0 { format!("{secs:.0} s") } else { format!("{:.0} min", secs / 60.0) },
+            human_seconds(secs),
             brittle_ensemble::estimate::BOND_STEPS_PER_S,
             brittle_ensemble::estimate::ASSUMED_SPEED_OVER_C2
         );
@@ -371,6 +407,7 @@ fn check(path: &Path) -> Result<u8, Failure> {
             n.struck.len(),
             b.mean_displacement
         );
+        println!("  estimated {} on one core (at {:.0e} bond-steps/s, {:.0} µs simulated: a rough guess)", human_seconds(brittle_ensemble::estimate::kalthoff_seconds(&b.scene)), brittle_ensemble::estimate::BOND_STEPS_PER_S, b.scene.max_time_s * 1e6);
     } else {
         let keys = SceneKeys::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
         let b = keys.build(&p, None).map_err(|e| Failure::input(e.to_string()))?;
@@ -388,6 +425,13 @@ fn check(path: &Path) -> Result<u8, Failure> {
             dt_crit,
             b.scene.damping_rate_per_s,
             b.mean_displacement
+        );
+        let secs = brittle_ensemble::estimate::run_seconds(&keys, &p).map_err(|e| Failure::input(e.to_string()))?;
+        println!(
+            "  estimated {} on one core (at {:.0e} bond-steps/s, the front at {}·c2: a rough guess; slow and arrested cracks take longer)",
+            human_seconds(secs),
+            brittle_ensemble::estimate::BOND_STEPS_PER_S,
+            brittle_ensemble::estimate::ASSUMED_SPEED_OVER_C2
         );
     }
     Ok(0)

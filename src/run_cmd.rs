@@ -95,6 +95,13 @@ pub fn replay(out: &Path, id: &str, frames: FramePlan) -> Result<u8, Failure> {
     let manifest_path = out.join("manifest.json");
     let text = crate::read(&manifest_path)?;
     let m: serde_json::Value = serde_json::from_str(&text).map_err(|e| Failure::input(format!("{}: not a study manifest: {e}", manifest_path.display())))?;
+    if let Some(kind) = m["study"]["kind"].as_str() {
+        return Err(Failure::input(format!(
+            "{}: study.kind: a {kind} study's manifest; replay re-runs the runs of a strip study's journal, and a {kind} study writes its own pictures (crack.svg) when it runs: `brittle study {}`",
+            manifest_path.display(),
+            m["study_file"].as_str().unwrap_or("FILE")
+        )));
+    }
     let study: brittle_ensemble::study::Study = serde_json::from_value(m["study"].clone())
         .map_err(|e| Failure::input(format!("{}: study: not a strip study's manifest: {e}", manifest_path.display())))?;
     let path = m["study_file"].as_str().unwrap_or(&o).to_string();

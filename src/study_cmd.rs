@@ -48,6 +48,17 @@ fn resolve(name: &str) -> PathBuf {
     }
 }
 
+/// The shipped study whose name is nearest `name` (Jaro-Winkler similarity above 0.8, as
+/// clap's own suggestions), if any.
+fn nearest_study(name: &str) -> Option<String> {
+    let stem = Path::new(name).file_stem()?.to_string_lossy().into_owned();
+    let names: Vec<String> = std::fs::read_dir("studies").ok()?.filter_map(|e| {
+        let p = e.ok()?.path();
+        (p.extension()? == "toml").then(|| p.file_stem().map(|s| s.to_string_lossy().into_owned()))?
+    }).collect();
+    names.into_iter().map(|n| (strsim::jaro_winkler(&stem, &n), n)).filter(|(score, _)| *score > 0.8).max_by(|a, b| a.0.total_cmp(&b.0)).map(|(_, n)| n)
+}
+
 /// What `brittle study` was asked for.
 pub struct StudyArgs {
     /// Study name or path.
@@ -69,7 +80,8 @@ pub fn study_file(name: &str) -> Result<(PathBuf, String), Failure> {
     let path = resolve(name);
     let p = path.display().to_string();
     if !path.is_file() {
-        return Err(Failure::input(format!("{p}: no such study file (shipped studies are in studies/)")));
+        let hint = nearest_study(name).map(|n| format!("; did you mean {n}?")).unwrap_or_default();
+        return Err(Failure::input(format!("{p}: no such study file (shipped studies are in studies/){hint}")));
     }
     let text = read(&path)?;
     crate::file_kind::expect(&text, &p, crate::file_kind::FileKind::is_study, "a study file")?;

@@ -1,7 +1,9 @@
 //! `brittle slurm --submit` on a real Slurm: a 4-task array of a quick study plus the merge job
 //! chained after it, whose tables must equal a one-machine run of the same study (every column
-//! but `wall_s`). Needs a running Slurm: `.ci/run` starts one with `scripts/local-slurm.sh` and
-//! exports `SLURM_CONF`; without it the test says it was skipped and checks nothing.
+//! but `wall_s`). Needs a running Slurm, so it is ignored by default and the runner counts it as
+//! skipped: `scripts/local-slurm.sh up DIR` starts one and prints `SLURM_CONF=…`; with
+//! `SLURM_CONF` exported, `just test` runs the ignored test too (`.ci/run` does so, and fails
+//! when its Slurm does not start).
 
 mod common;
 use common::*;
@@ -18,11 +20,9 @@ fn in_queue(id: &str) -> bool {
 }
 
 #[test]
+#[ignore = "needs a running Slurm: scripts/local-slurm.sh up DIR, export the SLURM_CONF it prints, then just test"]
 fn slurm_array_and_merge_match_a_local_run() {
-    if std::env::var_os("SLURM_CONF").is_none() {
-        eprintln!("skipped: no Slurm here (SLURM_CONF unset; scripts/local-slurm.sh up DIR starts one)");
-        return;
-    }
+    assert!(std::env::var_os("SLURM_CONF").is_some(), "SLURM_CONF is unset: start a Slurm with scripts/local-slurm.sh up DIR and export the SLURM_CONF it prints");
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let study = root.join("studies/perturbed-honeycomb.toml");
     let d = tmp("slurm", "array");

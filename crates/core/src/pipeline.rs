@@ -91,6 +91,22 @@ pub struct Run<'a> {
     pub final_state: Option<FinalState>,
     /// Wall seconds since the run started.
     pub wall_s: f64,
+    /// Where those seconds went.
+    pub phases: PhaseSeconds,
+}
+
+/// Wall seconds of a run's phases (what a run spends outside the step is in the first two).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PhaseSeconds {
+    /// The stability limit: Lanczos on the lattice as its supports hold it.
+    pub stability_s: f64,
+    /// The experiment's preparation: static pre-load(s), Ψ0, thresholds, relaxation time.
+    pub prepare_s: f64,
+    /// The time loop: the step, breaks and the measurement while it runs.
+    pub step_s: f64,
+    /// After the loop: the broken pairs and the final state (the experiment's own result
+    /// is made after the clock stops, as `wall_s` is).
+    pub finish_s: f64,
 }
 
 /// Δt = f·Δt_crit or the given seconds, refused above Δt_crit.
@@ -117,11 +133,14 @@ pub fn critical_time_step<E: Experiment>(exp: &E) -> f64 {
 /// `sink` at the times it asks for.
 pub fn run<E: Experiment>(mut exp: E, mut sink: Option<&mut dyn FrameSink>, pool: &dyn Pool) -> Result<E::Output, CoreError> {
     let started = std::time::Instant::now();
+    let mut phases = PhaseSeconds::default();
     let st = exp.setup();
     let dt_crit = critical_time_step(&exp);
     let dt = choose_time_step(st.time_step, dt_crit)?;
+    phases.stability_s = started.elapsed().as_secs_f64();
     let mut s = System::new(exp.lattice(), &st.material, st.thickness_m);
     let psi0 = exp.prepare(&mut s, dt)?;
+    phases.prepare_s = started.elapsed().as_secs_f64() - phases.stability_s;
     let mut effects = exp.effects();
     let cfg = StepConfig {
         dt_s: dt,
@@ -146,11 +165,13 @@ pub fn run<E: Experiment>(mut exp: E, mut sink: Option<&mut dyn FrameSink>, pool
         }
         exp.control(info)
     });
+    phases.step_s = started.elapsed().as_secs_f64() - phases.stability_s - phases.prepare_s;
     let lat = exp.lattice();
     let broken_pairs: Vec<[u32; 2]> = broken_ids.iter().map(|&b| [lat.bi[b as usize], lat.bj[b as usize]]).collect();
     let final_state = st.keep_final_state.then(|| final_state(lat, &s, &broken_pairs));
     let wall_s = started.elapsed().as_secs_f64();
-    Ok(exp.finish(Run { system: &s, outcome, dt_s: dt, dt_crit_s: dt_crit, psi0, broken_pairs, history, frames_error: frames.error, final_state, wall_s }))
+    phases.finish_s = wall_s - phases.stability_s - phases.prepare_s - phases.step_s;
+    Ok(exp.finish(Run { system: &s, outcome, dt_s: dt, dt_crit_s: dt_crit, psi0, broken_pairs, history, frames_error: frames.error, final_state, wall_s, phases }))
 }
 
 /// The deformed lattice for pictures: reference positions, displacements, intact and broken

@@ -171,6 +171,9 @@ pub struct RunResult {
     pub static_iterations: u32,
     /// Wall-clock seconds of the whole run.
     pub wall_s: f64,
+    /// Where the run's seconds went.
+    #[serde(default)]
+    pub phase_s: crate::pipeline::PhaseSeconds,
     /// Times of front advances, s.
     pub tip_t_s: Vec<f64>,
     /// Front positions, m.

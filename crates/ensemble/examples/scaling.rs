@@ -1,13 +1,10 @@
 //! `just scaling`: cost of one whole square-strip run against grid size (nx = 50 … 800
-//! spacings across, the pre-crack a fixed 12 mm), with its peak memory, the static pre-load's
-//! share and the fitted exponent of cost against nx. One thread; sizes ascending, so the
+//! spacings across, the pre-crack a fixed 12 mm), with its peak memory, the shares of the
+//! stability estimate, the static pre-load and the step (the run's own phase clocks) and the
+//! fitted exponent of cost against nx. One thread; sizes ascending, so the
 //! process's peak resident size after each run is that run's peak.
 
-use brittle_core::statics::solve_static;
-use brittle_core::strip::{build_lattice, STATIC_TOL};
-use brittle_core::system::System;
 use brittle_core::*;
-use std::time::Instant;
 
 mod common;
 
@@ -23,33 +20,45 @@ fn peak_mb() -> f64 {
     s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| l.split_whitespace().nth(1)).and_then(|v| v.parse::<f64>().ok()).map_or(f64::NAN, |kb| kb / 1024.0)
 }
 
-/// Seconds of one static pre-load of the strip at its critical clamp displacement.
-fn static_seconds(sc: &Scene, v0_m: f64) -> f64 {
-    let lat = build_lattice(sc, &sc.grid).unwrap();
-    let mut s = System::new(&lat, &sc.material, sc.thickness_m);
-    for p in 0..s.particles() {
-        if lat.top_edge[p] || lat.bottom_edge[p] {
-            s.uy[p] = if lat.top_edge[p] { v0_m } else { -v0_m };
-            s.prescribe(p);
+fn main() {
+    // Sizes as separate arguments or comma-separated (`50 100 200` or `50,100,200`).
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut sizes = Vec::new();
+    for a in args.iter().flat_map(|a| a.split(',')).filter(|v| !v.trim().is_empty()) {
+        match a.trim().parse::<usize>() {
+            Ok(n) if n >= 10 => sizes.push(n),
+            _ => {
+                eprintln!("error: scaling: {a:?} is not a grid size (a whole number of spacings across, at least 10)");
+                std::process::exit(2);
+            }
         }
     }
-    let t = Instant::now();
-    solve_static(&mut s, STATIC_TOL, 30).unwrap();
-    t.elapsed().as_secs_f64()
-}
-
-fn main() {
-    let sizes: Vec<usize> = std::env::args().nth(1).map_or(vec![50, 100, 200, 400, 800], |a| a.split(',').filter_map(|v| v.parse().ok()).collect());
-    println!("| nx | particles | bonds | steps | run s | peak MB | static pre-load share | status |");
-    println!("|---|---|---|---|---|---|---|---|");
+    if sizes.is_empty() {
+        sizes = vec![50, 100, 200, 400, 800];
+    }
+    sizes.sort_unstable();
+    println!("| nx | particles | bonds | steps | run s | peak MB | stability | pre-load | step | status |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     let mut pts = Vec::new();
     for nx in sizes {
         let sc = scene(nx);
         let r = run_strip(&sc).unwrap();
         let mem = peak_mb();
-        // The run solves the pre-load twice (the strip and the uncracked strip for Ψ_far).
-        let st = 2.0 * static_seconds(&sc, r.v_c_m);
-        println!("| {nx} | {} | {} | {} | {:.2} | {mem:.0} | {:.0} % | {} |", r.particles, r.bonds, r.steps, r.wall_s, 100.0 * st / r.wall_s, r.status.name());
+        // Shares of the run's own phase clocks (the pre-load: both static solves, Ψ0 and the
+        // relaxation time), so they add up to the run.
+        let ph = r.phase_s;
+        let share = |x: f64| 100.0 * x / r.wall_s;
+        println!(
+            "| {nx} | {} | {} | {} | {:.2} | {mem:.0} | {:.0} % | {:.0} % | {:.0} % | {} |",
+            r.particles,
+            r.bonds,
+            r.steps,
+            r.wall_s,
+            share(ph.stability_s),
+            share(ph.prepare_s),
+            share(ph.step_s),
+            r.status.name()
+        );
         pts.push(((nx as f64).ln(), r.wall_s.ln()));
     }
     // Least squares slope of ln(cost) on ln(nx), over the sizes from 100 up (the smallest is

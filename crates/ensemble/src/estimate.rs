@@ -54,3 +54,37 @@ pub fn run_seconds(keys: &crate::scene_file::SceneKeys, path: &str) -> Result<f6
     let t = 0.75 * (g.width_m - g.tip0_x_m) / (ASSUMED_SPEED_OVER_C2 * c2) + 2.0 * g.height_m / c2;
     Ok(bonds * (t / dt) / BOND_STEPS_PER_S)
 }
+
+/// Estimated wall seconds of one hammer run on one core, up to its time limit (it stops earlier
+/// when the crack crosses `stop_at` of the ligament): bonds of the 218-particle-like beam grid
+/// times its steps.
+pub fn hammer_seconds(s: &brittle_core::hammer::HammerScene) -> f64 {
+    let l0 = s.length_m / (s.nx.max(2) - 1) as f64;
+    let rows = (s.height_m / l0).round() + 1.0;
+    let bonds = 2.0 * s.nx as f64 * rows;
+    let m = s.material;
+    let dt_crit = l0 / ((m.e_pa + m.g_pa()) / m.rho_kg_m3).sqrt();
+    let dt = match s.time_step {
+        brittle_core::TimeStep::FractionOfCritical(f) => f * dt_crit,
+        brittle_core::TimeStep::Seconds(x) => x,
+    };
+    bonds * (s.max_time_s / dt) / BOND_STEPS_PER_S
+}
+
+/// Estimated wall seconds of one Kalthoff–Winkler plate on one core: its bonds times the steps
+/// of its fixed simulated time.
+pub fn kalthoff_seconds(s: &brittle_core::kalthoff::KalthoffScene) -> f64 {
+    let g = &s.grid;
+    let bonds = g.walls.len() as f64 * s.wall_segments as f64;
+    let m = s.material;
+    let c_long = ((m.e_pa + m.g_pa()) / m.rho_kg_m3).sqrt();
+    let dt_crit = match g.kind {
+        LatticeKind::Square => g.spacing_m / c_long,
+        LatticeKind::Honeycomb => 2f64.sqrt() * g.spacing_m / c_long / s.wall_segments as f64,
+    };
+    let dt = match s.time_step {
+        brittle_core::TimeStep::FractionOfCritical(f) => f * dt_crit,
+        brittle_core::TimeStep::Seconds(x) => x,
+    };
+    bonds * (s.max_time_s / dt) / BOND_STEPS_PER_S
+}

@@ -1,4 +1,4 @@
-//! Scene files: the TOML keys every scene understands (SPEC section 8), with the paper's values
+//! Scene files: the TOML keys every scene understands (the README's Scene files), with the paper's values
 //! as defaults, turned into a core [`Scene`]. Unknown keys and out-of-range values are errors
 //! that name the file and the key.
 

@@ -99,6 +99,7 @@ pub(super) fn strip_result(sc: &Scene, lat: &Lattice, measure: &StripMeasure, ru
         static_residual: stat.residual,
         static_iterations: stat.iterations,
         wall_s: run.wall_s,
+        phase_s: run.phases,
         tip_t_s: cluster.t_s.clone(),
         tip_x_m: cluster.front_series_m.clone(),
         band_t_s: tracker.t_s.clone(),
