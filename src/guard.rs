@@ -61,6 +61,25 @@ pub fn lock_folder(dir: &Path, shard: Option<(usize, usize)>) -> Result<FolderLo
     Err(Failure::input(format!("{}: the lock file kept being replaced by another brittle", path.display())))
 }
 
+/// The test suite's stand-in for a kill or a Ctrl-C at a known point, instead of racing the
+/// study with a poll: `BRITTLE_TEST_HALT_AFTER_RUNS=N` ends the process abruptly (no cleanup,
+/// exit 137, as SIGKILL would) and `BRITTLE_TEST_SIGINT_AFTER_RUNS=N` sends it SIGINT, each
+/// right after the N-th run of this invocation is in the journal. Unset, it costs one lookup
+/// per run.
+fn test_hook(finished: usize) {
+    let at = |var: &str| std::env::var(var).ok().and_then(|v| v.parse::<usize>().ok());
+    if at("BRITTLE_TEST_HALT_AFTER_RUNS") == Some(finished) {
+        std::process::exit(137);
+    }
+    if at("BRITTLE_TEST_SIGINT_AFTER_RUNS") == Some(finished) {
+        // SAFETY: raise only delivers a signal to this process; the handler runs on its own
+        // thread (ctrlc) and takes the journal, which this callback no longer holds.
+        unsafe {
+            libc::raise(libc::SIGINT);
+        }
+    }
+}
+
 /// Opens of the lock file tried before giving up (each retry follows a holder that finished).
 const LOCK_ATTEMPTS: usize = 8;
 
@@ -142,7 +161,8 @@ pub fn run_guarded(plan: &Plan, todo: &[PlannedRun], p: &str, threads: usize, jo
                 }
                 Err(_) => *write_error.lock().unwrap() = Some("the journal lock was poisoned".into()),
             }
-            done.fetch_add(1, Ordering::SeqCst);
+            let finished = done.fetch_add(1, Ordering::SeqCst) + 1 - already;
+            test_hook(finished);
             if rec.status.is_failure() {
                 failures.fetch_add(1, Ordering::SeqCst);
             }

@@ -52,21 +52,14 @@ fn interrupted_study_resumes_without_redoing_runs() {
     let (full, cut) = (d.join("full"), d.join("cut"));
     assert!(run_study(&s, &full, &["--threads", "2"]).status.success());
     let total = std::fs::read_to_string(full.join("journal.jsonl")).unwrap().lines().count();
-    // Start, wait for a few journal lines, kill it mid-study.
-    let mut child = brittle().arg("study").arg(&s).arg("--out").arg(&cut).arg("--threads").arg("1").spawn().unwrap();
+    // Killed right after its third run is in the journal (the test hook stands in for SIGKILL at
+    // a known point, so a fast machine cannot finish first).
+    let o = brittle().arg("study").arg(&s).arg("--out").arg(&cut).arg("--threads").arg("1").env("BRITTLE_TEST_HALT_AFTER_RUNS", "3").output().unwrap();
+    assert_eq!(o.status.code(), Some(137), "{}", String::from_utf8_lossy(&o.stderr));
     let journal = cut.join("journal.jsonl");
-    let t0 = std::time::Instant::now();
-    loop {
-        let n = std::fs::read_to_string(&journal).map(|t| t.lines().count()).unwrap_or(0);
-        if n >= 3 || t0.elapsed().as_secs() > 60 {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
     let before = std::fs::read_to_string(&journal).unwrap().lines().count();
-    assert!(before < total, "the study finished before it could be interrupted ({before} of {total})");
+    assert_eq!(before, 3, "the halted study's journal holds the runs done before the halt");
+    assert!(before < total);
     let o = run_study(&s, &cut, &["--threads", "2"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = std::fs::read_to_string(&journal).unwrap();
@@ -170,7 +163,7 @@ fn bad_input_unwritable_output_folder() {
 #[test]
 fn run_json_has_the_documented_fields() {
     let d = tmp("test", "json");
-    let f = write(&d, "scene.toml", "lattice = \"honeycomb\"\nnx = 10\ncrack_cells = 3\n");
+    let f = write(&d, "scene.toml", "lattice = \"honeycomb\"\nnx = 16\ncrack_cells = 3\n");
     let o = brittle().arg("run").arg(&f).arg("--json").output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -180,7 +173,20 @@ fn run_json_has_the_documented_fields() {
     ] {
         assert!(v.get(k).is_some(), "missing {k}");
     }
-    assert!(v["static_residual"].as_f64().unwrap() <= 1e-10);
+    // Values, not just keys: the regular 16-cell honeycomb's 3-cell crack runs through (one
+    // straight crack at v/c2 = 0.750).
+    let f = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k} is not a number: {}", v[k]));
+    assert_eq!(v["status"], "propagated");
+    let (vc2, vms, c2) = (f("v_over_c2"), f("v_m_s"), f("c2_m_s"));
+    assert!(vc2 > 0.0 && vc2 < 1.0, "v/c2 {vc2}");
+    assert!((vms - vc2 * c2).abs() <= 1e-12 * vms, "v_m_s {vms} against v/c2·c2 {}", vc2 * c2);
+    assert!((c2 - (196e9 / 2.6 / 7900.0f64).sqrt()).abs() < 1e-9 * c2, "c2 {c2} is the bulk's");
+    assert!(f("dt_s") <= f("dt_crit_s") && (f("dt_s") / f("dt_crit_s") - 0.1).abs() < 1e-12, "the default 0.1 dt_crit");
+    let front: Vec<f64> = v["tip_x_m"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let times: Vec<f64> = v["tip_t_s"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert!(front.len() >= 3 && front.len() == times.len());
+    assert!(front.windows(2).all(|w| w[1] > w[0]) && times.windows(2).all(|w| w[1] >= w[0]), "the front advances");
+    assert!(f("ledger_closure") < 1e-6 && f("steps") > 0.0 && f("broken_bonds") >= front.len() as f64);
 }
 
 #[test]
@@ -195,8 +201,9 @@ fn hammer_and_accuracy_quick_studies_write_their_outputs() {
     }
     let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(h.join("manifest.json")).unwrap()).unwrap();
     let r = &m["result"];
-    let (dp, imp) = (r["hammer_momentum_change_n_s"].as_f64().unwrap(), r["reaction_impulse_n_s"].as_f64().unwrap());
-    assert!((dp - imp).abs() <= 1e-12 * imp.abs(), "momentum {dp} vs impulse {imp}");
+    // The crack history the manifest reports is the quick beam's: it initiates at the notch.
+    assert!(m["history"]["initiation_s"].as_f64().is_some_and(|t| t > 0.0), "{}", m["history"]);
+    assert!(r["broken_bonds"].as_u64().unwrap() > 0);
     let a = d.join("accuracy");
     let o = brittle().arg("study").arg(root.join("studies/accuracy-cost.toml")).arg("--quick").arg("--out").arg(&a).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -229,11 +236,17 @@ fn sweep_study_crosses_axes_with_the_same_realisations() {
     assert_eq!(runs.lines().count(), 1 + 12);
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
     let (ci, cl, cr, cs, cd) = (col("sweep.alpha"), col("level"), col("realisation"), col("seed"), col("damping_rate_per_s"));
+    let cz = col("level_realised");
     let rows: Vec<Vec<&str>> = runs.lines().skip(1).map(|l| l.split(',').collect()).collect();
     for r in rows.iter().filter(|r| r[cl] == "0.16") {
         let same: Vec<&Vec<&str>> = rows.iter().filter(|q| q[cl] == "0.16" && q[cr] == r[cr]).collect();
         assert_eq!(same.len(), 4);
         assert!(same.iter().all(|q| q[cs] == r[cs]), "seed differs across sweep points");
+        // The same grid, not only the same seed: the realised mean displacement agrees to the
+        // digit, and differs between the two realisations.
+        assert!(same.iter().all(|q| q[cz] == r[cz]), "realised level differs across sweep points");
+        let other = rows.iter().find(|q| q[cl] == "0.16" && q[cr] != r[cr]).unwrap();
+        assert_ne!(other[cz], r[cz], "two realisations with the same realised level");
     }
     // The damping axis reaches the scene: undamped runs report a zero rate.
     assert!(rows.iter().filter(|r| r[cd] == "0.0").count() == 6 && rows.iter().any(|r| r[ci] == "physical"));

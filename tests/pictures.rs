@@ -87,6 +87,7 @@ fn run_out_writes_pictures_and_frames_that_read_back() {
     let frames: Vec<Vtp> = (0..4).map(|k| read_vtp(&out.join(format!("frames/frame-{k:05}.vtp")))).collect();
     let mut break_times: Vec<f64> = Vec::new();
     let mut intact_before = bonds;
+    let mut newly_total = 0;
     for f in &frames {
         assert_eq!(f.points, particles);
         assert_eq!(f.arrays["Points"].len(), 3 * particles);
@@ -95,9 +96,11 @@ fn run_out_writes_pictures_and_frames_that_read_back() {
         let flags = &f.arrays["broken"];
         assert_eq!(flags.len(), f.lines);
         let newly = flags.iter().filter(|&&b| b == 1.0).count();
-        // Intact lines now = intact lines of the previous frame − the bonds broken since.
-        assert_eq!(f.lines - newly, intact_before - newly, "lines of a frame");
+        // A frame's lines are the bonds intact at the previous frame: those still intact, then
+        // those broken since (flagged).
+        assert_eq!(f.lines, intact_before, "lines of a frame");
         intact_before -= newly;
+        newly_total += newly;
         let t = &f.arrays["break_time_s"];
         break_times.extend(flags.iter().zip(t).filter(|(&b, _)| b == 1.0).map(|(_, &t)| t));
         // Points are the reference positions moved by the displacement: z = 0, and Ψ/Ψ0 < 1 on
@@ -107,6 +110,9 @@ fn run_out_writes_pictures_and_frames_that_read_back() {
     }
     // The last frame is at the last step: every break is in some frame, at the run's times.
     assert_eq!(intact_before, bonds - broken);
+    // Counted apart: the frames' flagged bonds are run.json's broken bonds and its break list.
+    assert_eq!(newly_total, broken, "bonds flagged broken over the frames");
+    assert_eq!(r["history"]["break_t_s"].as_array().unwrap().len(), broken, "breaks in the history");
     let mut want: Vec<f64> = r["history"]["break_t_s"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
     want.sort_by(f64::total_cmp);
     break_times.sort_by(f64::total_cmp);

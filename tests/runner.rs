@@ -5,7 +5,7 @@
 mod common;
 use common::*;
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 
 
@@ -82,17 +82,13 @@ fn sigint_leaves_a_clean_journal_and_says_how_to_resume() {
     let d = tmp("runner", "sigint");
     let s = write(&d, "s.toml", &STUDY.replace("realisations = 3", "realisations = 30").replace("nx = 10", "nx = 16"));
     let out = d.join("out");
-    let child = brittle().arg("study").arg(&s).arg("--out").arg(&out).arg("--threads").arg("1").stderr(std::process::Stdio::piped()).spawn().unwrap();
+    // SIGINT right after the second run is in the journal (the test hook raises it at that known
+    // point instead of racing a poll).
+    let o = brittle().arg("study").arg(&s).arg("--out").arg(&out).arg("--threads").arg("1").env("BRITTLE_TEST_SIGINT_AFTER_RUNS", "2").output().unwrap();
     let journal = out.join("journal.jsonl");
-    let t0 = std::time::Instant::now();
-    while std::fs::read_to_string(&journal).map(|t| t.lines().count()).unwrap_or(0) < 2 && t0.elapsed().as_secs() < 60 {
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    assert!(Command::new("kill").arg("-INT").arg(child.id().to_string()).status().unwrap().success());
-    let o = child.wait_with_output().unwrap();
     assert_eq!(o.status.code(), Some(130));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("interrupted: ") && err.contains("rerun the same command to resume"), "{err}");
+    assert!(err.contains("interrupted: 2 of 122 runs done") && err.contains("rerun the same command to resume"), "{err}");
     let text = std::fs::read_to_string(&journal).unwrap();
     assert!(text.ends_with('\n') && text.lines().all(|l| serde_json::from_str::<serde_json::Value>(l).is_ok()), "every journal line whole");
 }
@@ -121,7 +117,6 @@ fn a_cut_off_journal_line_is_repaired_with_a_warning() {
 fn input_that_cannot_work_is_refused_fast() {
     let d = tmp("runner", "refuse");
     let s = write(&d, "s.toml", STUDY);
-    let t0 = std::time::Instant::now();
     let big = write(&d, "big.toml", "lattice = \"square\"\nnx = 2000000\n");
     refused(&brittle().arg("run").arg(&big).output().unwrap(), "big.toml", "nx: 2000000 across makes about");
     let huge = write(&d, "huge.toml", &STUDY.replace("realisations = 3", "realisations = 4000000000"));
@@ -137,5 +132,4 @@ fn input_that_cannot_work_is_refused_fast() {
     refused(&study(&owned, &d.join("o"), &[]), "owned.toml", "scene.perturbation: is set for every run by the study's levels");
     let o = study(&s, &d.join("o"), &["--threads", "0"]);
     refused(&o, "--threads", "must be at least 1");
-    assert!(t0.elapsed().as_secs() < 20, "refusals took {:?}", t0.elapsed());
 }

@@ -140,7 +140,11 @@ fn issue_8_regular_honeycomb_3_cells_branches_and_is_not_arrested() {
     // velocity window: the old measurement would still say arrested.
     assert!(r.crack_y_extent_m > 3.0 * lat.row_pitch_m, "extent {} m", r.crack_y_extent_m);
     assert!(r.band_v_over_c2.is_none());
-    assert!(r.v_over_c2.is_some_and(|v| v > 0.3 && v < 1.0), "v/c2 {:?}", r.v_over_c2);
+    // Recorded: 0.6084 (results/regular-honeycomb, 3 cells). 2 % is below the 3 % that Δt =
+    // 0.1 Δt_crit leaves on this branched crack (accuracy-cost), so a change of the dynamics or
+    // of the front's measurement shows, while a change of the last bits does not.
+    let v = r.v_over_c2.unwrap();
+    assert!((v / 0.608362284408643 - 1.0).abs() < 0.02, "v/c2 {v}, recorded 0.6084");
     assert_eq!(r.off_crack_broken, 0);
 }
 
@@ -176,7 +180,8 @@ fn slow_crack_with_physical_rotational_inertia_propagates() {
     let r = run_strip(&sc).unwrap();
     assert_eq!(r.status, Status::Propagated, "{:?}", r.diagnostic);
     let v = r.v_over_c2.unwrap();
-    assert!((0.010..0.020).contains(&v), "v/c2 {v}");
+    // Recorded: 0.013886 (results/honeycomb-conventions, physical α, 3e5 1/s, 10 cells).
+    assert!((v / 0.013885660223415907 - 1.0).abs() < 0.02, "v/c2 {v}, recorded 0.01389");
     assert!(!r.branched);
     let gaps: Vec<f64> = r.tip_t_s.windows(2).map(|w| w[1] - w[0]).collect();
     assert!(gaps.iter().cloned().fold(0.0, f64::max) > 2.0 * 0.23 / r.c2_m_s, "some wait exceeds the old window");
@@ -198,9 +203,11 @@ fn velocity_fit_recovers_a_line_inside_its_window_only() {
     let xs: Vec<f64> = (0..6).map(|k| 1.0 + 2.0 * k as f64 + if k % 2 == 0 { 0.1 } else { -0.1 }).collect();
     let ts: Vec<f64> = (0..6).map(|k| k as f64).collect();
     let g = fit_velocity(&ts, &xs, f64::NEG_INFINITY, f64::INFINITY).unwrap();
-    let (mt, mx) = (2.5, xs.iter().sum::<f64>() / 6.0);
-    let (stt, stx, sxx) = ts.iter().zip(&xs).fold((0.0, 0.0, 0.0), |a, (t, x)| (a.0 + (t - mt) * (t - mt), a.1 + (t - mt) * (x - mx), a.2 + (x - mx) * (x - mx)));
-    assert!((g.v_m_s - stx / stt).abs() < 1e-12 && (g.r2 - stx * stx / (stt * sxx)).abs() < 1e-12 && g.r2 < 1.0);
+    // From the construction: Σ(t − t̄)² = 17.5, Σ(t − t̄)e = −0.3 for e = ±0.1 alternating, so
+    // v = 2 − 0.3/17.5 = 347/175; Σ(x − x̄)² = 4·17.5 − 4·0.3 + 6·0.01 = 68.86 and
+    // R² = (17.5 v)²/(17.5 · 68.86) = 34.7²/1205.05.
+    assert!((g.v_m_s - 347.0 / 175.0).abs() < 1e-12, "v {}", g.v_m_s);
+    assert!((g.r2 - 34.7 * 34.7 / 1205.05).abs() < 1e-12, "R² {}", g.r2);
 }
 
 #[test]
@@ -222,7 +229,8 @@ fn crack_history_finds_bursts_and_pauses() {
     assert_eq!(h.bursts, 2);
     assert!((h.burst_speed_m_s.unwrap() - 1500.0).abs() < 1e-6, "{h:?}");
     assert!((h.initiation_s.unwrap() - 100e-6).abs() < 1e-18);
-    let avg = 9.0 * d / (t[9] - t[0]);
-    assert!((h.average_speed_m_s.unwrap() - avg).abs() < 1e-9 && avg < 1500.0);
+    // Nine spacings over two bursts of 4 gaps (8 mm / 1500 m/s) and the 20 µs pause:
+    // 9 mm / (16/3 + 20) µs = 27000/76 m/s.
+    assert!((h.average_speed_m_s.unwrap() - 27000.0 / 76.0).abs() < 1e-9, "{h:?}");
     assert!((h.first_departure_after_initiation_s.unwrap() - 4.0 * d / 1500.0).abs() < 1e-15);
 }
