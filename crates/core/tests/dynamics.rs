@@ -129,16 +129,25 @@ fn dt_crit_above_limit_is_caught_unstable_and_below_is_bounded() {
 
 #[test]
 fn ledger_closes_undamped_with_random_velocities() {
-    // Undamped, intact, random velocities of 0.1 m/s (strains ~1e-4): H_n = ½u_{n−1}Mu_n + V is
-    // exactly conserved for the linear part; the remaining drift comes from geometric
-    // nonlinearity and round-off, far below the 1e-3 required over 1e5 steps.
+    // Undamped, intact, random velocities (strains ~1e-4), 1e5 steps at 0.5 Δt_crit and the same
+    // time at 0.25 Δt_crit. Measured: closures 1.5e-5 and 2.3e-5 (square, honeycomb) at 0.5,
+    // 2.8e-6 and 7.4e-6 at 0.25, and nearly the same at half the velocity (1.3e-5, 3.0e-5): the
+    // error is the scheme's own, second order in Δt, not the geometric nonlinearity. So the test
+    // bounds it at twice the measured value and asks it to fall at least 2.5× when Δt halves;
+    // a term missing from the ledger (a kinetic energy at the wrong half step, a rotational
+    // inertia left out) is first order or constant and fails the second check.
     for l in [small_square(8, 0), small_honeycomb(3, 0, 1)] {
-        let mut s = free(&l);
-        kick(&mut s, 7, 1e-6, 0.1);
-        let dt = 0.5 * stability_limit(&s, 400).dt_crit_s;
-        let out = run(&mut s, dt, 100_000, 0.0, false, 1.0);
-        assert!(out.unstable.is_none());
-        assert!(out.max_closure < 1e-3, "closure {:.3e}", out.max_closure);
+        let closure = |frac: f64| {
+            let mut s = free(&l);
+            kick(&mut s, 7, 1e-6, 0.1);
+            let dt = frac * stability_limit(&s, 400).dt_crit_s;
+            let out = run(&mut s, dt, (50_000.0 / frac) as u64, 0.0, false, 1.0);
+            assert!(out.unstable.is_none());
+            out.max_closure
+        };
+        let (coarse, fine) = (closure(0.5), closure(0.25));
+        assert!(coarse < 5e-5, "closure {coarse:.3e} at 0.5 dt_crit");
+        assert!(coarse / fine > 2.5, "closure {coarse:.3e} at 0.5 dt_crit, {fine:.3e} at 0.25: not second order");
     }
 }
 

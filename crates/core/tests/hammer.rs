@@ -1,18 +1,26 @@
-//! The drop hammer: its momentum balance, and a crack that initiates at the notch.
+//! The drop hammer: the whole system's momentum balance, and a crack that initiates at the notch.
 
 use brittle_core::hammer::{run_hammer, HammerScene};
 
 #[test]
-fn hammer_momentum_balance_matches_reaction_impulse() {
-    // m_h·(v_h − v_I) must equal Σ F_r·Δt, summed independently (from the lattice forces on the
-    // contact particles seen after each step), to round-off: the two sums add the same terms,
-    // ~1e-16 relative each, over ~600 steps.
-    let sc = HammerScene { nx: 110, max_time_s: 150e-6, ..Default::default() };
+fn hammer_and_lattice_momentum_balance_the_support_impulse() {
+    // Undamped, so no force outside the lattice but the rollers' (beam forces are equal and
+    // opposite, the hammer's reaction is the lattice's push on its contact particles): the
+    // lattice's momentum at the end plus the hammer's change equals the impulse the rollers
+    // gave, each side summed from its own place (the state's Σ m·v_y; the hammer's velocity; the
+    // rollers' cancelled forces). Velocities live at half steps and change by exactly F·Δt/m,
+    // so the balance holds to round-off of ~1e4 particles' momenta over ~900 steps: 1e-12 of
+    // the hammer's momentum change measured 9e-14. A beam force that is not equal and opposite,
+    // a roller that leaks, or a reaction taken from the wrong particles opens it.
+    let sc = HammerScene { nx: 110, max_time_s: 150e-6, damping_rate_per_s: 0.0, ..Default::default() };
     let r = run_hammer(&sc).unwrap();
     assert!(r.steps > 500, "{} steps", r.steps);
     assert!(r.reaction_impulse_n_s > 0.0, "the beam must push the hammer up");
-    let err = (r.hammer_momentum_change_n_s - r.reaction_impulse_n_s).abs() / r.reaction_impulse_n_s;
-    assert!(err < 1e-12, "momentum {:.6e} vs impulse {:.6e}", r.hammer_momentum_change_n_s, r.reaction_impulse_n_s);
+    let lhs = r.lattice_momentum_n_s + r.hammer_momentum_change_n_s;
+    let err = (lhs - r.support_impulse_n_s).abs() / r.hammer_momentum_change_n_s.abs();
+    assert!(err < 1e-12, "lattice {:.6e} + hammer {:.6e} = {lhs:.6e} against the supports' {:.6e} ({err:.1e})", r.lattice_momentum_n_s, r.hammer_momentum_change_n_s, r.support_impulse_n_s);
+    // Not a trivial balance: the lattice has picked up momentum and the supports push back.
+    assert!(r.lattice_momentum_n_s.abs() > 0.01 * r.hammer_momentum_change_n_s.abs() && r.support_impulse_n_s > 0.0);
     // The external work of the moving boundary closes the ledger like everything else.
     assert!(r.ledger.external_j > 0.0);
     assert!(r.max_ledger_closure < 1e-6, "ledger closure {:.2e}", r.max_ledger_closure);

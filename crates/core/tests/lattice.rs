@@ -24,37 +24,23 @@ fn mass_square_grid_carries_the_specimen_exactly() {
 }
 
 #[test]
-fn mass_honeycomb_is_walls_and_relative_density_matches() {
-    for (cells, segs) in [(6, 1), (12, 2), (46, 1)] {
+fn mass_honeycomb_is_walls_of_nominal_length() {
+    // The lattice sums each beam's length from its end positions and gives half its mass to each
+    // end; the check counts walls from the grid's topology alone — 6 per cell, less the
+    // (cells − 1) vertical walls shared in each row and the 2·cells − 1 shared between adjacent
+    // (half-shifted) rows — and gives each the nominal L. Round-off of ~10⁴ summed lengths:
+    // 1e-12. (The bulk relative density (2/√3)·t/L is checked on a periodic cell, where it is
+    // exact: crates/core/tests/properties.rs.)
+    for (cells, segs) in [(6, 1), (12, 2), (46, 1), (46, 8)] {
         let g = honeycomb_grid(cells, 0.305, 0.23, 3, 0.1).unwrap();
+        let rows = g.cells() / cells;
+        assert_eq!(rows * cells, g.cells());
+        let walls = 6 * g.cells() - rows * (cells - 1) - (rows - 1) * (2 * cells - 1);
+        assert_eq!(g.walls.len(), walls, "{cells} cells × {rows} rows");
         let l = Lattice::from_grid(&g, segs, B, 7900.0, MassRule::Cell, Alpha::Fixed(1e-3)).unwrap();
-        let wall_l: f64 = g.walls.iter().map(|w| (g.x[w.j as usize] - g.x[w.i as usize]).hypot(g.y[w.j as usize] - g.y[w.i as usize])).sum();
-        let exact = 7900.0 * 0.1 * g.spacing_m * B * wall_l;
-        assert!((l.total_mass_kg() - exact).abs() <= 1e-12 * exact * l.particles() as f64);
-        if cells == 46 {
-            // Relative density (2/√3)(h/L) of the bulk honeycomb: the wall material inside the
-            // cells' union over its area. A wall on the outline of the grid (belonging to one
-            // cell only) has half its width outside that union.
-            let area_cells: f64 = (0..g.cells()).map(|c| g.cell_area(c)).sum();
-            let mut uses = std::collections::HashMap::new();
-            for c in 0..g.cells() {
-                let n = g.cell(c);
-                for k in 0..n.len() {
-                    let key = (n[k].min(n[(k + 1) % n.len()]), n[k].max(n[(k + 1) % n.len()]));
-                    *uses.entry(key).or_insert(0) += 1;
-                }
-            }
-            let outline_l: f64 = g
-                .walls
-                .iter()
-                .filter(|w| uses[&(w.i.min(w.j), w.i.max(w.j))] == 1)
-                .map(|w| (g.x[w.j as usize] - g.x[w.i as usize]).hypot(g.y[w.j as usize] - g.y[w.i as usize]))
-                .sum();
-            let inside = 7900.0 * 0.1 * g.spacing_m * B * (wall_l - 0.5 * outline_l);
-            let rel = inside / (7900.0 * B * area_cells);
-            let target = 2.0 / 3f64.sqrt() * 0.1;
-            assert!((rel - target).abs() / target < 0.02, "relative density {rel} vs {target}");
-        }
+        let want = walls as f64 * g.spacing_m * 0.1 * g.spacing_m * B * 7900.0;
+        let rel = (l.total_mass_kg() - want).abs() / want;
+        assert!(rel < 1e-12, "{cells} cells, {segs} beams per wall: mass {} against {want} ({rel:.1e})", l.total_mass_kg());
     }
 }
 
@@ -146,8 +132,26 @@ fn uniform_stretch_of_uncracked_strip_gives_analytic_psi() {
                 s.ux[p] += 1e-6 * ((p * 7919) % 13) as f64 / 13.0;
             }
         }
-        let rep = solve_static(&mut s, 1e-10, 30).unwrap();
-        assert!(rep.residual <= 1e-10);
+        solve_static(&mut s, 1e-10, 30).unwrap();
+        // Equilibrium checked here, not by the solver's own exit test: every free particle's
+        // forces summed beam by beam from the returned state (the beam forces themselves are
+        // checked against finite differences of the energy in bond_physics.rs), against the
+        // largest beam force. The solver stops below 1e-10; a wrong tangent, a dof left out of
+        // the solve or a state not written back shows as a residual of order 1.
+        let mut f = vec![[0.0f64; 3]; lat.particles()];
+        let mut fmax: f64 = 0.0;
+        for k in s.intact() {
+            let (i, j) = s.ends(k);
+            let fk = brittle_core::bond::bond_forces(&s.frame(k), &s.section(k), &s.dof(i), &s.dof(j));
+            fmax = fmax.max(fk[0].hypot(fk[1]));
+            for c in 0..3 {
+                f[i][c] += fk[c];
+                f[j][c] += fk[3 + c];
+            }
+        }
+        let arm = lat.spacing_m;
+        let worst_force = (0..lat.particles()).filter(|&p| !s.is_prescribed(p)).map(|p| f[p][0].abs().max(f[p][1].abs()).max(f[p][2].abs() / arm)).fold(0.0, f64::max);
+        assert!(worst_force <= 1e-10 * fmax, "nx = {nx}: residual force {worst_force:.3e} N against the largest beam force {fmax:.3e} N");
         let eps = v0 / h;
         let want = 0.5 * 196e9 * eps * eps;
         let mut worst: f64 = 0.0;

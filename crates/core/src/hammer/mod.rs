@@ -59,6 +59,7 @@ pub struct HammerTest<'s> {
     cluster: Option<CrackCluster>,
     series: Series,
     dt_s: f64,
+    support_impulse: std::sync::Arc<std::sync::atomic::AtomicU64>,
 }
 
 /// What the hammer records while it runs.
@@ -105,7 +106,7 @@ impl<'s> HammerTest<'s> {
         let series = Series { last_v_m_s: sc.impact_velocity_m_s, ..Series::default() };
         // The crack runs upwards from the notch along x = L/2.
         let frame = CrackFrame::along_y(mid);
-        Ok(HammerTest { sc, lat, contact, supports: vec![0, nx - 1], mid_m: mid, a0_m: a0, force_n, frame, cluster: None, series, dt_s: f64::NAN })
+        Ok(HammerTest { sc, lat, contact, supports: vec![0, nx - 1], mid_m: mid, a0_m: a0, force_n, frame, cluster: None, series, dt_s: f64::NAN, support_impulse: Default::default() })
     }
 
     /// The contact particles move with the hammer: prescribed, their mass the hammer's.
@@ -193,7 +194,9 @@ impl Experiment for HammerTest<'_> {
     }
 
     fn effects(&mut self) -> Vec<Box<dyn Effect>> {
-        vec![Box::new(Rollers { particles: self.supports.clone() }), Box::new(Hammer::new(self.contact.clone(), self.sc.hammer_mass_kg, self.sc.impact_velocity_m_s))]
+        let rollers = Rollers::new(self.supports.clone());
+        self.support_impulse = rollers.impulse_bits.clone();
+        vec![Box::new(rollers), Box::new(Hammer::new(self.contact.clone(), self.sc.hammer_mass_kg, self.sc.impact_velocity_m_s))]
     }
 
     fn record_break(&mut self, t_s: f64, b: usize) {
@@ -255,6 +258,8 @@ impl Experiment for HammerTest<'_> {
             crack_len_m: se.crack_len_m,
             hammer_momentum_change_n_s: sc.hammer_mass_kg * (se.last_v_m_s - sc.impact_velocity_m_s),
             reaction_impulse_n_s: se.reaction_impulse_n_s,
+            lattice_momentum_n_s: (0..run.system.particles()).filter(|p| !self.contact.contains(p)).map(|p| run.system.mass[p] * run.system.vy[p]).sum(),
+            support_impulse_n_s: f64::from_bits(self.support_impulse.load(std::sync::atomic::Ordering::Relaxed)),
             broken_bonds: run.broken_pairs.len() as u32,
             off_crack_broken: cluster.off_crack(),
             crack_bonds: cluster.members,

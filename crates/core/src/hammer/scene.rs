@@ -117,6 +117,13 @@ pub struct HammerResult {
     pub hammer_momentum_change_n_s: f64,
     /// Σ F_r·Δt at the end, N·s.
     pub reaction_impulse_n_s: f64,
+    /// The lattice's momentum along y at the end (every particle but the hammer's contact
+    /// ones, whose mass moves with the hammer), N·s. The lattice starts at rest.
+    #[serde(default)]
+    pub lattice_momentum_n_s: f64,
+    /// The impulse the roller supports gave the lattice along y, N·s.
+    #[serde(default)]
+    pub support_impulse_n_s: f64,
     /// Bonds broken.
     pub broken_bonds: u32,
     /// Bonds broken but not connected to the crack cluster.
