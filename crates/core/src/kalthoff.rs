@@ -234,6 +234,8 @@ impl KalthoffScene {
             damping_rate_per_s: self.damping_rate_per_s,
             stop: StopRules::default(),
             ledger_bound: self.ledger_bound,
+            energy_from: crate::scene::EnergyFrom::Bulk,
+            normalise_by: crate::scene::SpeedScale::Bulk,
             keep_final_state: false,
             keep_history: false,
         })

@@ -92,10 +92,29 @@ pub struct RunResult {
     pub h_m: f64,
     /// Edge displacement at initiation v_c, m.
     pub v_c_m: f64,
-    /// Shear wave speed of the bulk, m/s.
+    /// The shear wave speed the speeds are divided by (`normalise_by`: the bulk's by default), m/s.
     pub c2_m_s: f64,
-    /// γf, J/m².
+    /// γf of the run's `energy_from` (the bulk formula by default), J/m².
     pub gamma_f_j_m2: f64,
+    /// γf of the bulk formula at the run's v_c, J/m².
+    #[serde(default)]
+    pub gamma_f_bulk_j_m2: f64,
+    /// γf the lattice itself holds at the run's v_c (half its far-field stored energy per unit
+    /// length and thickness), J/m².
+    #[serde(default)]
+    pub gamma_f_lattice_j_m2: f64,
+    /// Which of the two γf and γf/γ0 report.
+    #[serde(default)]
+    pub energy_from: crate::scene::EnergyFrom,
+    /// The bulk c2, m/s.
+    #[serde(default)]
+    pub c2_bulk_m_s: f64,
+    /// The regular lattice's own long-wave shear speed along the crack, m/s.
+    #[serde(default)]
+    pub c2_lattice_m_s: f64,
+    /// Which of the two c2 the speeds are divided by.
+    #[serde(default)]
+    pub normalise_by: crate::scene::SpeedScale,
     /// γ0 = K_c²/(2E), J/m².
     pub gamma_0_j_m2: f64,
     /// γf/γ0.
@@ -110,6 +129,12 @@ pub struct RunResult {
     pub v_m_s: Option<f64>,
     /// v/c2.
     pub v_over_c2: Option<f64>,
+    /// v over the bulk c2.
+    #[serde(default)]
+    pub v_over_c2_bulk: Option<f64>,
+    /// v over the lattice's own c2.
+    #[serde(default)]
+    pub v_over_c2_lattice: Option<f64>,
     /// R² of the velocity fit.
     pub fit_r2: Option<f64>,
     /// Front advances in the fit.

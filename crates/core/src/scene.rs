@@ -59,6 +59,30 @@ impl Default for StopRules {
     }
 }
 
+/// Where the strip's fracture energy γf comes from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EnergyFrom {
+    /// The bulk formula γf = v_c²E/(2h(1 − ν²)), v_c from the bulk (the paper).
+    #[default]
+    Bulk,
+    /// The lattice itself: half its far-field stored energy per unit length and thickness in
+    /// the static pre-load, with v_c raised or lowered until that is the crack length's γf.
+    Lattice,
+}
+
+/// Which shear wave speed a strip's velocities are divided by.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SpeedScale {
+    /// The bulk c2 = √(G/ρ) (the paper).
+    #[default]
+    Bulk,
+    /// The regular lattice's own long-wave shear speed along the crack (rotations free),
+    /// from a periodic cell ([`crate::properties`]).
+    Lattice,
+}
+
 /// The strip of Nilsson (paper 3.1) on a given grid.
 #[derive(Clone, Debug)]
 pub struct Scene {
@@ -82,6 +106,10 @@ pub struct Scene {
     pub stop: StopRules,
     /// A ledger closure above this marks the run unstable.
     pub ledger_bound: f64,
+    /// Where γf (and so v_c) comes from.
+    pub energy_from: EnergyFrom,
+    /// Which c2 the velocities are divided by.
+    pub normalise_by: SpeedScale,
     /// Keep the final deformed state in the result (for pictures).
     pub keep_final_state: bool,
     /// Keep the ledger against time and every break in the result (for pictures).

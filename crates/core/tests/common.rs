@@ -47,6 +47,8 @@ pub fn small_strip(kind: LatticeKind, n: usize, crack: usize, dt_fraction: f64, 
         damping_rate_per_s: rate,
         stop: StopRules::default(),
         ledger_bound: 1e-3,
+        energy_from: brittle_core::scene::EnergyFrom::Bulk,
+        normalise_by: brittle_core::scene::SpeedScale::Bulk,
         keep_final_state: false,
         keep_history: false,
     }

@@ -123,6 +123,11 @@ pub struct SceneKeys {
     pub mass_rule: String,
     /// Unstable above this ledger closure.
     pub ledger_bound: f64,
+    /// "bulk" (γf and v_c from the bulk formulas, the paper) or "lattice" (γf from the
+    /// lattice's own far-field stored energy, v_c calibrated to it).
+    pub energy_from: brittle_core::scene::EnergyFrom,
+    /// "bulk" (v/c2 against the bulk c2, the paper) or "lattice" (against the lattice's own).
+    pub normalise_by: brittle_core::scene::SpeedScale,
     /// Material and geometry.
     pub material: MaterialKeys,
     /// Stop rules (`[stop]`).
@@ -150,6 +155,8 @@ impl Default for SceneKeys {
             edge_half_width: true,
             mass_rule: "cell".into(),
             ledger_bound: 1e-3,
+            energy_from: brittle_core::scene::EnergyFrom::Bulk,
+            normalise_by: brittle_core::scene::SpeedScale::Bulk,
             material: MaterialKeys::default(),
             stop: StopRules::default(),
         }
@@ -377,6 +384,8 @@ impl SceneKeys {
             damping_rate_per_s: self.damping_rate(path)?,
             stop: *st,
             ledger_bound: self.ledger_bound,
+            energy_from: self.energy_from,
+            normalise_by: self.normalise_by,
             keep_final_state: false,
             keep_history: false,
         };

@@ -29,6 +29,20 @@ fn with_front(front: Vec<Column>, rest: Vec<Column>) -> PolarsResult<DataFrame> 
     DataFrame::new_infer_height(front.into_iter().chain(rest).collect())
 }
 
+fn energy_name(e: brittle_core::scene::EnergyFrom) -> &'static str {
+    match e {
+        brittle_core::scene::EnergyFrom::Bulk => "bulk",
+        brittle_core::scene::EnergyFrom::Lattice => "lattice",
+    }
+}
+
+fn speed_name(e: brittle_core::scene::SpeedScale) -> &'static str {
+    match e {
+        brittle_core::scene::SpeedScale::Bulk => "bulk",
+        brittle_core::scene::SpeedScale::Lattice => "lattice",
+    }
+}
+
 /// One row per run, sorted by (sweep point, level, crack, realisation) so the table does not
 /// depend on the order runs finished in; one column per sweep axis.
 pub fn runs_frame(records: &[RunRecord], axes: &[String]) -> PolarsResult<DataFrame> {
@@ -54,8 +68,15 @@ pub fn runs_frame(records: &[RunRecord], axes: &[String]) -> PolarsResult<DataFr
         opt("psi0_over_psi_far", g(&|x| x.psi0_over_psi_far)),
         opt("gamma_f_j_m2", g(&|x| x.gamma_f_j_m2)),
         opt("gamma_f_over_gamma_0", g(&|x| x.gamma_f_over_gamma_0)),
+        opt("gamma_f_bulk_j_m2", g(&|x| x.gamma_f_bulk_j_m2)),
+        opt("gamma_f_lattice_j_m2", g(&|x| x.gamma_f_lattice_j_m2)),
+        Column::new("energy_from".into(), rs.iter().map(|r| r.result.as_ref().map(|x| energy_name(x.energy_from))).collect::<Vec<Option<&str>>>()),
         opt("v_m_s", go(&|x| x.v_m_s)),
         opt("v_over_c2", go(&|x| x.v_over_c2)),
+        opt("v_over_c2_bulk", go(&|x| x.v_over_c2_bulk)),
+        opt("v_over_c2_lattice", go(&|x| x.v_over_c2_lattice)),
+        opt("c2_lattice_m_s", g(&|x| x.c2_lattice_m_s)),
+        Column::new("normalise_by".into(), rs.iter().map(|r| r.result.as_ref().map(|x| speed_name(x.normalise_by))).collect::<Vec<Option<&str>>>()),
         opt("fit_r2", go(&|x| x.fit_r2)),
         opt("band_v_over_c2", go(&|x| x.band_v_over_c2)),
         Column::new("branched".into(), rs.iter().map(|r| r.result.as_ref().map(|x| x.branched)).collect::<Vec<Option<bool>>>()),

@@ -2,7 +2,7 @@
 //! crack present, Ψ0 read off the static state, then the dynamic phase with the edges held
 //! still until the crack has crossed the measurement window or stopped.
 
-use crate::bond::{bond_psi, bond_strains};
+use crate::bond::{bond_energy, bond_psi, bond_strains};
 use crate::dynamics::{Control, StepInfo};
 use crate::effects::Effect;
 use crate::error::CoreError;
@@ -106,10 +106,10 @@ pub fn critical_opening_m(scene: &Scene, lat: &Lattice) -> f64 {
     0.5 * lat.height_m * m.kc_pa_sqrt_m * (1.0 - m.nu * m.nu) / (m.e_pa * (std::f64::consts::PI * lat.a0_m).sqrt())
 }
 
-/// The static pre-load of `s` (a system of `lat`) at v0 = v_c: the static report and the
-/// largest Ψ of the static state, J/m³.
-fn preload(scene: &Scene, lat: &Lattice, s: &mut System) -> Result<(StaticReport, f64), CoreError> {
-    load(s, lat, critical_opening_m(scene, lat));
+/// The static pre-load of `s` (a system of `lat`) at v0: the static report and the largest Ψ
+/// of the static state, J/m³.
+fn preload(scene: &Scene, lat: &Lattice, s: &mut System, v0_m: f64) -> Result<(StaticReport, f64), CoreError> {
+    load(s, lat, v0_m);
     let stat = solve_static(s, STATIC_TOL, STATIC_MAX_ITERATIONS)?;
     Ok((stat, max_psi(s, lat, scene.material.e_pa, scene.material.g_pa())))
 }
@@ -121,7 +121,7 @@ pub fn calibrate_psi0(scene: &Scene) -> Result<f64, CoreError> {
     scene.validate()?;
     let lat = build_lattice(scene, &scene.grid)?;
     let mut s = System::new(&lat, &scene.material, scene.thickness_m);
-    let (_, psi_max) = preload(scene, &lat, &mut s)?;
+    let (_, psi_max) = preload(scene, &lat, &mut s, critical_opening_m(scene, &lat))?;
     Ok((1.0 - PSI0_MARGIN) * psi_max)
 }
 
@@ -149,6 +149,56 @@ pub struct Strip<'s> {
     psi_far: f64,
     stat: StaticReport,
     relaxation_s: f64,
+    energy: StripEnergy,
+}
+
+/// The strip's clamp displacement and fracture energies, by the bulk formula and from the
+/// lattice's own far field.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct StripEnergy {
+    /// The clamp displacement the run is loaded at, m.
+    pub v_c_m: f64,
+    /// γf of the bulk formula at that displacement, J/m².
+    pub gamma_f_bulk_j_m2: f64,
+    /// γf the lattice holds at that displacement, J/m².
+    pub gamma_f_lattice_j_m2: f64,
+}
+
+/// Relative error of the lattice's γf against its target at which `energy_from = "lattice"`
+/// stops adjusting v_c.
+pub const LATTICE_ENERGY_TOL: f64 = 1e-4;
+/// Adjustments of v_c allowed (the first is exact in the linear range; two more cover strains
+/// of several per cent).
+pub const LATTICE_ENERGY_ITERATIONS: usize = 6;
+
+/// The far-field band of the uncracked strip whose stored energy gives the lattice's γf: the
+/// middle third of its width, away from both free ends.
+pub const FAR_FIELD_BAND: (f64, f64) = (1.0 / 3.0, 2.0 / 3.0);
+
+/// Half the stored energy per unit length (along x) and thickness of the uncracked strip
+/// `s` in its static state: what a crack running through it releases per unit of new
+/// surface, J/m². Bonds with their midpoint in [`FAR_FIELD_BAND`] of the width count.
+fn far_field_gamma_j_m2(s: &System, lat: &Lattice, thickness_m: f64) -> f64 {
+    let x0 = lat.x.iter().cloned().fold(f64::INFINITY, f64::min);
+    let (lo, hi) = (x0 + FAR_FIELD_BAND.0 * lat.width_m, x0 + FAR_FIELD_BAND.1 * lat.width_m);
+    let energy: f64 = s
+        .intact()
+        .filter(|&k| {
+            let (xm, _) = lat.bond_midpoint(s.bid[k] as usize);
+            (lo..hi).contains(&xm)
+        })
+        .map(|k| {
+            let (i, j) = s.ends(k);
+            bond_energy(&s.frame(k), &s.section(k), &s.dof(i), &s.dof(j))
+        })
+        .sum();
+    0.5 * energy / ((hi - lo) * thickness_m)
+}
+
+/// γf of the bulk formula at clamp displacement `v_m`: v²E/(2h(1 − ν²)), J/m².
+pub fn bulk_gamma_f_j_m2(scene: &Scene, lat: &Lattice, v_m: f64) -> f64 {
+    let m = scene.material;
+    v_m * v_m * m.e_pa / (lat.height_m * (1.0 - m.nu * m.nu))
 }
 
 impl<'s> Strip<'s> {
@@ -159,7 +209,7 @@ impl<'s> Strip<'s> {
         if scene.grid.cut_walls == 0 {
             return Err(CoreError::Invalid("the strip needs a pre-crack of at least one spacing or cell".into()));
         }
-        Ok(Strip { scene, lat, measure: None, psi_far: f64::NAN, stat: StaticReport::default(), relaxation_s: f64::NAN })
+        Ok(Strip { scene, lat, measure: None, psi_far: f64::NAN, stat: StaticReport::default(), relaxation_s: f64::NAN, energy: StripEnergy::default() })
     }
 }
 
@@ -190,17 +240,50 @@ impl Experiment for Strip<'_> {
     fn prepare(&mut self, s: &mut System, _dt_s: f64) -> Result<f64, CoreError> {
         let (sc, lat) = (self.scene, &self.lat);
         let m = sc.material;
-        // Ψ_far: the same strip without the crack, at the same v0.
+        // Ψ_far and the lattice's own γf: the same strip without the crack, at the same v0.
         let mut uncut = sc.grid.clone();
         uncut.walls.iter_mut().for_each(|w| w.cut = false);
         let lat_far = build_lattice(sc, &uncut)?;
         let mut far = System::new(&lat_far, &m, sc.thickness_m);
-        load(&mut far, &lat_far, critical_opening_m(sc, lat));
+        let v_bulk = critical_opening_m(sc, lat);
+        load(&mut far, &lat_far, v_bulk);
         solve_static(&mut far, STATIC_TOL, STATIC_MAX_ITERATIONS)?;
+        let gamma_lattice_bulk_v = far_field_gamma_j_m2(&far, &lat_far, sc.thickness_m);
+        let v_c = match sc.energy_from {
+            crate::scene::EnergyFrom::Bulk => v_bulk,
+            // γf ∝ v² in the linear range: the displacement at which the lattice holds the crack
+            // length's bulk γf. The uncracked strip is solved again there, so Ψ_far and the
+            // reported γf are the lattice's at the run's own load, not a scaled estimate.
+            // Geometric nonlinearity bends γf(v) away from v² at large loads (a bending honeycomb
+            // needs strains of several per cent), so the scaling is repeated on the solved strip
+            // until it holds the target to LATTICE_ENERGY_TOL.
+            crate::scene::EnergyFrom::Lattice => {
+                let target = bulk_gamma_f_j_m2(sc, lat, v_bulk);
+                let (mut v, mut held) = (v_bulk, gamma_lattice_bulk_v);
+                for _ in 0..LATTICE_ENERGY_ITERATIONS {
+                    if (held / target - 1.0).abs() <= LATTICE_ENERGY_TOL {
+                        break;
+                    }
+                    v *= (target / held).sqrt();
+                    load(&mut far, &lat_far, v);
+                    solve_static(&mut far, STATIC_TOL, STATIC_MAX_ITERATIONS)?;
+                    held = far_field_gamma_j_m2(&far, &lat_far, sc.thickness_m);
+                }
+                if (held / target - 1.0).abs() > LATTICE_ENERGY_TOL {
+                    return Err(CoreError::bad("energy_from", format!("the lattice holds {held:.4e} J/m² at the largest load tried, not the {target:.4e} J/m² asked for")));
+                }
+                v
+            }
+        };
+        self.energy = StripEnergy {
+            v_c_m: v_c,
+            gamma_f_bulk_j_m2: bulk_gamma_f_j_m2(sc, lat, v_c),
+            gamma_f_lattice_j_m2: if v_c == v_bulk { gamma_lattice_bulk_v } else { far_field_gamma_j_m2(&far, &lat_far, sc.thickness_m) },
+        };
         self.psi_far = max_psi(&far, &lat_far, m.e_pa, m.g_pa());
         drop(far);
 
-        let (stat, psi_max) = preload(sc, lat, s)?;
+        let (stat, psi_max) = preload(sc, lat, s, v_c)?;
         self.stat = stat;
         let psi0 = (1.0 - PSI0_MARGIN) * psi_max;
         for k in 0..s.slots() {
@@ -234,6 +317,6 @@ impl Experiment for Strip<'_> {
         if let Some(h) = history.as_mut() {
             record_breaks(h, &measure, lat);
         }
-        strip_result(sc, lat, &measure, &run, history, self.psi_far, &self.stat, self.relaxation_s)
+        strip_result(sc, lat, &measure, &run, history, self.psi_far, &self.stat, self.relaxation_s, &self.energy)
     }
 }

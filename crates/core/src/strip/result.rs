@@ -1,14 +1,34 @@
 //! The strip's result: what the measurement found, the energies of the paper's plots, the
 //! run's bookkeeping.
 
-use super::{critical_opening_m, Scene};
+use super::{Scene, StripEnergy};
 use crate::history::History;
 use crate::integrator::lambda_for;
 use crate::lattice::Lattice;
 use crate::measure::StripMeasure;
 use crate::pipeline::Run;
 use crate::result::{RunResult, Status};
+use crate::scene::{EnergyFrom, SpeedScale};
 use crate::statics::StaticReport;
+
+/// The regular lattice's own long-wave shear speed along the crack (x), rotations free, m/s:
+/// a periodic cell of the strip's lattice (its spacing, walls, beams per wall, material and
+/// mass rule), exact for any whole number of repeat units, so the smallest is used.
+pub fn lattice_c2_m_s(sc: &Scene, lat: &Lattice) -> f64 {
+    use crate::properties::{gradient_stiffness, homogenize::effective_density, honeycomb_cell, square_cell, Rotations, WaveSpeeds};
+    let cell = match lat.kind {
+        crate::LatticeKind::Square => square_cell(2, 2, lat.spacing_m),
+        crate::LatticeKind::Honeycomb => {
+            let t = sc.grid.walls.first().map_or(0.1 * lat.spacing_m, |w| w.width_m);
+            honeycomb_cell(1, 2, lat.spacing_m, t / lat.spacing_m)
+        }
+    };
+    let a = cell.and_then(|c| gradient_stiffness(&c, sc.wall_segments, &sc.material, sc.thickness_m, Rotations::Free).map(|a| (c, a)));
+    match a {
+        Ok((c, a)) => WaveSpeeds::from_stiffness(&a, effective_density(&c, &sc.material, sc.mass_rule)).c2_x_m_s,
+        Err(_) => f64::NAN,
+    }
+}
 
 /// Every break of the run into the history, with whether it joined the crack.
 pub(super) fn record_breaks(h: &mut History, measure: &StripMeasure, lat: &Lattice) {
@@ -21,16 +41,24 @@ pub(super) fn record_breaks(h: &mut History, measure: &StripMeasure, lat: &Latti
 }
 
 #[allow(clippy::too_many_arguments)]
-pub(super) fn strip_result(sc: &Scene, lat: &Lattice, measure: &StripMeasure, run: &Run<'_>, history: Option<History>, psi_far: f64, stat: &StaticReport, relaxation: f64) -> RunResult {
+pub(super) fn strip_result(sc: &Scene, lat: &Lattice, measure: &StripMeasure, run: &Run<'_>, history: Option<History>, psi_far: f64, stat: &StaticReport, relaxation: f64, energy: &StripEnergy) -> RunResult {
     let m = sc.material;
-    let (e, nu) = (m.e_pa, m.nu);
+    let e = m.e_pa;
     let outcome = &run.outcome;
     let h = 0.5 * lat.height_m;
     let a0 = lat.a0_m;
-    let v_c = critical_opening_m(sc, lat);
-    let gamma_f = v_c * v_c * e / (2.0 * h * (1.0 - nu * nu));
+    let v_c = energy.v_c_m;
+    let gamma_f = match sc.energy_from {
+        EnergyFrom::Bulk => energy.gamma_f_bulk_j_m2,
+        EnergyFrom::Lattice => energy.gamma_f_lattice_j_m2,
+    };
     let gamma_0 = m.kc_pa_sqrt_m * m.kc_pa_sqrt_m / (2.0 * e);
-    let c2 = m.c2_m_s();
+    let c2_bulk = m.c2_m_s();
+    let c2_lattice = lattice_c2_m_s(sc, lat);
+    let c2 = match sc.normalise_by {
+        SpeedScale::Bulk => c2_bulk,
+        SpeedScale::Lattice => c2_lattice,
+    };
     let psi0 = run.psi0;
     let dt = run.dt_s;
     let m_out = measure.finish(lat, outcome.unstable.is_some());
@@ -61,6 +89,12 @@ pub(super) fn strip_result(sc: &Scene, lat: &Lattice, measure: &StripMeasure, ru
         h_m: h,
         v_c_m: v_c,
         c2_m_s: c2,
+        c2_bulk_m_s: c2_bulk,
+        c2_lattice_m_s: c2_lattice,
+        energy_from: sc.energy_from,
+        normalise_by: sc.normalise_by,
+        gamma_f_bulk_j_m2: energy.gamma_f_bulk_j_m2,
+        gamma_f_lattice_j_m2: energy.gamma_f_lattice_j_m2,
         gamma_f_j_m2: gamma_f,
         gamma_0_j_m2: gamma_0,
         gamma_f_over_gamma_0: gamma_f / gamma_0,
@@ -69,6 +103,8 @@ pub(super) fn strip_result(sc: &Scene, lat: &Lattice, measure: &StripMeasure, ru
         psi0_over_psi_far: psi0 / psi_far,
         v_m_s: v,
         v_over_c2: v.map(|v| v / c2),
+        v_over_c2_bulk: v.map(|v| v / c2_bulk),
+        v_over_c2_lattice: v.map(|v| v / c2_lattice),
         fit_r2: if status == Status::Propagated { fit.map(|f| f.r2) } else { None },
         fit_points: fit.map(|f| f.points).unwrap_or(0),
         band_v_m_s: band_v,

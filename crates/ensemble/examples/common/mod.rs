@@ -21,6 +21,8 @@ pub fn strip_scene(kind: LatticeKind, nx: usize, crack: usize) -> Scene {
         damping_rate_per_s: 3e5,
         stop: StopRules::default(),
         ledger_bound: 1e-3,
+        energy_from: brittle_core::scene::EnergyFrom::Bulk,
+        normalise_by: brittle_core::scene::SpeedScale::Bulk,
         keep_final_state: false,
         keep_history: false,
     }
