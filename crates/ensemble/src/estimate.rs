@@ -34,38 +34,42 @@ pub fn plan_seconds(plan: &Plan, path: &str, threads: usize) -> Result<f64, Ense
     Ok(total / threads.max(1) as f64)
 }
 
+/// The estimate's Δt, s: the policy's fraction of the interior stability limit of the grid
+/// (l0/c_long on a square grid, √2·L/c_long over the beams per wall on a honeycomb).
+fn estimated_dt_s(g: &brittle_core::Grid, segments: u32, m: &brittle_core::Material, policy: brittle_core::TimeStep) -> f64 {
+    let c_long = ((m.e_pa + m.g_pa()) / m.rho_kg_m3).sqrt();
+    let dt_crit = match g.kind {
+        LatticeKind::Square => g.spacing_m / c_long,
+        LatticeKind::Honeycomb => 2f64.sqrt() * g.spacing_m / c_long / segments as f64,
+    };
+    match policy {
+        brittle_core::TimeStep::FractionOfCritical(f) => f * dt_crit,
+        brittle_core::TimeStep::Seconds(s) => s,
+    }
+}
+
 /// Estimated wall seconds of one run of `keys` on one core.
 pub fn run_seconds(keys: &crate::scene_file::SceneKeys, path: &str) -> Result<f64, EnsembleError> {
     let b = keys.build(path, None)?;
     let sc = &b.scene;
     let g = &sc.grid;
-    let m = sc.material;
     let bonds = g.walls.len() as f64 * sc.wall_segments as f64;
-    let c_long = ((m.e_pa + m.g_pa()) / m.rho_kg_m3).sqrt();
-    let dt_crit = match g.kind {
-        LatticeKind::Square => g.spacing_m / c_long,
-        LatticeKind::Honeycomb => 2f64.sqrt() * g.spacing_m / c_long / sc.wall_segments as f64,
-    };
-    let dt = match sc.time_step {
-        brittle_core::TimeStep::FractionOfCritical(f) => f * dt_crit,
-        brittle_core::TimeStep::Seconds(s) => s,
-    };
-    let c2 = m.c2_m_s();
+    let dt = estimated_dt_s(g, sc.wall_segments, &sc.material, sc.time_step);
+    let c2 = sc.material.c2_m_s();
     let t = 0.75 * (g.width_m - g.tip0_x_m) / (ASSUMED_SPEED_OVER_C2 * c2) + 2.0 * g.height_m / c2;
     Ok(bonds * (t / dt) / BOND_STEPS_PER_S)
 }
 
 /// Estimated wall seconds of one hammer run on one core, up to its time limit (it stops earlier
-/// when the crack crosses `stop_at` of the ligament): bonds of the 218-particle-like beam grid
-/// times its steps.
+/// when the crack crosses `stop_at` of the ligament): the beam grid's bonds times its steps.
 pub fn hammer_seconds(s: &brittle_core::hammer::HammerScene) -> f64 {
     let l0 = s.length_m / (s.nx.max(2) - 1) as f64;
     let rows = (s.height_m / l0).round() + 1.0;
     let bonds = 2.0 * s.nx as f64 * rows;
     let m = s.material;
-    let dt_crit = l0 / ((m.e_pa + m.g_pa()) / m.rho_kg_m3).sqrt();
+    let c_long = ((m.e_pa + m.g_pa()) / m.rho_kg_m3).sqrt();
     let dt = match s.time_step {
-        brittle_core::TimeStep::FractionOfCritical(f) => f * dt_crit,
+        brittle_core::TimeStep::FractionOfCritical(f) => f * l0 / c_long,
         brittle_core::TimeStep::Seconds(x) => x,
     };
     bonds * (s.max_time_s / dt) / BOND_STEPS_PER_S
@@ -74,17 +78,6 @@ pub fn hammer_seconds(s: &brittle_core::hammer::HammerScene) -> f64 {
 /// Estimated wall seconds of one Kalthoff–Winkler plate on one core: its bonds times the steps
 /// of its fixed simulated time.
 pub fn kalthoff_seconds(s: &brittle_core::kalthoff::KalthoffScene) -> f64 {
-    let g = &s.grid;
-    let bonds = g.walls.len() as f64 * s.wall_segments as f64;
-    let m = s.material;
-    let c_long = ((m.e_pa + m.g_pa()) / m.rho_kg_m3).sqrt();
-    let dt_crit = match g.kind {
-        LatticeKind::Square => g.spacing_m / c_long,
-        LatticeKind::Honeycomb => 2f64.sqrt() * g.spacing_m / c_long / s.wall_segments as f64,
-    };
-    let dt = match s.time_step {
-        brittle_core::TimeStep::FractionOfCritical(f) => f * dt_crit,
-        brittle_core::TimeStep::Seconds(x) => x,
-    };
-    bonds * (s.max_time_s / dt) / BOND_STEPS_PER_S
+    let bonds = s.grid.walls.len() as f64 * s.wall_segments as f64;
+    bonds * (s.max_time_s / estimated_dt_s(&s.grid, s.wall_segments, &s.material, s.time_step)) / BOND_STEPS_PER_S
 }
