@@ -8,6 +8,10 @@ study NAME *ARGS:
 run SCENE *ARGS:
     cargo run --release --quiet -- run {{SCENE}} {{ARGS}}
 
+# A lattice's own elastic constants and wave speeds (a scene or study file; extra args to `brittle properties`).
+properties FILE *ARGS:
+    cargo run --release --quiet -- properties {{FILE}} {{ARGS}}
+
 # The test suite (release: physics tests need optimised code); nextest when installed. The Slurm
 # test is ignored (counted as skipped) unless SLURM_CONF names a running Slurm.
 test:

@@ -80,6 +80,21 @@ impl Request {
         })
     }
 
+    /// True when `other` measures the same lattice (the sweep may vary keys the lattice does
+    /// not depend on, such as α or the damping).
+    pub fn same_lattice(&self, other: &Request) -> bool {
+        self.kind == other.kind
+            && self.spacing_m == other.spacing_m
+            && self.wall_width_over_l == other.wall_width_over_l
+            && self.wall_segments == other.wall_segments
+            && self.material == other.material
+            && self.thickness_m == other.thickness_m
+            && self.mass_rule == other.mass_rule
+            && self.levels == other.levels
+            && self.cells == other.cells
+            && self.realisations == other.realisations
+    }
+
     /// The regular periodic cell `n` repeat units across.
     pub fn cell(&self, n: usize) -> Result<PeriodicCell, brittle_core::CoreError> {
         match self.kind {
