@@ -43,10 +43,44 @@ pub fn gradient_stiffness(
     if segments == 0 {
         return Err(CoreError::bad("wall_segments", "must be at least 1"));
     }
-    let g_pa = material.g_pa();
-    // Beams: (first node, second node, vector), walls split into `segments` equal beams whose
-    // inner nodes are numbered after the cell's own.
-    let mut beams: Vec<(usize, usize, f64, f64, f64)> = Vec::with_capacity(cell.walls.len() * segments as usize);
+    let beams = split_walls(cell, segments);
+    let nodes = cell.len() + cell.walls.len() * (segments as usize - 1);
+    let per_node = match rotations { Rotations::Free => 3, Rotations::Held => 2 };
+    let n = nodes * per_node - 2;
+    let (trip, k_wh, k_hh) = assemble(&beams, n, per_node, rotations, material, thickness_m);
+    let kww = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &trip)
+        .map_err(|e| CoreError::Static(format!("assembling the periodic cell's stiffness: {e:?}")))?;
+    let sym = SymbolicLlt::try_new(kww.symbolic(), Side::Lower).map_err(|e| CoreError::Static(format!("symbolic Cholesky: {e:?}")))?;
+    let llt = Llt::try_new_with_symbolic(sym, kww.as_ref(), Side::Lower)
+        .map_err(|e| CoreError::Static(format!("the periodic cell is not stable (Cholesky: {e:?})")))?;
+    let mut x = k_wh.clone();
+    llt.solve_in_place(x.as_mut());
+    let scale = 1.0 / (cell.area_m2() * thickness_m);
+    let mut a = [[0.0; 4]; 4];
+    for r in 0..4 {
+        for c in 0..4 {
+            let condensed: f64 = (0..n).map(|d| k_wh[(d, r)] * x[(d, c)]).sum();
+            a[r][c] = (k_hh[r][c] - condensed) * scale;
+        }
+    }
+    // Symmetric to round-off; make it exactly so.
+    for r in 0..4 {
+        for c in 0..r {
+            let m = 0.5 * (a[r][c] + a[c][r]);
+            a[r][c] = m;
+            a[c][r] = m;
+        }
+    }
+    Ok(a)
+}
+
+/// One beam of a split wall: (first node, second node, vector dx, dy in m, width h in m).
+type Beam = (usize, usize, f64, f64, f64);
+
+/// The cell's walls split into `segments` equal beams; a wall's inner nodes are numbered after
+/// the cell's own, wall by wall.
+fn split_walls(cell: &PeriodicCell, segments: u32) -> Vec<Beam> {
+    let mut beams = Vec::with_capacity(cell.walls.len() * segments as usize);
     let mut nodes = cell.len();
     for w in &cell.walls {
         let (dx, dy) = cell.wall_vector(w);
@@ -58,7 +92,13 @@ pub fn gradient_stiffness(
             prev = next;
         }
     }
-    let per_node = match rotations { Rotations::Free => 3, Rotations::Held => 2 };
+    beams
+}
+
+/// The linearised beams assembled over the fluctuation dofs (K_ww as triplets), their
+/// coupling to h (K_wh, n × 4) and the affine part (K_hh).
+fn assemble(beams: &[Beam], n: usize, per_node: usize, rotations: Rotations, material: &Material, thickness_m: f64) -> (Vec<Triplet<usize, usize, f64>>, Mat<f64>, [[f64; 4]; 4]) {
+    let g_pa = material.g_pa();
     // Free dof index of (node, component), None for the gauge (node 0's translation) and held
     // rotations.
     let dof = |p: usize, c: usize| -> Option<usize> {
@@ -68,12 +108,11 @@ pub fn gradient_stiffness(
         let k = p * per_node + c;
         (k >= 2).then(|| k - 2)
     };
-    let n = nodes * per_node - 2;
     let mut trip: Vec<Triplet<usize, usize, f64>> = Vec::with_capacity(36 * beams.len());
     let mut k_wh = Mat::<f64>::zeros(n, 4);
     let mut k_hh = [[0.0f64; 4]; 4];
     let zero = [0.0; 3];
-    for &(i, j, dx, dy, width) in &beams {
+    for &(i, j, dx, dy, width) in beams {
         let frame = BondFrame::between(0.0, 0.0, dx, dy);
         let sec = Section::rectangular(material.e_pa, g_pa, width, thickness_m);
         let k = bond_hessian(&frame, &sec, &zero, &zero);
@@ -99,30 +138,7 @@ pub fn gradient_stiffness(
             }
         }
     }
-    let kww = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &trip)
-        .map_err(|e| CoreError::Static(format!("assembling the periodic cell's stiffness: {e:?}")))?;
-    let sym = SymbolicLlt::try_new(kww.symbolic(), Side::Lower).map_err(|e| CoreError::Static(format!("symbolic Cholesky: {e:?}")))?;
-    let llt = Llt::try_new_with_symbolic(sym, kww.as_ref(), Side::Lower)
-        .map_err(|e| CoreError::Static(format!("the periodic cell is not stable (Cholesky: {e:?})")))?;
-    let mut x = k_wh.clone();
-    llt.solve_in_place(x.as_mut());
-    let scale = 1.0 / (cell.area_m2() * thickness_m);
-    let mut a = [[0.0; 4]; 4];
-    for r in 0..4 {
-        for c in 0..4 {
-            let condensed: f64 = (0..n).map(|d| k_wh[(d, r)] * x[(d, c)]).sum();
-            a[r][c] = (k_hh[r][c] - condensed) * scale;
-        }
-    }
-    // Symmetric to round-off; make it exactly so.
-    for r in 0..4 {
-        for c in 0..r {
-            let m = 0.5 * (a[r][c] + a[c][r]);
-            a[r][c] = m;
-            a[c][r] = m;
-        }
-    }
-    Ok(a)
+    (trip, k_wh, k_hh)
 }
 
 /// In-plane engineering constants of a lattice, per unit out-of-plane thickness.
