@@ -24,8 +24,10 @@ pub fn hammer(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: 
     let spinner = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
     spinner.set_message(format!("{name}: hammer on a {}-particle span", scene.nx));
     spinner.enable_steady_tick(std::time::Duration::from_millis(200));
-    // One run: its step on every core (the same bits as on one).
-    let r = brittle_core::hammer::run_hammer_in(&scene, &brittle_ensemble::pool::RayonPool).map_err(|e| Failure::input(format!("{p}: {e}")))?;
+    // One run: its step on every core when the beam is large enough to gain (the same bits as on
+    // one); the beam's bonds are about two per particle.
+    let rows = (scene.height_m / (scene.length_m / (scene.nx.max(2) - 1) as f64)).round() as usize + 1;
+    let r = brittle_core::hammer::run_hammer_in(&scene, brittle_ensemble::pool::for_bonds(2 * scene.nx * rows)).map_err(|e| Failure::input(format!("{p}: {e}")))?;
     spinner.finish_and_clear();
     let fail = |e: String| Failure { code: 1, message: e };
     let mut crack = brittle_report::hammer::crack_frame(&r).map_err(|e| fail(e.to_string()))?;

@@ -134,7 +134,7 @@ pub fn run(text: &str, p: &str, json: bool, out: Option<PathBuf>) -> Result<u8, 
     let keys = KalthoffKeys::parse(text, p).map_err(|e| Failure::input(e.to_string()))?;
     let mut scene = keys.build(p, None).map_err(|e| Failure::input(e.to_string()))?.scene;
     scene.keep_final_state = out.is_some();
-    let r = run_kalthoff_in(&scene, &RayonPool).map_err(|e| Failure::input(format!("{p}: {e}")))?;
+    let r = run_kalthoff_in(&scene, brittle_ensemble::pool::for_bonds(scene.grid.walls.len() * scene.wall_segments as usize)).map_err(|e| Failure::input(format!("{p}: {e}")))?;
     if let Some(dir) = &out {
         let fail = |e: String| Failure { code: 1, message: e };
         std::fs::create_dir_all(dir).map_err(|e| Failure::input(format!("{}: cannot create the folder: {e}", dir.display())))?;

@@ -259,7 +259,7 @@ fn run(path: &Path, json: bool, out: Option<PathBuf>, frames: run_cmd::FramePlan
             built.scene.validate().map_err(|e| Failure::input(core_error_line(&p, &keys, &e)))?;
             run_cmd::run_with_outputs(&built.scene, dir, &identity, frames)?
         }
-        None => brittle_core::run_strip_in(&built.scene, None, &brittle_ensemble::pool::RayonPool).map_err(|e| Failure::input(core_error_line(&p, &keys, &e)))?,
+        None => brittle_core::run_strip_in(&built.scene, None, brittle_ensemble::pool::for_bonds(scene_bonds(&built.scene))).map_err(|e| Failure::input(core_error_line(&p, &keys, &e)))?,
     };
     let mut r = r;
     r.history = None;
@@ -296,6 +296,11 @@ fn run(path: &Path, json: bool, out: Option<PathBuf>, frames: run_cmd::FramePlan
         );
     }
     Ok(0)
+}
+
+/// Bonds of a strip scene's lattice (walls × beams per wall, the pre-crack's few included).
+pub fn scene_bonds(sc: &brittle_core::Scene) -> usize {
+    sc.grid.walls.len() * sc.wall_segments as usize
 }
 
 /// The scene key a core error belongs to.

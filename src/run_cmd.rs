@@ -8,7 +8,6 @@
 
 use crate::Failure;
 use brittle_core::{run_strip_in, RunResult, Scene};
-use brittle_ensemble::pool::RayonPool;
 use brittle_report::vtk::VtpSink;
 use brittle_report::write_atomic;
 use std::path::Path;
@@ -32,7 +31,8 @@ pub fn run_with_outputs(scene: &Scene, dir: &Path, identity: &str, frames: Frame
     let mut sc = scene.clone();
     sc.keep_final_state = true;
     sc.keep_history = true;
-    let first = run_strip_in(&sc, None, &RayonPool).map_err(|e| Failure::input(format!("{identity}: {e}")))?;
+    let pool = brittle_ensemble::pool::for_bonds(crate::scene_bonds(&sc));
+    let first = run_strip_in(&sc, None, pool).map_err(|e| Failure::input(format!("{identity}: {e}")))?;
     let times: Vec<f64> = match frames {
         FramePlan::None => Vec::new(),
         FramePlan::Count(n) => {
@@ -51,7 +51,7 @@ pub fn run_with_outputs(scene: &Scene, dir: &Path, identity: &str, frames: Frame
     } else {
         let lat = brittle_core::strip::build_lattice(&sc, &sc.grid).map_err(|e| fail(e.to_string()))?;
         let mut sink = VtpSink::new(dir, &lat, sc.material, times).map_err(|e| fail(e.to_string()))?;
-        let second = run_strip_in(&sc, Some(&mut sink), &RayonPool).map_err(|e| fail(e.to_string()))?;
+        let second = run_strip_in(&sc, Some(&mut sink), pool).map_err(|e| fail(e.to_string()))?;
         if let Some(e) = &second.frames_error {
             return Err(fail(format!("{}: frames: {e}", dir.display())));
         }
