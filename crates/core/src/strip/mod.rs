@@ -249,8 +249,9 @@ impl Experiment for Strip<'_> {
         load(&mut far, &lat_far, v_bulk);
         solve_static(&mut far, STATIC_TOL, STATIC_MAX_ITERATIONS)?;
         let gamma_lattice_bulk_v = far_field_gamma_j_m2(&far, &lat_far, sc.thickness_m);
-        let v_c = match sc.energy_from {
-            crate::scene::EnergyFrom::Bulk => v_bulk,
+        // The run's clamp displacement and the γf the lattice holds there.
+        let (v_c, gamma_lattice) = match sc.energy_from {
+            crate::scene::EnergyFrom::Bulk => (v_bulk, gamma_lattice_bulk_v),
             // γf ∝ v² in the linear range: the displacement at which the lattice holds the crack
             // length's bulk γf. The uncracked strip is solved again there, so Ψ_far and the
             // reported γf are the lattice's at the run's own load, not a scaled estimate.
@@ -272,14 +273,10 @@ impl Experiment for Strip<'_> {
                 if (held / target - 1.0).abs() > LATTICE_ENERGY_TOL {
                     return Err(CoreError::bad("energy_from", format!("the lattice holds {held:.4e} J/m² at the largest load tried, not the {target:.4e} J/m² asked for")));
                 }
-                v
+                (v, held)
             }
         };
-        self.energy = StripEnergy {
-            v_c_m: v_c,
-            gamma_f_bulk_j_m2: bulk_gamma_f_j_m2(sc, lat, v_c),
-            gamma_f_lattice_j_m2: if v_c == v_bulk { gamma_lattice_bulk_v } else { far_field_gamma_j_m2(&far, &lat_far, sc.thickness_m) },
-        };
+        self.energy = StripEnergy { v_c_m: v_c, gamma_f_bulk_j_m2: bulk_gamma_f_j_m2(sc, lat, v_c), gamma_f_lattice_j_m2: gamma_lattice };
         self.psi_far = max_psi(&far, &lat_far, m.e_pa, m.g_pa());
         drop(far);
 
