@@ -39,6 +39,7 @@ pub mod statics;
 pub mod strip;
 pub mod striker;
 pub mod system;
+pub mod tangent;
 pub mod tiles;
 
 pub use error::CoreError;
@@ -46,4 +47,4 @@ pub use lattice::{honeycomb::honeycomb_grid, square::square_grid, Alpha, Grid, L
 pub use material::Material;
 pub use result::{RunResult, Status};
 pub use scene::{Scene, StopRules, TimeStep};
-pub use strip::{run_strip, run_strip_in, run_strip_with};
+pub use strip::{run_strip, run_strip_in, run_strip_memo, run_strip_with};

@@ -4,7 +4,7 @@
 //! stability limit, the dynamics, the break bookkeeping, the history, the frames and the final
 //! picture exist once, here.
 //!
-//! The order is fixed: the stability limit on the lattice as the supports hold it, the time step,
+//! The order is fixed: the stability limit on the (stability) lattice as the supports hold it, the time step,
 //! the experiment's preparation of the dynamic system (supports, static pre-load or calibration,
 //! Ψ0 on every bond, its measurement), its effects, then the time loop. After every step the
 //! pipeline hands each broken bond to the experiment and then asks it whether to go on.
@@ -19,7 +19,7 @@ use crate::material::Material;
 use crate::pool::Pool;
 use crate::result::FinalState;
 use crate::scene::TimeStep;
-use crate::stability::stability_limit;
+use crate::stability::{fingerprint, stability_limit, NoMemo, StabilityMemo};
 use crate::system::System;
 
 /// Lanczos steps for Δt_crit.
@@ -52,7 +52,12 @@ pub trait Experiment {
     fn lattice(&self) -> &Lattice;
     /// Material, time stepping and what to keep.
     fn setup(&self) -> Setup;
-    /// Hold what the supports hold on `s`, the system whose stability limit sets Δt_crit.
+    /// The lattice whose stability limit sets Δt_crit: the run's own, or one it is cut from
+    /// (whose limit is lower, so it is stable for every cut: see [`crate::stability`]).
+    fn stability_lattice(&self) -> &Lattice {
+        self.lattice()
+    }
+    /// Hold what the supports hold on `s`, a system of [`Experiment::stability_lattice`].
     fn hold_for_stability(&self, s: &mut System);
     /// Supports on the dynamic system, the static pre-load or the load calibration, Ψ0 on every
     /// bond, the measurement; `dt_s` is the chosen step. Returns Ψ0, J/m³.
@@ -121,21 +126,32 @@ pub fn choose_time_step(policy: TimeStep, dt_crit_s: f64) -> Result<f64, CoreErr
     Ok(dt)
 }
 
-/// Δt_crit of `exp`'s lattice as its supports hold it, s.
+/// Δt_crit of `exp`'s stability lattice as its supports hold it, s.
 pub fn critical_time_step<E: Experiment>(exp: &E) -> f64 {
+    critical_time_step_memo(exp, &NoMemo)
+}
+
+/// [`critical_time_step`], remembered in `memo` by the system's fingerprint.
+pub fn critical_time_step_memo<E: Experiment>(exp: &E, memo: &dyn StabilityMemo) -> f64 {
     let st = exp.setup();
-    let mut s = System::new(exp.lattice(), &st.material, st.thickness_m);
+    let mut s = System::new(exp.stability_lattice(), &st.material, st.thickness_m);
     exp.hold_for_stability(&mut s);
-    stability_limit(&s, LANCZOS_STEPS).dt_crit_s
+    memo.dt_crit_s(fingerprint(&s), &mut || stability_limit(&s, LANCZOS_STEPS).dt_crit_s)
 }
 
 /// Run `exp` with the step's tasks on `pool` (the same bits for any pool), handing frames to
 /// `sink` at the times it asks for.
-pub fn run<E: Experiment>(mut exp: E, mut sink: Option<&mut dyn FrameSink>, pool: &dyn Pool) -> Result<E::Output, CoreError> {
+pub fn run<E: Experiment>(exp: E, sink: Option<&mut dyn FrameSink>, pool: &dyn Pool) -> Result<E::Output, CoreError> {
+    run_memo(exp, sink, pool, &NoMemo)
+}
+
+/// [`run`] with Δt_crit remembered in `memo` (the same result: the memo only skips
+/// recomputing it for a lattice already seen).
+pub fn run_memo<E: Experiment>(mut exp: E, mut sink: Option<&mut dyn FrameSink>, pool: &dyn Pool, memo: &dyn StabilityMemo) -> Result<E::Output, CoreError> {
     let started = std::time::Instant::now();
     let mut phases = PhaseSeconds::default();
     let st = exp.setup();
-    let dt_crit = critical_time_step(&exp);
+    let dt_crit = critical_time_step_memo(&exp, memo);
     let dt = choose_time_step(st.time_step, dt_crit)?;
     phases.stability_s = started.elapsed().as_secs_f64();
     let mut s = System::new(exp.lattice(), &st.material, st.thickness_m);

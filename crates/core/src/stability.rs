@@ -4,8 +4,19 @@
 //! ω_max² comes from a Lanczos iteration on the symmetric M^(−½)·K·M^(−½) with K the exact tangent
 //! at the current state. Ritz values never exceed the true largest eigenvalue and the largest one
 //! converges fast, so a modest number of steps gives the limit to well under a per cent.
+//!
+//! **Removing beams never raises ω_max.** The mass matrix M is diagonal and does not depend on
+//! which beams are intact (a cut beam's material stays lumped on its ends, see
+//! [`crate::lattice::MassRule`]). At the reference state every beam's stiffness K_b is the
+//! linear beam's, positive semi-definite, and K = Σ K_b over the intact beams. So for a
+//! lattice with beams removed, xᵀK'x ≤ xᵀKx for every x, and by Courant–Fischer
+//! λ_max(M^(−½)K'M^(−½)) ≤ λ_max(M^(−½)KM^(−½)): the uncut lattice's Δt_crit is a lower bound
+//! for every crack cut into it, and a step chosen from it is stable for all of them. The strip
+//! therefore takes Δt_crit from its uncut lattice, and a study computes it once per
+//! realisation ([`StabilityMemo`]) instead of once per crack length.
 
-use crate::statics::{free_dof_map, tangent_triplets};
+use crate::statics::free_dof_map;
+use crate::tangent::Tangent;
 use crate::system::System;
 
 /// Estimate of ω_max² (1/s²) and Δt_crit (s) for the free dofs of `s` at its current state.
@@ -19,45 +30,60 @@ pub struct StabilityLimit {
     pub lanczos_steps: usize,
 }
 
-/// Sparse symmetric matrix in compressed rows, for the Lanczos products.
-struct Csr {
-    start: Vec<usize>,
-    col: Vec<u32>,
-    val: Vec<f64>,
+/// Remembers Δt_crit by the fingerprint of the system it was computed on, so runs on the same
+/// lattice (a study's crack lengths of one realisation) compute it once. The value is a pure
+/// function of the fingerprinted system, so who computes it first changes nothing.
+pub trait StabilityMemo: Sync {
+    /// Δt_crit of the system with fingerprint `key`, s: remembered, or `compute()`d now.
+    fn dt_crit_s(&self, key: u128, compute: &mut dyn FnMut() -> f64) -> f64;
 }
 
-impl Csr {
-    fn from_triplets(n: usize, mut t: Vec<faer::sparse::Triplet<u32, u32, f64>>) -> Csr {
-        t.sort_unstable_by_key(|e| (e.row, e.col));
-        let mut start = vec![0usize; n + 1];
-        let mut col = Vec::with_capacity(t.len());
-        let mut val: Vec<f64> = Vec::with_capacity(t.len());
-        let mut last = (u32::MAX, u32::MAX);
-        for e in &t {
-            if (e.row, e.col) == last {
-                *val.last_mut().unwrap() += e.val;
-            } else {
-                col.push(e.col);
-                val.push(e.val);
-                start[e.row as usize + 1] = col.len();
-                last = (e.row, e.col);
-            }
-        }
-        for r in 0..n {
-            start[r + 1] = start[r + 1].max(start[r]);
-        }
-        Csr { start, col, val }
-    }
+/// Computes every time (a single run).
+pub struct NoMemo;
 
-    fn mul(&self, x: &[f64], y: &mut [f64]) {
-        for (r, yr) in y.iter_mut().enumerate() {
-            let mut acc = 0.0;
-            for k in self.start[r]..self.start[r + 1] {
-                acc += self.val[k] * x[self.col[k] as usize];
-            }
-            *yr = acc;
+impl StabilityMemo for NoMemo {
+    fn dt_crit_s(&self, _key: u128, compute: &mut dyn FnMut() -> f64) -> f64 {
+        compute()
+    }
+}
+
+/// A 128-bit fingerprint of everything [`stability_limit`] reads from `s`: the held
+/// particles, masses and inertias, the intact bonds' ends, frames and stiffnesses, and the
+/// state. Two SipHash streams with different leading words; a collision needs two different
+/// systems with equal 128-bit hashes.
+pub fn fingerprint(s: &System) -> u128 {
+    use std::hash::{Hash, Hasher};
+    let mut hs = [std::collections::hash_map::DefaultHasher::new(), std::collections::hash_map::DefaultHasher::new()];
+    hs[0].write_u64(0x5eed_0001);
+    hs[1].write_u64(0x5eed_0002);
+    let bits = |h: &mut std::collections::hash_map::DefaultHasher, v: &[f64]| v.iter().for_each(|x| h.write_u64(x.to_bits()));
+    for h in hs.iter_mut() {
+        s.particles().hash(h);
+        for p in 0..s.particles() {
+            h.write_u8(s.is_prescribed(p) as u8);
+        }
+        bits(h, &s.mass);
+        bits(h, &s.inertia);
+        bits(h, &s.ux);
+        bits(h, &s.uy);
+        bits(h, &s.phi);
+        h.write_u64(s.g_over_e.to_bits());
+        for k in s.intact() {
+            let (i, j) = s.ends(k);
+            let (f, sec) = (s.frame(k), s.section(k));
+            h.write_usize(i);
+            h.write_usize(j);
+            bits(h, &[f.l_m, f.cos_b, f.sin_b, sec.ea_n, sec.ei_nm2]);
         }
     }
+    (u128::from(hs[0].finish()) << 64) | u128::from(hs[1].finish())
+}
+
+/// The tangent of `s` at its current state over the free dofs `map`.
+fn tangent_at(s: &System, map: &[u32], n: usize) -> Tangent {
+    let mut k = Tangent::pattern(s, map, n);
+    k.assemble(s, map);
+    k
 }
 
 /// Largest eigenvalue of the symmetric tridiagonal (alpha on the diagonal, beta off it), by
@@ -115,7 +141,7 @@ pub fn stability_limit(s: &System, max_steps: usize) -> StabilityLimit {
             inv_sqrt_m[f as usize] = 1.0 / m.sqrt();
         }
     }
-    let k = Csr::from_triplets(n, tangent_triplets(s, &map));
+    let k = tangent_at(s, &map, n);
     // A deterministic start vector with every component present.
     let mut q: Vec<f64> = (0..n).map(|i| 1.0 + 0.5 * ((i as f64 * 0.618_033_988_75).fract() - 0.5)).collect();
     let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
@@ -171,7 +197,7 @@ pub fn lowest_ritz_omega_sq(s: &System, trials: &[Vec<f64>]) -> f64 {
     if n == 0 || m == 0 {
         return f64::INFINITY;
     }
-    let k = Csr::from_triplets(n, tangent_triplets(s, &map));
+    let k = tangent_at(s, &map, n);
     let free: Vec<Vec<f64>> = trials
         .iter()
         .map(|t| {

@@ -1,16 +1,24 @@
 //! Static equilibrium by Newton's method on the exact tangent with a sparse direct solve.
 //!
 //! The slow pre-load of the strip is solved, not integrated in time: the tangent of the beam
-//! energy is assembled from [`bond_hessian`], factorized by faer's sparse Cholesky (the symbolic
-//! analysis once per pattern, AMD ordering), and LU is the fallback when Cholesky meets a
-//! non-positive pivot. A few iterations reach a residual of 1e-10 of the largest bond force.
+//! energy is assembled in place ([`Tangent`]), factorised by faer's sparse Cholesky (the symbolic
+//! analysis once per solve, AMD ordering), and LU is the fallback when Cholesky meets a
+//! non-positive pivot.
+//!
+//! The iteration is Newton's with the factorisation kept while it serves: a step with the last
+//! factor is a chord step, and the tangent is factorised again only when a step contracted the
+//! residual by less than [`REFACTOR_CONTRACTION`]. A pre-load is nearly linear (strains of 1e-3
+//! on the strip), so the chord contracts by about the strain per step and one factorisation
+//! serves the whole solve; a strongly nonlinear one falls back to full Newton steps. Either way
+//! the solve ends at the same residual test, 1e-10 of the largest bond force.
 
-use crate::bond::{bond_gradient, bond_hessian};
+use crate::bond::bond_gradient;
 use crate::error::CoreError;
 use crate::system::System;
+use crate::tangent::Tangent;
 use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::solvers::{Llt, Lu, SymbolicLlt, SymbolicLu};
-use faer::sparse::{SparseColMat, Triplet};
+use faer::sparse::SparseColMat;
 use faer::{Mat, Side};
 
 /// How the static solve ended.
@@ -18,6 +26,8 @@ use faer::{Mat, Side};
 pub struct StaticReport {
     /// Newton iterations taken.
     pub iterations: u32,
+    /// Tangents factorised (at most one per iteration; one for a nearly linear pre-load).
+    pub factorisations: u32,
     /// Final residual relative to the largest bond force.
     pub residual: f64,
     /// The largest bond force magnitude, N.
@@ -67,29 +77,6 @@ pub fn energy_gradient(s: &System) -> (Vec<f64>, f64) {
     (g, fmax)
 }
 
-/// Tangent stiffness restricted to the free dofs, as triplets (both triangles).
-pub fn tangent_triplets(s: &System, map: &[u32]) -> Vec<Triplet<u32, u32, f64>> {
-    let mut t = Vec::with_capacity(36 * s.intact_bonds());
-    for k in s.intact() {
-        let (i, j) = s.ends(k);
-        let h = bond_hessian(&s.frame(k), &s.section(k), &s.dof(i), &s.dof(j));
-        let dofs = [3 * i, 3 * i + 1, 3 * i + 2, 3 * j, 3 * j + 1, 3 * j + 2];
-        for (r, &dr) in dofs.iter().enumerate() {
-            let fr = map[dr];
-            if fr == u32::MAX {
-                continue;
-            }
-            for (c, &dc) in dofs.iter().enumerate() {
-                let fc = map[dc];
-                if fc != u32::MAX {
-                    t.push(Triplet::new(fr, fc, h[r][c]));
-                }
-            }
-        }
-    }
-    t
-}
-
 /// Scale for comparing a moment residual with a force residual: moments are divided by this
 /// length (the mean bond length), so both are in newtons.
 fn moment_arm(s: &System) -> f64 {
@@ -107,6 +94,13 @@ fn residual_norm(g: &[f64], map: &[u32], arm: f64) -> f64 {
     }
     r
 }
+
+/// A chord step (with the last factorisation) that shrank the residual by less than this
+/// factor has the tangent factorised again for the next step. A nearly linear pre-load
+/// contracts by about its strain (1e-3) per step and never refactorises; Newton's own steps
+/// contract quadratically, so this only switches chord steps back to Newton steps when the
+/// state has moved far from where the factor was made.
+pub const REFACTOR_CONTRACTION: f64 = 0.1;
 
 /// Bring the free dofs of `s` to equilibrium with the prescribed ones held, starting from the
 /// current state. Converges when the residual is below `tol` × the largest bond force.
@@ -136,25 +130,33 @@ pub fn solve_static_held(s: &mut System, f_ext: &[f64], held: &[usize], tol: f64
     let (mut g, mut fmax) = gradient(s);
     let mut res = residual_norm(&g, &map, arm);
     if nfree == 0 {
-        return Ok(StaticReport { iterations: 0, residual: 0.0, max_bond_force_n: fmax });
+        return Ok(StaticReport { iterations: 0, factorisations: 0, residual: 0.0, max_bond_force_n: fmax });
     }
+    let mut tangent = Tangent::pattern(s, &map, nfree);
+    let mut factor: Option<Factor> = None;
     let mut symbolic: Option<Symbolic> = None;
+    let mut factorisations = 0;
+    let mut contraction = 1.0;
     for it in 0..max_iterations {
         if fmax > 0.0 && res <= tol * fmax || fmax == 0.0 && res == 0.0 {
             s.sync_half_angles();
-            return Ok(StaticReport { iterations: it, residual: if fmax > 0.0 { res / fmax } else { 0.0 }, max_bond_force_n: fmax });
+            let residual = if fmax > 0.0 { res / fmax } else { 0.0 };
+            return Ok(StaticReport { iterations: it, factorisations, residual, max_bond_force_n: fmax });
         }
-        let trip = tangent_triplets(s, &map);
-        let k = SparseColMat::<u32, f64>::try_new_from_triplets(nfree, nfree, &trip)
-            .map_err(|e| CoreError::Static(format!("assembling the tangent: {e:?}")))?;
+        if factor.is_none() || contraction > REFACTOR_CONTRACTION {
+            tangent.assemble(s, &map);
+            factor = Some(factorise(&tangent, &mut symbolic)?);
+            factorisations += 1;
+        }
         let mut rhs = Mat::<f64>::zeros(nfree, 1);
         for (d, &f) in map.iter().enumerate() {
             if f != u32::MAX {
                 rhs[(f as usize, 0)] = -g[d];
             }
         }
-        solve_sparse(&k, &mut rhs, &mut symbolic)?;
+        factor.as_ref().expect("factorised above").solve(&mut rhs);
         let old: Vec<f64> = (0..s.particles()).flat_map(|p| [s.ux[p], s.uy[p], s.phi[p]]).collect();
+        let before = res;
         // Backtracking keeps the iteration safe far from equilibrium; near it the full step is taken.
         let mut step = 1.0;
         loop {
@@ -181,10 +183,11 @@ pub fn solve_static_held(s: &mut System, f_ext: &[f64], held: &[usize], tol: f64
         if !res.is_finite() {
             return Err(CoreError::Static("the residual became non-finite".into()));
         }
+        contraction = res / before;
     }
     s.sync_half_angles();
     if fmax > 0.0 && res <= tol * fmax {
-        return Ok(StaticReport { iterations: max_iterations, residual: res / fmax, max_bond_force_n: fmax });
+        return Ok(StaticReport { iterations: max_iterations, factorisations, residual: res / fmax, max_bond_force_n: fmax });
     }
     Err(CoreError::Static(format!(
         "residual {:.3e} of the largest bond force after {max_iterations} Newton iterations",
@@ -197,28 +200,41 @@ enum Symbolic {
     Lu(SymbolicLu<u32>),
 }
 
-/// Solve K·x = rhs in place: Cholesky first, LU when K is not positive definite.
-fn solve_sparse(k: &SparseColMat<u32, f64>, rhs: &mut Mat<f64>, symbolic: &mut Option<Symbolic>) -> Result<(), CoreError> {
-    let fail = |what: &str, e: String| CoreError::Static(format!("{what}: {e}"));
-    if symbolic.is_none() {
-        *symbolic = Some(Symbolic::Llt(
-            SymbolicLlt::try_new(k.symbolic(), Side::Lower).map_err(|e| fail("symbolic Cholesky", format!("{e:?}")))?,
-        ));
-    }
-    if let Some(Symbolic::Llt(sym)) = symbolic.as_ref() {
-        match Llt::try_new_with_symbolic(sym.clone(), k.as_ref(), Side::Lower) {
-            Ok(llt) => {
-                llt.solve_in_place(rhs.as_mut());
-                return Ok(());
-            }
-            Err(_) => {
-                *symbolic = Some(Symbolic::Lu(SymbolicLu::try_new(k.symbolic()).map_err(|e| fail("symbolic LU", format!("{e:?}")))?));
-            }
+/// A factorised tangent: Cholesky, or LU when the tangent is not positive definite.
+enum Factor {
+    Llt(Llt<u32, f64>),
+    Lu(Lu<u32, f64>),
+}
+
+impl Factor {
+    /// rhs ← K⁻¹·rhs.
+    fn solve(&self, rhs: &mut Mat<f64>) {
+        match self {
+            Factor::Llt(f) => f.solve_in_place(rhs.as_mut()),
+            Factor::Lu(f) => f.solve_in_place(rhs.as_mut()),
         }
     }
-    if let Some(Symbolic::Lu(sym)) = symbolic.as_ref() {
-        let lu = Lu::try_new_with_symbolic(sym.clone(), k.as_ref()).map_err(|e| fail("sparse LU", format!("{e:?}")))?;
-        lu.solve_in_place(rhs.as_mut());
+}
+
+/// Factorise `k`: Cholesky first (its symbolic analysis kept in `symbolic`), LU from then on
+/// once Cholesky met a non-positive pivot.
+fn factorise(k: &Tangent, symbolic: &mut Option<Symbolic>) -> Result<Factor, CoreError> {
+    let fail = |what: &str, e: String| CoreError::Static(format!("{what}: {e}"));
+    if symbolic.is_none() {
+        *symbolic = Some(Symbolic::Llt(SymbolicLlt::try_new(k.symbolic(), Side::Lower).map_err(|e| fail("symbolic Cholesky", format!("{e:?}")))?));
     }
-    Ok(())
+    if let Some(Symbolic::Llt(sym)) = symbolic.as_ref() {
+        match Llt::try_new_with_symbolic(sym.clone(), k.as_faer(), Side::Lower) {
+            Ok(llt) => return Ok(Factor::Llt(llt)),
+            Err(_) => *symbolic = None,
+        }
+    }
+    // LU needs both triangles.
+    let full = SparseColMat::<u32, f64>::try_new_from_triplets(k.dim(), k.dim(), &k.full_triplets()).map_err(|e| fail("assembling the tangent", format!("{e:?}")))?;
+    if !matches!(symbolic, Some(Symbolic::Lu(_))) {
+        *symbolic = Some(Symbolic::Lu(SymbolicLu::try_new(full.symbolic()).map_err(|e| fail("symbolic LU", format!("{e:?}")))?));
+    }
+    let Some(Symbolic::Lu(sym)) = symbolic.as_ref() else { unreachable!("set above") };
+    let lu = Lu::try_new_with_symbolic(sym.clone(), full.as_ref()).map_err(|e| fail("sparse LU", format!("{e:?}")))?;
+    Ok(Factor::Lu(lu))
 }

@@ -254,3 +254,81 @@ fn stability_elastica_cantilever_bent_beyond_90_degrees() {
     assert!((xt - xe).abs() < tol && (yt - ye).abs() < tol, "tip ({xt:.5}, {yt:.5}) vs elastica ({xe:.5}, {ye:.5})");
     assert!((xt - len).abs() > 0.4 * len, "the linear answer would put the tip at x = L");
 }
+
+/// λ_max of M^(−½)·K·M^(−½) over the free dofs of `l` with its clamped rows held, exactly
+/// (dense symmetric eigenvalues), 1/s².
+fn exact_omega_max_sq(l: &Lattice) -> f64 {
+    use brittle_core::statics::free_dof_map;
+    use brittle_core::tangent::Tangent;
+    let mut s = system(l);
+    clamp_rows(&mut s, l);
+    let (map, n) = free_dof_map(&s);
+    let mut k = Tangent::pattern(&s, &map, n);
+    k.assemble(&s, &map);
+    let mut m = vec![0.0; n];
+    for (d, &f) in map.iter().enumerate() {
+        if f != u32::MAX {
+            m[f as usize] = if d % 3 == 2 { s.inertia[d / 3] } else { s.mass[d / 3] };
+        }
+    }
+    let mut a = faer::Mat::<f64>::zeros(n, n);
+    let (mut e, mut col) = (vec![0.0; n], vec![0.0; n]);
+    for c in 0..n {
+        e.iter_mut().for_each(|v| *v = 0.0);
+        e[c] = 1.0;
+        k.mul(&e, &mut col);
+        for r in 0..n {
+            a[(r, c)] = col[r] / (m[r] * m[c]).sqrt();
+        }
+    }
+    a.self_adjoint_eigenvalues(faer::Side::Lower).unwrap().into_iter().fold(f64::MIN, f64::max)
+}
+
+/// Issue 22: the strip takes Δt_crit from its uncut lattice for every crack length, which is
+/// safe only if removing beams never raises ω_max (the proof is in `stability`'s docs: the
+/// masses do not change with the cut and each beam's reference stiffness is positive
+/// semi-definite). Exact eigenvalues on small strips, square and honeycomb (one and three beams
+/// per wall), regular and with every node jittered by 0.15 of a spacing, against every crack
+/// length from one cell to most of the width: λ_cut ≤ λ_uncut to the eigen solver's rounding
+/// (1e-12 relative), and the Lanczos estimate of the uncut strip within 1e-8 of the exact value.
+#[test]
+fn issue_22_removing_beams_never_raises_omega_max() {
+    let jitter = |g: &mut Grid, seed: u64| {
+        let mut r = rng(seed);
+        let d = 0.15 * g.spacing_m;
+        for p in 0..g.x.len() {
+            g.x[p] += uniform(&mut r, -d, d);
+            g.y[p] += uniform(&mut r, -d, d);
+        }
+    };
+    let build = |g: &Grid, segments: u32| Lattice::from_grid(g, segments, B, 7900.0, MassRule::Cell, Alpha::Fixed(1e-4)).unwrap();
+    let mut checked = 0;
+    for (kind, cells, segments) in [(LatticeKind::Square, 10, 1), (LatticeKind::Honeycomb, 5, 1), (LatticeKind::Honeycomb, 3, 3)] {
+        for seed in [0u64, 7] {
+            let grid_with = |crack: usize| {
+                let mut g = match kind {
+                    LatticeKind::Square => square_grid(cells, 0.305, 0.23, crack, true).unwrap(),
+                    LatticeKind::Honeycomb => honeycomb_grid(cells, 0.305, 0.23, crack, 0.1).unwrap(),
+                };
+                if seed != 0 {
+                    jitter(&mut g, seed);
+                }
+                g
+            };
+            let mut uncut_grid = grid_with(1);
+            uncut_grid.walls.iter_mut().for_each(|w| w.cut = false);
+            let uncut = build(&uncut_grid, segments);
+            let lam_uncut = exact_omega_max_sq(&uncut);
+            let mut s = system(&uncut);
+            clamp_rows(&mut s, &uncut);
+            let est = stability_limit(&s, 400).omega_max_sq;
+            assert!((est / lam_uncut - 1.0).abs() < 1e-8, "{kind:?} seed {seed}: Lanczos {est:.12e} against exact {lam_uncut:.12e}");
+            for crack in 1..cells {
+                let lam_cut = exact_omega_max_sq(&build(&grid_with(crack), segments));
+                assert!(lam_cut <= lam_uncut * (1.0 + 1e-12), "{kind:?} seed {seed} crack {crack}: cut {lam_cut:.15e} above uncut {lam_uncut:.15e}");
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 2 * (9 + 4 + 2));
+}

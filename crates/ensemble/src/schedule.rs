@@ -8,16 +8,41 @@ use crate::journal::RunRecord;
 use crate::study::{Plan, PlannedRun};
 use crate::pool::RayonPool;
 use brittle_core::pool::{Pool, Serial};
+use brittle_core::stability::{NoMemo, StabilityMemo};
 use brittle_core::Status;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
 use rayon::prelude::*;
 
 /// The code version recorded with every run and folded into the journal fingerprint: the
 /// crate version and a hash of the solver's and the ensemble's source (see `build.rs`).
 pub const CODE_VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), "+", env!("BRITTLE_SOURCE_HASH"));
 
+/// Δt_crit by lattice fingerprint, shared by the runs of one [`run_all`]: a study's crack
+/// lengths of one realisation (and its sweep points that change neither stiffness nor mass)
+/// share their uncut lattice, so its Lanczos estimate runs once instead of once per run. A
+/// value is a pure function of its key, so the results do not depend on which run computed
+/// it; a run that finds its key being computed waits for it rather than repeating the work.
+#[derive(Default)]
+pub struct SharedStability {
+    known: Mutex<HashMap<u128, Arc<OnceLock<f64>>>>,
+}
+
+impl StabilityMemo for SharedStability {
+    fn dt_crit_s(&self, key: u128, compute: &mut dyn FnMut() -> f64) -> f64 {
+        let cell = self.known.lock().unwrap_or_else(|e| e.into_inner()).entry(key).or_default().clone();
+        *cell.get_or_init(compute)
+    }
+}
+
 /// Run one planned run of `plan`, its step on `pool` (any failure becomes a record with status
 /// `failed`).
 pub fn run_one(plan: &Plan, run: &PlannedRun, path: &str, keep_final_state: bool, pool: &dyn Pool) -> RunRecord {
+    run_one_memo(plan, run, path, keep_final_state, pool, &NoMemo)
+}
+
+/// [`run_one`] with Δt_crit remembered in `memo`.
+pub fn run_one_memo(plan: &Plan, run: &PlannedRun, path: &str, keep_final_state: bool, pool: &dyn Pool, memo: &dyn StabilityMemo) -> RunRecord {
     let study = &plan.study;
     let keys = study.scene_at(&plan.sweep, run.sweep, run.level, run.crack, path);
     let mut rec = RunRecord {
@@ -43,7 +68,7 @@ pub fn run_one(plan: &Plan, run: &PlannedRun, path: &str, keep_final_state: bool
             rec.level_realised = built.mean_displacement;
             rec.rejected_draws = built.rejected_draws;
             built.scene.keep_final_state = keep_final_state;
-            match brittle_core::run_strip_in(&built.scene, None, pool) {
+            match brittle_core::run_strip_memo(&built.scene, None, pool, memo) {
                 Ok(r) => {
                     rec.status = r.status;
                     rec.result = Some(r);
@@ -68,11 +93,12 @@ pub fn run_all(
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
     // Threads inside a run only when the runs alone cannot fill the pool.
     let inner: &dyn Pool = if todo.len() < pool.current_num_threads() { &RayonPool } else { &Serial };
+    let memo = SharedStability::default();
     Ok(pool.install(|| {
         todo.par_iter()
             .with_max_len(1)
             .map(|run| {
-                let rec = run_one(plan, run, path, false, inner);
+                let rec = run_one_memo(plan, run, path, false, inner, &memo);
                 done(&rec);
                 rec
             })

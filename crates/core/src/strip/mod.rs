@@ -13,7 +13,7 @@ use crate::pipeline::{self, Experiment, Run, Setup};
 use crate::pool::{Pool, Serial};
 use crate::result::RunResult;
 use crate::scene::Scene;
-use crate::stability::{lowest_ritz_omega_sq, relaxation_time_s};
+use crate::stability::{lowest_ritz_omega_sq, relaxation_time_s, NoMemo, StabilityMemo};
 use crate::statics::{solve_static, StaticReport};
 use crate::system::System;
 
@@ -84,6 +84,13 @@ pub fn build_lattice(scene: &Scene, grid: &Grid) -> Result<Lattice, CoreError> {
     Lattice::from_grid(grid, scene.wall_segments, scene.thickness_m, scene.material.rho_kg_m3, scene.mass_rule, scene.alpha)
 }
 
+/// `grid` with no wall cut.
+fn uncut_grid(grid: &Grid) -> Grid {
+    let mut g = grid.clone();
+    g.walls.iter_mut().for_each(|w| w.cut = false);
+    g
+}
+
 /// Hold the clamped rows.
 fn clamp(s: &mut System, lat: &Lattice) {
     for p in 0..s.particles() {
@@ -138,13 +145,21 @@ pub fn run_strip_with(scene: &Scene, sink: Option<&mut dyn FrameSink>) -> Result
 /// [`run_strip_with`] with the step's tasks on `pool` (one large run on several threads): the
 /// same result, bit for bit, for any pool.
 pub fn run_strip_in(scene: &Scene, sink: Option<&mut dyn FrameSink>, pool: &dyn Pool) -> Result<RunResult, CoreError> {
-    pipeline::run(Strip::new(scene)?, sink, pool)
+    run_strip_memo(scene, sink, pool, &NoMemo)
+}
+
+/// [`run_strip_in`] with Δt_crit remembered in `memo`: a study's crack lengths of one
+/// realisation share their uncut lattice, so its stability limit is computed once.
+pub fn run_strip_memo(scene: &Scene, sink: Option<&mut dyn FrameSink>, pool: &dyn Pool, memo: &dyn StabilityMemo) -> Result<RunResult, CoreError> {
+    pipeline::run_memo(Strip::new(scene)?, sink, pool, memo)
 }
 
 /// The strip as an [`Experiment`].
 pub struct Strip<'s> {
     scene: &'s Scene,
     lat: Lattice,
+    /// The same strip without its pre-crack: Ψ_far, the lattice's γf and Δt_crit.
+    uncut: Lattice,
     measure: Option<StripMeasure>,
     psi_far: f64,
     stat: StaticReport,
@@ -209,7 +224,8 @@ impl<'s> Strip<'s> {
         if scene.grid.cut_walls == 0 {
             return Err(CoreError::Invalid("the strip needs a pre-crack of at least one spacing or cell".into()));
         }
-        Ok(Strip { scene, lat, measure: None, psi_far: f64::NAN, stat: StaticReport::default(), relaxation_s: f64::NAN, energy: StripEnergy::default() })
+        let uncut = build_lattice(scene, &uncut_grid(&scene.grid))?;
+        Ok(Strip { scene, lat, uncut, measure: None, psi_far: f64::NAN, stat: StaticReport::default(), relaxation_s: f64::NAN, energy: StripEnergy::default() })
     }
 }
 
@@ -233,17 +249,21 @@ impl Experiment for Strip<'_> {
         }
     }
 
+    /// Δt_crit of the uncut strip: a lower bound for every crack length, the same for all of
+    /// a realisation's runs, so a study computes it once.
+    fn stability_lattice(&self) -> &Lattice {
+        &self.uncut
+    }
+
     fn hold_for_stability(&self, s: &mut System) {
-        clamp(s, &self.lat);
+        clamp(s, &self.uncut);
     }
 
     fn prepare(&mut self, s: &mut System, _dt_s: f64) -> Result<f64, CoreError> {
         let (sc, lat) = (self.scene, &self.lat);
         let m = sc.material;
         // Ψ_far and the lattice's own γf: the same strip without the crack, at the same v0.
-        let mut uncut = sc.grid.clone();
-        uncut.walls.iter_mut().for_each(|w| w.cut = false);
-        let lat_far = build_lattice(sc, &uncut)?;
+        let lat_far = &self.uncut;
         let mut far = System::new(&lat_far, &m, sc.thickness_m);
         let v_bulk = critical_opening_m(sc, lat);
         load(&mut far, &lat_far, v_bulk);
