@@ -52,6 +52,11 @@ pub trait Experiment {
     fn lattice(&self) -> &Lattice;
     /// Material, time stepping and what to keep.
     fn setup(&self) -> Setup;
+    /// Wall seconds the experiment spent building its lattices before the pipeline started
+    /// (counted into the run's `wall_s`).
+    fn build_s(&self) -> f64 {
+        0.0
+    }
     /// The lattice whose stability limit sets Δt_crit: the run's own, or one it is cut from
     /// (whose limit is lower, so it is stable for every cut: see [`crate::stability`]).
     fn stability_lattice(&self) -> &Lattice {
@@ -94,7 +99,7 @@ pub struct Run<'a> {
     pub frames_error: Option<String>,
     /// The final deformed state, when kept.
     pub final_state: Option<FinalState>,
-    /// Wall seconds since the run started.
+    /// Wall seconds of the run, its lattices' build included.
     pub wall_s: f64,
     /// Where those seconds went.
     pub phases: PhaseSeconds,
@@ -102,11 +107,17 @@ pub struct Run<'a> {
 
 /// Wall seconds of a run's phases (what a run spends outside the step is in the first two).
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
 pub struct PhaseSeconds {
+    /// The experiment's lattices built (the strip: with and without its pre-crack).
+    pub build_s: f64,
     /// The stability limit: Lanczos on the lattice as its supports hold it.
     pub stability_s: f64,
     /// The experiment's preparation: static pre-load(s), Ψ0, thresholds, relaxation time.
     pub prepare_s: f64,
+    /// Of `prepare_s`, the static solves (the strip: the uncut strip for Ψ_far and γf, then the
+    /// pre-load with the crack), as the experiment reports them.
+    pub static_s: f64,
     /// The time loop: the step, breaks and the measurement while it runs.
     pub step_s: f64,
     /// After the loop: the broken pairs and the final state (the experiment's own result
@@ -149,7 +160,7 @@ pub fn run<E: Experiment>(exp: E, sink: Option<&mut dyn FrameSink>, pool: &dyn P
 /// recomputing it for a lattice already seen).
 pub fn run_memo<E: Experiment>(mut exp: E, mut sink: Option<&mut dyn FrameSink>, pool: &dyn Pool, memo: &dyn StabilityMemo) -> Result<E::Output, CoreError> {
     let started = std::time::Instant::now();
-    let mut phases = PhaseSeconds::default();
+    let mut phases = PhaseSeconds { build_s: exp.build_s(), ..PhaseSeconds::default() };
     let st = exp.setup();
     let dt_crit = critical_time_step_memo(&exp, memo);
     let dt = choose_time_step(st.time_step, dt_crit)?;
@@ -185,8 +196,9 @@ pub fn run_memo<E: Experiment>(mut exp: E, mut sink: Option<&mut dyn FrameSink>,
     let lat = exp.lattice();
     let broken_pairs: Vec<[u32; 2]> = broken_ids.iter().map(|&b| [lat.bi[b as usize], lat.bj[b as usize]]).collect();
     let final_state = st.keep_final_state.then(|| final_state(lat, &s, &broken_pairs));
-    let wall_s = started.elapsed().as_secs_f64();
-    phases.finish_s = wall_s - phases.stability_s - phases.prepare_s - phases.step_s;
+    let since_start = started.elapsed().as_secs_f64();
+    phases.finish_s = since_start - phases.stability_s - phases.prepare_s - phases.step_s;
+    let wall_s = since_start + phases.build_s;
     Ok(exp.finish(Run { system: &s, outcome, dt_s: dt, dt_crit_s: dt_crit, psi0, broken_pairs, history, frames_error: frames.error, final_state, wall_s, phases }))
 }
 

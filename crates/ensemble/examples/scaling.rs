@@ -37,25 +37,28 @@ fn main() {
         sizes = vec![50, 100, 200, 400, 800];
     }
     sizes.sort_unstable();
-    println!("| nx | particles | bonds | steps | run s | peak MB | stability | pre-load | step | status |");
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("| nx | particles | bonds | steps | run s | peak MB | build | stability | pre-load | of it static | step | status |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut pts = Vec::new();
     for nx in sizes {
         let sc = scene(nx);
         let r = run_strip(&sc).unwrap();
         let mem = peak_mb();
-        // Shares of the run's own phase clocks (the pre-load: both static solves, Ψ0 and the
-        // relaxation time), so they add up to the run.
+        // Shares of the run's own phase clocks (build: both lattices; the pre-load: both static
+        // solves, Ψ0 and the relaxation time, of which the static solves alone are shown too),
+        // so build, stability, pre-load and step add up to the run.
         let ph = r.phase_s;
         let share = |x: f64| 100.0 * x / r.wall_s;
         println!(
-            "| {nx} | {} | {} | {} | {:.2} | {mem:.0} | {:.0} % | {:.0} % | {:.0} % | {} |",
+            "| {nx} | {} | {} | {} | {:.2} | {mem:.0} | {:.0} % | {:.0} % | {:.0} % | {:.0} % | {:.0} % | {} |",
             r.particles,
             r.bonds,
             r.steps,
             r.wall_s,
+            share(ph.build_s),
             share(ph.stability_s),
             share(ph.prepare_s),
+            share(ph.static_s),
             share(ph.step_s),
             r.status.name()
         );

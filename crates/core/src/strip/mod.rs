@@ -165,6 +165,10 @@ pub struct Strip<'s> {
     stat: StaticReport,
     relaxation_s: f64,
     energy: StripEnergy,
+    /// Wall seconds in the static solves.
+    static_s: f64,
+    /// Wall seconds building the two lattices.
+    build_s: f64,
 }
 
 /// The strip's clamp displacement and fracture energies, by the bulk formula and from the
@@ -219,13 +223,14 @@ pub fn bulk_gamma_f_j_m2(scene: &Scene, lat: &Lattice, v_m: f64) -> f64 {
 impl<'s> Strip<'s> {
     /// The strip of `scene`, checked, its lattice built.
     pub fn new(scene: &'s Scene) -> Result<Self, CoreError> {
+        let clock = std::time::Instant::now();
         scene.validate()?;
         let lat = build_lattice(scene, &scene.grid)?;
         if scene.grid.cut_walls == 0 {
             return Err(CoreError::Invalid("the strip needs a pre-crack of at least one spacing or cell".into()));
         }
         let uncut = build_lattice(scene, &uncut_grid(&scene.grid))?;
-        Ok(Strip { scene, lat, uncut, measure: None, psi_far: f64::NAN, stat: StaticReport::default(), relaxation_s: f64::NAN, energy: StripEnergy::default() })
+        Ok(Strip { scene, lat, uncut, measure: None, psi_far: f64::NAN, stat: StaticReport::default(), relaxation_s: f64::NAN, energy: StripEnergy::default(), static_s: 0.0, build_s: clock.elapsed().as_secs_f64() })
     }
 }
 
@@ -234,6 +239,10 @@ impl Experiment for Strip<'_> {
 
     fn lattice(&self) -> &Lattice {
         &self.lat
+    }
+
+    fn build_s(&self) -> f64 {
+        self.build_s
     }
 
     fn setup(&self) -> Setup {
@@ -262,6 +271,7 @@ impl Experiment for Strip<'_> {
     fn prepare(&mut self, s: &mut System, _dt_s: f64) -> Result<f64, CoreError> {
         let (sc, lat) = (self.scene, &self.lat);
         let m = sc.material;
+        let clock = std::time::Instant::now();
         // Ψ_far and the lattice's own γf: the same strip without the crack, at the same v0.
         let lat_far = &self.uncut;
         let mut far = System::new(&lat_far, &m, sc.thickness_m);
@@ -301,6 +311,7 @@ impl Experiment for Strip<'_> {
         drop(far);
 
         let (stat, psi_max) = preload(sc, lat, s, v_c)?;
+        self.static_s = clock.elapsed().as_secs_f64();
         self.stat = stat;
         let psi0 = (1.0 - PSI0_MARGIN) * psi_max;
         for k in 0..s.slots() {
@@ -328,6 +339,7 @@ impl Experiment for Strip<'_> {
     }
 
     fn finish(self, mut run: Run<'_>) -> RunResult {
+        run.phases.static_s = self.static_s;
         let (sc, lat) = (self.scene, &self.lat);
         let measure = self.measure.expect("prepared");
         let mut history = run.history.take();
