@@ -36,3 +36,11 @@ accuracy:
 # Cost and peak memory of one run against grid size, with the fitted exponent.
 scaling *SIZES:
     cargo run --release --quiet -p brittle-ensemble --example scaling -- {{SIZES}}
+
+# Where a strip study's time goes, piece by piece, on one thread (RUNS runs sampled from its plan, 60 by default).
+profile STUDY *RUNS:
+    cargo run --release --quiet -p brittle-ensemble --example profile -- {{STUDY}} {{RUNS}}
+
+# Generated and mutated input for every parser, each target for SECONDS (120 by default).
+fuzz SECONDS="120":
+    BRITTLE_FUZZ_SECONDS={{SECONDS}} cargo nextest run --release --test fuzz --no-capture

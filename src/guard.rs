@@ -63,13 +63,31 @@ pub fn lock_folder(dir: &Path, shard: Option<(usize, usize)>) -> Result<FolderLo
 
 /// The test suite's stand-in for a kill or a Ctrl-C at a known point, instead of racing the
 /// study with a poll: `BRITTLE_TEST_HALT_AFTER_RUNS=N` ends the process abruptly (no cleanup,
-/// exit 137, as SIGKILL would) and `BRITTLE_TEST_SIGINT_AFTER_RUNS=N` sends it SIGINT, each
-/// right after the N-th run of this invocation is in the journal. Unset, it costs one lookup
+/// exit 137, as SIGKILL would), `BRITTLE_TEST_SIGINT_AFTER_RUNS=N` sends it SIGINT and
+/// `BRITTLE_TEST_PAUSE_AFTER_RUNS=N` sleeps three seconds, each right after the N-th run of
+/// this invocation is in the journal. Unset, it costs one lookup
 /// per run.
+/// The test suite's stand-in for a kill or a slow merge at a known point of `brittle merge`:
+/// `BRITTLE_TEST_HALT_IN_MERGE=POINT` ends the process abruptly there (exit 137, as SIGKILL
+/// would), `BRITTLE_TEST_PAUSE_IN_MERGE=POINT` sleeps two seconds there (holding the folder's
+/// lock, so a second merge meets it). Points: `before-journal`, `before-tables`.
+pub fn merge_hook(point: &str) {
+    if std::env::var("BRITTLE_TEST_HALT_IN_MERGE").is_ok_and(|v| v == point) {
+        std::process::exit(137);
+    }
+    if std::env::var("BRITTLE_TEST_PAUSE_IN_MERGE").is_ok_and(|v| v == point) {
+        std::thread::sleep(std::time::Duration::from_secs(2));
+    }
+}
+
 fn test_hook(finished: usize) {
     let at = |var: &str| std::env::var(var).ok().and_then(|v| v.parse::<usize>().ok());
     if at("BRITTLE_TEST_HALT_AFTER_RUNS") == Some(finished) {
         std::process::exit(137);
+    }
+    if at("BRITTLE_TEST_PAUSE_AFTER_RUNS") == Some(finished) {
+        // A known quiet moment for a test to break the file system under the study.
+        std::thread::sleep(std::time::Duration::from_secs(3));
     }
     if at("BRITTLE_TEST_SIGINT_AFTER_RUNS") == Some(finished) {
         // SAFETY: raise only delivers a signal to this process; the handler runs on its own

@@ -204,8 +204,25 @@ pub fn merge(out: &Path) -> Result<u8, Failure> {
         return Err(Failure::input(format!("{o}: shard-{}-of-{}.json: shards of {} and of {n} in one folder", m.0, m.1, m.1)));
     }
     let hash = first["settings_hash"].as_str().unwrap_or_default().to_string();
-    if let Some(m) = manifests.iter().find(|m| m.2["settings_hash"].as_str() != Some(&hash) || m.2["code_version"] != first["code_version"]) {
-        return Err(Failure::input(format!("{o}: shard-{}-of-{n}.json: made with other settings or another code version than shard {} (fingerprints {} and {hash})", m.0, manifests[0].0, m.2["settings_hash"])));
+    let shown = |v: &serde_json::Value| v.as_str().map(str::to_string).unwrap_or_else(|| v.to_string());
+    if let Some(m) = manifests.iter().find(|m| m.2["code_version"] != first["code_version"]) {
+        return Err(Failure::input(format!(
+            "{o}: shard-{}-of-{n}.json: made by code version {}, shard {} by {}; merge shards of one code version",
+            m.0,
+            shown(&m.2["code_version"]),
+            manifests[0].0,
+            shown(&first["code_version"])
+        )));
+    }
+    if let Some(m) = manifests.iter().find(|m| m.2["settings_hash"].as_str() != Some(&hash)) {
+        return Err(Failure::input(format!(
+            "{o}: shard-{}-of-{n}.json: made from other study settings than shard {} (study file {}, fingerprint {}, against {}, fingerprint {hash})",
+            m.0,
+            manifests[0].0,
+            shown(&m.2["study_file"]),
+            shown(&m.2["settings_hash"]),
+            shown(&first["study_file"])
+        )));
     }
     if let Some(k) = (1..=n).find(|k| !manifests.iter().any(|m| m.0 == *k)) {
         return Err(Failure::input(format!("{o}: shard {k} of {n} has not run (no shard-{k}-of-{n}.json)")));
@@ -220,7 +237,10 @@ pub fn merge(out: &Path) -> Result<u8, Failure> {
     let mut parts = Vec::new();
     for k in 1..=n {
         let jp = journal_path(out, Some((k, n)));
-        let (recs, _) = Journal::read_at(&jp, &hash).map_err(|e| Failure::input(e.to_string()))?;
+        let (recs, rep) = Journal::read_at(&jp, &hash).map_err(|e| Failure::input(e.to_string()))?;
+        if rep.other_settings > 0 {
+            return Err(Failure::input(foreign_line(&jp, &hash)));
+        }
         parts.push((jp.file_name().unwrap_or_default().to_string_lossy().into_owned(), recs));
     }
     let records = brittle_ensemble::shard::merge(&plan, &parts).map_err(|e| Failure::input(format!("{o}: {e}")))?;
@@ -229,13 +249,37 @@ pub fn merge(out: &Path) -> Result<u8, Failure> {
         lines.push_str(&serde_json::to_string(r).unwrap_or_default());
         lines.push('\n');
     }
+    crate::guard::merge_hook("before-journal");
     write_atomic(&journal_path(out, None), lines.as_bytes()).map_err(|e| Failure { code: 1, message: e.to_string() })?;
+    crate::guard::merge_hook("before-tables");
     let started = manifests.iter().filter_map(|m| m.2["start_unix_s"].as_f64()).fold(unix_now(), f64::min);
     finish(out, &plan, &records, &p, started, records.len())
 }
 
+/// Why a shard journal holds lines of another study: the first such line, its settings
+/// fingerprint and code version against this study's.
+fn foreign_line(jp: &Path, hash: &str) -> String {
+    let text = std::fs::read_to_string(jp).unwrap_or_default();
+    for (k, l) in text.lines().enumerate() {
+        let v: serde_json::Value = serde_json::from_str(l).unwrap_or_default();
+        if v["settings_hash"].as_str().is_some_and(|h| h != hash) {
+            return format!(
+                "{}: line {}: run {} was made with other study settings (fingerprint {}, code version {}), not this study's ({hash}); merge only shards of one study",
+                jp.display(),
+                k + 1,
+                v["id"].as_str().unwrap_or("?"),
+                v["settings_hash"].as_str().unwrap_or("?"),
+                v["code_version"].as_str().unwrap_or("?")
+            );
+        }
+    }
+    format!("{}: holds runs of other study settings", jp.display())
+}
+
 fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[RunRecord], path: &str, started: f64) -> Result<(), Failure> {
     let fail = |e: String| Failure { code: 1, message: e };
+    // Temporary files of a writer killed mid-file (never under a final name) go first.
+    brittle_report::atomic::remove_stale_temps(dir).map_err(|e| fail(format!("{}: {e}", dir.display())))?;
     let study = &plan.study;
     let axes = plan.sweep.names();
     let mut runs = runs_frame(records, &axes).map_err(|e| fail(e.to_string()))?;

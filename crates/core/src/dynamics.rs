@@ -154,10 +154,18 @@ fn run_loop<const FRACTURE: bool, const DAMPING: bool>(
         ledger.damped_j += loss;
         let info = StepInfo { step, t_s: t, broken: &broken_ids, ledger: &ledger, system: s };
         if observer(&info) == Control::Stop {
-            return Outcome { steps: step + 1, ledger, closure, max_closure, unstable: None, stopped: true };
+            let unstable = non_finite_at_end(s, step);
+            return Outcome { steps: step + 1, ledger, closure, max_closure, unstable, stopped: true };
         }
     }
-    Outcome { steps: cfg.max_steps, ledger, closure, max_closure, unstable: None, stopped: false }
+    let unstable = non_finite_at_end(s, cfg.max_steps.saturating_sub(1));
+    Outcome { steps: cfg.max_steps, ledger, closure, max_closure, unstable, stopped: false }
+}
+
+/// A state left non-finite by the last step (the ledger test runs before it, so a step that
+/// overflows the state as the run ends would otherwise end as if nothing happened).
+fn non_finite_at_end(s: &System, step: u64) -> Option<String> {
+    first_non_finite(s).map(|p| format!("particle {p} has a non-finite state at step {step} (the run's last)"))
 }
 
 fn first_non_finite(s: &System) -> Option<usize> {

@@ -125,11 +125,12 @@ pub struct PhaseSeconds {
     pub finish_s: f64,
 }
 
-/// Δt = f·Δt_crit or the given seconds, refused above Δt_crit.
+/// Δt = f·Δt_crit or the given seconds, refused above Δt_crit unless unchecked.
 pub fn choose_time_step(policy: TimeStep, dt_crit_s: f64) -> Result<f64, CoreError> {
     let dt = match policy {
         TimeStep::FractionOfCritical(f) => f * dt_crit_s,
         TimeStep::Seconds(s) => s,
+        TimeStep::Unchecked(s) => return Ok(s),
     };
     if dt > dt_crit_s {
         return Err(CoreError::TimeStepTooLarge { dt_s: dt, dt_crit_s });

@@ -13,6 +13,9 @@ pub enum TimeStep {
     FractionOfCritical(f64),
     /// Δt in seconds (refused above Δt_crit).
     Seconds(f64),
+    /// Δt in seconds, not refused above Δt_crit: the run is then expected to go unstable and
+    /// be reported so (fault and stability tests; a scene's `unchecked_dt = true`).
+    Unchecked(f64),
 }
 
 /// The checks of an impact scene's time step (a fraction in (0, 1] or positive seconds) and
@@ -21,7 +24,7 @@ pub fn check_step_and_alpha(time_step: TimeStep, alpha: Alpha) -> Result<(), Cor
     let bad = |k: &str, why: String| Err(CoreError::bad(k, why));
     match time_step {
         TimeStep::FractionOfCritical(f) if !(f > 0.0 && f <= 1.0) => bad("dt_fraction", format!("{f} must lie in (0, 1]")),
-        TimeStep::Seconds(t) if !(t.is_finite() && t > 0.0) => bad("dt_s", format!("{t} must be a positive finite number")),
+        TimeStep::Seconds(t) | TimeStep::Unchecked(t) if !(t.is_finite() && t > 0.0) => bad("dt_s", format!("{t} must be a positive finite number")),
         _ => match alpha {
             Alpha::Fixed(a) if !(a.is_finite() && a > 0.0) => bad("alpha", format!("{a} must be a positive finite number")),
             _ => Ok(()),
@@ -135,7 +138,7 @@ impl Scene {
             TimeStep::FractionOfCritical(f) => {
                 pos("dt_fraction", f)?;
             }
-            TimeStep::Seconds(s) => pos("dt_s", s)?,
+            TimeStep::Seconds(s) | TimeStep::Unchecked(s) => pos("dt_s", s)?,
         }
         if let Alpha::Fixed(a) = self.alpha {
             pos("alpha", a)?;

@@ -44,7 +44,7 @@ fn estimated_dt_s(g: &brittle_core::Grid, segments: u32, m: &brittle_core::Mater
     };
     match policy {
         brittle_core::TimeStep::FractionOfCritical(f) => f * dt_crit,
-        brittle_core::TimeStep::Seconds(s) => s,
+        brittle_core::TimeStep::Seconds(s) | brittle_core::TimeStep::Unchecked(s) => s,
     }
 }
 
@@ -70,7 +70,7 @@ pub fn hammer_seconds(s: &brittle_core::hammer::HammerScene) -> f64 {
     let c_long = ((m.e_pa + m.g_pa()) / m.rho_kg_m3).sqrt();
     let dt = match s.time_step {
         brittle_core::TimeStep::FractionOfCritical(f) => f * l0 / c_long,
-        brittle_core::TimeStep::Seconds(x) => x,
+        brittle_core::TimeStep::Seconds(x) | brittle_core::TimeStep::Unchecked(x) => x,
     };
     bonds * (s.max_time_s / dt) / BOND_STEPS_PER_S
 }

@@ -96,7 +96,9 @@ impl Journal {
     pub fn append(&mut self, r: &RunRecord) -> Result<(), EnsembleError> {
         let mut line = serde_json::to_string(r).map_err(|e| EnsembleError::io(&self.path.display().to_string(), e))?;
         line.push('\n');
-        self.file.write_all(line.as_bytes()).and_then(|_| self.file.flush()).map_err(|e| EnsembleError::io(&self.path.display().to_string(), e))
+        // On disk before the next run starts: a run once in the journal survives a crash or a
+        // file system that turns read-only (one sync a run; a run is 0.1 s and more).
+        self.file.write_all(line.as_bytes()).and_then(|_| self.file.flush()).and_then(|_| self.file.sync_data()).map_err(|e| EnsembleError::io(&self.path.display().to_string(), e))
     }
 
     /// Records in the journal at `path` with this settings hash, first of each id. A last line

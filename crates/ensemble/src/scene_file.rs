@@ -105,6 +105,8 @@ pub struct SceneKeys {
     pub dt_fraction: Option<f64>,
     /// Δt in seconds.
     pub dt_s: Option<f64>,
+    /// Run `dt_s` even above the stability limit (the run is expected to go unstable).
+    pub unchecked_dt: bool,
     /// Damping rate, 1/s.
     pub damping_rate_per_s: Option<f64>,
     /// The paper's per-step λ (with `paper_dt_s`).
@@ -146,6 +148,7 @@ impl Default for SceneKeys {
             seed: 1,
             dt_fraction: None,
             dt_s: None,
+            unchecked_dt: false,
             damping_rate_per_s: None,
             paper_lambda: None,
             paper_dt_s: None,
@@ -332,6 +335,9 @@ impl SceneKeys {
         .map_err(|e| EnsembleError::bad(path, "lattice", e.to_string()))?;
         let key = key.unwrap_or(RealisationKey { study_seed: self.seed, kind, level: self.perturbation, index: 0 });
         let p = perturb(&grid, self.perturbation, &key).map_err(|e| EnsembleError::bad(path, "perturbation", e))?;
+        if self.unchecked_dt && self.dt_s.is_none() {
+            return Err(EnsembleError::bad(path, "unchecked_dt", "applies to a dt_s in seconds; give dt_s"));
+        }
         let time_step = match (self.dt_fraction, self.dt_s) {
             (Some(_), Some(_)) => return Err(EnsembleError::bad(path, "dt_s", "give either dt_fraction or dt_s, not both")),
             (Some(f), None) => {
@@ -347,7 +353,11 @@ impl SceneKeys {
                 if !(s.is_finite() && s > 0.0) {
                     return Err(EnsembleError::bad(path, "dt_s", format!("{s} must be a positive finite number")));
                 }
-                TimeStep::Seconds(s)
+                if self.unchecked_dt {
+                    TimeStep::Unchecked(s)
+                } else {
+                    TimeStep::Seconds(s)
+                }
             }
             (None, None) => TimeStep::FractionOfCritical(default_dt_fraction(kind)),
         };

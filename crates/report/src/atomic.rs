@@ -18,8 +18,35 @@ pub fn with_temp(path: &Path, fill: impl FnOnce(&mut std::fs::File) -> Result<()
     let result = (|| {
         let mut tmp = tempfile::Builder::new().prefix(&format!(".{name}.")).suffix(".tmp").tempfile_in(dir).map_err(|e| e.to_string())?;
         fill(tmp.as_file_mut())?;
+        halt_hook(&name, tmp.as_file());
         tmp.as_file().sync_all().map_err(|e| e.to_string())?;
         tmp.persist(path).map(|_| ()).map_err(|e| e.error.to_string())
     })();
     result.map_err(|e| ReportError::write(path, e))
+}
+
+/// The test suite's stand-in for a kill while a file is written: with
+/// `BRITTLE_TEST_HALT_WRITING=NAME`, writing the file NAME stops half-way (its temporary file
+/// cut to half its length) and the process ends at once (exit 137, as SIGKILL would), before
+/// the rename. Unset, one environment lookup per file written.
+fn halt_hook(name: &str, tmp: &std::fs::File) {
+    if std::env::var("BRITTLE_TEST_HALT_WRITING").is_ok_and(|v| v == name) {
+        let len = tmp.metadata().map(|m| m.len()).unwrap_or(0);
+        let _ = tmp.set_len(len / 2);
+        std::process::exit(137);
+    }
+}
+
+/// Remove the temporary files [`with_temp`] leaves beside its targets in `dir` when the
+/// process was killed mid-write (`.NAME.XXXXXX.tmp`). Call only while holding the folder.
+pub fn remove_stale_temps(dir: &Path) -> std::io::Result<usize> {
+    let mut n = 0;
+    for e in std::fs::read_dir(dir)?.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if name.starts_with('.') && name.ends_with(".tmp") && e.file_type().is_ok_and(|t| t.is_file()) {
+            std::fs::remove_file(e.path())?;
+            n += 1;
+        }
+    }
+    Ok(n)
 }

@@ -5,6 +5,7 @@ use crate::ReportError;
 use brittle_ensemble::aggregate::{LevelTest, SummaryRow};
 use brittle_ensemble::journal::RunRecord;
 use polars::prelude::*;
+use std::io::Write;
 use std::path::Path;
 
 fn f64s(name: &str, v: Vec<f64>) -> Column {
@@ -158,10 +159,16 @@ pub fn level_tests_frame(rows: &[LevelTest], axes: &[String]) -> PolarsResult<Da
 
 /// Write `df` as `stem.parquet` and `stem.csv` in `dir`, atomically.
 pub fn write_frame(dir: &Path, stem: &str, df: &mut DataFrame) -> Result<(), ReportError> {
+    // Encoded in memory, then written: a file system error (a full disk) then reaches the
+    // caller as itself, not as the encoder's complaint about a stream cut short.
     let pq = dir.join(format!("{stem}.parquet"));
-    with_temp(&pq, |f| ParquetWriter::new(f).finish(df).map(|_| ()).map_err(|e| e.to_string()))?;
+    let mut bytes = Vec::new();
+    ParquetWriter::new(&mut bytes).finish(df).map_err(|e| ReportError::write(&pq, e.to_string()))?;
+    with_temp(&pq, |f| f.write_all(&bytes).map_err(|e| e.to_string()))?;
     let csv = dir.join(format!("{stem}.csv"));
-    with_temp(&csv, |f| CsvWriter::new(f).finish(df).map_err(|e| e.to_string()))
+    let mut bytes = Vec::new();
+    CsvWriter::new(&mut bytes).finish(df).map_err(|e| ReportError::write(&csv, e.to_string()))?;
+    with_temp(&csv, |f| f.write_all(&bytes).map_err(|e| e.to_string()))
 }
 
 /// Read a Parquet file back (for tests and tools).

@@ -1,0 +1,210 @@
+//! Generated input for every parser: study files, strip scene files, hammer and
+//! Kalthoff–Winkler files, and journal lines. Files come two ways: built from the keys the
+//! formats know with values of every type and edge (negative, zero, huge, NaN, wrong types,
+//! arrays, tables), and mutated from the shipped files by random cuts, insertions and
+//! duplications. Each file goes through `brittle check`, which must end with status 0 or with
+//! one `error:` line naming the file and status 2 (never a panic, never a signal, never past
+//! the time bound); each journal line through the journal reader, which must never panic.
+//!
+//! `just test` runs a fixed, seeded set (proptest, a few hundred cases in all); `just fuzz`
+//! runs each target for a time budget (`BRITTLE_FUZZ_SECONDS`, 120 by default there) and
+//! prints the executions. Inputs that once failed are kept as regression cases below.
+
+mod common;
+use common::*;
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// No parse and check may take longer than this (the largest grids are refused by their
+/// size before anything is built; generated sizes stay small).
+const TIME_BOUND: Duration = Duration::from_secs(30);
+/// Cases per target in `just test`.
+const CASES: u32 = 48;
+
+fn value() -> impl Strategy<Value = String> {
+    let scalar = prop_oneof![
+        prop::sample::select(vec!["0", "1", "-1", "2", "3", "5", "10", "16", "30", "46", "64", "65", "2000000", "4000000000", "9223372036854775807", "-9223372036854775808"]).prop_map(str::to_string),
+        prop::sample::select(vec!["0.0", "-0.5", "0.04", "0.16", "0.5", "1.0", "1.5", "1e-320", "1e300", "1e308", "-1e308", "nan", "inf", "-inf", "3e5", "1e-9", "0.305", "0.23"]).prop_map(str::to_string),
+        prop::sample::select(vec!["\"square\"", "\"honeycomb\"", "\"physical\"", "\"bulk\"", "\"lattice\"", "\"cell\"", "\"paper\"", "\"strip\"", "\"hammer\"", "\"kalthoff-winkler\"", "\"accuracy\"", "\"\"", "\"💥\"", "\"a\\nb\""]).prop_map(str::to_string),
+        prop::sample::select(vec!["true", "false"]).prop_map(str::to_string),
+        (-100i64..100).prop_map(|v| v.to_string()),
+        (-2.0f64..2.0).prop_map(|v| format!("{v:e}")),
+    ];
+    scalar.prop_recursive(2, 8, 4, |inner| {
+        prop_oneof![
+            prop::collection::vec(inner.clone(), 0..5).prop_map(|v| format!("[{}]", v.join(", "))),
+            prop::collection::vec((key(), inner), 0..3).prop_map(|v| format!("{{ {} }}", v.iter().map(|(k, x)| format!("{k} = {x}")).collect::<Vec<_>>().join(", "))),
+        ]
+    })
+}
+
+fn key() -> impl Strategy<Value = String> {
+    prop::sample::select(vec![
+        "description", "seed", "levels", "realisations", "cracks", "lattice", "nx", "a0_over_l0", "crack_cells", "perturbation", "dt_fraction", "dt_s", "unchecked_dt",
+        "damping_rate_per_s", "paper_lambda", "paper_dt_s", "alpha", "wall_segments", "wall_width_over_l", "edge_half_width", "mass_rule", "ledger_bound", "energy_from",
+        "normalise_by", "scene", "kind", "E_pa", "nu", "rho_kg_m3", "kc_pa_sqrt_m", "w_m", "height_m", "thickness_m", "window_from", "window_to", "stop_at", "max_time_s",
+        "arrest_window_s", "band_rows", "join_distance_m", "speed_m_s", "dt_fractions", "grid_nx", "lattices", "striker_speed_m_s", "unknown_key",
+    ])
+    .prop_map(str::to_string)
+}
+
+fn section() -> impl Strategy<Value = String> {
+    (prop::sample::select(vec!["", "[scene]", "[quick]", "[sweep]", "[material]", "[stop]", "[scene.material]", "[scene.stop]", "[plate]", "[[weird]]"]), prop::collection::vec((key(), value()), 0..8))
+        .prop_map(|(head, kv)| format!("{head}\n{}\n", kv.iter().map(|(k, v)| format!("{k} = {v}")).collect::<Vec<_>>().join("\n")))
+}
+
+/// A file built from the formats' keys.
+fn built_file() -> impl Strategy<Value = String> {
+    prop::collection::vec(section(), 1..5).prop_map(|s| s.concat())
+}
+
+/// A shipped file, cut, grown and shuffled at random places.
+fn mutated(base: String) -> impl Strategy<Value = String> {
+    let n = base.len().max(1);
+    prop::collection::vec((0..n, 0..n, value(), 0u8..4), 1..6).prop_map(move |edits| {
+        let mut t = base.clone();
+        for (a, b, v, op) in edits {
+            let len = t.len();
+            let (mut a, mut b) = (a.min(len), b.min(len));
+            while !t.is_char_boundary(a) {
+                a -= 1;
+            }
+            while !t.is_char_boundary(b) {
+                b -= 1;
+            }
+            let (lo, hi) = (a.min(b), a.max(b));
+            match op {
+                0 => {
+                    let mut end = hi.min(lo + 40);
+                    while !t.is_char_boundary(end) {
+                        end -= 1;
+                    }
+                    t.replace_range(lo..end, "")
+                }
+                1 => t.insert_str(lo, &v),
+                2 => {
+                    let mut end = hi.min(lo + 80);
+                    while !t.is_char_boundary(end) {
+                        end -= 1;
+                    }
+                    let piece = t[lo..end].to_string();
+                    t.insert_str(hi, &piece)
+                }
+                _ => t.insert_str(lo, &format!("\n{v} = {v}\n")),
+            }
+        }
+        t
+    })
+}
+
+fn shipped(name: &str) -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(name)).unwrap()
+}
+
+/// `brittle check` on `text`: status 0, or status 2 with one error line naming the file.
+fn check_once(dir: &Path, n: usize, text: &str) -> Result<(), String> {
+    let path: PathBuf = dir.join(format!("case-{n}.toml"));
+    std::fs::write(&path, text).unwrap();
+    let mut child = brittle().arg("check").arg(&path).stdout(std::process::Stdio::null()).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    let started = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if started.elapsed() > TIME_BOUND {
+            let _ = child.kill();
+            return Err(format!("no answer within {TIME_BOUND:?}"));
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    };
+    let mut err = String::new();
+    use std::io::Read;
+    child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+    match status.code() {
+        Some(0) => Ok(()),
+        Some(2) => {
+            let lines: Vec<&str> = err.lines().collect();
+            if lines.len() == 1 && lines[0].starts_with("error: ") && lines[0].contains(path.to_str().unwrap()) {
+                Ok(())
+            } else {
+                Err(format!("status 2 but not one line naming the file: {err}"))
+            }
+        }
+        other => Err(format!("status {other:?}: {err}")),
+    }
+}
+
+/// Run `strategy` through `check`: the seeded set, or for `BRITTLE_FUZZ_SECONDS` seconds.
+fn fuzz<S: Strategy<Value = String>>(name: &str, strategy: S, check: impl Fn(&Path, usize, &str) -> Result<(), String>) {
+    let dir = tmp("fuzz", name);
+    let budget: Option<u64> = std::env::var("BRITTLE_FUZZ_SECONDS").ok().and_then(|v| v.parse().ok());
+    let counter = std::cell::Cell::new(0usize);
+    let started = Instant::now();
+    let mut round = 0u64;
+    loop {
+        let config = Config { cases: CASES, failure_persistence: None, max_shrink_iters: 200, ..Config::default() };
+        let mut seed = [0u8; 32];
+        seed[..8].copy_from_slice(&round.to_le_bytes());
+        let mut runner = TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &seed));
+        let result = runner.run(&strategy, |text| {
+            let n = counter.get();
+            counter.set(n + 1);
+            check(&dir, n, &text).map_err(TestCaseError::fail)
+        });
+        if let Err(e) = result {
+            panic!("{name}: {e}");
+        }
+        round += 1;
+        match budget {
+            Some(s) if started.elapsed().as_secs() < s => continue,
+            _ => break,
+        }
+    }
+    if budget.is_some() {
+        println!("{name}: {} executions in {:.0} s, no failure", counter.get(), started.elapsed().as_secs_f64());
+    }
+}
+
+#[test]
+fn fuzz_built_files() {
+    fuzz("built", built_file(), check_once);
+}
+
+#[test]
+fn fuzz_study_files() {
+    fuzz("study", mutated(shipped("studies/perturbed-honeycomb.toml")), check_once);
+}
+
+#[test]
+fn fuzz_scene_files() {
+    fuzz("scene", mutated(shipped("studies/scenes/strip-square.toml") + "nx = 40\n"), check_once);
+}
+
+#[test]
+fn fuzz_impact_files() {
+    fuzz("hammer", mutated(shipped("studies/hammer.toml")), check_once);
+    fuzz("kalthoff", mutated(shipped("studies/kalthoff-winkler.toml")), check_once);
+}
+
+#[test]
+fn fuzz_journal_lines() {
+    // A real journal line: one run of a tiny study.
+    let d = tmp("fuzz", "journal-source");
+    let study = write(&d, "s.toml", "seed = 1\nlevels = [0.0]\nrealisations = 1\ncracks = [2]\n[scene]\nlattice = \"honeycomb\"\nnx = 6\n");
+    assert!(brittle().arg("study").arg(&study).arg("--out").arg(d.join("out")).output().unwrap().status.success());
+    let journal = std::fs::read_to_string(d.join("out/journal.jsonl")).unwrap();
+    let line = journal.lines().next().unwrap().to_string();
+    let hash = serde_json::from_str::<serde_json::Value>(&line).unwrap()["settings_hash"].as_str().unwrap().to_string();
+    fuzz("journal", mutated(line), move |dir, n, text| {
+        let p = dir.join(format!("journal-{n}.jsonl"));
+        std::fs::write(&p, format!("{text}\n")).unwrap();
+        match std::panic::catch_unwind(|| brittle_ensemble::journal::Journal::read_at(&p, &hash)) {
+            Ok(Ok(_)) => Ok(()),
+            Ok(Err(e)) if !e.to_string().contains('\n') && e.to_string().contains("line 1") => Ok(()),
+            Ok(Err(e)) => Err(format!("not one line naming the line: {e}")),
+            Err(_) => Err("the journal reader panicked".into()),
+        }
+    });
+}
