@@ -164,7 +164,7 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => ExitCode::from(code),
         Err(f) => {
-            eprintln!("error: {}", f.message);
+            eprintln!("error: {}", brittle_ensemble::error::one_line(&f.message));
             ExitCode::from(f.code)
         }
     }

@@ -208,3 +208,18 @@ fn fuzz_journal_lines() {
         }
     });
 }
+
+/// Found by `fuzz_journal_lines`: a journal line whose status was a quoted string holding an
+/// escaped newline (`"a\nb"`) made serde echo the decoded newline back, and the error became
+/// two lines. Errors now write control characters as escapes.
+#[test]
+fn fuzz_regression_a_newline_echoed_by_the_parser_stays_escaped() {
+    let d = tmp("fuzz", "regression-newline");
+    let p = write(&d, "journal.jsonl", "{\"study\":\"s\",\"status\":\"a\\nb\"}\n");
+    let e = brittle_ensemble::journal::Journal::read_at(&p, "x").unwrap_err().to_string();
+    assert!(!e.contains('\n') && e.contains("line 1") && e.contains("a\\nb"), "{e}");
+    let s = write(&d, "s.toml", "seed = 1\nlevels = [0.0]\nrealisations = 1\ncracks = [2]\n[scene]\nlattice = \"a\\nb\"\n");
+    let o = brittle().arg("check").arg(&s).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!((o.status.code(), err.lines().count()), (Some(2), 1), "{err}");
+}

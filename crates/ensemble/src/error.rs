@@ -23,14 +23,23 @@ pub enum EnsembleError {
     },
 }
 
+/// `text` with its control characters (a newline inside a quoted value a parser echoes back)
+/// written as escapes, so an error stays one line.
+pub fn one_line(text: &str) -> String {
+    if !text.chars().any(char::is_control) {
+        return text.to_string();
+    }
+    text.chars().map(|c| if c.is_control() { c.escape_default().to_string() } else { c.to_string() }).collect()
+}
+
 impl EnsembleError {
     /// A bad value.
     pub fn bad(path: &str, key: &str, reason: impl Into<String>) -> Self {
-        EnsembleError::Bad { path: path.to_string(), key: key.to_string(), reason: reason.into() }
+        EnsembleError::Bad { path: one_line(path), key: one_line(key), reason: one_line(&reason.into()) }
     }
 
     /// An I/O failure.
     pub fn io(path: &str, e: impl std::fmt::Display) -> Self {
-        EnsembleError::Io { path: path.to_string(), reason: e.to_string() }
+        EnsembleError::Io { path: one_line(path), reason: one_line(&e.to_string()) }
     }
 }
