@@ -34,6 +34,8 @@ fn error_line(o: &Output, code: i32, what: &str, cause: &str) -> String {
     let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("error")).collect();
     assert_eq!(lines.len(), 1, "one error line: {err}");
     assert!(lines[0].contains(what) && lines[0].contains(cause), "names {what} and {cause}: {}", lines[0]);
+    // Shown with --no-capture: the message each fault gets.
+    println!("exit {code}: {}", lines[0]);
     lines[0].to_string()
 }
 
