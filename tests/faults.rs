@@ -171,6 +171,11 @@ fn a_file_system_gone_read_only_mid_study_keeps_the_journal() {
     }
     let m = Mounted(out.clone());
     let dev = std::fs::read_to_string("/proc/mounts").unwrap().lines().find(|l| l.contains(out.to_str().unwrap())).and_then(|l| l.split_whitespace().next()).unwrap().trim_start_matches("/dev/").to_string();
+    let trigger = format!("/sys/fs/ext4/{dev}/trigger_fs_error");
+    if !Path::new(&trigger).exists() {
+        eprintln!("skipped: this kernel has no {trigger} to fail the file system with");
+        return;
+    }
     // Two runs in, the study pauses; the file system is made to fail as a disk error would
     // (ext4 then turns read-only under the open journal), and the study goes on into it.
     let child = study(&s, &out, &["--threads", "1"]).env("BRITTLE_TEST_PAUSE_AFTER_RUNS", "2").stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
@@ -179,7 +184,7 @@ fn a_file_system_gone_read_only_mid_study_keeps_the_journal() {
         assert!(t0.elapsed().as_secs() < 60, "the study did not get two runs in");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    std::fs::write(format!("/sys/fs/ext4/{dev}/trigger_fs_error"), "test: read-only mid-study\n").unwrap();
+    std::fs::write(&trigger, "test: read-only mid-study\n").unwrap();
     let o = child.wait_with_output().unwrap();
     error_line(&o, 1, out.to_str().unwrap(), "Read-only file system");
     // Writable again (checked and mounted afresh): the two runs are there, and the same
