@@ -19,7 +19,10 @@ use crate::tangent::Tangent;
 use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::solvers::{Llt, Lu, SymbolicLlt, SymbolicLu};
 use faer::sparse::SparseColMat;
-use faer::{Mat, Side};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::perm::PermRef;
+use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LltRef, SymbolicCholesky, SymmetricOrdering};
+use faer::{Conj, Mat, Par, Side};
 
 /// How the static solve ended.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -197,12 +200,21 @@ pub fn solve_static_held(s: &mut System, f_ext: &[f64], held: &[usize], tol: f64
 
 enum Symbolic {
     Llt(SymbolicLlt<u32>),
+    Dissected(std::sync::Arc<SymbolicCholesky<u32>>),
     Lu(SymbolicLu<u32>),
 }
 
-/// A factorised tangent: Cholesky, or LU when the tangent is not positive definite.
+/// Free dofs from which the tangent is ordered by nested dissection ([`Tangent::nested_dissection`])
+/// instead of faer's approximate minimum degree: the 400-spacing square strip (362 000 free
+/// dofs) and everything smaller keep AMD, and so every shipped study keeps its bits; the
+/// 800-spacing strip's factor under AMD was most of its 2.45 GB.
+pub const NESTED_DISSECTION_MIN_DOFS: usize = 400_000;
+
+/// A factorised tangent: Cholesky (by faer's AMD order, or by nested dissection for the
+/// largest grids), or LU when the tangent is not positive definite.
 enum Factor {
     Llt(Llt<u32, f64>),
+    Dissected(std::sync::Arc<SymbolicCholesky<u32>>, Vec<f64>),
     Lu(Lu<u32, f64>),
 }
 
@@ -211,6 +223,10 @@ impl Factor {
     fn solve(&self, rhs: &mut Mat<f64>) {
         match self {
             Factor::Llt(f) => f.solve_in_place(rhs.as_mut()),
+            Factor::Dissected(sym, values) => {
+                let mut mem = MemBuffer::new(sym.solve_in_place_scratch::<f64>(1, Par::Seq));
+                LltRef::new(sym, values).solve_in_place_with_conj(Conj::No, rhs.as_mut(), Par::Seq, MemStack::new(&mut mem));
+            }
             Factor::Lu(f) => f.solve_in_place(rhs.as_mut()),
         }
     }
@@ -221,7 +237,26 @@ impl Factor {
 fn factorise(k: &Tangent, symbolic: &mut Option<Symbolic>) -> Result<Factor, CoreError> {
     let fail = |what: &str, e: String| CoreError::Static(format!("{what}: {e}"));
     if symbolic.is_none() {
-        *symbolic = Some(Symbolic::Llt(SymbolicLlt::try_new(k.symbolic(), Side::Lower).map_err(|e| fail("symbolic Cholesky", format!("{e:?}")))?));
+        *symbolic = Some(if k.dim() >= NESTED_DISSECTION_MIN_DOFS {
+            let order = k.nested_dissection();
+            let mut inverse = vec![0u32; order.len()];
+            for (new, &old) in order.iter().enumerate() {
+                inverse[old as usize] = new as u32;
+            }
+            let perm = PermRef::new_checked(&order, &inverse, order.len());
+            let sym = factorize_symbolic_cholesky(k.symbolic(), Side::Lower, SymmetricOrdering::Custom(perm), Default::default()).map_err(|e| fail("symbolic Cholesky", format!("{e:?}")))?;
+            Symbolic::Dissected(std::sync::Arc::new(sym))
+        } else {
+            Symbolic::Llt(SymbolicLlt::try_new(k.symbolic(), Side::Lower).map_err(|e| fail("symbolic Cholesky", format!("{e:?}")))?)
+        });
+    }
+    if let Some(Symbolic::Dissected(sym)) = symbolic.as_ref() {
+        let mut values = vec![0.0; sym.len_val()];
+        let mut mem = MemBuffer::try_new(sym.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())).map_err(|e| fail("Cholesky workspace", format!("{e:?}")))?;
+        match sym.factorize_numeric_llt(&mut values, k.as_faer(), Side::Lower, Default::default(), Par::Seq, MemStack::new(&mut mem), Default::default()) {
+            Ok(_) => return Ok(Factor::Dissected(sym.clone(), values)),
+            Err(_) => *symbolic = None,
+        }
     }
     if let Some(Symbolic::Llt(sym)) = symbolic.as_ref() {
         match Llt::try_new_with_symbolic(sym.clone(), k.as_faer(), Side::Lower) {

@@ -175,3 +175,138 @@ impl Tangent {
         }
     }
 }
+
+/// Leaves of the nested dissection below this many dofs keep their own order.
+const DISSECTION_LEAF: usize = 64;
+
+impl Tangent {
+    /// A nested-dissection order of the free dofs (position → dof): the graph of the stored
+    /// entries is split by a breadth-first level set from a pseudo-peripheral dof (on a lattice,
+    /// a line across it), both halves are ordered the same way, and the separator comes after
+    /// them. On a 2D grid this keeps the Cholesky factor near n·log n entries, where a minimum
+    /// degree order grows faster; it is used for the largest grids only
+    /// ([`crate::statics::NESTED_DISSECTION_MIN_DOFS`]).
+    pub fn nested_dissection(&self) -> Vec<u32> {
+        let n = self.n;
+        let (start, adj) = self.graph();
+        let mut order = Vec::with_capacity(n);
+        let mut mark = vec![u32::MAX; n];
+        let mut level = vec![u32::MAX; n];
+        let mut next_mark = 0u32;
+        enum Task {
+            Split(Vec<u32>),
+            Emit(Vec<u32>),
+        }
+        let mut tasks = vec![Task::Split((0..n as u32).collect())];
+        while let Some(t) = tasks.pop() {
+            let nodes = match t {
+                Task::Emit(v) => {
+                    order.extend_from_slice(&v);
+                    continue;
+                }
+                Task::Split(v) => v,
+            };
+            if nodes.len() <= DISSECTION_LEAF {
+                order.extend_from_slice(&nodes);
+                continue;
+            }
+            let id = next_mark;
+            next_mark += 1;
+            for &v in &nodes {
+                mark[v as usize] = id;
+            }
+            let bfs = |from: u32, level: &mut Vec<u32>| -> Vec<u32> {
+                let mut seen = vec![from];
+                level[from as usize] = 0;
+                let mut k = 0;
+                while k < seen.len() {
+                    let v = seen[k] as usize;
+                    for &w in &adj[start[v]..start[v + 1]] {
+                        if mark[w as usize] == id && level[w as usize] == u32::MAX {
+                            level[w as usize] = level[v] + 1;
+                            seen.push(w);
+                        }
+                    }
+                    k += 1;
+                }
+                seen
+            };
+            // Farthest from an arbitrary dof, then levels from there.
+            let first = bfs(nodes[0], &mut level);
+            let far = *first.last().expect("the start is seen");
+            first.iter().for_each(|&v| level[v as usize] = u32::MAX);
+            let seen = bfs(far, &mut level);
+            if seen.len() < nodes.len() {
+                // Disconnected: the part reached and the rest, each on its own.
+                let rest: Vec<u32> = nodes.iter().copied().filter(|&v| level[v as usize] == u32::MAX).collect();
+                seen.iter().for_each(|&v| level[v as usize] = u32::MAX);
+                tasks.push(Task::Split(rest));
+                tasks.push(Task::Split(seen));
+                continue;
+            }
+            let depth = level[*seen.last().unwrap() as usize] as usize + 1;
+            let mut count = vec![0usize; depth];
+            for &v in &seen {
+                count[level[v as usize] as usize] += 1;
+            }
+            let (mut m, mut acc) = (0, 0);
+            while m + 1 < depth && acc + count[m] < nodes.len() / 2 {
+                acc += count[m];
+                m += 1;
+            }
+            let (mut a, mut b, mut s) = (Vec::new(), Vec::new(), Vec::new());
+            for &v in &nodes {
+                let l = level[v as usize] as usize;
+                if l < m {
+                    a.push(v)
+                } else if l > m {
+                    b.push(v)
+                } else {
+                    s.push(v)
+                }
+                level[v as usize] = u32::MAX;
+            }
+            if a.is_empty() || b.is_empty() {
+                order.extend_from_slice(&nodes);
+                continue;
+            }
+            tasks.push(Task::Emit(s));
+            tasks.push(Task::Split(b));
+            tasks.push(Task::Split(a));
+        }
+        order
+    }
+
+    /// The symmetric graph of the stored entries: each dof's neighbours.
+    fn graph(&self) -> (Vec<usize>, Vec<u32>) {
+        let n = self.n;
+        let mut degree = vec![0usize; n + 1];
+        for c in 0..n {
+            for k in self.col_ptr[c] as usize..self.col_ptr[c + 1] as usize {
+                let r = self.row_idx[k] as usize;
+                if r != c {
+                    degree[r] += 1;
+                    degree[c] += 1;
+                }
+            }
+        }
+        let mut start = vec![0usize; n + 1];
+        for v in 0..n {
+            start[v + 1] = start[v] + degree[v];
+        }
+        let mut fill = start.clone();
+        let mut adj = vec![0u32; start[n]];
+        for c in 0..n {
+            for k in self.col_ptr[c] as usize..self.col_ptr[c + 1] as usize {
+                let r = self.row_idx[k] as usize;
+                if r != c {
+                    adj[fill[r]] = c as u32;
+                    fill[r] += 1;
+                    adj[fill[c]] = r as u32;
+                    fill[c] += 1;
+                }
+            }
+        }
+        (start, adj)
+    }
+}
