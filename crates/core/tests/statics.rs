@@ -5,7 +5,6 @@
 mod common;
 use brittle_core::statics::free_dof_map;
 use brittle_core::tangent::Tangent;
-use brittle_core::*;
 use common::*;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::perm::PermRef;
