@@ -61,6 +61,14 @@ fn reference(d: &Path, s: &Path) -> PathBuf {
     r
 }
 
+/// A test's folder, its study file and the undisturbed study's tables.
+fn setup(name: &str) -> (PathBuf, PathBuf, PathBuf) {
+    let d = tmp("faults", name);
+    let s = write(&d, "s.toml", STUDY);
+    let r = reference(&d, &s);
+    (d, s, r)
+}
+
 fn same_tables(a: &Path, b: &Path) {
     for t in ["runs.csv", "summary.csv", "level-tests.csv"] {
         assert_eq!(csv_without_wall(&a.join(t)), csv_without_wall(&b.join(t)), "{t}");
@@ -105,9 +113,7 @@ fn page_round(n: u64) -> u64 {
 
 #[test]
 fn a_disk_that_fills_at_the_journal_loses_no_finished_run() {
-    let d = tmp("faults", "full-journal");
-    let s = write(&d, "s.toml", STUDY);
-    let r = reference(&d, &s);
+    let (d, s, r) = setup("full-journal");
     let journal = std::fs::metadata(r.join("journal.jsonl")).unwrap().len();
     let out = d.join("small");
     // The lock and the progress log take a page each; the journal gets half its size.
@@ -129,9 +135,7 @@ fn a_disk_that_fills_at_the_journal_loses_no_finished_run() {
 
 #[test]
 fn a_disk_that_fills_at_the_tables_leaves_no_half_table() {
-    let d = tmp("faults", "full-tables");
-    let s = write(&d, "s.toml", STUDY);
-    let r = reference(&d, &s);
+    let (d, s, r) = setup("full-tables");
     let journal = std::fs::metadata(r.join("journal.jsonl")).unwrap().len();
     let progress = std::fs::metadata(r.join("progress.log")).unwrap().len();
     let out = d.join("small");
@@ -155,9 +159,7 @@ fn a_disk_that_fills_at_the_tables_leaves_no_half_table() {
 
 #[test]
 fn a_file_system_gone_read_only_mid_study_keeps_the_journal() {
-    let d = tmp("faults", "read-only");
-    let s = write(&d, "s.toml", STUDY);
-    let r = reference(&d, &s);
+    let (d, s, r) = setup("read-only");
     if !is_root() {
         eprintln!("skipped: a loop-mounted ext4 needs root");
         return;
@@ -219,9 +221,7 @@ fn merge(dir: &Path) -> Command {
 
 #[test]
 fn a_merge_killed_half_way_merges_again_to_the_same_tables() {
-    let d = tmp("faults", "merge-kill");
-    let s = write(&d, "s.toml", STUDY);
-    let r = reference(&d, &s);
+    let (d, s, r) = setup("merge-kill");
     let (sh, journals) = sharded(&d, &s);
     // Killed at a known point (after the merged journal, before the tables), then for real
     // with SIGKILL while it holds the folder.
@@ -242,9 +242,7 @@ fn a_merge_killed_half_way_merges_again_to_the_same_tables() {
 
 #[test]
 fn a_second_merge_into_the_same_folder_is_refused_while_the_first_completes() {
-    let d = tmp("faults", "merge-race");
-    let s = write(&d, "s.toml", STUDY);
-    let r = reference(&d, &s);
+    let (d, s, r) = setup("merge-race");
     let (sh, _) = sharded(&d, &s);
     let first = merge(&sh).env("BRITTLE_TEST_PAUSE_IN_MERGE", "before-journal").stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
     let t0 = std::time::Instant::now();
@@ -262,9 +260,7 @@ fn a_second_merge_into_the_same_folder_is_refused_while_the_first_completes() {
 
 #[test]
 fn tables_edited_or_deleted_by_hand_are_rebuilt_from_the_journal() {
-    let d = tmp("faults", "edited");
-    let s = write(&d, "s.toml", STUDY);
-    let r = reference(&d, &s);
+    let (d, s, r) = setup("edited");
     let out = d.join("out");
     assert!(study(&s, &out, &[]).status().unwrap().success());
     std::fs::write(out.join("summary.csv"), "edited by hand\n").unwrap();
@@ -311,9 +307,7 @@ fn shards_from_another_code_version_or_study_are_refused_by_name() {
 
 #[test]
 fn a_kill_while_writing_parquet_leaves_no_truncated_file_under_its_name() {
-    let d = tmp("faults", "parquet");
-    let s = write(&d, "s.toml", STUDY);
-    let r = reference(&d, &s);
+    let (d, s, r) = setup("parquet");
     let out = d.join("out");
     let o = study(&s, &out, &[]).env("BRITTLE_TEST_HALT_WRITING", "runs.parquet").output().unwrap();
     assert_eq!(o.status.code(), Some(137));
