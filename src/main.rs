@@ -8,6 +8,7 @@ mod kalthoff_cmd;
 mod properties_cmd;
 mod run_cmd;
 mod slurm_cmd;
+mod specimen_cmd;
 mod study_cmd;
 
 brittle_ensemble::huge_page_allocator!();
@@ -242,11 +243,14 @@ fn run(path: &Path, json: bool, out: Option<PathBuf>, frames: run_cmd::FramePlan
     let p = path.display().to_string();
     let text = read(path)?;
     file_kind::expect(&text, &p, file_kind::FileKind::is_scene, "a scene file")?;
-    if scene_kind(&text, &p)? == SceneKind::KalthoffWinkler {
-        if frames != run_cmd::FramePlan::None {
-            return Err(Failure::input(format!("{p}: --frames: frames are written for strip scenes only")));
-        }
-        return kalthoff_cmd::run(&text, &p, json, out);
+    let kind = scene_kind(&text, &p)?;
+    if kind != SceneKind::Strip && frames != run_cmd::FramePlan::None {
+        return Err(Failure::input(format!("{p}: --frames: frames are written for strip scenes only")));
+    }
+    match kind {
+        SceneKind::KalthoffWinkler => return kalthoff_cmd::run(&text, &p, json, out),
+        SceneKind::Specimen => return specimen_cmd::run(&text, &p, json, out),
+        SceneKind::Strip => {}
     }
     let keys = SceneKeys::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
     let built = keys.build(&p, None).map_err(|e| Failure::input(e.to_string()))?;
@@ -399,6 +403,8 @@ fn check(path: &Path) -> Result<u8, Failure> {
         );
         let q = study.quick().plan(&p).map_err(|e| Failure::input(e.to_string()))?;
         println!("  --quick: {} runs", q.runs.len());
+    } else if scene_kind(&text, &p)? == SceneKind::Specimen {
+        return specimen_cmd::check(&text, &p);
     } else if scene_kind(&text, &p)? == SceneKind::KalthoffWinkler {
         let keys = brittle_ensemble::kalthoff_file::KalthoffKeys::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
         let b = keys.build(&p, None).map_err(|e| Failure::input(e.to_string()))?;

@@ -1,7 +1,7 @@
 //! Fingerprint of the solver's and the ensemble's source, so a journal written by other code is
 //! never resumed from: `BRITTLE_SOURCE_HASH` is a hash of every `.rs` file under
 //! `crates/core/src` and of the ensemble files that turn a study into scenes
-//! (`scene_file.rs`, `perturb.rs`, `study.rs`, `kalthoff_file.rs`), in sorted path order. Statistics and reports
+//! (`scene_file.rs`, `perturb.rs`, `study.rs`, `kalthoff_file.rs`, `specimen_file.rs`), in sorted path order. Statistics and reports
 //! are recomputed from the journal on every invocation, so their code is not part of it.
 
 use std::path::{Path, PathBuf};
@@ -24,7 +24,7 @@ fn main() {
     println!("cargo:rerun-if-changed={}", core.display());
     let mut all = Vec::new();
     files(&core, &mut all);
-    for f in ["scene_file.rs", "perturb.rs", "study.rs", "kalthoff_file.rs"] {
+    for f in ["scene_file.rs", "perturb.rs", "study.rs", "kalthoff_file.rs", "specimen_file.rs"] {
         let p = here.join("src").join(f);
         println!("cargo:rerun-if-changed={}", p.display());
         all.push(p);

@@ -119,10 +119,18 @@ fn crosses(g: &Grid, k: usize, line: f64) -> bool {
 /// The y of the steep walls' midpoints (a row of walls a horizontal cut crosses, and nothing
 /// else) nearest `target`.
 fn nearest_wall_line(g: &Grid, target: f64) -> f64 {
+    nearest_wall_line_on(g, 1, target)
+}
+
+/// The coordinate `axis` (1: y, for a horizontal cut; 0: x, for a vertical one) of the
+/// midpoints of the walls perpendicular to such a cut, nearest `target`: the line that cut
+/// crosses those walls on, and nothing else.
+pub(crate) fn nearest_wall_line_on(g: &Grid, axis: usize, target: f64) -> f64 {
+    let (along, across) = if axis == 1 { (&g.x, &g.y) } else { (&g.y, &g.x) };
     g.walls
         .iter()
-        .filter(|w| (g.x[w.j as usize] - g.x[w.i as usize]).abs() < 1e-9 * g.spacing_m)
-        .map(|w| 0.5 * (g.y[w.i as usize] + g.y[w.j as usize]))
+        .filter(|w| (along[w.j as usize] - along[w.i as usize]).abs() < 1e-9 * g.spacing_m)
+        .map(|w| 0.5 * (across[w.i as usize] + across[w.j as usize]))
         .min_by(|a, b| (a - target).abs().total_cmp(&(b - target).abs()))
         .unwrap_or(target)
 }
@@ -212,34 +220,43 @@ impl KalthoffScene {
     /// regular, [`CALIBRATION_NX_SQUARE`] or [`CALIBRATION_NX_HONEYCOMB`] across.
     pub fn calibration_strip(&self) -> Result<Scene, CoreError> {
         let d = self.grid.spacing_m;
-        let grid = match self.grid.kind {
-            LatticeKind::Square => {
-                let w = (CALIBRATION_NX_SQUARE - 1) as f64 * d;
-                square_grid(CALIBRATION_NX_SQUARE, w, CALIBRATION_ASPECT * w, CALIBRATION_CRACK_SQUARE, true)?
-            }
-            LatticeKind::Honeycomb => {
-                let w = CALIBRATION_NX_HONEYCOMB as f64 * 3f64.sqrt() * d;
-                let width_over_l = self.grid.walls.first().map(|w| w.width_m / d).unwrap_or(0.1);
-                honeycomb_grid(CALIBRATION_NX_HONEYCOMB, w, CALIBRATION_ASPECT * w, CALIBRATION_CRACK_HONEYCOMB, width_over_l)?
-            }
-        };
-        Ok(Scene {
-            grid,
-            wall_segments: self.wall_segments,
-            material: self.material,
-            thickness_m: self.thickness_m,
-            mass_rule: self.mass_rule,
-            alpha: self.alpha,
-            time_step: self.time_step,
-            damping_rate_per_s: self.damping_rate_per_s,
-            stop: StopRules::default(),
-            ledger_bound: self.ledger_bound,
-            energy_from: crate::scene::EnergyFrom::Bulk,
-            normalise_by: crate::scene::SpeedScale::Bulk,
-            keep_final_state: false,
-            keep_history: false,
-        })
+        let width_over_l = self.grid.walls.first().map(|w| w.width_m / d).unwrap_or(0.1);
+        let (segments, mass_rule, alpha) = (self.wall_segments, self.mass_rule, self.alpha);
+        calibration_strip_of(self.grid.kind, d, width_over_l, segments, self.material, self.thickness_m, mass_rule, alpha, self.time_step, self.damping_rate_per_s, self.ledger_bound)
     }
+}
+
+/// The Nilsson strip of a lattice kind, spacing `d` (l0 or L) and wall width whose critical
+/// state sets Ψ0 for a plate or specimen of that lattice: regular, [`CALIBRATION_NX_SQUARE`] or
+/// [`CALIBRATION_NX_HONEYCOMB`] across, [`CALIBRATION_ASPECT`] high.
+#[allow(clippy::too_many_arguments)]
+pub fn calibration_strip_of(kind: LatticeKind, d: f64, width_over_l: f64, wall_segments: u32, material: Material, thickness_m: f64, mass_rule: MassRule, alpha: Alpha, time_step: TimeStep, damping_rate_per_s: f64, ledger_bound: f64) -> Result<Scene, CoreError> {
+    let grid = match kind {
+        LatticeKind::Square => {
+            let w = (CALIBRATION_NX_SQUARE - 1) as f64 * d;
+            square_grid(CALIBRATION_NX_SQUARE, w, CALIBRATION_ASPECT * w, CALIBRATION_CRACK_SQUARE, true)?
+        }
+        LatticeKind::Honeycomb => {
+            let w = CALIBRATION_NX_HONEYCOMB as f64 * 3f64.sqrt() * d;
+            honeycomb_grid(CALIBRATION_NX_HONEYCOMB, w, CALIBRATION_ASPECT * w, CALIBRATION_CRACK_HONEYCOMB, width_over_l)?
+        }
+    };
+    Ok(Scene {
+        grid,
+        wall_segments,
+        material,
+        thickness_m,
+        mass_rule,
+        alpha,
+        time_step,
+        damping_rate_per_s,
+        stop: StopRules::default(),
+        ledger_bound,
+        energy_from: crate::scene::EnergyFrom::Bulk,
+        normalise_by: crate::scene::SpeedScale::Bulk,
+        keep_final_state: false,
+        keep_history: false,
+    })
 }
 
 /// One crack's path from its notch tip.
@@ -356,23 +373,27 @@ impl<'s> Kalthoff<'s> {
 
     /// The path of crack `k` from its tip.
     fn path(&self, k: usize) -> CrackPath {
-        let c = &self.clusters[k];
-        let tip = self.sc.notches.tip_x_m[k];
-        let behind = FIT_BEHIND_TIP_SPACINGS * self.lat.spacing_m;
-        let pts: Vec<(f64, f64)> = c.crack_breaks().map(|b| (b.along_m - tip, b.across_m)).filter(|&(a, _)| a >= -behind).collect();
-        let fit = (pts.len() >= MIN_FIT_BONDS).then(|| line_through_origin(&pts));
-        let outer: Vec<(f64, f64)> = pts.iter().copied().filter(|&(_, c)| c > 0.5 * self.lat.spacing_m).collect();
-        let outer_fit = (outer.len() >= MIN_FIT_BONDS).then(|| line_through_origin(&outer));
-        CrackPath {
-            initiation_s: c.crack_breaks().map(|b| b.t_s).next(),
-            bonds: c.members,
-            length_m: c.crack_breaks().map(|b| (b.along_m - tip).hypot(b.across_m)).fold(0.0, f64::max),
-            angle_deg: fit.map(|f| f.0),
-            fit_rms_m: fit.map(|f| f.1),
-            fit_bonds: if fit.is_some() { pts.len() as u32 } else { 0 },
-            outer_angle_deg: outer_fit.map(|f| f.0),
-            outer_fit_bonds: if outer_fit.is_some() { outer.len() as u32 } else { 0 },
-        }
+        crack_path(&self.clusters[k], self.sc.notches.tip_x_m[k], self.lat.spacing_m)
+    }
+}
+
+/// The path of the crack `c` whose front started at `tip` (along its frame), on a lattice of
+/// spacing `spacing_m`: its length, initiation and the angle fits through the tip.
+pub fn crack_path(c: &CrackCluster, tip: f64, spacing_m: f64) -> CrackPath {
+    let behind = FIT_BEHIND_TIP_SPACINGS * spacing_m;
+    let pts: Vec<(f64, f64)> = c.crack_breaks().map(|b| (b.along_m - tip, b.across_m)).filter(|&(a, _)| a >= -behind).collect();
+    let fit = (pts.len() >= MIN_FIT_BONDS).then(|| line_through_origin(&pts));
+    let outer: Vec<(f64, f64)> = pts.iter().copied().filter(|&(_, c)| c > 0.5 * spacing_m).collect();
+    let outer_fit = (outer.len() >= MIN_FIT_BONDS).then(|| line_through_origin(&outer));
+    CrackPath {
+        initiation_s: c.crack_breaks().map(|b| b.t_s).next(),
+        bonds: c.members,
+        length_m: c.crack_breaks().map(|b| (b.along_m - tip).hypot(b.across_m)).fold(0.0, f64::max),
+        angle_deg: fit.map(|f| f.0),
+        fit_rms_m: fit.map(|f| f.1),
+        fit_bonds: if fit.is_some() { pts.len() as u32 } else { 0 },
+        outer_angle_deg: outer_fit.map(|f| f.0),
+        outer_fit_bonds: if outer_fit.is_some() { outer.len() as u32 } else { 0 },
     }
 }
 

@@ -2,7 +2,8 @@
 //!
 //! An experiment goes in, its result comes out, through one pipeline ([`pipeline`]): the
 //! Nilsson strip ([`strip`]: a [`Scene`] in, a [`RunResult`] out), the drop hammer
-//! ([`hammer`]) and the Kalthoff–Winkler impact ([`kalthoff`]). Particles carry (u_x, u_y, φ); bonds are
+//! ([`hammer`]), the Kalthoff–Winkler impact ([`kalthoff`]) and any specimen described as data
+//! ([`specimen`]: domain, holes, notches, pre-cracks, regions, supports, loads, strikers). Particles carry (u_x, u_y, φ); bonds are
 //! geometrically nonlinear beams ([`bond`]); lattices are square or honeycomb grids
 //! ([`lattice`]); the pre-load is solved statically ([`statics`]); dynamics is semi-implicit
 //! Euler with a damping rate ([`integrator`], [`dynamics`]) at a step below the estimated
@@ -34,6 +35,7 @@ pub mod pool;
 pub mod properties;
 pub mod result;
 pub mod scene;
+pub mod specimen;
 pub mod stability;
 pub mod statics;
 pub mod strip;

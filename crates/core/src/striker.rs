@@ -79,6 +79,11 @@ impl Hammer {
         Hammer { axis: Axis::Y, particles, mass_kg, v_m_s: v0, u_m: 0.0, impulse_n_s: 0.0, reaction_n: 0.0, last_du: 0.0, work_j: 0.0 }
     }
 
+    /// A hammer of `mass_kg` (infinite: driven) moving along `axis` at `v0` (m/s) on `particles`.
+    pub fn along(particles: Vec<usize>, axis: Axis, mass_kg: f64, v0: f64) -> Self {
+        Hammer { axis, ..Hammer::new(particles, mass_kg, v0) }
+    }
+
     /// `particles` driven along `axis` at a constant `v_m_s` (an infinite mass).
     pub fn driven(particles: Vec<usize>, axis: Axis, v_m_s: f64) -> Self {
         Hammer { axis, ..Hammer::new(particles, f64::INFINITY, v_m_s) }

@@ -19,6 +19,7 @@ pub mod properties;
 pub mod pool;
 pub mod scene_file;
 pub mod shard;
+pub mod specimen_file;
 pub mod schedule;
 pub mod stats;
 pub mod study;

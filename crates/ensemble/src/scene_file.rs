@@ -16,6 +16,8 @@ pub enum SceneKind {
     Strip,
     /// The Kalthoff–Winkler impact.
     KalthoffWinkler,
+    /// A specimen described as data.
+    Specimen,
 }
 
 impl SceneKind {
@@ -24,6 +26,7 @@ impl SceneKind {
         match self {
             SceneKind::Strip => "strip",
             SceneKind::KalthoffWinkler => "kalthoff-winkler",
+            SceneKind::Specimen => "specimen",
         }
     }
 }
@@ -41,7 +44,8 @@ pub fn scene_kind(text: &str, path: &str) -> Result<SceneKind, EnsembleError> {
         None => Ok(SceneKind::Strip),
         Some(Some("strip")) => Ok(SceneKind::Strip),
         Some(Some("kalthoff-winkler")) => Ok(SceneKind::KalthoffWinkler),
-        Some(other) => Err(EnsembleError::bad(path, "scene", format!("{} is not one of strip, kalthoff-winkler", other.map(|s| format!("\"{s}\"")).unwrap_or_else(|| "a non-string".into())))),
+        Some(Some("specimen")) => Ok(SceneKind::Specimen),
+        Some(other) => Err(EnsembleError::bad(path, "scene", format!("{} is not one of strip, kalthoff-winkler, specimen", other.map(|s| format!("\"{s}\"")).unwrap_or_else(|| "a non-string".into())))),
     }
 }
 

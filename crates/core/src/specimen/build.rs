@@ -1,0 +1,316 @@
+//! From a [`SpecimenDef`] to what a run needs: every value checked (errors name the key), the
+//! grid generated over the domain's bounding box by the built-in generators, carved to the
+//! domain, its holes and notches, the pre-cracks cut, the regions resolved, the lattice built,
+//! and the specimen checked to be one loaded body.
+//!
+//! The order is the built-in experiments' (generator, cuts, lattice), so a specimen file that
+//! describes one of them gives its grid, its cut walls and its node sets bit for bit.
+
+use super::geometry::{carve, crosses_line, cut_by, node, polygon, Shape};
+use super::model::*;
+use super::regions::{bounds, checked_corners, circle, resolve, Region};
+use crate::cluster::CrackFrame;
+use crate::error::CoreError;
+use crate::lattice::{honeycomb::honeycomb_grid, square::square_grid, Alpha, Grid, Lattice, LatticeKind};
+use crate::material::Material;
+use crate::scene::{check_step_and_alpha, TimeStep};
+
+/// Largest grid across: square particles, honeycomb cells (the Kalthoff–Winkler limits).
+pub const MAX_NX_SQUARE: usize = 4001;
+/// See [`MAX_NX_SQUARE`].
+pub const MAX_NX_HONEYCOMB: usize = 2000;
+
+/// A pre-crack on the grid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BuiltPreCrack {
+    /// Its name.
+    pub name: String,
+    /// Mouth and tip, m (after snapping).
+    pub from_m: Point,
+    /// See `from_m`.
+    pub to_m: Point,
+    /// Cut walls (grid wall indices, ascending).
+    pub walls: Vec<u32>,
+    /// Its frame: origin at the mouth, along towards the tip, across to the left.
+    pub frame: CrackFrame,
+    /// The tip's `along`, m.
+    pub tip_along_m: f64,
+    /// The first intact wall crossing the line beyond the tip: where the front starts, m.
+    pub front0_m: f64,
+}
+
+/// A specimen ready to run.
+#[derive(Clone, Debug)]
+pub struct Built {
+    /// What the file said.
+    pub def: SpecimenDef,
+    /// The carved grid, pre-cracks cut.
+    pub grid: Grid,
+    /// Its lattice.
+    pub lattice: Lattice,
+    /// Regions, in file order.
+    pub regions: Vec<Region>,
+    /// Pre-cracks, in file order.
+    pub precracks: Vec<BuiltPreCrack>,
+    /// Bulk material.
+    pub material: Material,
+    /// Rotational inertia.
+    pub alpha: Alpha,
+    /// Time step policy.
+    pub time_step: TimeStep,
+    /// The domain's outline, m.
+    pub outline: Vec<Point>,
+    /// Outlines of the holes and notches, m.
+    pub cutouts: Vec<Vec<Point>>,
+    /// Grid nodes the domain, holes and notches removed.
+    pub removed_nodes: usize,
+}
+
+impl Built {
+    /// The region named `name`.
+    pub fn region(&self, name: &str) -> Option<&Region> {
+        self.regions.iter().find(|r| r.name == name)
+    }
+}
+
+fn positive(key: &str, v: f64) -> Result<f64, CoreError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(CoreError::bad(key, format!("{v} must be a positive finite number")))
+    }
+}
+
+fn not_negative(key: &str, v: f64) -> Result<f64, CoreError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(CoreError::bad(key, format!("{v} must be a finite number >= 0")))
+    }
+}
+
+/// Check the numbers that need no geometry.
+fn check_values(d: &SpecimenDef) -> Result<(Material, Alpha, TimeStep), CoreError> {
+    if d.scene != "specimen" {
+        return Err(CoreError::bad("scene", format!("{:?}: a specimen file says scene = \"specimen\"", d.scene)));
+    }
+    let m = d.material;
+    for (k, v) in [("material.E_pa", m.e_pa), ("material.rho_kg_m3", m.rho_kg_m3), ("material.kc_pa_sqrt_m", m.kc_pa_sqrt_m), ("material.thickness_m", m.thickness_m)] {
+        positive(k, v)?;
+    }
+    if !(m.nu.is_finite() && m.nu > -1.0 && m.nu < 0.5) {
+        return Err(CoreError::bad("material.nu", format!("{} must lie in (-1, 0.5)", m.nu)));
+    }
+    let l = &d.lattice;
+    match (l.nx, l.spacing_m) {
+        (Some(_), None) => {}
+        (None, Some(s)) => {
+            positive("lattice.spacing_m", s)?;
+        }
+        _ => return Err(CoreError::bad("lattice", "give exactly one of nx and spacing_m")),
+    }
+    positive("lattice.wall_width_over_l", l.wall_width_over_l)?;
+    if l.wall_segments < 1 || (l.kind == LatticeKind::Square && l.wall_segments != 1) {
+        return Err(CoreError::bad("lattice.wall_segments", "must be 1 on square grids and at least 1 on honeycombs"));
+    }
+    let n = &d.numerics;
+    positive("numerics.ledger_bound", n.ledger_bound)?;
+    not_negative("numerics.damping_rate_per_s", n.damping_rate_per_s)?;
+    let alpha = match &n.alpha {
+        AlphaDef::Number(a) => Alpha::Fixed(positive("numerics.alpha", *a)?),
+        AlphaDef::Name(s) if s == "physical" => Alpha::Physical,
+        AlphaDef::Name(s) => return Err(CoreError::bad("numerics.alpha", format!("{s:?} must be a positive number of m² or \"physical\""))),
+    };
+    let ts = TimeStep::FractionOfCritical(n.dt_fraction);
+    check_step_and_alpha(ts, alpha).map_err(|e| match e {
+        CoreError::Bad { key, reason } => CoreError::bad(&format!("numerics.{key}"), reason),
+        e => e,
+    })?;
+    positive("stop.time_s", d.stop.time_s)?;
+    if let Some(a) = d.stop.arrested_after_s {
+        positive("stop.arrested_after_s", a)?;
+    }
+    let material = Material { e_pa: m.e_pa, nu: m.nu, rho_kg_m3: m.rho_kg_m3, kc_pa_sqrt_m: m.kc_pa_sqrt_m };
+    Ok((material, alpha, ts))
+}
+
+/// The domain's outline and bounding box.
+fn outline(d: &DomainDef) -> Result<(Vec<Point>, [f64; 4], bool), CoreError> {
+    match (&d.rectangle_m, &d.polygon_m) {
+        (Some([[x0, y0], [x1, y1]]), None) => {
+            if !([x0, y0, x1, y1].iter().all(|v| v.is_finite()) && x0 < x1 && y0 < y1) {
+                return Err(CoreError::bad("domain.rectangle_m", "needs finite corners [[x0, y0], [x1, y1]] with x0 < x1 and y0 < y1"));
+            }
+            Ok((vec![[*x0, *y0], [*x1, *y0], [*x1, *y1], [*x0, *y1], [*x0, *y0]], [*x0, *y0, *x1, *y1], true))
+        }
+        (None, Some(p)) => {
+            let c = checked_corners("domain.polygon_m", p)?;
+            let f = |i: usize, init: f64, m: fn(f64, f64) -> f64| c.iter().map(|q| q[i]).fold(init, m);
+            let mut loop_ = c.clone();
+            loop_.push(c[0]);
+            Ok((loop_, [f(0, f64::INFINITY, f64::min), f(1, f64::INFINITY, f64::min), f(0, f64::NEG_INFINITY, f64::max), f(1, f64::NEG_INFINITY, f64::max)], false))
+        }
+        _ => Err(CoreError::bad("domain", "give exactly one of rectangle_m and polygon_m")),
+    }
+}
+
+/// The regular grid over the bounding box, by the built-in generators.
+fn generate(l: &LatticeDef, [x0, y0, x1, y1]: [f64; 4]) -> Result<Grid, CoreError> {
+    let (w, h) = (x1 - x0, y1 - y0);
+    let nx = match (l.nx, l.spacing_m, l.kind) {
+        (Some(n), _, _) => n,
+        (None, Some(s), LatticeKind::Square) => (w / s).round() as usize + 1,
+        (None, Some(s), LatticeKind::Honeycomb) => (w / (3f64.sqrt() * s)).round() as usize,
+        _ => unreachable!("checked: one of nx and spacing_m"),
+    };
+    let (least, most) = match l.kind {
+        LatticeKind::Square => (3, MAX_NX_SQUARE),
+        LatticeKind::Honeycomb => (2, MAX_NX_HONEYCOMB),
+    };
+    if !(least..=most).contains(&nx) {
+        return Err(CoreError::bad("lattice", format!("{nx} {} across the domain: must lie in {least}..={most}", if l.kind == LatticeKind::Square { "particles" } else { "cells" })));
+    }
+    let mut g = match l.kind {
+        LatticeKind::Square => square_grid(nx, w, h, 0, true)?,
+        LatticeKind::Honeycomb => honeycomb_grid(nx, w, h, 0, l.wall_width_over_l)?,
+    };
+    // Shift only when the box does not start at the origin (adding 0 would still be exact).
+    if x0 != 0.0 || y0 != 0.0 {
+        g.x.iter_mut().for_each(|x| *x += x0);
+        g.y.iter_mut().for_each(|y| *y += y0);
+    }
+    g.crack_y_m = f64::NAN;
+    g.tip0_x_m = f64::NAN;
+    g.a0_m = 0.0;
+    g.cut_walls = 0;
+    Ok(g)
+}
+
+/// The holes and notches as shapes (holes first, in file order).
+fn cutouts(d: &DomainDef) -> Result<(Vec<Shape>, Vec<Shape>), CoreError> {
+    let mut holes = Vec::new();
+    for (k, h) in d.holes.iter().enumerate() {
+        let key = format!("domain.holes[{k}]");
+        holes.push(match (&h.polygon_m, h.centre_m.is_some() || h.radius_m.is_some()) {
+            (Some(p), false) => Shape::Polygon(polygon(&checked_corners(&key, p)?)),
+            (None, true) => circle(&key, h)?,
+            _ => return Err(CoreError::bad(&key, "give a centre_m and radius_m, or a polygon_m")),
+        });
+    }
+    let mut notches = Vec::new();
+    for (k, n) in d.notches.iter().enumerate() {
+        let key = format!("domain.notches[{k}]");
+        notches.push(match (&n.polygon_m, n.from_m, n.to_m, n.width_m) {
+            (Some(p), None, None, None) => Shape::Polygon(polygon(&checked_corners(&key, p)?)),
+            (None, Some(a), Some(b), Some(w)) if a.iter().chain(&b).all(|v| v.is_finite()) && a != b => Shape::Stadium { from: a, to: b, half_width_m: 0.5 * positive(&format!("{key}.width_m"), w)? },
+            _ => return Err(CoreError::bad(&key, "give from_m, to_m (distinct, finite) and width_m, or a polygon_m")),
+        });
+    }
+    Ok((holes, notches))
+}
+
+/// Build the specimen of `def`.
+pub fn build(def: &SpecimenDef) -> Result<Built, CoreError> {
+    let (material, alpha, time_step) = check_values(def)?;
+    let (outline_pts, bbox, is_rect) = outline(&def.domain)?;
+    let regular = generate(&def.lattice, bbox)?;
+    let (holes, notches) = cutouts(&def.domain)?;
+    let domain = Shape::Polygon(polygon(&outline_pts[..outline_pts.len() - 1]));
+    let mut keep = vec![true; regular.len()];
+    for (p, k) in keep.iter_mut().enumerate() {
+        let q = node(&regular, p);
+        // The generators fill the bounding box (a square grid's rows round to an odd count), so
+        // a rectangle keeps every node; a polygon keeps those inside or on it.
+        *k = (is_rect || domain.holds(q)) && !holes.iter().chain(&notches).any(|s| s.holds_strictly(q));
+    }
+    for (k, s) in holes.iter().enumerate() {
+        let inside = (0..regular.len()).filter(|&p| s.holds_strictly(node(&regular, p))).count();
+        if inside == 0 {
+            return Err(CoreError::bad(&format!("domain.holes[{k}]"), "removes no particle: it lies outside the domain or between the nodes"));
+        }
+    }
+    for (k, s) in notches.iter().enumerate() {
+        if !(0..regular.len()).any(|p| s.holds_strictly(node(&regular, p))) {
+            return Err(CoreError::bad(&format!("domain.notches[{k}]"), "removes no particle: it lies outside the domain or is narrower than the spacing"));
+        }
+    }
+    let (mut grid, _) = carve(&regular, &keep);
+    let removed_nodes = regular.len() - grid.len();
+    let precracks = cut_precracks(def, &mut grid, &domain)?;
+    let regions = resolve(&def.regions, &grid, &holes)?;
+    let lattice = Lattice::from_grid(&grid, def.lattice.wall_segments, def.material.thickness_m, material.rho_kg_m3, def.numerics.mass_rule, alpha)?;
+    let built = Built {
+        def: def.clone(),
+        grid,
+        lattice,
+        regions,
+        precracks,
+        material,
+        alpha,
+        time_step,
+        outline: outline_pts,
+        cutouts: holes.iter().chain(&notches).map(|s| s.outline()).collect(),
+        removed_nodes,
+    };
+    super::checks::check_references(&built)?;
+    super::checks::check_one_body(&built)?;
+    Ok(built)
+}
+
+/// Cut every pre-crack into `grid` and find its tip and front.
+fn cut_precracks(def: &SpecimenDef, grid: &mut Grid, domain: &Shape) -> Result<Vec<BuiltPreCrack>, CoreError> {
+    let mut out: Vec<BuiltPreCrack> = Vec::new();
+    for (k, c) in def.precracks.iter().enumerate() {
+        let key = format!("precracks.{}", if c.name.is_empty() { k.to_string() } else { c.name.clone() });
+        if c.name.is_empty() || out.iter().any(|o| o.name == c.name) {
+            return Err(CoreError::bad(&key, "each pre-crack needs a name of its own"));
+        }
+        let (mut from, mut to) = (c.from_m, c.to_m);
+        if !from.iter().chain(&to).all(|v| v.is_finite()) || from == to {
+            return Err(CoreError::bad(&key, "from_m and to_m must be distinct finite points"));
+        }
+        if c.snap_to_walls {
+            let horizontal = from[1] == to[1];
+            if !horizontal && from[0] != to[0] {
+                return Err(CoreError::bad(&format!("{key}.snap_to_walls"), "snaps only a horizontal or a vertical pre-crack"));
+            }
+            let (axis, target) = if horizontal { (1, from[1]) } else { (0, from[0]) };
+            let line = crate::kalthoff::nearest_wall_line_on(grid, axis, target);
+            from[axis] = line;
+            to[axis] = line;
+        }
+        if !domain.holds(to) {
+            return Err(CoreError::bad(&format!("{key}.to_m"), format!("the tip ({}, {}) lies outside the domain", to[0], to[1])));
+        }
+        let walls: Vec<u32> = (0..grid.walls.len())
+            .filter(|&w| cut_by(from, to, node(grid, grid.walls[w].i as usize), node(grid, grid.walls[w].j as usize)))
+            .map(|w| w as u32)
+            .collect();
+        if walls.is_empty() {
+            return Err(CoreError::bad(&key, "cuts no beam"));
+        }
+        let len = (to[0] - from[0]).hypot(to[1] - from[1]);
+        let along = ((to[0] - from[0]) / len, (to[1] - from[1]) / len);
+        let frame = CrackFrame { origin_m: (from[0], from[1]), along, across: (-along.1, along.0) };
+        let tip_along_m = frame.coords((to[0], to[1])).0;
+        let front0_m = (0..grid.walls.len())
+            .filter(|&w| crosses_line(from, to, node(grid, grid.walls[w].i as usize), node(grid, grid.walls[w].j as usize)))
+            .map(|w| {
+                let wl = grid.walls[w];
+                frame.coords((0.5 * (grid.x[wl.i as usize] + grid.x[wl.j as usize]), 0.5 * (grid.y[wl.i as usize] + grid.y[wl.j as usize]))).0
+            })
+            .filter(|&a| a > tip_along_m)
+            .fold(f64::INFINITY, f64::min);
+        for &w in &walls {
+            grid.walls[w as usize].cut = true;
+        }
+        grid.cut_walls += walls.len();
+        out.push(BuiltPreCrack { name: c.name.clone(), from_m: from, to_m: to, walls, frame, tip_along_m, front0_m: if front0_m.is_finite() { front0_m } else { tip_along_m } });
+    }
+    Ok(out)
+}
+
+/// The regular grid's bounding box, m (for messages).
+pub fn grid_bounds(g: &Grid) -> [f64; 4] {
+    bounds(g)
+}

@@ -1,0 +1,226 @@
+//! The checks that need the built specimen: every name refers to something that exists, no
+//! degree of freedom is prescribed twice, every load's function is well formed, and the lattice
+//! is one body held somewhere (a piece nothing holds, loads or strikes would fly off).
+
+use super::build::Built;
+use super::model::{Dof, LoadDef, MeasureKind};
+use crate::error::CoreError;
+use std::collections::HashMap;
+
+/// The displacement function of a load, checked.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TimeFn {
+    /// u(t) = u0.
+    Constant(f64),
+    /// u(t) = rate·min(t, hold).
+    Ramp { rate: f64, hold_s: f64 },
+    /// Piecewise linear through (t_k, u_k), held after the last.
+    Table { t_s: Vec<f64>, u: Vec<f64> },
+}
+
+impl TimeFn {
+    /// u(t).
+    pub fn value(&self, t: f64) -> f64 {
+        match self {
+            TimeFn::Constant(u) => *u,
+            TimeFn::Ramp { rate, hold_s } => rate * t.min(*hold_s),
+            TimeFn::Table { t_s, u } => {
+                let k = t_s.partition_point(|&tk| tk <= t);
+                if k == 0 {
+                    u[0]
+                } else if k == t_s.len() {
+                    u[k - 1]
+                } else {
+                    let f = (t - t_s[k - 1]) / (t_s[k] - t_s[k - 1]);
+                    u[k - 1] + f * (u[k] - u[k - 1])
+                }
+            }
+        }
+    }
+
+    /// du/dt at t (the right derivative).
+    pub fn rate(&self, t: f64) -> f64 {
+        match self {
+            TimeFn::Constant(_) => 0.0,
+            TimeFn::Ramp { rate, hold_s } => if t < *hold_s { *rate } else { 0.0 },
+            TimeFn::Table { t_s, u } => {
+                let k = t_s.partition_point(|&tk| tk <= t);
+                if k == 0 || k == t_s.len() { 0.0 } else { (u[k] - u[k - 1]) / (t_s[k] - t_s[k - 1]) }
+            }
+        }
+    }
+}
+
+/// The function load `k` describes.
+pub fn time_fn(k: usize, l: &LoadDef) -> Result<TimeFn, CoreError> {
+    let key = format!("loads[{k}]");
+    let finite = |n: &str, v: f64| if v.is_finite() { Ok(v) } else { Err(CoreError::bad(&format!("{key}.{n}"), format!("{v} must be finite"))) };
+    match (l.value_m, l.rate_m_per_s, &l.t_s, &l.u_m) {
+        (Some(u), None, None, None) if l.hold_after_s.is_none() => Ok(TimeFn::Constant(finite("value_m", u)?)),
+        (None, Some(r), None, None) => {
+            let hold_s = match l.hold_after_s {
+                Some(h) if h.is_finite() && h > 0.0 => h,
+                Some(h) => return Err(CoreError::bad(&format!("{key}.hold_after_s"), format!("{h} must be a positive finite number"))),
+                None => f64::INFINITY,
+            };
+            Ok(TimeFn::Ramp { rate: finite("rate_m_per_s", r)?, hold_s })
+        }
+        (None, None, Some(t), Some(u)) if l.hold_after_s.is_none() => {
+            if t.len() != u.len() || t.len() < 2 {
+                return Err(CoreError::bad(&format!("{key}.t_s"), format!("{} times and {} displacements: give at least two of each, as many of one as of the other", t.len(), u.len())));
+            }
+            if let Some(i) = (1..t.len()).find(|&i| !(t[i] > t[i - 1])) {
+                return Err(CoreError::bad(&format!("{key}.t_s"), format!("is not increasing in time at entry {i} ({} after {})", t[i], t[i - 1])));
+            }
+            if t[0] != 0.0 || t.iter().chain(u).any(|v| !v.is_finite()) {
+                return Err(CoreError::bad(&format!("{key}.t_s"), "must start at 0 and hold finite numbers"));
+            }
+            Ok(TimeFn::Table { t_s: t.clone(), u: u.clone() })
+        }
+        _ => Err(CoreError::bad(&key, "give one of value_m; rate_m_per_s (and hold_after_s); or t_s with u_m")),
+    }
+}
+
+/// Every name refers to something that exists, and no dof is prescribed twice.
+pub fn check_references(b: &Built) -> Result<(), CoreError> {
+    let d = &b.def;
+    let region = |key: &str, name: &str| b.region(name).ok_or_else(|| CoreError::bad(key, format!("{name:?} is not a region")));
+    // (particle, dof) → who prescribes it.
+    let mut owner: HashMap<(u32, usize), String> = HashMap::new();
+    let mut claim = |key: String, nodes: &[u32], dofs: &[Dof]| -> Result<(), CoreError> {
+        for &p in nodes {
+            for dof in dofs {
+                if let Some(other) = owner.insert((p, dof.index()), key.clone()) {
+                    if other != key {
+                        let both = nodes.iter().filter(|&&q| owner.get(&(q, dof.index())).is_some()).count();
+                        return Err(CoreError::bad(&key, format!("{other} already prescribes {} of {both} of its particles", dof.name())));
+                    }
+                }
+            }
+        }
+        Ok(())
+    };
+    for (k, s) in d.supports.iter().enumerate() {
+        let key = format!("supports[{k}]");
+        if s.dofs.is_empty() {
+            return Err(CoreError::bad(&format!("{key}.dofs"), "names no degree of freedom"));
+        }
+        claim(key.clone(), &region(&format!("{key}.region"), &s.region)?.nodes, &s.dofs)?;
+    }
+    for (k, l) in d.loads.iter().enumerate() {
+        let key = format!("loads[{k}]");
+        time_fn(k, l)?;
+        claim(key.clone(), &region(&format!("{key}.region"), &l.region)?.nodes, &[l.dof])?;
+    }
+    for (k, s) in d.strikers.iter().enumerate() {
+        let key = format!("strikers[{k}]");
+        if !(s.speed_m_per_s.is_finite()) {
+            return Err(CoreError::bad(&format!("{key}.speed_m_per_s"), format!("{} must be finite", s.speed_m_per_s)));
+        }
+        if let Some(m) = s.mass_kg {
+            if !(m.is_finite() && m > 0.0) {
+                return Err(CoreError::bad(&format!("{key}.mass_kg"), format!("{m} must be a positive finite number (leave it out for a driven striker)")));
+            }
+        }
+        claim(key.clone(), &region(&format!("{key}.region"), &s.region)?.nodes, &[Dof::Ux, Dof::Uy, Dof::Phi])?;
+    }
+    for (k, v) in d.initial_velocity.iter().enumerate() {
+        let key = format!("initial_velocity[{k}]");
+        region(&format!("{key}.region"), &v.region)?;
+        if !v.v_m_per_s.iter().all(|x| x.is_finite()) {
+            return Err(CoreError::bad(&format!("{key}.v_m_per_s"), "must be finite"));
+        }
+    }
+    for name in &d.fracture.unbreakable {
+        region("fracture.unbreakable", name)?;
+    }
+    match (d.fracture.psi0_from, d.fracture.psi0_j_m3) {
+        (super::model::Psi0From::Value, Some(v)) if v.is_finite() && v > 0.0 => {}
+        (super::model::Psi0From::Value, v) => return Err(CoreError::bad("fracture.psi0_j_m3", format!("{v:?}: psi0_from = \"value\" needs a positive finite psi0_j_m3"))),
+        (super::model::Psi0From::Strip, Some(_)) => return Err(CoreError::bad("fracture.psi0_j_m3", "is used only with psi0_from = \"value\"")),
+        _ => {}
+    }
+    let mut names: Vec<&str> = Vec::new();
+    for m in &d.measurements {
+        let key = format!("measurements.{}", m.name);
+        if m.name.is_empty() || names.contains(&m.name.as_str()) {
+            return Err(CoreError::bad(&key, "each measurement needs a name of its own"));
+        }
+        names.push(&m.name);
+        match m.kind {
+            MeasureKind::Crack => {
+                let p = m.precrack.as_deref().ok_or_else(|| CoreError::bad(&format!("{key}.precrack"), "a crack measurement names the pre-crack it starts from"))?;
+                if !b.precracks.iter().any(|c| c.name == p) {
+                    return Err(CoreError::bad(&format!("{key}.precrack"), format!("{p:?} is not a pre-crack")));
+                }
+                if let Some(s) = m.across_sign {
+                    if s != 1.0 && s != -1.0 {
+                        return Err(CoreError::bad(&format!("{key}.across_sign"), format!("{s} must be 1 or -1")));
+                    }
+                }
+            }
+            MeasureKind::Reaction => {
+                let r = m.region.as_deref().ok_or_else(|| CoreError::bad(&format!("{key}.region"), "a reaction measurement names its region"))?;
+                region(&format!("{key}.region"), r)?;
+                if m.dof.is_none() {
+                    return Err(CoreError::bad(&format!("{key}.dof"), "a reaction measurement names its degree of freedom"));
+                }
+            }
+        }
+    }
+    if let Some(c) = &d.stop.crack_reaches {
+        let is_crack = d.measurements.iter().any(|m| m.name == c.crack && m.kind == MeasureKind::Crack);
+        if !is_crack {
+            return Err(CoreError::bad("stop.crack_reaches.crack", format!("{:?} is not a crack measurement", c.crack)));
+        }
+        if !(c.length_m.is_finite() && c.length_m > 0.0) {
+            return Err(CoreError::bad("stop.crack_reaches.length_m", format!("{} must be a positive finite number", c.length_m)));
+        }
+    }
+    Ok(())
+}
+
+/// The lattice's bonds join every particle into pieces each held, loaded, struck or thrown by
+/// something; otherwise an error naming the first free piece by a particle in it.
+pub fn check_one_body(b: &Built) -> Result<(), CoreError> {
+    let lat = &b.lattice;
+    let n = lat.particles();
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    fn find(p: &mut [u32], mut a: u32) -> u32 {
+        while p[a as usize] != a {
+            p[a as usize] = p[p[a as usize] as usize];
+            a = p[a as usize];
+        }
+        a
+    }
+    for k in 0..lat.bonds() {
+        let (a, c) = (find(&mut parent, lat.bi[k]), find(&mut parent, lat.bj[k]));
+        if a != c {
+            parent[a.max(c) as usize] = a.min(c);
+        }
+    }
+    let d = &b.def;
+    let anchored_regions = d.supports.iter().map(|s| &s.region).chain(d.loads.iter().map(|l| &l.region)).chain(d.strikers.iter().map(|s| &s.region)).chain(d.initial_velocity.iter().map(|v| &v.region));
+    let mut anchored = vec![false; n];
+    for r in anchored_regions {
+        for &p in &b.region(r).map(|r| r.nodes.clone()).unwrap_or_default() {
+            let root = find(&mut parent, p);
+            anchored[root as usize] = true;
+        }
+    }
+    let mut size: HashMap<u32, usize> = HashMap::new();
+    for p in 0..n as u32 {
+        *size.entry(find(&mut parent, p)).or_default() += 1;
+    }
+    let pieces = size.len();
+    let mut roots: Vec<u32> = size.keys().copied().collect();
+    roots.sort_unstable();
+    if let Some(&r) = roots.iter().find(|&&r| !anchored[r as usize]) {
+        let what = if pieces > 1 { format!("the specimen falls into {pieces} pieces; the one") } else { "the specimen".to_string() };
+        return Err(CoreError::bad(
+            "domain",
+            format!("{what} of {} particles around ({:.4e}, {:.4e}) m has no support, load, striker or initial velocity", size[&r], lat.x[r as usize], lat.y[r as usize]),
+        ));
+    }
+    Ok(())
+}

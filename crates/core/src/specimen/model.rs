@@ -1,0 +1,441 @@
+//! What a specimen file says, as types: the lattice, the domain with its holes and notches,
+//! the pre-cracks, the named regions, what holds and loads them, the strikers, how bonds break,
+//! what is measured and when the run stops. Every table refuses unknown keys, so a typo is an
+//! error naming the key; every value is checked by [`super::build`] before anything runs.
+
+use crate::lattice::{LatticeKind, MassRule};
+use crate::system::BreakRule;
+use serde::{Deserialize, Serialize};
+
+/// A point, m.
+pub type Point = [f64; 2];
+
+/// The whole specimen.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpecimenDef {
+    /// Always "specimen" (tells the file from the other scene kinds).
+    pub scene: String,
+    /// A name for pictures and tables.
+    #[serde(default)]
+    pub name: String,
+    /// The grid.
+    pub lattice: LatticeDef,
+    /// The bulk material the beams stand for.
+    #[serde(default)]
+    pub material: MaterialDef,
+    /// The specimen's outline, holes and notches.
+    pub domain: DomainDef,
+    /// Segments across which every beam is cut at t = 0.
+    #[serde(default)]
+    pub precracks: Vec<PreCrackDef>,
+    /// Named node sets.
+    #[serde(default)]
+    pub regions: Vec<RegionDef>,
+    /// Degrees of freedom held at zero displacement.
+    #[serde(default)]
+    pub supports: Vec<SupportDef>,
+    /// Degrees of freedom moved by a prescribed displacement u(t).
+    #[serde(default)]
+    pub loads: Vec<LoadDef>,
+    /// Initial velocities of regions.
+    #[serde(default)]
+    pub initial_velocity: Vec<InitialVelocityDef>,
+    /// Rigid strikers on contact regions.
+    #[serde(default)]
+    pub strikers: Vec<StrikerDef>,
+    /// How bonds break.
+    #[serde(default)]
+    pub fracture: FractureDef,
+    /// What the run reports, each under its name.
+    #[serde(default)]
+    pub measurements: Vec<MeasurementDef>,
+    /// When the run stops.
+    pub stop: StopDef,
+    /// Time step, damping, inertia, masses, the static pre-load.
+    #[serde(default)]
+    pub numerics: NumericsDef,
+}
+
+/// `[lattice]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LatticeDef {
+    /// "square" or "honeycomb".
+    pub kind: LatticeKind,
+    /// Particles (square) or cells (honeycomb) across the domain's bounding box: the built-in
+    /// generators' `nx`. Give this or `spacing_m`.
+    pub nx: Option<usize>,
+    /// Grid spacing l0 (square) or wall length L (honeycomb), m; `nx` is the nearest whole
+    /// number that fits the bounding box's width.
+    pub spacing_m: Option<f64>,
+    /// Honeycomb wall width over L.
+    #[serde(default = "default_wall_width")]
+    pub wall_width_over_l: f64,
+    /// Beams per honeycomb wall.
+    #[serde(default = "one")]
+    pub wall_segments: u32,
+}
+
+fn default_wall_width() -> f64 {
+    0.1
+}
+fn one() -> u32 {
+    1
+}
+
+/// `[material]`: the bulk constants and the thickness.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MaterialDef {
+    /// Young's modulus, Pa.
+    #[serde(rename = "E_pa")]
+    pub e_pa: f64,
+    /// Poisson's ratio of the bulk.
+    pub nu: f64,
+    /// Density, kg/m³.
+    pub rho_kg_m3: f64,
+    /// Fracture toughness, Pa·√m.
+    pub kc_pa_sqrt_m: f64,
+    /// Out-of-plane thickness B, m.
+    pub thickness_m: f64,
+}
+
+impl Default for MaterialDef {
+    fn default() -> Self {
+        let m = crate::Material::NILSSON_STEEL;
+        MaterialDef { e_pa: m.e_pa, nu: m.nu, rho_kg_m3: m.rho_kg_m3, kc_pa_sqrt_m: m.kc_pa_sqrt_m, thickness_m: 0.01 }
+    }
+}
+
+/// `[domain]`: a rectangle or a polygon, with holes and notches.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainDef {
+    /// Lower-left and upper-right corners, m.
+    pub rectangle_m: Option<[Point; 2]>,
+    /// A simple polygon's corners, m (the grid fills its bounding box and is cut to it).
+    pub polygon_m: Option<Vec<Point>>,
+    /// Holes: particles inside are removed with their beams.
+    #[serde(default)]
+    pub holes: Vec<ShapeDef>,
+    /// Notches: slots with a width (a round tip of half the width) or polygons.
+    #[serde(default)]
+    pub notches: Vec<NotchDef>,
+}
+
+/// A circle or a polygon.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShapeDef {
+    /// Circle centre, m.
+    pub centre_m: Option<Point>,
+    /// Circle radius, m.
+    pub radius_m: Option<f64>,
+    /// Polygon corners, m.
+    pub polygon_m: Option<Vec<Point>>,
+}
+
+/// A notch: a slot from `from_m` to `to_m`, `width_m` wide with a semicircular tip at `to_m`,
+/// or a polygon.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NotchDef {
+    /// Slot mouth, m.
+    pub from_m: Option<Point>,
+    /// Slot tip (centre of its round end), m.
+    pub to_m: Option<Point>,
+    /// Slot width, m (the tip radius is half of it).
+    pub width_m: Option<f64>,
+    /// A polygon instead of a slot, m.
+    pub polygon_m: Option<Vec<Point>>,
+}
+
+/// A pre-crack: every beam crossing the segment is cut at t = 0. Its tip is `to_m`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PreCrackDef {
+    /// Name, for crack measurements.
+    pub name: String,
+    /// Start (the mouth), m.
+    pub from_m: Point,
+    /// End (the tip), m.
+    pub to_m: Point,
+    /// Move a horizontal (vertical) pre-crack onto the nearest line through the midpoints of
+    /// the vertical (horizontal) walls, so it crosses only those walls and never runs along a
+    /// row of nodes (the Kalthoff–Winkler notch's rule).
+    #[serde(default)]
+    pub snap_to_walls: bool,
+}
+
+/// Edges of the domain's bounding box.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Edge {
+    /// x = min.
+    Left,
+    /// x = max.
+    Right,
+    /// y = max.
+    Top,
+    /// y = min.
+    Bottom,
+}
+
+/// A band of half-width `half_width_m` around the segment `from_m`–`to_m`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BandDef {
+    /// Start, m.
+    pub from_m: Point,
+    /// End, m.
+    pub to_m: Point,
+    /// Half-width, m.
+    pub half_width_m: f64,
+}
+
+/// Particles within `within_m` of hole `hole` (0-based, in file order).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NearHoleDef {
+    /// Hole index.
+    pub hole: usize,
+    /// Distance from the hole's edge, m.
+    pub within_m: f64,
+}
+
+/// A named node set: exactly one selector.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegionDef {
+    /// Name.
+    pub name: String,
+    /// The nodes on an edge of the bounding box (within a quarter spacing).
+    pub edge: Option<Edge>,
+    /// The nodes in a box (corners inclusive), m.
+    pub box_m: Option<[Point; 2]>,
+    /// The nodes in a circle.
+    pub circle: Option<ShapeDef>,
+    /// The nodes in a polygon (its boundary included), m.
+    pub polygon_m: Option<Vec<Point>>,
+    /// The nodes near a segment.
+    pub band: Option<BandDef>,
+    /// The nodes near a hole.
+    pub near_hole: Option<NearHoleDef>,
+    /// The union of other regions (named before this one).
+    pub union: Option<Vec<String>>,
+    /// Only the nodes of this region that are also in the named one.
+    pub within: Option<String>,
+}
+
+/// A degree of freedom of a particle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Dof {
+    /// Displacement along x.
+    Ux,
+    /// Displacement along y.
+    Uy,
+    /// Rotation.
+    Phi,
+}
+
+impl Dof {
+    /// Its slot among a particle's three (ux, uy, φ).
+    pub fn index(self) -> usize {
+        match self {
+            Dof::Ux => 0,
+            Dof::Uy => 1,
+            Dof::Phi => 2,
+        }
+    }
+    /// The name files use.
+    pub fn name(self) -> &'static str {
+        ["ux", "uy", "phi"][self.index()]
+    }
+}
+
+/// A region's degrees of freedom held at zero.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SupportDef {
+    /// Region.
+    pub region: String,
+    /// Held degrees of freedom.
+    pub dofs: Vec<Dof>,
+}
+
+/// A prescribed displacement u(t) of a region's degree of freedom: `value_m` (constant),
+/// `rate_m_per_s` (a ramp, a prescribed velocity; held from `hold_after_s` on, if given), or a
+/// piecewise-linear table `t_s`, `u_m` (held at its last value after it ends). m, or rad for φ.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadDef {
+    /// Region.
+    pub region: String,
+    /// Degree of freedom.
+    pub dof: Dof,
+    /// Constant displacement.
+    pub value_m: Option<f64>,
+    /// Ramp rate, m/s.
+    pub rate_m_per_s: Option<f64>,
+    /// End of the ramp, s.
+    pub hold_after_s: Option<f64>,
+    /// Table times, s (strictly increasing, starting at 0).
+    pub t_s: Option<Vec<f64>>,
+    /// Table displacements.
+    pub u_m: Option<Vec<f64>>,
+}
+
+/// A region's initial velocity.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialVelocityDef {
+    /// Region.
+    pub region: String,
+    /// (vx, vy), m/s.
+    pub v_m_per_s: Point,
+}
+
+/// Axis a striker moves along.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AxisDef {
+    /// x.
+    X,
+    /// y.
+    Y,
+}
+
+/// A rigid striker: its contact region moves with it along `axis`; with a `mass_kg` it slows
+/// by the lattice's reaction (the drop hammer), without one it is driven at constant speed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StrikerDef {
+    /// Contact region.
+    pub region: String,
+    /// Axis of motion.
+    pub axis: AxisDef,
+    /// Initial speed along the axis (signed), m/s.
+    pub speed_m_per_s: f64,
+    /// Mass, kg (none: driven).
+    pub mass_kg: Option<f64>,
+}
+
+/// How Ψ0 is set.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Psi0From {
+    /// From a Nilsson strip of the same lattice, spacing, walls and material at its critical
+    /// load: the specimen breaks at the K_c the strip studies use.
+    #[default]
+    Strip,
+    /// The number `psi0_j_m3`.
+    Value,
+}
+
+/// `[fracture]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FractureDef {
+    /// Where Ψ0 comes from.
+    pub psi0_from: Psi0From,
+    /// Ψ0 when `psi0_from = "value"`, J/m³.
+    pub psi0_j_m3: Option<f64>,
+    /// Which bonds at Ψ0 break.
+    pub break_rule: BreakRule,
+    /// Regions whose beams (either end inside) never break: load-introduction zones.
+    pub unbreakable: Vec<String>,
+}
+
+impl Default for FractureDef {
+    fn default() -> Self {
+        FractureDef { psi0_from: Psi0From::Strip, psi0_j_m3: None, break_rule: BreakRule::EnergyInTension, unbreakable: Vec::new() }
+    }
+}
+
+/// What a measurement records.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MeasureKind {
+    /// The crack cluster grown from a pre-crack: front, length, angle, initiation.
+    Crack,
+    /// The force the holds and loads of a region apply along a degree of freedom, and its
+    /// displacement, over time.
+    Reaction,
+}
+
+/// A named measurement.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeasurementDef {
+    /// Name (the key of its result).
+    pub name: String,
+    /// Kind.
+    pub kind: MeasureKind,
+    /// Crack: the pre-crack it grows from.
+    pub precrack: Option<String>,
+    /// Crack: which side of the pre-crack's line counts as positive across: +1 (left of its
+    /// running direction, the default) or −1.
+    pub across_sign: Option<f64>,
+    /// Reaction: the region.
+    pub region: Option<String>,
+    /// Reaction: the degree of freedom.
+    pub dof: Option<Dof>,
+}
+
+/// `[stop]`: the run ends at the first rule met.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StopDef {
+    /// Simulated time limit, s.
+    pub time_s: f64,
+    /// Stop once this crack measurement's front is `length_m` past its pre-crack tip.
+    pub crack_reaches: Option<CrackReachesDef>,
+    /// Stop once every crack measurement has started and none has advanced for this long, s.
+    pub arrested_after_s: Option<f64>,
+}
+
+/// See [`StopDef::crack_reaches`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CrackReachesDef {
+    /// Crack measurement.
+    pub crack: String,
+    /// Distance past the tip, m.
+    pub length_m: f64,
+}
+
+/// `[numerics]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NumericsDef {
+    /// Δt as a fraction of Δt_crit.
+    pub dt_fraction: f64,
+    /// Damping rate, 1/s.
+    pub damping_rate_per_s: f64,
+    /// Unstable above this ledger closure.
+    pub ledger_bound: f64,
+    /// Rotational inertia: a number of m² or "physical".
+    pub alpha: AlphaDef,
+    /// "cell" or "paper".
+    pub mass_rule: MassRule,
+    /// Solve the static equilibrium at the loads' t = 0 displacements before the dynamics.
+    pub preload: bool,
+}
+
+/// Rotational inertia factor in a file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum AlphaDef {
+    /// α, m².
+    Number(f64),
+    /// "physical".
+    Name(String),
+}
+
+impl Default for NumericsDef {
+    fn default() -> Self {
+        NumericsDef { dt_fraction: 0.1, damping_rate_per_s: 0.0, ledger_bound: 1e-3, alpha: AlphaDef::Name("physical".into()), mass_rule: MassRule::Cell, preload: false }
+    }
+}

@@ -1,0 +1,426 @@
+//! A built specimen as one [`Experiment`] on the shared pipeline: supports, strikers and
+//! initial velocities set, the optional static pre-load, Ψ0 on every bond (unbreakable regions
+//! excepted), one crack cluster per crack measurement, probes for the reactions, and the stop
+//! rules. The operations and their order are the built-in experiments', so a file that
+//! describes one of them gives its bits.
+
+use super::boundary::{Holds, Motion, Motions, Probe, ReactionSeries, PROBE_SAMPLES};
+use super::build::Built;
+use super::checks::time_fn;
+use super::model::{AxisDef, Dof, MeasureKind, Psi0From};
+use crate::cluster::{ArrestWatch, CrackCluster, CrackFrame, Join};
+use crate::dynamics::{Control, StepInfo};
+use crate::effects::Effect;
+use crate::error::CoreError;
+use crate::kalthoff::{crack_path, CrackPath};
+use crate::lattice::Lattice;
+use crate::ledger::Ledger;
+use crate::measure::ARREST_PACE_FACTOR;
+use crate::pipeline::{self, Experiment, Run, Setup};
+use crate::pool::Pool;
+use crate::result::{FinalState, Status};
+use crate::stability::StabilityMemo;
+use crate::striker::{Axis, Hammer};
+use crate::system::{BreakRule, System};
+use std::sync::{Arc, Mutex};
+
+/// Why the time loop ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StopReason {
+    /// `stop.time_s` reached.
+    Time,
+    /// `stop.crack_reaches` met.
+    CrackReached,
+    /// `stop.arrested_after_s` met.
+    Arrested,
+    /// A non-finite state or a broken ledger.
+    Unstable,
+}
+
+/// A crack measurement's result.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CrackMeasure {
+    /// Path, length and angle from the tip.
+    #[serde(flatten)]
+    pub path: CrackPath,
+    /// The front's distance past the pre-crack tip, m.
+    pub front_past_tip_m: f64,
+    /// Front advances.
+    pub advances: u32,
+    /// Least-squares front speed over every advance, m/s.
+    pub mean_velocity_m_s: Option<f64>,
+}
+
+/// One named measurement's result.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum Measured {
+    /// A crack.
+    Crack {
+        /// Its name.
+        name: String,
+        /// What it measured.
+        #[serde(flatten)]
+        crack: CrackMeasure,
+    },
+    /// A reaction.
+    Reaction {
+        /// Its name.
+        name: String,
+        /// What it recorded.
+        #[serde(flatten)]
+        series: ReactionSeries,
+    },
+}
+
+impl Measured {
+    /// Its name.
+    pub fn name(&self) -> &str {
+        match self {
+            Measured::Crack { name, .. } | Measured::Reaction { name, .. } => name,
+        }
+    }
+}
+
+/// What a specimen run reports.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SpecimenResult {
+    /// The specimen's name.
+    pub name: String,
+    /// Propagated, arrested, no initiation or unstable.
+    pub status: Status,
+    /// Why the loop ended.
+    pub stopped_by: StopReason,
+    /// Diagnostic of an unstable run.
+    pub diagnostic: Option<String>,
+    /// Grid family.
+    pub lattice: crate::lattice::LatticeKind,
+    /// Particles.
+    pub particles: usize,
+    /// Bonds.
+    pub bonds: usize,
+    /// Grid nodes the domain, holes and notches removed.
+    pub removed_nodes: usize,
+    /// Grid spacing, m.
+    pub spacing_m: f64,
+    /// Ψ0, J/m³.
+    pub psi0: f64,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Stability limit, s.
+    pub dt_crit_s: f64,
+    /// Steps.
+    pub steps: u64,
+    /// Which bonds at Ψ0 broke.
+    pub break_rule: BreakRule,
+    /// Bonds broken.
+    pub broken_bonds: u32,
+    /// Broken bonds in no crack measurement.
+    pub off_crack_broken: u32,
+    /// Energy ledger.
+    pub ledger: Ledger,
+    /// Largest ledger closure.
+    pub max_ledger_closure: f64,
+    /// Wall seconds.
+    pub wall_s: f64,
+    /// Each measurement, in file order.
+    pub measurements: Vec<Measured>,
+    /// Final state, when kept.
+    pub final_state: Option<FinalState>,
+}
+
+impl SpecimenResult {
+    /// The crack measurement named `name`.
+    pub fn crack(&self, name: &str) -> Option<&CrackMeasure> {
+        self.measurements.iter().find_map(|m| match m {
+            Measured::Crack { name: n, crack } if n == name => Some(crack),
+            _ => None,
+        })
+    }
+}
+
+struct Crack {
+    name: String,
+    frame: CrackFrame,
+    tip: f64,
+    cluster: CrackCluster,
+    watch: ArrestWatch,
+}
+
+/// The specimen as an [`Experiment`].
+pub struct SpecimenRun<'b> {
+    b: &'b Built,
+    keep_final_state: bool,
+    full: Vec<usize>,
+    partial: Vec<(usize, Dof)>,
+    struck: Vec<usize>,
+    cracks: Vec<Crack>,
+    probes: Vec<(usize, Arc<Mutex<ReactionSeries>>)>,
+    dt_s: f64,
+    stopped_by: StopReason,
+}
+
+/// Run a built specimen with the step's tasks on `pool`, Δt_crit remembered in `memo`.
+pub fn run_specimen(b: &Built, keep_final_state: bool, pool: &dyn Pool, memo: &dyn StabilityMemo) -> Result<SpecimenResult, CoreError> {
+    pipeline::run_memo(SpecimenRun::new(b, keep_final_state), None, pool, memo)
+}
+
+impl<'b> SpecimenRun<'b> {
+    /// The run of `b`.
+    pub fn new(b: &'b Built, keep_final_state: bool) -> Self {
+        let d = &b.def;
+        let nodes = |r: &str| b.region(r).map(|r| r.nodes.iter().map(|&p| p as usize).collect::<Vec<_>>()).unwrap_or_default();
+        let mut full = Vec::new();
+        let mut partial = Vec::new();
+        for s in &d.supports {
+            let all = [Dof::Ux, Dof::Uy, Dof::Phi].iter().all(|x| s.dofs.contains(x));
+            for p in nodes(&s.region) {
+                if all {
+                    full.push(p);
+                } else {
+                    partial.extend(s.dofs.iter().map(|&dof| (p, dof)));
+                }
+            }
+        }
+        let struck = d.strikers.iter().flat_map(|s| nodes(&s.region)).collect();
+        SpecimenRun { b, keep_final_state, full, partial, struck, cracks: Vec::new(), probes: Vec::new(), dt_s: 0.0, stopped_by: StopReason::Time }
+    }
+
+    /// Full supports and strikers: prescribed; a striker's contact particles' mass is its own.
+    fn hold(&self, s: &mut System) {
+        for &p in &self.full {
+            s.prescribe(p);
+        }
+        for &p in &self.struck {
+            s.prescribe(p);
+            s.mass[p] = 0.0;
+            s.inertia[p] = 0.0;
+        }
+    }
+
+    fn psi0(&self) -> Result<f64, CoreError> {
+        let b = self.b;
+        let d = &b.def;
+        match d.fracture.psi0_from {
+            Psi0From::Value => Ok(d.fracture.psi0_j_m3.unwrap_or(f64::NAN)),
+            Psi0From::Strip => {
+                let g = &b.grid;
+                let width_over_l = g.walls.first().map(|w| w.width_m / g.spacing_m).unwrap_or(d.lattice.wall_width_over_l);
+                let n = &d.numerics;
+                let strip = crate::kalthoff::calibration_strip_of(g.kind, g.spacing_m, width_over_l, d.lattice.wall_segments, b.material, d.material.thickness_m, n.mass_rule, b.alpha, b.time_step, n.damping_rate_per_s, n.ledger_bound)?;
+                crate::strip::calibrate_psi0(&strip)
+            }
+        }
+    }
+
+    /// The static equilibrium at the loads' u(0), every held and moved dof fixed.
+    fn preload(&self, s: &mut System) -> Result<(), CoreError> {
+        let d = &self.b.def;
+        let mut held: Vec<usize> = self.partial.iter().map(|&(p, dof)| 3 * p + dof.index()).collect();
+        for (k, l) in d.loads.iter().enumerate() {
+            let u0 = time_fn(k, l)?.value(0.0);
+            for &p in &self.b.region(&l.region).map(|r| r.nodes.clone()).unwrap_or_default() {
+                let p = p as usize;
+                match l.dof {
+                    Dof::Ux => s.ux[p] = u0,
+                    Dof::Uy => s.uy[p] = u0,
+                    Dof::Phi => s.phi[p] = u0,
+                }
+                held.push(3 * p + l.dof.index());
+            }
+        }
+        s.sync_half_angles();
+        crate::statics::solve_static_held(s, &[], &held, crate::strip::STATIC_TOL, crate::strip::STATIC_MAX_ITERATIONS)?;
+        s.sync_half_angles();
+        Ok(())
+    }
+
+    fn region_particles(&self, name: &str) -> Vec<usize> {
+        self.b.region(name).map(|r| r.nodes.iter().map(|&p| p as usize).collect()).unwrap_or_default()
+    }
+}
+
+impl Experiment for SpecimenRun<'_> {
+    type Output = SpecimenResult;
+
+    fn lattice(&self) -> &Lattice {
+        &self.b.lattice
+    }
+
+    fn setup(&self) -> Setup {
+        let d = &self.b.def;
+        Setup {
+            material: self.b.material,
+            thickness_m: d.material.thickness_m,
+            time_step: self.b.time_step,
+            damping_rate_per_s: d.numerics.damping_rate_per_s,
+            ledger_bound: d.numerics.ledger_bound,
+            keep_final_state: self.keep_final_state,
+            keep_history: false,
+        }
+    }
+
+    fn hold_for_stability(&self, s: &mut System) {
+        self.hold(s);
+    }
+
+    fn prepare(&mut self, s: &mut System, dt_s: f64) -> Result<f64, CoreError> {
+        self.dt_s = dt_s;
+        let psi0 = self.psi0()?;
+        self.hold(s);
+        let d = &self.b.def;
+        for v in &d.initial_velocity {
+            for p in self.region_particles(&v.region) {
+                if !s.is_prescribed(p) {
+                    s.vx[p] = v.v_m_per_s[0];
+                    s.vy[p] = v.v_m_per_s[1];
+                }
+            }
+        }
+        if d.numerics.preload {
+            self.preload(s)?;
+        }
+        s.break_rule = d.fracture.break_rule;
+        for k in 0..s.slots() {
+            s.bphi_crit[k] = psi0 * s.barea[k] * s.bl[k];
+        }
+        let mut unbreakable = vec![false; s.particles()];
+        for r in &d.fracture.unbreakable {
+            for p in self.region_particles(r) {
+                unbreakable[p] = true;
+            }
+        }
+        for k in 0..s.slots() {
+            let (i, j) = s.ends(k);
+            if unbreakable[i] || unbreakable[j] {
+                s.bphi_crit[k] = f64::INFINITY;
+            }
+        }
+        let g = &self.b.grid;
+        let wall_cells = g.wall_cells();
+        for m in d.measurements.iter().filter(|m| m.kind == MeasureKind::Crack) {
+            let Some(c) = self.b.precracks.iter().find(|c| Some(&c.name) == m.precrack.as_ref()) else { continue };
+            let sign = m.across_sign.unwrap_or(1.0);
+            let frame = CrackFrame { across: (sign * c.frame.across.0, sign * c.frame.across.1), ..c.frame };
+            let cells: Vec<u32> = c.walls.iter().flat_map(|&w| wall_cells[w as usize]).collect();
+            let mids: Vec<(f64, f64)> = c.walls.iter().map(|&w| {
+                let w = g.walls[w as usize];
+                (0.5 * (g.x[w.i as usize] + g.x[w.j as usize]), 0.5 * (g.y[w.i as usize] + g.y[w.j as usize]))
+            }).collect();
+            let cluster = frame.cluster(Join::Cells, self.b.lattice.cells, &cells, &mids, c.front0_m);
+            let watch = ArrestWatch::new(d.stop.arrested_after_s.unwrap_or(f64::INFINITY), ARREST_PACE_FACTOR);
+            self.cracks.push(Crack { name: m.name.clone(), frame, tip: c.front0_m, cluster, watch });
+        }
+        Ok(psi0)
+    }
+
+    fn max_time_s(&self) -> f64 {
+        self.b.def.stop.time_s
+    }
+
+    fn effects(&mut self) -> Vec<Box<dyn Effect>> {
+        let d = &self.b.def;
+        let mut out: Vec<Box<dyn Effect>> = Vec::new();
+        let steps = (d.stop.time_s / self.dt_s).ceil() as u64;
+        for (k, m) in d.measurements.iter().enumerate().filter(|(_, m)| m.kind == MeasureKind::Reaction) {
+            let (probe, series) = Probe::new(self.region_particles(m.region.as_deref().unwrap_or_default()), m.dof.unwrap_or(Dof::Ux), steps / PROBE_SAMPLES);
+            out.push(Box::new(probe));
+            self.probes.push((k, series));
+        }
+        if !self.partial.is_empty() {
+            out.push(Box::new(Holds { held: self.partial.clone() }));
+        }
+        let motions: Vec<Motion> = d.loads.iter().enumerate().filter_map(|(k, l)| Some(Motion::new(self.region_particles(&l.region), l.dof, time_fn(k, l).ok()?))).collect();
+        if !motions.is_empty() {
+            out.push(Box::new(Motions(motions)));
+        }
+        for st in &d.strikers {
+            let axis = if st.axis == AxisDef::X { Axis::X } else { Axis::Y };
+            out.push(Box::new(Hammer::along(self.region_particles(&st.region), axis, st.mass_kg.unwrap_or(f64::INFINITY), st.speed_m_per_s)));
+        }
+        out
+    }
+
+    fn record_break(&mut self, t_s: f64, b: usize) {
+        for c in &mut self.cracks {
+            if c.cluster.record(c.frame.break_of(&self.b.lattice, t_s, b)) {
+                c.watch.advanced(t_s);
+            }
+        }
+    }
+
+    fn control(&mut self, info: &StepInfo) -> Control {
+        let stop = &self.b.def.stop;
+        if let Some(r) = &stop.crack_reaches {
+            if self.cracks.iter().any(|c| c.name == r.crack && c.cluster.front_m - c.tip >= r.length_m) {
+                self.stopped_by = StopReason::CrackReached;
+                return Control::Stop;
+            }
+        }
+        if stop.arrested_after_s.is_some() && !self.cracks.is_empty() && self.cracks.iter().all(|c| c.cluster.members > 0 && c.watch.arrested(info.t_s)) {
+            self.stopped_by = StopReason::Arrested;
+            return Control::Stop;
+        }
+        Control::Continue
+    }
+
+    fn finish(self, run: Run<'_>) -> SpecimenResult {
+        let outcome = &run.outcome;
+        let lat = &self.b.lattice;
+        let mut measurements: Vec<Measured> = Vec::new();
+        let mut cracks = self.cracks.iter();
+        let mut probes = self.probes.iter();
+        for m in &self.b.def.measurements {
+            match m.kind {
+                MeasureKind::Crack => {
+                    let Some(c) = cracks.next() else { continue };
+                    let fit = crate::crack::fit_velocity(&c.cluster.t_s, &c.cluster.front_series_m, f64::NEG_INFINITY, f64::INFINITY);
+                    let crack = CrackMeasure { path: crack_path(&c.cluster, c.tip, lat.spacing_m), front_past_tip_m: c.cluster.front_m - c.tip, advances: c.cluster.t_s.len() as u32, mean_velocity_m_s: fit.map(|f| f.v_m_s) };
+                    measurements.push(Measured::Crack { name: c.name.clone(), crack });
+                }
+                MeasureKind::Reaction => {
+                    let Some((_, s)) = probes.next() else { continue };
+                    let series = s.lock().map(|s| s.clone()).unwrap_or_default();
+                    measurements.push(Measured::Reaction { name: m.name.clone(), series });
+                }
+            }
+        }
+        let members: u32 = self.cracks.iter().map(|c| c.cluster.members).sum();
+        let stopped_by = if outcome.unstable.is_some() { StopReason::Unstable } else { self.stopped_by };
+        let broken = run.broken_pairs.len() as u32;
+        let status = if outcome.unstable.is_some() {
+            Status::Unstable
+        } else if (self.cracks.is_empty() && broken == 0) || (!self.cracks.is_empty() && members == 0) {
+            Status::NoInitiation
+        } else if stopped_by == StopReason::Arrested {
+            Status::Arrested
+        } else {
+            Status::Propagated
+        };
+        let in_crack = (0..run.broken_pairs.len()).filter(|&i| self.cracks.iter().any(|c| c.cluster.in_crack[i])).count() as u32;
+        SpecimenResult {
+            name: self.b.def.name.clone(),
+            status,
+            stopped_by,
+            diagnostic: outcome.unstable.clone(),
+            lattice: lat.kind,
+            particles: lat.particles(),
+            bonds: lat.bonds(),
+            removed_nodes: self.b.removed_nodes,
+            spacing_m: lat.spacing_m,
+            psi0: run.psi0,
+            dt_s: run.dt_s,
+            dt_crit_s: run.dt_crit_s,
+            steps: outcome.steps,
+            break_rule: self.b.def.fracture.break_rule,
+            broken_bonds: broken,
+            off_crack_broken: broken - in_crack,
+            ledger: outcome.ledger,
+            max_ledger_closure: outcome.max_closure,
+            wall_s: run.wall_s,
+            measurements,
+            final_state: run.final_state,
+        }
+    }
+}

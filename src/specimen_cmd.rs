@@ -1,0 +1,128 @@
+//! `brittle run` and `brittle check` of a specimen file (`scene = "specimen"`): the result by
+//! measurement name (`--json`: all of it), and with `--out DIR` the crack picture with the
+//! domain, its cut-outs, pre-cracks and boundary regions drawn, and `run.json`.
+
+use crate::Failure;
+use brittle_core::specimen::run::{Measured, SpecimenRun};
+use brittle_core::specimen::{run_specimen, Built, SpecimenResult};
+use brittle_report::crack_svg::{crack_svg, Mark};
+use brittle_report::kalthoff::thinned;
+use brittle_report::write_atomic;
+use std::path::PathBuf;
+
+fn load(text: &str, p: &str) -> Result<Built, Failure> {
+    brittle_ensemble::specimen_file::load(text, p).map_err(|e| Failure::input(e.to_string()))
+}
+
+/// What the picture points out: the outline and cut-outs, the pre-cracks, and where each
+/// support, load and striker acts (at its region's centroid).
+fn marks(b: &Built) -> Vec<Mark> {
+    let mut m = Vec::new();
+    let mut loop_marks = |pts: &[[f64; 2]], label: &str| {
+        for (k, w) in pts.windows(2).enumerate() {
+            m.push(Mark::Segment { from_m: (w[0][0], w[0][1]), to_m: (w[1][0], w[1][1]), label: if k == 0 { label.to_string() } else { String::new() } });
+        }
+    };
+    if b.def.domain.polygon_m.is_some() {
+        loop_marks(&b.outline, "");
+    }
+    for c in &b.cutouts {
+        loop_marks(c, "");
+    }
+    for c in &b.precracks {
+        m.push(Mark::Segment { from_m: (c.from_m[0], c.from_m[1]), to_m: (c.to_m[0], c.to_m[1]), label: c.name.clone() });
+    }
+    let d = &b.def;
+    let centroid = |name: &str| {
+        let r = b.region(name)?;
+        let n = r.nodes.len() as f64;
+        Some((r.nodes.iter().map(|&p| b.grid.x[p as usize]).sum::<f64>() / n, r.nodes.iter().map(|&p| b.grid.y[p as usize]).sum::<f64>() / n))
+    };
+    let named = d.supports.iter().map(|s| (&s.region, "support".to_string()))
+        .chain(d.loads.iter().map(|l| (&l.region, format!("load {}", l.dof.name()))))
+        .chain(d.strikers.iter().map(|s| (&s.region, "striker".to_string())));
+    for (r, what) in named {
+        if let Some((x, y)) = centroid(r) {
+            m.push(Mark::Point { x_m: x, y_m: y, label: format!("{what} ({r})"), below: true });
+        }
+    }
+    m
+}
+
+fn measurement_line(m: &Measured) -> String {
+    match m {
+        Measured::Crack { name, crack } => {
+            let a = crack.path.angle_deg.map(|v| format!("{v:.1}°")).unwrap_or_else(|| "—".into());
+            let v = crack.mean_velocity_m_s.map(|v| format!("{v:.0} m/s")).unwrap_or_else(|| "—".into());
+            let t = crack.path.initiation_s.map(|t| format!("{:.2} µs", t * 1e6)).unwrap_or_else(|| "—".into());
+            format!("crack {name}: {} bonds, initiation {t}, front {:.2} mm past the tip, length {:.2} mm, angle {a}, mean front speed {v}", crack.path.bonds, crack.front_past_tip_m * 1e3, crack.path.length_m * 1e3)
+        }
+        Measured::Reaction { name, series } => format!("reaction {name}: peak {:.4e} at {:.2} µs, {} samples", series.peak_force_n, series.peak_t_s * 1e6, series.t_s.len()),
+    }
+}
+
+/// `brittle run` of a specimen file.
+pub fn run(text: &str, p: &str, json: bool, out: Option<PathBuf>) -> Result<u8, Failure> {
+    let b = load(text, p)?;
+    let pool = brittle_ensemble::pool::for_bonds(b.lattice.bonds());
+    let r = run_specimen(&b, out.is_some(), pool, &brittle_core::stability::NoMemo).map_err(|e| Failure::input(format!("{p}: {e}")))?;
+    if let Some(dir) = &out {
+        write_outputs(&b, &r, p, dir)?;
+    }
+    let mut r = r;
+    r.final_state = None;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());
+    } else {
+        println!(
+            "{p}: specimen {} on a {} grid ({} particles, {} bonds, {} grid nodes cut away)\n  status {}, stopped by {:?}, Ψ0 = {:.4e} J/m³, dt = {:.3e} s (dt_crit {:.3e} s), {} steps, {} broken ({} off-crack), ledger closure {:.1e}, {:.2} s",
+            r.name, r.lattice.name(), r.particles, r.bonds, r.removed_nodes, r.status, r.stopped_by, r.psi0, r.dt_s, r.dt_crit_s, r.steps, r.broken_bonds, r.off_crack_broken, r.max_ledger_closure, r.wall_s
+        );
+        for m in &r.measurements {
+            println!("  {}", measurement_line(m));
+        }
+    }
+    Ok(if r.status.is_failure() { 1 } else { 0 })
+}
+
+fn write_outputs(b: &Built, r: &SpecimenResult, p: &str, dir: &std::path::Path) -> Result<(), Failure> {
+    let fail = |e: String| Failure { code: 1, message: e };
+    std::fs::create_dir_all(dir).map_err(|e| Failure::input(format!("{}: cannot create the folder: {e}", dir.display())))?;
+    if let Some(state) = &r.final_state {
+        let title = format!("{p}: {} — {} broken, {}", if r.name.is_empty() { "specimen" } else { &r.name }, r.broken_bonds, r.status);
+        let pic = crack_svg(&thinned(state), &title, 900.0, &marks(b));
+        write_atomic(&dir.join("crack.svg"), pic.as_bytes()).map_err(|e| fail(e.to_string()))?;
+    }
+    let mut lean = r.clone();
+    lean.final_state = None;
+    write_atomic(&dir.join("run.json"), serde_json::to_string_pretty(&lean).unwrap_or_default().as_bytes()).map_err(|e| fail(e.to_string()))
+}
+
+/// `brittle check` of a specimen file: what it builds, and the step it will take.
+pub fn check(text: &str, p: &str) -> Result<u8, Failure> {
+    let b = load(text, p)?;
+    let exp = SpecimenRun::new(&b, false);
+    let dt_crit = brittle_core::pipeline::critical_time_step(&exp);
+    let dt = brittle_core::pipeline::choose_time_step(b.time_step, dt_crit).map_err(|e| Failure::input(format!("{p}: numerics.dt_fraction: {e}")))?;
+    println!(
+        "{p}: specimen {} on a {} grid, {} particles, {} bonds, spacing {:.4e} m, {} grid nodes cut away; dt = {:.3e} s (dt_crit {:.3e} s), {} steps to {:.3e} s",
+        b.def.name,
+        b.lattice.kind.name(),
+        b.lattice.particles(),
+        b.lattice.bonds(),
+        b.lattice.spacing_m,
+        b.removed_nodes,
+        dt,
+        dt_crit,
+        (b.def.stop.time_s / dt).ceil(),
+        b.def.stop.time_s
+    );
+    let regions: Vec<String> = b.regions.iter().map(|r| format!("{} ({})", r.name, r.nodes.len())).collect();
+    println!("  regions: {}", if regions.is_empty() { "none".into() } else { regions.join(", ") });
+    for c in &b.precracks {
+        println!("  pre-crack {}: {} walls cut, tip ({:.4e}, {:.4e}) m, front starts {:.3e} m along", c.name, c.walls.len(), c.to_m[0], c.to_m[1], c.front0_m);
+    }
+    let names: Vec<&str> = b.def.measurements.iter().map(|m| m.name.as_str()).collect();
+    println!("  measurements: {}", if names.is_empty() { "none (the ledger is always kept)".into() } else { names.join(", ") });
+    Ok(0)
+}
