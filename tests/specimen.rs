@@ -1,44 +1,35 @@
-//! Specimen files against the built-in experiments they describe, and their refusals.
+//! Specimen files against the built-in experiments they describe, the physics of their supports,
+//! loads and probes, and their refusals.
 
 mod common;
-use brittle_core::kalthoff::{Kalthoff, KalthoffScene};
-use brittle_core::specimen::run::SpecimenRun;
+use brittle_core::kalthoff::{run_kalthoff, KalthoffScene};
+use brittle_core::pool::Serial;
+use brittle_core::specimen::run::{Measured, SpecimenRun};
+use brittle_core::specimen::{run_specimen, Built};
+use brittle_core::stability::NoMemo;
 use brittle_ensemble::kalthoff_file::KalthoffKeys;
 use brittle_ensemble::specimen_file;
+use common::*;
 
 fn shipped(name: &str) -> String {
     std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/scenes").join(name)).unwrap()
 }
 
-/// The shipped specimen file with its grid and time set (a smaller plate for a test's budget).
-fn kw_specimen(nx: usize, time_s: f64) -> brittle_core::specimen::Built {
-    let mut t: toml::Table = shipped("kalthoff-winkler-specimen.toml").parse().unwrap();
-    t["lattice"]["nx"] = toml::Value::Integer(nx as i64);
-    t["stop"]["time_s"] = toml::Value::Float(time_s);
-    specimen_file::load(&toml::to_string(&t).unwrap(), "kw-specimen.toml").unwrap()
+/// The shipped Kalthoff–Winkler specimen file as a TOML table.
+fn kw_table() -> toml::Table {
+    shipped("kalthoff-winkler-specimen.toml").parse().unwrap()
 }
 
-fn kw_builtin(nx: usize, time_s: f64) -> KalthoffScene {
-    let text = format!("nx = {nx}\nmax_time_s = {time_s:e}\n{}", shipped("kalthoff-winkler.toml").lines().filter(|l| !l.starts_with("nx") && !l.starts_with("max_time_s")).collect::<Vec<_>>().join("\n"));
+fn load(t: &toml::Table) -> Built {
+    specimen_file::load(&toml::to_string(t).unwrap(), "kw-specimen.toml").unwrap()
+}
+
+/// The shipped built-in scene file with its lattice, grid and time set.
+fn kw_builtin(lattice: &str, nx: usize, time_s: f64) -> KalthoffScene {
+    let file = shipped("kalthoff-winkler.toml");
+    let rest: Vec<&str> = file.lines().filter(|l| !(l.starts_with("nx") || l.starts_with("max_time_s") || l.starts_with("lattice"))).collect();
+    let text = format!("lattice = \"{lattice}\"\nnx = {nx}\nmax_time_s = {time_s:e}\n{}", rest.join("\n"));
     KalthoffKeys::parse(&text, "kw.toml").unwrap().build("kw.toml", None).unwrap().scene
-}
-
-#[test]
-fn debug_lattices() {
-    let b = kw_specimen(201, 90e-6);
-    let k = kw_builtin(201, 90e-6);
-    let kl = Kalthoff::new(&k).unwrap();
-    let sl = SpecimenRun::new(&b, false);
-    use brittle_core::pipeline::Experiment;
-    let (a, c) = (kl.lattice(), sl.lattice());
-    same("x", &a.x, &c.x);
-    same("y", &a.y, &c.y);
-    same("bi", &a.bi, &c.bi);
-    same("bj", &a.bj, &c.bj);
-    same("bh", &a.bh, &c.bh);
-    same("mass", &a.mass_kg, &c.mass_kg);
-    same("alpha", &a.alpha_m2, &c.alpha_m2);
-    assert_eq!(kl.setup(), sl.setup());
 }
 
 /// Equal arrays, or the first index where they differ.
@@ -46,5 +37,190 @@ fn same<T: PartialEq + std::fmt::Debug>(what: &str, a: &[T], b: &[T]) {
     assert_eq!(a.len(), b.len(), "{what}: lengths");
     if let Some(i) = (0..a.len()).find(|&i| a[i] != b[i]) {
         panic!("{what}[{i}]: {:?} against {:?}", a[i], b[i]);
+    }
+}
+
+/// Run both and compare every measured field bit for bit (wall time aside).
+fn assert_same_run(b: &Built, k: &KalthoffScene) {
+    use brittle_core::pipeline::Experiment;
+    let exp = SpecimenRun::new(b, false);
+    let built = brittle_core::kalthoff::Kalthoff::new(k).unwrap();
+    let (x, y) = (exp.lattice(), built.lattice());
+    same("x", &x.x, &y.x);
+    same("y", &x.y, &y.y);
+    same("bi", &x.bi, &y.bi);
+    same("bj", &x.bj, &y.bj);
+    same("bh", &x.bh, &y.bh);
+    same("mass", &x.mass_kg, &y.mass_kg);
+    let s = run_specimen(b, false, &Serial, &NoMemo).unwrap();
+    let r = run_kalthoff(k).unwrap();
+    assert_eq!(s.status, r.status);
+    assert_eq!((s.psi0.to_bits(), s.dt_s.to_bits(), s.dt_crit_s.to_bits(), s.steps), (r.psi0.to_bits(), r.dt_s.to_bits(), r.dt_crit_s.to_bits(), r.steps));
+    assert_eq!((s.broken_bonds, s.off_crack_broken), (r.broken_bonds, r.off_crack_broken));
+    assert_eq!(s.ledger, r.ledger);
+    assert_eq!(s.max_ledger_closure.to_bits(), r.max_ledger_closure.to_bits());
+    assert_eq!(&s.crack("upper").unwrap().path, &r.upper);
+    assert_eq!(&s.crack("lower").unwrap().path, &r.lower);
+    assert!(r.upper.bonds > 0 && r.broken_bonds > 0, "the comparison needs a run that cracks: {} broken", r.broken_bonds);
+}
+
+/// The shipped specimen file on another grid: the notch lines on that grid's rows (the
+/// generators round the rows, so the centre line moves with the grid) and the struck nodes
+/// between them, as the built-in plate `k` has them.
+fn on_grid_of(k: &KalthoffScene, lattice: &str, nx: usize, time_s: f64) -> Built {
+    let mut t = kw_table();
+    t["lattice"]["kind"] = toml::Value::String(lattice.into());
+    t["lattice"]["nx"] = toml::Value::Integer(nx as i64);
+    t["stop"]["time_s"] = toml::Value::Float(time_s);
+    for (n, y) in k.notches.line_y_m.iter().enumerate() {
+        for end in ["from_m", "to_m"] {
+            t["precracks"][n][end][1] = toml::Value::Float(*y);
+        }
+    }
+    let (lo, hi) = (k.notches.line_y_m[1], k.notches.line_y_m[0]);
+    t["regions"][0]["box_m"] = toml::Value::try_from([[-1e-3, lo + 1e-6], [1e-4, hi - 1e-6]]).unwrap();
+    let b = load(&t);
+    assert_eq!(b.region("struck").unwrap().nodes, k.notches.struck, "the struck edge");
+    b
+}
+
+#[test]
+fn the_shipped_kalthoff_winkler_specimen_file_gives_the_builtin_bits() {
+    // Both shipped files as they are: 201 particles across, 90 µs (about 20 s each).
+    let b = load(&kw_table());
+    let k = kw_builtin("square", 201, 90e-6);
+    assert_eq!([b.precracks[0].from_m[1], b.precracks[1].from_m[1]], k.notches.line_y_m, "the snapped notch lines");
+    assert_eq!(b.region("struck").unwrap().nodes, k.notches.struck, "the struck edge");
+    assert_same_run(&b, &k);
+}
+
+#[test]
+fn kalthoff_winkler_specimen_file_gives_the_builtin_bits_on_a_small_square_plate() {
+    let k = kw_builtin("square", 41, 60e-6);
+    assert_same_run(&on_grid_of(&k, "square", 41, 60e-6), &k);
+}
+
+#[test]
+fn kalthoff_winkler_specimen_file_gives_the_builtin_bits_on_a_honeycomb_plate() {
+    let k = kw_builtin("honeycomb", 24, 60e-6);
+    assert_same_run(&on_grid_of(&k, "honeycomb", 24, 60e-6), &k);
+}
+
+/// A plate on a bottom support pulled statically at its top by u0: the square lattice carries
+/// uniaxial stress with no lateral coupling (ν = 0), each column of beams a bar of E·l0·B
+/// (the edge columns l0/2 wide), so the top's reaction is E·B·W·u0/H. A beam's axial strain is
+/// linear in a stretch along its axis, so what is left is the static solve's residual (1e-10 of
+/// the largest bond force; 9e-13 measured at nx = 21).
+const PULLED_PLATE: &str = r#"
+scene = "specimen"
+name = "pulled"
+[lattice]
+kind = "square"
+nx = 21
+[material]
+thickness_m = 0.01
+[domain]
+rectangle_m = [[0.0, 0.0], [0.02, 0.03]]
+[[regions]]
+name = "bottom"
+edge = "bottom"
+[[regions]]
+name = "top"
+edge = "top"
+[[supports]]
+region = "bottom"
+dofs = ["ux", "uy", "phi"]
+[[supports]]
+region = "top"
+dofs = ["ux", "phi"]
+[[loads]]
+region = "top"
+dof = "uy"
+value_m = 3e-6
+[fracture]
+psi0_from = "value"
+psi0_j_m3 = 1e12
+[[measurements]]
+name = "pull"
+kind = "reaction"
+region = "top"
+dof = "uy"
+[stop]
+time_s = 1e-7
+[numerics]
+preload = true
+"#;
+
+#[test]
+fn a_statically_pulled_square_plate_reacts_with_e_b_w_u_over_h() {
+    for nx in [11, 21, 41] {
+        let text = PULLED_PLATE.replace("nx = 21", &format!("nx = {nx}"));
+        let b = specimen_file::load(&text, "pulled.toml").unwrap();
+        let r = run_specimen(&b, false, &Serial, &NoMemo).unwrap();
+        let Measured::Reaction { series, .. } = &r.measurements[0] else { panic!("a reaction") };
+        let (x0, x1) = b.lattice.x.iter().fold((f64::MAX, f64::MIN), |(a, c), &x| (a.min(x), c.max(x)));
+        let (y0, y1) = b.lattice.y.iter().fold((f64::MAX, f64::MIN), |(a, c), &y| (a.min(y), c.max(y)));
+        let expected = b.material.e_pa * 0.01 * (x1 - x0) * 3e-6 / (y1 - y0);
+        let f0 = series.force_n[0];
+        assert!((f0 / expected - 1.0).abs() < 1e-9, "nx = {nx}: reaction {f0} N against E·B·W·u/H = {expected} N");
+        assert!((series.u_m[0] - 3e-6).abs() < 1e-18, "the top is at u0");
+        // The static state is an equilibrium: it stays put, so the reaction holds through the run.
+        let last = *series.force_n.last().unwrap();
+        assert!((last / f0 - 1.0).abs() < 1e-9, "nx = {nx}: {last} N after {} steps against {f0} N", r.steps);
+        assert_eq!(r.broken_bonds, 0);
+    }
+}
+
+/// A ramp does work on the lattice, and the ledger counts it: the energy the top's grip put in
+/// (its reaction's work and the moved particles' kinetic energy) equals the strain and kinetic
+/// energy the plate holds. The scheme conserves its discrete energy, so the closure is rounding
+/// over a few hundred steps (1.4e-11 measured).
+#[test]
+fn a_ramped_load_closes_the_energy_ledger() {
+    let text = PULLED_PLATE.replace("value_m = 3e-6", "rate_m_per_s = 0.05\nhold_after_s = 2e-6").replace("time_s = 1e-7", "time_s = 4e-6").replace("preload = true", "preload = false");
+    let b = specimen_file::load(&text, "ramp.toml").unwrap();
+    let r = run_specimen(&b, false, &Serial, &NoMemo).unwrap();
+    let Measured::Reaction { series, .. } = &r.measurements[0] else { panic!("a reaction") };
+    assert!((series.u_m.last().unwrap() - 1e-7).abs() < 1e-15, "held at rate × hold = 1e-7 m, got {}", series.u_m.last().unwrap());
+    assert!(r.ledger.external_j > 0.0, "the grip did work: {:?}", r.ledger);
+    assert!(r.max_ledger_closure < 1e-9, "closure {}", r.max_ledger_closure);
+    assert!(r.ledger.strain_j > 0.2 * r.ledger.external_j, "the plate holds the work as strain: {:?}", r.ledger);
+}
+
+/// Bad specimen files: one line naming the file and the key, exit status 2, nothing written.
+#[test]
+fn bad_specimen_files_are_refused_with_one_line_naming_the_key() {
+    let d = tmp("specimen", "refusals");
+    let base = PULLED_PLATE;
+    let cases: &[(&str, &str, &str)] = &[
+        ("unknown key", "[numerics]\n", "[numerics]\nsmoothing = 2\n"),
+        ("empty region", "name = \"top\"\nedge = \"top\"", "name = \"top\"\nbox_m = [[0.5, 0.5], [0.6, 0.6]]"),
+        ("load and support on one dof", "dofs = [\"ux\", \"phi\"]", "dofs = [\"ux\", \"uy\", \"phi\"]"),
+        ("negative length", "thickness_m = 0.01", "thickness_m = -0.01"),
+        ("hole outside", "[[regions]]\nname = \"bottom\"", "[[domain.holes]]\ncentre_m = [1.0, 1.0]\nradius_m = 0.002\n[[regions]]\nname = \"bottom\""),
+        ("table not increasing", "value_m = 3e-6", "t_s = [0.0, 2e-6, 1e-6]\nu_m = [0.0, 1e-7, 2e-7]"),
+        ("measurement from a missing pre-crack", "name = \"pull\"\nkind = \"reaction\"", "name = \"crack\"\nkind = \"crack\"\nprecrack = \"nowhere\"\n[[measurements]]\nname = \"pull\"\nkind = \"reaction\""),
+        ("pre-crack tip outside", "[[regions]]\nname = \"bottom\"", "[[precracks]]\nname = \"a\"\nfrom_m = [0.0, 0.015]\nto_m = [0.05, 0.015]\n[[regions]]\nname = \"bottom\""),
+        ("a piece nothing holds", "[[regions]]\nname = \"bottom\"", "[[precracks]]\nname = \"low\"\nfrom_m = [-0.001, 0.0105]\nto_m = [0.02, 0.0105]\n[[precracks]]\nname = \"high\"\nfrom_m = [-0.001, 0.0205]\nto_m = [0.02, 0.0205]\n[[regions]]\nname = \"bottom\""),
+        ("striker contact empty", "[[supports]]\nregion = \"bottom\"", "[[regions]]\nname = \"none\"\ncircle = { centre_m = [0.5, 0.5], radius_m = 0.001 }\n[[strikers]]\nregion = \"none\"\naxis = \"y\"\nspeed_m_per_s = 1.0\n[[supports]]\nregion = \"bottom\""),
+        ("non-finite rate", "value_m = 3e-6", "rate_m_per_s = nan"),
+        ("negative striker mass", "[[supports]]\nregion = \"bottom\"", "[[strikers]]\nregion = \"top\"\naxis = \"y\"\nspeed_m_per_s = 1.0\nmass_kg = -3.0\n[[supports]]\nregion = \"bottom\""),
+    ];
+    let mut seen = Vec::new();
+    for (what, from, to) in cases {
+        assert!(base.contains(from), "{what}: the base file holds {from:?}");
+        let f = write(&d, "bad.toml", &base.replacen(from, to, 1));
+        let out = d.join("out");
+        let o = brittle().arg("run").arg(&f).arg("--out").arg(&out).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr).to_string();
+        assert_eq!(o.status.code(), Some(2), "{what}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{what}: one line: {err}");
+        assert!(err.contains("bad.toml"), "{what}: names the file: {err}");
+        assert!(!out.exists(), "{what}: nothing written");
+        seen.push(format!("{what}: {}", err.trim()));
+    }
+    let keys = ["numerics.smoothing", "regions.top", "loads[0]", "material.thickness_m", "domain.holes[0]", "loads[0].t_s", "measurements.crack.precrack", "precracks.a.to_m", "domain", "regions.none", "loads[0].rate_m_per_s", "strikers[0].mass_kg"];
+    for (line, key) in seen.iter().zip(keys) {
+        assert!(line.contains(key), "expected the key {key}: {line}");
     }
 }

@@ -65,18 +65,22 @@ pub struct Motion {
     reaction: f64,
     last_du: f64,
     work_j: f64,
+    kinetic_j: f64,
 }
 
 impl Motion {
     /// `particles`' `dof` along `f`.
     pub fn new(particles: Vec<usize>, dof: Dof, f: TimeFn) -> Self {
-        Motion { particles, dof, f, reaction: 0.0, last_du: 0.0, work_j: 0.0 }
+        Motion { particles, dof, f, reaction: 0.0, last_du: 0.0, work_j: 0.0, kinetic_j: 0.0 }
     }
 }
 
 /// Prescribed motions: the lattice's force on each moved dof is its reaction (the work over a
 /// move by the trapezoid the scheme conserves, as the striker counts it), the force is cleared
 /// so the integrator leaves the dof alone, and after the move the dof is set to u(t + Δt).
+/// The moved dofs keep their mass, so their kinetic energy — which the ledger counts as
+/// ½·m·v_{n−1}·v_n, here ½·m·v² of the velocity set last step — is supplied from outside too and
+/// counts as external work.
 pub struct Motions(pub Vec<Motion>);
 
 impl Effect for Motions {
@@ -89,6 +93,14 @@ impl Effect for Motions {
             let f: f64 = m.particles.iter().map(|&p| fv[p]).sum();
             m.work_j -= 0.5 * (m.reaction + f) * m.last_du;
             m.reaction = f;
+            let inertia = if m.dof == Dof::Phi { &s.inertia } else { &s.mass };
+            let v = match m.dof {
+                Dof::Ux => &s.vx,
+                Dof::Uy => &s.vy,
+                Dof::Phi => &s.vphi,
+            };
+            m.kinetic_j = m.particles.iter().map(|&p| 0.5 * inertia[p] * v[p] * v[p]).sum();
+            let fv = force(s, m.dof);
             for &p in &m.particles {
                 fv[p] = 0.0;
             }
@@ -112,7 +124,7 @@ impl Effect for Motions {
         }
     }
     fn external_work_j(&self) -> f64 {
-        self.0.iter().map(|m| m.work_j).sum()
+        self.0.iter().map(|m| m.work_j + m.kinetic_j).sum()
     }
 }
 
