@@ -224,3 +224,44 @@ fn bad_specimen_files_are_refused_with_one_line_naming_the_key() {
         assert!(line.contains(key), "expected the key {key}: {line}");
     }
 }
+
+/// The shipped plate with a hole at R/l0 = `r`, pulled statically by a small u0 (linear).
+fn plate_with_hole(r: usize) -> (f64, f64, f64, Built) {
+    let l0 = 8e-3 / r as f64;
+    // An odd number of spacings tall, so the grid fills the rectangle.
+    let rows = { let n = (0.193 / l0).round() as usize; if n % 2 == 1 { n } else { n + 1 } };
+    let h = rows as f64 * l0;
+    let mut t: toml::Table = shipped("plate-with-hole.toml").parse().unwrap();
+    t["lattice"]["spacing_m"] = toml::Value::Float(l0);
+    t["domain"]["rectangle_m"][1][1] = toml::Value::Float(h);
+    t["domain"]["holes"][0]["centre_m"][1] = toml::Value::Float(0.5 * h);
+    t["regions"][2]["near_hole"]["within_m"] = toml::Value::Float(0.5 * l0);
+    t["loads"][0]["u_m"] = toml::Value::try_from([1e-5, 1e-5]).unwrap();
+    t["stop"]["time_s"] = toml::Value::Float(1e-8);
+    let b = specimen_file::load(&toml::to_string(&t).unwrap(), "plate-with-hole.toml").unwrap();
+    let r = run_specimen(&b, false, &Serial, &NoMemo).unwrap();
+    let strain = |n: &str| r.measurements.iter().find_map(|m| match m { Measured::BeamStrain { name, strain } if name == n => Some(strain.clone()), _ => None }).unwrap();
+    let force = r.measurements.iter().find_map(|m| match m { Measured::Reaction { series, .. } => Some(series.force_n[0]), _ => None }).unwrap();
+    (strain("edge-strain").max / strain("far-strain").mean, strain("far-strain").mean, force, b)
+}
+
+/// The stress concentration at a hole in the square grid, which is orthotropic (E1 = E2 = E,
+/// ν12 = 0, G12 = E/5.2 from `brittle properties`): Lekhnitskii's K_t = 1 + √(2 + E/G12) = 3.68
+/// for the continuum it stands for. The lattice's staircase hole approaches it from below as the
+/// hole grows against the spacing (measured 1.92, 2.40, 2.66 at R/l0 = 4, 8, 16; 3.11 at 32).
+/// The far band carries the whole pull: E·B·W·ε_far is the top's reaction to within the two
+/// half-width edge columns' share (1/n of the columns).
+#[test]
+fn the_hole_concentrates_strain_towards_lekhnitskii_as_it_grows_against_the_spacing() {
+    let lekhnitskii = 1.0 + (2.0f64 + 5.2).sqrt();
+    let mut last = 1.0;
+    for r in [4, 8, 16] {
+        let (kt, far, force, b) = plate_with_hole(r);
+        assert!(kt > last && kt < lekhnitskii, "R/l0 = {r}: K_t = {kt:.3} (previous {last:.3}, continuum {lekhnitskii:.3})");
+        last = kt;
+        let columns = (0.192 / b.lattice.spacing_m).round() + 1.0;
+        let carried = b.material.e_pa * 0.01 * 0.192 * far;
+        assert!((carried / force - 1.0).abs() < 1.0 / columns, "R/l0 = {r}: the far band carries {carried:.4e} N of {force:.4e} N");
+    }
+    assert!(last > 2.5, "R/l0 = 16: K_t = {last:.3}");
+}

@@ -159,6 +159,15 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
                     }
                 }
             }
+            MeasureKind::BeamStrain => {
+                let r = m.region.as_deref().ok_or_else(|| CoreError::bad(&format!("{key}.region"), "a beam-strain measurement names its region"))?;
+                region(&format!("{key}.region"), r)?;
+                if let Some([x, y]) = m.direction {
+                    if !(x.is_finite() && y.is_finite() && x.hypot(y) > 0.0) {
+                        return Err(CoreError::bad(&format!("{key}.direction"), "must be a finite non-zero vector"));
+                    }
+                }
+            }
             MeasureKind::Reaction => {
                 let r = m.region.as_deref().ok_or_else(|| CoreError::bad(&format!("{key}.region"), "a reaction measurement names its region"))?;
                 region(&format!("{key}.region"), r)?;
@@ -167,6 +176,9 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
                 }
             }
         }
+    }
+    if d.stop.arrested_after_s.is_some() && !d.measurements.iter().any(|m| m.kind == MeasureKind::Crack) {
+        return Err(CoreError::bad("stop.arrested_after_s", "needs a crack measurement to watch"));
     }
     if let Some(c) = &d.stop.crack_reaches {
         let is_crack = d.measurements.iter().any(|m| m.name == c.crack && m.kind == MeasureKind::Crack);

@@ -363,6 +363,11 @@ pub enum MeasureKind {
     /// The force the holds and loads of a region apply along a degree of freedom, and its
     /// displacement, over time.
     Reaction,
+    /// The axial strain of a region's beams (either end in it) that run within 30° of
+    /// `direction`, at the start of the dynamics (after the static pre-load): the largest, where,
+    /// and the mean — a stress concentration is the ratio of two such measurements.
+    #[serde(rename = "beam_strain")]
+    BeamStrain,
 }
 
 /// A named measurement.
@@ -382,6 +387,8 @@ pub struct MeasurementDef {
     pub region: Option<String>,
     /// Reaction: the degree of freedom.
     pub dof: Option<Dof>,
+    /// Beam strain: the beams' direction (default [0, 1]).
+    pub direction: Option<Point>,
 }
 
 /// `[stop]`: the run ends at the first rule met.

@@ -52,6 +52,22 @@ pub struct CrackMeasure {
     pub mean_velocity_m_s: Option<f64>,
 }
 
+/// A beam-strain measurement's result.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BeamStrain {
+    /// Beams measured.
+    pub beams: u32,
+    /// Largest axial strain.
+    pub max: f64,
+    /// Reference midpoint of the beam that has it, m.
+    pub max_at_m: [f64; 2],
+    /// Mean axial strain.
+    pub mean: f64,
+}
+
+/// Beams within this angle of a beam-strain measurement's direction are measured, degrees.
+pub const BEAM_STRAIN_CONE_DEG: f64 = 30.0;
+
 /// One named measurement's result.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
@@ -63,6 +79,15 @@ pub enum Measured {
         /// What it measured.
         #[serde(flatten)]
         crack: CrackMeasure,
+    },
+    /// Axial strain of a region's beams.
+    #[serde(rename = "beam_strain")]
+    BeamStrain {
+        /// Its name.
+        name: String,
+        /// What it measured.
+        #[serde(flatten)]
+        strain: BeamStrain,
     },
     /// A reaction.
     Reaction {
@@ -78,7 +103,7 @@ impl Measured {
     /// Its name.
     pub fn name(&self) -> &str {
         match self {
-            Measured::Crack { name, .. } | Measured::Reaction { name, .. } => name,
+            Measured::Crack { name, .. } | Measured::Reaction { name, .. } | Measured::BeamStrain { name, .. } => name,
         }
     }
 }
@@ -157,6 +182,7 @@ pub struct SpecimenRun<'b> {
     struck: Vec<usize>,
     cracks: Vec<Crack>,
     probes: Vec<(usize, Arc<Mutex<ReactionSeries>>)>,
+    strains: Vec<BeamStrain>,
     dt_s: f64,
     stopped_by: StopReason,
 }
@@ -184,7 +210,7 @@ impl<'b> SpecimenRun<'b> {
             }
         }
         let struck = d.strikers.iter().flat_map(|s| nodes(&s.region)).collect();
-        SpecimenRun { b, keep_final_state, full, partial, struck, cracks: Vec::new(), probes: Vec::new(), dt_s: 0.0, stopped_by: StopReason::Time }
+        SpecimenRun { b, keep_final_state, full, partial, struck, cracks: Vec::new(), probes: Vec::new(), strains: Vec::new(), dt_s: 0.0, stopped_by: StopReason::Time }
     }
 
     /// Full supports and strikers: prescribed; a striker's contact particles' mass is its own.
@@ -236,6 +262,35 @@ impl<'b> SpecimenRun<'b> {
         Ok(())
     }
 
+    /// The axial strain of the beams of region `name` along `dir` in the state `s`.
+    fn beam_strain(&self, s: &System, name: &str, dir: [f64; 2]) -> BeamStrain {
+        let mut inside = vec![false; s.particles()];
+        for p in self.region_particles(name) {
+            inside[p] = true;
+        }
+        let n = dir[0].hypot(dir[1]);
+        let cone = BEAM_STRAIN_CONE_DEG.to_radians().cos();
+        let lat = &self.b.lattice;
+        let mut out = BeamStrain { beams: 0, max: f64::NEG_INFINITY, max_at_m: [f64::NAN; 2], mean: 0.0 };
+        for k in s.intact() {
+            let (i, j) = s.ends(k);
+            let f = s.frame(k);
+            if !(inside[i] || inside[j]) || (f.cos_b * dir[0] + f.sin_b * dir[1]).abs() < cone * n {
+                continue;
+            }
+            let eps = crate::bond::bond_strains(&f, &s.dof(i), &s.dof(j)).eps;
+            out.beams += 1;
+            out.mean += eps;
+            if eps > out.max {
+                out.max = eps;
+                let (x, y) = lat.bond_midpoint(s.bid[k] as usize);
+                out.max_at_m = [x, y];
+            }
+        }
+        out.mean /= out.beams.max(1) as f64;
+        out
+    }
+
     fn region_particles(&self, name: &str) -> Vec<usize> {
         self.b.region(name).map(|r| r.nodes.iter().map(|&p| p as usize).collect()).unwrap_or_default()
     }
@@ -281,6 +336,12 @@ impl Experiment for SpecimenRun<'_> {
         if d.numerics.preload {
             self.preload(s)?;
         }
+        self.strains = d
+            .measurements
+            .iter()
+            .filter(|m| m.kind == MeasureKind::BeamStrain)
+            .map(|m| self.beam_strain(s, m.region.as_deref().unwrap_or_default(), m.direction.unwrap_or([0.0, 1.0])))
+            .collect();
         s.break_rule = d.fracture.break_rule;
         for k in 0..s.slots() {
             s.bphi_crit[k] = psi0 * s.barea[k] * s.bl[k];
@@ -371,6 +432,7 @@ impl Experiment for SpecimenRun<'_> {
         let mut measurements: Vec<Measured> = Vec::new();
         let mut cracks = self.cracks.iter();
         let mut probes = self.probes.iter();
+        let mut strains = self.strains.iter();
         for m in &self.b.def.measurements {
             match m.kind {
                 MeasureKind::Crack => {
@@ -378,6 +440,10 @@ impl Experiment for SpecimenRun<'_> {
                     let fit = crate::crack::fit_velocity(&c.cluster.t_s, &c.cluster.front_series_m, f64::NEG_INFINITY, f64::INFINITY);
                     let crack = CrackMeasure { path: crack_path(&c.cluster, c.tip, lat.spacing_m), front_past_tip_m: c.cluster.front_m - c.tip, advances: c.cluster.t_s.len() as u32, mean_velocity_m_s: fit.map(|f| f.v_m_s) };
                     measurements.push(Measured::Crack { name: c.name.clone(), crack });
+                }
+                MeasureKind::BeamStrain => {
+                    let Some(strain) = strains.next() else { continue };
+                    measurements.push(Measured::BeamStrain { name: m.name.clone(), strain: strain.clone() });
                 }
                 MeasureKind::Reaction => {
                     let Some((_, s)) = probes.next() else { continue };
