@@ -39,11 +39,16 @@ fn marks(b: &Built) -> Vec<Mark> {
         Some((r.nodes.iter().map(|&p| b.grid.x[p as usize]).sum::<f64>() / n, r.nodes.iter().map(|&p| b.grid.y[p as usize]).sum::<f64>() / n))
     };
     let named = d.supports.iter().map(|s| (&s.region, "support".to_string()))
-        .chain(d.loads.iter().map(|l| (&l.region, format!("load {}", l.dof.name()))))
         .chain(d.strikers.iter().map(|s| (&s.region, "striker".to_string())));
     for (r, what) in named {
         if let Some((x, y)) = centroid(r) {
             m.push(Mark::Point { x_m: x, y_m: y, label: format!("{what} ({r})"), below: true });
+        }
+    }
+    // Loads above their point, so a held and pulled edge shows both labels.
+    for l in &d.loads {
+        if let Some((x, y)) = centroid(&l.region) {
+            m.push(Mark::Point { x_m: x, y_m: y, label: format!("load {} ({})", l.dof.name(), l.region), below: false });
         }
     }
     m

@@ -149,9 +149,23 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
         names.push(&m.name);
         match m.kind {
             MeasureKind::Crack => {
-                let p = m.precrack.as_deref().ok_or_else(|| CoreError::bad(&format!("{key}.precrack"), "a crack measurement names the pre-crack it starts from"))?;
-                if !b.precracks.iter().any(|c| c.name == p) {
-                    return Err(CoreError::bad(&format!("{key}.precrack"), format!("{p:?} is not a pre-crack")));
+                match (m.precrack.as_deref(), m.from_m, m.direction) {
+                    (Some(p), None, None) => {
+                        if !b.precracks.iter().any(|c| c.name == p) {
+                            return Err(CoreError::bad(&format!("{key}.precrack"), format!("{p:?} is not a pre-crack")));
+                        }
+                    }
+                    (None, Some(f), Some(d)) if f.iter().chain(&d).all(|v| v.is_finite()) && d[0].hypot(d[1]) > 0.0 => {
+                        let g = &b.grid;
+                        let reach = m.start_radius_m.unwrap_or(super::run::START_CELLS_SPACINGS * g.spacing_m);
+                        if !(reach.is_finite() && reach > 0.0) {
+                            return Err(CoreError::bad(&format!("{key}.start_radius_m"), format!("{reach} must be a positive finite number")));
+                        }
+                        if !(0..g.cells()).any(|c| g.cell(c).iter().any(|&p| (g.x[p as usize] - f[0]).hypot(g.y[p as usize] - f[1]) <= reach)) {
+                            return Err(CoreError::bad(&format!("{key}.from_m"), format!("no lattice cell within {reach:.3e} m of ({}, {})", f[0], f[1])));
+                        }
+                    }
+                    _ => return Err(CoreError::bad(&key, "a crack measurement names the pre-crack it starts from, or gives from_m and a non-zero direction")),
                 }
                 if let Some(s) = m.across_sign {
                     if s != 1.0 && s != -1.0 {

@@ -380,6 +380,13 @@ pub struct MeasurementDef {
     pub kind: MeasureKind,
     /// Crack: the pre-crack it grows from.
     pub precrack: Option<String>,
+    /// Crack: or the point it starts from (a hole's edge, say), running along `direction`;
+    /// it collects the breaks connected to the lattice cells with a corner within
+    /// `start_radius_m` of the point.
+    pub from_m: Option<Point>,
+    /// Crack from a point: the radius of its starting cells, m (default
+    /// [`crate::specimen::run::START_CELLS_SPACINGS`] spacings).
+    pub start_radius_m: Option<f64>,
     /// Crack: which side of the pre-crack's line counts as positive across: +1 (left of its
     /// running direction, the default) or −1.
     pub across_sign: Option<f64>,
@@ -387,7 +394,8 @@ pub struct MeasurementDef {
     pub region: Option<String>,
     /// Reaction: the degree of freedom.
     pub dof: Option<Dof>,
-    /// Beam strain: the beams' direction (default [0, 1]).
+    /// Beam strain: the beams' direction (default [0, 1]); a crack from a point: the direction
+    /// it is expected to run in.
     pub direction: Option<Point>,
 }
 

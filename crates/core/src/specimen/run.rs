@@ -65,6 +65,10 @@ pub struct BeamStrain {
     pub mean: f64,
 }
 
+/// A crack measured from a point collects, unless its file says otherwise, the breaks
+/// connected to the cells with a corner within this many spacings of it.
+pub const START_CELLS_SPACINGS: f64 = 1.5;
+
 /// Beams within this angle of a beam-strain measurement's direction are measured, degrees.
 pub const BEAM_STRAIN_CONE_DEG: f64 = 30.0;
 
@@ -361,17 +365,27 @@ impl Experiment for SpecimenRun<'_> {
         let g = &self.b.grid;
         let wall_cells = g.wall_cells();
         for m in d.measurements.iter().filter(|m| m.kind == MeasureKind::Crack) {
-            let Some(c) = self.b.precracks.iter().find(|c| Some(&c.name) == m.precrack.as_ref()) else { continue };
             let sign = m.across_sign.unwrap_or(1.0);
-            let frame = CrackFrame { across: (sign * c.frame.across.0, sign * c.frame.across.1), ..c.frame };
-            let cells: Vec<u32> = c.walls.iter().flat_map(|&w| wall_cells[w as usize]).collect();
-            let mids: Vec<(f64, f64)> = c.walls.iter().map(|&w| {
-                let w = g.walls[w as usize];
-                (0.5 * (g.x[w.i as usize] + g.x[w.j as usize]), 0.5 * (g.y[w.i as usize] + g.y[w.j as usize]))
-            }).collect();
-            let cluster = frame.cluster(Join::Cells, self.b.lattice.cells, &cells, &mids, c.front0_m);
             let watch = ArrestWatch::new(d.stop.arrested_after_s.unwrap_or(f64::INFINITY), ARREST_PACE_FACTOR);
-            self.cracks.push(Crack { name: m.name.clone(), frame, tip: c.front0_m, cluster, watch });
+            let (frame, cells, mids, front0) = if let Some(c) = self.b.precracks.iter().find(|c| Some(&c.name) == m.precrack.as_ref()) {
+                let cells: Vec<u32> = c.walls.iter().flat_map(|&w| wall_cells[w as usize]).collect();
+                let mids: Vec<(f64, f64)> = c.walls.iter().map(|&w| {
+                    let w = g.walls[w as usize];
+                    (0.5 * (g.x[w.i as usize] + g.x[w.j as usize]), 0.5 * (g.y[w.i as usize] + g.y[w.j as usize]))
+                }).collect();
+                (c.frame, cells, mids, c.front0_m)
+            } else {
+                let (Some(f), Some(dir)) = (m.from_m, m.direction) else { continue };
+                let n = dir[0].hypot(dir[1]);
+                let along = (dir[0] / n, dir[1] / n);
+                let frame = CrackFrame { origin_m: (f[0], f[1]), along, across: (-along.1, along.0) };
+                let reach = m.start_radius_m.unwrap_or(START_CELLS_SPACINGS * g.spacing_m);
+                let cells: Vec<u32> = (0..g.cells()).filter(|&c| g.cell(c).iter().any(|&p| (g.x[p as usize] - f[0]).hypot(g.y[p as usize] - f[1]) <= reach)).map(|c| c as u32).collect();
+                (frame, cells, Vec::new(), 0.0)
+            };
+            let frame = CrackFrame { across: (sign * frame.across.0, sign * frame.across.1), ..frame };
+            let cluster = frame.cluster(Join::Cells, self.b.lattice.cells, &cells, &mids, front0);
+            self.cracks.push(Crack { name: m.name.clone(), frame, tip: front0, cluster, watch });
         }
         Ok(psi0)
     }
