@@ -15,12 +15,14 @@ pub enum FileKind {
     Hammer,
     /// A Kalthoff–Winkler study (`kind = "kalthoff-winkler"`).
     Kalthoff,
+    /// A specimen study (`kind = "specimen"`).
+    Specimen,
     /// A scene file.
     Scene,
 }
 
 /// The `kind` values a file may carry.
-pub const KINDS: [&str; 3] = ["accuracy", "hammer", "kalthoff-winkler"];
+pub const KINDS: [&str; 4] = ["accuracy", "hammer", "kalthoff-winkler", "specimen"];
 
 impl FileKind {
     /// Any of the study kinds.
@@ -41,6 +43,7 @@ pub fn classify(text: &str, p: &str) -> Result<Option<FileKind>, Failure> {
             Some("accuracy") => Ok(Some(FileKind::Accuracy)),
             Some("hammer") => Ok(Some(FileKind::Hammer)),
             Some("kalthoff-winkler") => Ok(Some(FileKind::Kalthoff)),
+            Some("specimen") => Ok(Some(FileKind::Specimen)),
             _ => Err(Failure::input(format!("{p}: kind: {k} is not one of {} (a strip study or a scene file has no kind)", KINDS.join(", ")))),
         };
     }

@@ -132,3 +132,110 @@ pub fn check(text: &str, p: &str) -> Result<u8, Failure> {
     println!("  measurements: {}", if names.is_empty() { "none (the ledger is always kept)".into() } else { names.join(", ") });
     Ok(0)
 }
+
+/// Seconds between progress lines in `progress.log` (and on stderr off a terminal).
+const PROGRESS_EVERY_S: f64 = 10.0;
+
+/// `brittle study` of a specimen study file (`kind = "specimen"`): every run on the pool, the
+/// run and summary tables, each quantity against the first sweep axis, a crack picture per
+/// sweep point (its regular grid), the manifest.
+pub fn study(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: bool) -> Result<u8, Failure> {
+    use brittle_ensemble::specimen_file::SpecimenStudy;
+    use rayon::prelude::*;
+    use std::io::Write;
+    let input = |e: brittle_ensemble::EnsembleError| Failure::input(e.to_string());
+    let base = SpecimenStudy::parse(text, p).map_err(input)?;
+    if quick {
+        base.plan(p, false).map_err(input)?;
+    }
+    let st = if quick { base.quick() } else { base.clone() };
+    let runs = st.plan(p, quick).map_err(input)?;
+    let axes = st.axes(p).map_err(input)?.names();
+    let stem = std::path::Path::new(p).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "specimen".into());
+    let name = if quick { format!("{stem}-quick") } else { stem };
+    let dir = crate::study_cmd::output_dir(out, &name)?;
+    let started = crate::study_cmd::unix_now();
+    let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let bar = indicatif::ProgressBar::with_draw_target(Some(runs.len() as u64), if tty { indicatif::ProgressDrawTarget::stderr() } else { indicatif::ProgressDrawTarget::hidden() });
+    bar.set_message(format!("{name}: {} runs", runs.len()));
+    let log = std::sync::Mutex::new(std::fs::OpenOptions::new().create(true).append(true).open(dir.join("progress.log")).ok());
+    let clock = std::time::Instant::now();
+    let last = std::sync::Mutex::new(0.0f64);
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let say = |line: String| {
+        if !tty {
+            eprintln!("{line}");
+        }
+        if let Ok(mut g) = log.lock() {
+            if let Some(f) = g.as_mut() {
+                let _ = writeln!(f, "{line}");
+            }
+        }
+    };
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Failure { code: 1, message: e.to_string() })?;
+    let inner: &dyn brittle_core::pool::Pool = if runs.len() < pool.current_num_threads() { &brittle_ensemble::pool::RayonPool } else { &brittle_core::pool::Serial };
+    type Done = (brittle_ensemble::specimen_file::SpecimenRunKey, f64, SpecimenResult, Built);
+    let results: Vec<Result<Done, String>> = pool.install(|| {
+        runs.par_iter()
+            .with_max_len(1)
+            .map(|run| {
+                let b = st.build_run(p, quick, run).map_err(|e| e.to_string())?;
+                // Pictures of each sweep point's regular grid.
+                let picture = run.key.level == 0.0;
+                let r = run_specimen(&b.built, picture, inner, &brittle_core::stability::NoMemo).map_err(|e| format!("{p}: {}: {e}", run.id))?;
+                let n = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
+                bar.inc(1);
+                let secs = clock.elapsed().as_secs_f64();
+                let mut l = last.lock().unwrap_or_else(|e| e.into_inner());
+                if secs - *l >= PROGRESS_EVERY_S || n == runs.len() {
+                    *l = secs;
+                    say(format!("{name}: {n}/{} runs, {secs:.0} s elapsed; {} {}, {} broken", runs.len(), run.id, r.status, r.broken_bonds));
+                }
+                Ok((run.clone(), b.level_realised, r, b.built))
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let results: Vec<Done> = results.into_iter().collect::<Result<_, _>>().map_err(|e| Failure { code: 1, message: e })?;
+    write_study(&dir, &name, &st, &axes, &results, p, quick, started)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn write_study(dir: &std::path::Path, name: &str, st: &brittle_ensemble::specimen_file::SpecimenStudy, axes: &[String], results: &[(brittle_ensemble::specimen_file::SpecimenRunKey, f64, SpecimenResult, Built)], p: &str, quick: bool, started: f64) -> Result<u8, Failure> {
+    use brittle_report::specimen::{quantity_vs_axis_svg, runs_frame, summarise, summary_frame, SpecimenRow};
+    use brittle_report::tables::write_frame;
+    let fail = |e: String| Failure { code: 1, message: e };
+    let rows: Vec<SpecimenRow> = results
+        .iter()
+        .map(|(run, realised, r, _)| SpecimenRow { id: run.id.clone(), sweep_index: run.sweep_index, sweep: run.sweep.clone(), level: run.key.level, level_realised: *realised, realisation: run.key.index, seed: run.key.seed(), result: r })
+        .collect();
+    let mut df = runs_frame(&rows, axes).map_err(|e| fail(e.to_string()))?;
+    write_frame(dir, "runs", &mut df).map_err(|e| fail(e.to_string()))?;
+    let cells = summarise(&rows);
+    let mut sf = summary_frame(&cells, axes).map_err(|e| fail(e.to_string()))?;
+    write_frame(dir, "summary", &mut sf).map_err(|e| fail(e.to_string()))?;
+    if let (Some(axis), Some(first)) = (axes.first(), cells.first()) {
+        for (q, ..) in first.quantities.iter().filter(|q| q.0.ends_with("mean_velocity_m_s") || q.0.ends_with("peak_force_n") || q.0.ends_with(".max")) {
+            if let Ok(svg) = quantity_vs_axis_svg(&cells, axis, q, &format!("{name}: {q} against {axis}")) {
+                write_atomic(&dir.join(format!("{q}.svg")), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
+            }
+        }
+    }
+    for (run, _, r, b) in results.iter().filter(|(run, ..)| run.key.level == 0.0) {
+        if let Some(state) = &r.final_state {
+            let title = format!("{name}: {} — {}, {} broken", if run.sweep.is_empty() { "regular grid".to_string() } else { run.sweep.join(", ") }, r.status, r.broken_bonds);
+            let pic = crack_svg(&thinned(state), &title, 900.0, &marks(b));
+            write_atomic(&dir.join(format!("crack-P{}.svg", run.sweep_index)), pic.as_bytes()).map_err(|e| fail(e.to_string()))?;
+        }
+    }
+    let mut manifest = crate::study_cmd::manifest_of(st, p, quick, started);
+    manifest["summary"] = serde_json::json!(cells);
+    write_atomic(&dir.join("manifest.json"), serde_json::to_string_pretty(&manifest).unwrap_or_default().as_bytes()).map_err(|e| fail(e.to_string()))?;
+    println!("{name}: {} runs → {}", results.len(), dir.display());
+    for c in &cells {
+        let shown: Vec<String> = c.quantities.iter().filter(|q| q.0.ends_with("mean_velocity_m_s") || q.0.ends_with("peak_force_n")).filter_map(|q| Some(format!("{} {:.4e}", q.0, q.2?))).collect();
+        println!("  {} r̃Δ/l0 = {}: {} of {} propagated; {}", if c.sweep.is_empty() { String::new() } else { c.sweep.join(", ") }, c.level, c.propagated, c.runs, shown.join(", "));
+    }
+    let bad = results.iter().filter(|(_, _, r, _)| r.status.is_failure()).count();
+    Ok(if bad > 0 { 1 } else { 0 })
+}

@@ -101,6 +101,12 @@ pub fn study(a: StudyArgs) -> Result<u8, Failure> {
     if kind_is(&text, "kalthoff-winkler") {
         return crate::kalthoff_cmd::study(&text, &p, a.out, threads, a.quick);
     }
+    if kind_is(&text, "specimen") {
+        if a.shard.is_some() {
+            return Err(Failure::input(format!("{p}: --shard: specimen studies run on one machine for now")));
+        }
+        return crate::specimen_cmd::study(&text, &p, a.out, threads, a.quick);
+    }
     let mut study = Study::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
     if a.quick {
         study = study.quick();

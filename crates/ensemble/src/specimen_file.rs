@@ -25,3 +25,181 @@ pub fn load(text: &str, path: &str) -> Result<Built, EnsembleError> {
     let def = parse(text, path)?;
     build(&def).map_err(|e| core_error(path, e))
 }
+
+/// A specimen study (`kind = "specimen"`): one specimen file × `[sweep]` axes over any of its
+/// keys (`"loads[0].rate_m_per_s"`, `"domain.holes[0].radius_m"`) × perturbation levels ×
+/// realisations, with the same realisations (common random numbers) at every sweep point.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpecimenStudy {
+    /// Must be "specimen".
+    pub kind: String,
+    /// What the study shows.
+    #[serde(default)]
+    pub description: String,
+    /// The specimen file, relative to the study file.
+    pub specimen: String,
+    /// The study seed.
+    pub seed: u64,
+    /// Node-jitter levels r̃Δ/l0 (0: the regular grid, run once).
+    #[serde(default = "regular_only")]
+    pub levels: Vec<f64>,
+    /// Realisations per perturbed level.
+    #[serde(default = "one")]
+    pub realisations: u32,
+    /// Sweep axes: specimen keys with lists of values.
+    #[serde(default)]
+    pub sweep: toml::Table,
+    /// Overrides for `--quick`: fewer levels and realisations, and specimen keys to set.
+    #[serde(default)]
+    pub quick: SpecimenQuick,
+}
+
+fn regular_only() -> Vec<f64> {
+    vec![0.0]
+}
+fn one() -> u32 {
+    1
+}
+
+/// `[quick]` of a specimen study.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpecimenQuick {
+    /// Levels.
+    pub levels: Option<Vec<f64>>,
+    /// Realisations.
+    pub realisations: Option<u32>,
+    /// Sweep axes instead of the study's.
+    pub sweep: Option<toml::Table>,
+    /// Specimen keys set in the quick variant (a coarser grid, a shorter time).
+    #[serde(default)]
+    pub set: toml::Table,
+}
+
+/// One planned specimen run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpecimenRunKey {
+    /// `P0-L0.08-R2`.
+    pub id: String,
+    /// Sweep point.
+    pub sweep_index: usize,
+    /// Its values, as shown.
+    pub sweep: Vec<String>,
+    /// Its realisation.
+    pub key: crate::perturb::RealisationKey,
+}
+
+/// A planned run built: the specimen, its realised perturbation.
+pub struct BuiltRun {
+    /// The specimen.
+    pub built: Built,
+    /// Realised mean |Δ| in spacings.
+    pub level_realised: f64,
+}
+
+impl SpecimenStudy {
+    /// Parse a study file.
+    pub fn parse(text: &str, path: &str) -> Result<SpecimenStudy, EnsembleError> {
+        let s: SpecimenStudy = toml::from_str(text).map_err(|e| toml_error(path, text, e))?;
+        if s.kind != "specimen" {
+            return Err(EnsembleError::bad(path, "kind", format!("{:?}: a specimen study says kind = \"specimen\"", s.kind)));
+        }
+        if s.levels.is_empty() || s.levels.iter().any(|l| !(l.is_finite() && *l >= 0.0)) {
+            return Err(EnsembleError::bad(path, "levels", "needs at least one finite level >= 0"));
+        }
+        if s.realisations == 0 {
+            return Err(EnsembleError::bad(path, "realisations", "must be at least 1"));
+        }
+        Ok(s)
+    }
+
+    /// The quick variant.
+    pub fn quick(&self) -> SpecimenStudy {
+        let q = &self.quick;
+        SpecimenStudy {
+            levels: q.levels.clone().unwrap_or_else(|| self.levels.clone()),
+            realisations: q.realisations.unwrap_or(self.realisations),
+            sweep: q.sweep.clone().unwrap_or_else(|| self.sweep.clone()),
+            ..self.clone()
+        }
+    }
+
+    /// The specimen file's path, relative to the study file `path`.
+    pub fn specimen_path(&self, path: &str) -> std::path::PathBuf {
+        std::path::Path::new(path).parent().unwrap_or(std::path::Path::new(".")).join(&self.specimen)
+    }
+
+    /// The specimen as the study runs it (`quick`: with `[quick.set]` applied).
+    pub fn base(&self, path: &str, quick: bool) -> Result<(SpecimenDef, String), EnsembleError> {
+        let sp = self.specimen_path(path);
+        let sp_s = sp.display().to_string();
+        let text = std::fs::read_to_string(&sp).map_err(|e| EnsembleError::bad(path, "specimen", format!("{sp_s}: {e}")))?;
+        let mut def = parse(&text, &sp_s)?;
+        if quick && !self.quick.set.is_empty() {
+            let sweep = crate::sweep::Sweep { axes: flat(&self.quick.set).into_iter().map(|(k, v)| (k, vec![v])).collect() };
+            def = sweep.apply(&def, 0, path).map_err(|e| retag(e, "quick.set"))?;
+        }
+        Ok((def, sp_s))
+    }
+
+    /// The sweep axes.
+    pub fn axes(&self, path: &str) -> Result<crate::sweep::Sweep, EnsembleError> {
+        crate::sweep::Sweep::from_table(&self.sweep, path)
+    }
+
+    /// Every run: sweep points × levels × realisations (level 0 once), each point's specimen
+    /// built once here so a bad value is refused before anything runs.
+    pub fn plan(&self, path: &str, quick: bool) -> Result<Vec<SpecimenRunKey>, EnsembleError> {
+        let (def, sp) = self.base(path, quick)?;
+        let sweep = self.axes(path)?;
+        let mut out = Vec::new();
+        for k in 0..sweep.len() {
+            let d = sweep.apply(&def, k, path)?;
+            build(&d).map_err(|e| core_error(&sp, e)).map_err(|e| if sweep.is_empty() { e } else { EnsembleError::bad(path, &format!("sweep ({})", sweep.label(k)), e.to_string()) })?;
+            for &level in &self.levels {
+                let n = if level == 0.0 { 1 } else { self.realisations };
+                for index in 0..n {
+                    let key = crate::perturb::RealisationKey { study_seed: self.seed, kind: d.lattice.kind, level, index };
+                    out.push(SpecimenRunKey { id: format!("P{k}-L{level}-R{index}"), sweep_index: k, sweep: sweep.shown(k), key });
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// Build run `r`: the sweep point applied, the grid perturbed by its realisation's stream.
+    pub fn build_run(&self, path: &str, quick: bool, r: &SpecimenRunKey) -> Result<BuiltRun, EnsembleError> {
+        let (def, sp) = self.base(path, quick)?;
+        let d = self.axes(path)?.apply(&def, r.sweep_index, path)?;
+        let regular = build(&d).map_err(|e| core_error(&sp, e))?;
+        if r.key.level == 0.0 {
+            return Ok(BuiltRun { built: regular, level_realised: 0.0 });
+        }
+        let drawn = crate::perturb::perturb(&regular.grid, r.key.level, &r.key).map_err(|e| EnsembleError::bad(path, "levels", e))?;
+        let built = brittle_core::specimen::with_grid(&regular, drawn.grid).map_err(|e| core_error(&sp, e))?;
+        Ok(BuiltRun { built, level_realised: drawn.mean_displacement })
+    }
+}
+
+fn flat(t: &toml::Table) -> Vec<(String, toml::Value)> {
+    let mut out = Vec::new();
+    fn walk(prefix: &str, t: &toml::Table, out: &mut Vec<(String, toml::Value)>) {
+        for (k, v) in t {
+            let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+            match v {
+                toml::Value::Table(inner) => walk(&key, inner, out),
+                other => out.push((key, other.clone())),
+            }
+        }
+    }
+    walk("", t, &mut out);
+    out
+}
+
+fn retag(e: EnsembleError, what: &str) -> EnsembleError {
+    match e {
+        EnsembleError::Bad { path, key, reason } => EnsembleError::Bad { path, key: key.replacen("sweep", what, 1), reason },
+        other => other,
+    }
+}

@@ -104,16 +104,34 @@ impl Sweep {
         }
         let mut v = toml::Value::try_from(keys).map_err(|e| EnsembleError::bad(path, "scene", e.to_string()))?;
         for (name, value) in self.point(k) {
-            let mut t = &mut v;
+            let missing = || EnsembleError::bad(path, &format!("sweep.{name}"), "is not a key of the file");
             let parts: Vec<&str> = name.split('.').collect();
-            for p in &parts[..parts.len() - 1] {
-                let toml::Value::Table(tab) = t else { unreachable!("scene keys are a table") };
-                t = tab.entry(p.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            let mut t = &mut v;
+            for (n, part) in parts.iter().enumerate() {
+                let last = n + 1 == parts.len();
+                // `loads[0]`: an entry of an array of tables.
+                let (field, index) = match part.strip_suffix(']').and_then(|p| p.split_once('[')) {
+                    Some((f, i)) => (f, Some(i.parse::<usize>().map_err(|_| missing())?)),
+                    None => (*part, None),
+                };
+                let toml::Value::Table(tab) = t else { return Err(missing()) };
+                if last && index.is_none() {
+                    tab.insert(field.to_string(), value.clone());
+                    break;
+                }
+                t = match index {
+                    None => tab.entry(field.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new())),
+                    Some(i) => {
+                        let toml::Value::Array(a) = tab.get_mut(field).ok_or_else(missing)? else { return Err(missing()) };
+                        let slot = a.get_mut(i).ok_or_else(missing)?;
+                        if last {
+                            *slot = value.clone();
+                            break;
+                        }
+                        slot
+                    }
+                };
             }
-            let toml::Value::Table(tab) = t else {
-                return Err(EnsembleError::bad(path, &format!("sweep.{name}"), "is not a scene key"));
-            };
-            tab.insert(parts[parts.len() - 1].to_string(), value.clone());
         }
         v.try_into::<T>().map_err(|e| {
             let msg = e.message().replace('\n', " ");

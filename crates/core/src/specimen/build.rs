@@ -314,3 +314,15 @@ fn cut_precracks(def: &SpecimenDef, grid: &mut Grid, domain: &Shape) -> Result<V
 pub fn grid_bounds(g: &Grid) -> [f64; 4] {
     bounds(g)
 }
+
+/// `b` on `grid`, the same topology with its nodes moved (a perturbed realisation): regions,
+/// pre-cracks and their frames stay as decided on the regular grid, as the built-in
+/// experiments keep theirs; the lattice is rebuilt from the moved nodes.
+pub fn with_grid(b: &Built, grid: Grid) -> Result<Built, CoreError> {
+    if grid.len() != b.grid.len() || grid.walls.len() != b.grid.walls.len() {
+        return Err(CoreError::Topology("a moved grid must keep the specimen's nodes and walls".into()));
+    }
+    let d = &b.def;
+    let lattice = Lattice::from_grid(&grid, d.lattice.wall_segments, d.material.thickness_m, b.material.rho_kg_m3, d.numerics.mass_rule, b.alpha)?;
+    Ok(Built { grid, lattice, ..b.clone() })
+}

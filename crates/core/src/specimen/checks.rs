@@ -149,8 +149,9 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
         names.push(&m.name);
         match m.kind {
             MeasureKind::Crack => {
-                match (m.precrack.as_deref(), m.from_m, m.direction) {
-                    (Some(p), None, None) => {
+                let start = super::run::crack_start(&b.def, m);
+                match (m.precrack.as_deref(), start, m.direction) {
+                    (Some(p), None, None) if m.from_m.is_none() && m.from_hole.is_none() => {
                         if !b.precracks.iter().any(|c| c.name == p) {
                             return Err(CoreError::bad(&format!("{key}.precrack"), format!("{p:?} is not a pre-crack")));
                         }
@@ -165,7 +166,7 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
                             return Err(CoreError::bad(&format!("{key}.from_m"), format!("no lattice cell within {reach:.3e} m of ({}, {})", f[0], f[1])));
                         }
                     }
-                    _ => return Err(CoreError::bad(&key, "a crack measurement names the pre-crack it starts from, or gives from_m and a non-zero direction")),
+                    _ => return Err(CoreError::bad(&key, "a crack measurement names the pre-crack it starts from, or gives from_m or from_hole (a circular hole) and a non-zero direction")),
                 }
                 if let Some(s) = m.across_sign {
                     if s != 1.0 && s != -1.0 {

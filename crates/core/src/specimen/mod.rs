@@ -19,6 +19,6 @@ pub mod model;
 pub mod regions;
 pub mod run;
 
-pub use build::{build, Built};
+pub use build::{build, with_grid, Built};
 pub use model::SpecimenDef;
 pub use run::{run_specimen, SpecimenResult};

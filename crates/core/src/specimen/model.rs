@@ -384,6 +384,8 @@ pub struct MeasurementDef {
     /// it collects the breaks connected to the lattice cells with a corner within
     /// `start_radius_m` of the point.
     pub from_m: Option<Point>,
+    /// Crack: or the edge of this (circular) hole, 0-based, where `direction` leaves it.
+    pub from_hole: Option<usize>,
     /// Crack from a point: the radius of its starting cells, m (default
     /// [`crate::specimen::run::START_CELLS_SPACINGS`] spacings).
     pub start_radius_m: Option<f64>,

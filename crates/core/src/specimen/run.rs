@@ -69,6 +69,21 @@ pub struct BeamStrain {
 /// connected to the cells with a corner within this many spacings of it.
 pub const START_CELLS_SPACINGS: f64 = 1.5;
 
+/// Where a crack measurement not grown from a pre-crack starts: `from_m`, or the edge of
+/// circular hole `from_hole` where `direction` leaves it (None when neither is usable).
+pub fn crack_start(d: &super::model::SpecimenDef, m: &super::model::MeasurementDef) -> Option<[f64; 2]> {
+    match (m.from_m, m.from_hole, m.direction) {
+        (Some(f), None, _) => Some(f),
+        (None, Some(h), Some(dir)) => {
+            let hole = d.domain.holes.get(h)?;
+            let (c, r) = (hole.centre_m?, hole.radius_m?);
+            let n = dir[0].hypot(dir[1]);
+            (n > 0.0).then(|| [c[0] + r * dir[0] / n, c[1] + r * dir[1] / n])
+        }
+        _ => None,
+    }
+}
+
 /// Beams within this angle of a beam-strain measurement's direction are measured, degrees.
 pub const BEAM_STRAIN_CONE_DEG: f64 = 30.0;
 
@@ -375,7 +390,7 @@ impl Experiment for SpecimenRun<'_> {
                 }).collect();
                 (c.frame, cells, mids, c.front0_m)
             } else {
-                let (Some(f), Some(dir)) = (m.from_m, m.direction) else { continue };
+                let (Some(f), Some(dir)) = (crack_start(d, m), m.direction) else { continue };
                 let n = dir[0].hypot(dir[1]);
                 let along = (dir[0] / n, dir[1] / n);
                 let frame = CrackFrame { origin_m: (f[0], f[1]), along, across: (-along.1, along.0) };

@@ -1,0 +1,223 @@
+//! Tables and plots of a specimen study: one row per run with a column per sweep axis and one
+//! per measured quantity (`NAME.QUANTITY`, from each measurement's name in the specimen file),
+//! a summary per sweep point and level (mean, sd and Student-t 95 % interval of each), and the
+//! means against the first sweep axis.
+
+use brittle_core::specimen::run::Measured;
+use brittle_core::specimen::SpecimenResult;
+use brittle_ensemble::aggregate::{ci95, mean_sd};
+use plotters::prelude::*;
+use polars::prelude::*;
+
+/// One finished run of a specimen study.
+pub struct SpecimenRow<'a> {
+    /// `P0-L0.08-R2`.
+    pub id: String,
+    /// Sweep point.
+    pub sweep_index: usize,
+    /// Its values, as shown.
+    pub sweep: Vec<String>,
+    /// Nominal level r̃Δ/l0.
+    pub level: f64,
+    /// Realised mean |Δ| in spacings.
+    pub level_realised: f64,
+    /// Realisation index.
+    pub realisation: u32,
+    /// Its stream's seed.
+    pub seed: u64,
+    /// The result.
+    pub result: &'a SpecimenResult,
+}
+
+/// The measured quantities of a run, in file order: (`NAME.QUANTITY`, value).
+pub fn quantities(r: &SpecimenResult) -> Vec<(String, Option<f64>)> {
+    let mut out = Vec::new();
+    for m in &r.measurements {
+        let n = m.name();
+        match m {
+            Measured::Crack { crack, .. } => {
+                out.push((format!("{n}.bonds"), Some(crack.path.bonds as f64)));
+                out.push((format!("{n}.initiation_s"), crack.path.initiation_s));
+                out.push((format!("{n}.front_past_tip_m"), Some(crack.front_past_tip_m)));
+                out.push((format!("{n}.length_m"), Some(crack.path.length_m)));
+                out.push((format!("{n}.angle_deg"), crack.path.angle_deg));
+                out.push((format!("{n}.mean_velocity_m_s"), crack.mean_velocity_m_s));
+            }
+            Measured::Reaction { series, .. } => {
+                out.push((format!("{n}.peak_force_n"), Some(series.peak_force_n)));
+                out.push((format!("{n}.peak_t_s"), Some(series.peak_t_s)));
+            }
+            Measured::BeamStrain { strain, .. } => {
+                out.push((format!("{n}.max"), Some(strain.max)));
+                out.push((format!("{n}.mean"), Some(strain.mean)));
+            }
+        }
+    }
+    out
+}
+
+fn sorted<'r, 'a>(rows: &'r [SpecimenRow<'a>]) -> Vec<&'r SpecimenRow<'a>> {
+    let mut rs: Vec<&SpecimenRow> = rows.iter().collect();
+    rs.sort_by(|a, b| a.sweep_index.cmp(&b.sweep_index).then(a.level.total_cmp(&b.level)).then(a.realisation.cmp(&b.realisation)));
+    rs
+}
+
+/// One row per run, sorted by (sweep point, level, realisation).
+pub fn runs_frame(rows: &[SpecimenRow], axes: &[String]) -> PolarsResult<DataFrame> {
+    let rs = sorted(rows);
+    let mut cols = vec![Column::new("id".into(), rs.iter().map(|r| r.id.clone()).collect::<Vec<_>>())];
+    cols.extend(crate::tables::sweep_columns(axes, &rs.iter().map(|r| &r.sweep).collect::<Vec<_>>()));
+    let f = |name: &str, g: &dyn Fn(&SpecimenRow) -> f64| Column::new(name.into(), rs.iter().map(|r| g(r)).collect::<Vec<f64>>());
+    let u = |name: &str, g: &dyn Fn(&SpecimenRow) -> u64| Column::new(name.into(), rs.iter().map(|r| g(r)).collect::<Vec<u64>>());
+    cols.push(f("level", &|r| r.level));
+    cols.push(f("level_realised", &|r| r.level_realised));
+    cols.push(u("realisation", &|r| r.realisation as u64));
+    cols.push(u("seed", &|r| r.seed));
+    cols.push(Column::new("status".into(), rs.iter().map(|r| r.result.status.name().to_string()).collect::<Vec<_>>()));
+    cols.push(Column::new("stopped_by".into(), rs.iter().map(|r| format!("{:?}", r.result.stopped_by).to_lowercase()).collect::<Vec<_>>()));
+    cols.push(u("particles", &|r| r.result.particles as u64));
+    cols.push(u("bonds", &|r| r.result.bonds as u64));
+    cols.push(f("psi0_j_m3", &|r| r.result.psi0));
+    cols.push(f("dt_s", &|r| r.result.dt_s));
+    cols.push(u("steps", &|r| r.result.steps));
+    cols.push(u("broken_bonds", &|r| r.result.broken_bonds as u64));
+    cols.push(u("off_crack_broken", &|r| r.result.off_crack_broken as u64));
+    cols.push(f("max_ledger_closure", &|r| r.result.max_ledger_closure));
+    cols.push(f("wall_s", &|r| r.result.wall_s));
+    if let Some(first) = rs.first() {
+        for (k, (name, _)) in quantities(first.result).into_iter().enumerate() {
+            cols.push(Column::new(name.into(), rs.iter().map(|r| quantities(r.result).get(k).and_then(|q| q.1)).collect::<Vec<Option<f64>>>()));
+        }
+    }
+    DataFrame::new_infer_height(cols)
+}
+
+/// One sweep point and level of a study.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SpecimenCell {
+    /// Sweep point.
+    pub sweep_index: usize,
+    /// Its values, as shown.
+    pub sweep: Vec<String>,
+    /// Level.
+    pub level: f64,
+    /// Runs.
+    pub runs: usize,
+    /// Runs whose cracks propagated.
+    pub propagated: usize,
+    /// Per quantity: (name, runs with a value, mean, sd, 95 % half-width).
+    pub quantities: Vec<(String, usize, Option<f64>, Option<f64>, Option<f64>)>,
+}
+
+/// The summary per sweep point and level.
+pub fn summarise(rows: &[SpecimenRow]) -> Vec<SpecimenCell> {
+    let rs = sorted(rows);
+    let mut out: Vec<SpecimenCell> = Vec::new();
+    let mut start = 0;
+    while start < rs.len() {
+        let (k, l) = (rs[start].sweep_index, rs[start].level);
+        let end = start + rs[start..].iter().take_while(|r| r.sweep_index == k && r.level == l).count();
+        let group = &rs[start..end];
+        let names = quantities(group[0].result);
+        let quantities = (0..names.len())
+            .map(|q| {
+                let v: Vec<f64> = group.iter().filter_map(|r| quantities(r.result).get(q).and_then(|x| x.1)).collect();
+                let (m, s) = if v.is_empty() { (None, None) } else { let (m, s) = mean_sd(&v); (Some(m), Some(s)) };
+                (names[q].0.clone(), v.len(), m, s, ci95(&v).map(|c| c.1))
+            })
+            .collect();
+        out.push(SpecimenCell {
+            sweep_index: k,
+            sweep: group[0].sweep.clone(),
+            level: l,
+            runs: group.len(),
+            propagated: group.iter().filter(|r| r.result.status == brittle_core::Status::Propagated).count(),
+            quantities,
+        });
+        start = end;
+    }
+    out
+}
+
+/// The summary as a table: per quantity its n, mean, sd and 95 % half-width.
+pub fn summary_frame(cells: &[SpecimenCell], axes: &[String]) -> PolarsResult<DataFrame> {
+    let mut cols = crate::tables::sweep_columns(axes, &cells.iter().map(|c| &c.sweep).collect::<Vec<_>>());
+    cols.push(Column::new("level".into(), cells.iter().map(|c| c.level).collect::<Vec<f64>>()));
+    cols.push(Column::new("runs".into(), cells.iter().map(|c| c.runs as u64).collect::<Vec<u64>>()));
+    cols.push(Column::new("propagated".into(), cells.iter().map(|c| c.propagated as u64).collect::<Vec<u64>>()));
+    if let Some(first) = cells.first() {
+        for (q, (name, ..)) in first.quantities.iter().enumerate() {
+            let get = |c: &SpecimenCell| c.quantities.get(q).cloned();
+            cols.push(Column::new(format!("{name}.n").into(), cells.iter().map(|c| get(c).map(|x| x.1 as u64).unwrap_or(0)).collect::<Vec<u64>>()));
+            cols.push(Column::new(format!("{name}.mean").into(), cells.iter().map(|c| get(c).and_then(|x| x.2)).collect::<Vec<Option<f64>>>()));
+            cols.push(Column::new(format!("{name}.sd").into(), cells.iter().map(|c| get(c).and_then(|x| x.3)).collect::<Vec<Option<f64>>>()));
+            cols.push(Column::new(format!("{name}.ci95").into(), cells.iter().map(|c| get(c).and_then(|x| x.4)).collect::<Vec<Option<f64>>>()));
+        }
+    }
+    DataFrame::new_infer_height(cols)
+}
+
+/// SVG of quantity `q`'s mean (± its 95 % interval) against the first sweep axis (its values
+/// read as numbers, on a log axis when they span more than a decade), one series per level.
+pub fn quantity_vs_axis_svg(cells: &[SpecimenCell], axis: &str, q: &str, title: &str) -> Result<String, String> {
+    let pts: Vec<(f64, f64, f64, f64)> = cells
+        .iter()
+        .filter_map(|c| {
+            let x: f64 = c.sweep.first()?.parse().ok()?;
+            let (_, _, m, _, h) = c.quantities.iter().find(|x| x.0 == q)?.clone();
+            Some((c.level, x, m?, h.unwrap_or(0.0)))
+        })
+        .collect();
+    if pts.is_empty() {
+        return Err(format!("{q}: no values to plot against {axis}"));
+    }
+    let (x0, x1) = pts.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    let (y0, y1) = pts.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.2 - p.3), b.max(p.2 + p.3)));
+    let pad = 0.08 * (y1 - y0).abs().max(1e-12 + 0.05 * y1.abs());
+    let log = x0 > 0.0 && x1 / x0 > 10.0;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (820, 520)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let mut levels: Vec<f64> = pts.iter().map(|p| p.0).collect();
+        levels.dedup();
+        let series = |chart: &mut dyn FnMut(Vec<(f64, f64, f64)>, RGBColor, String) -> Result<(), String>| -> Result<(), String> {
+            for (k, l) in levels.iter().enumerate() {
+                let s: Vec<(f64, f64, f64)> = pts.iter().filter(|p| p.0 == *l).map(|p| (p.1, p.2, p.3)).collect();
+                chart(s, [BLUE, RED, GREEN, MAGENTA, BLACK][k % 5], format!("r̃Δ/l0 = {l}"))?;
+            }
+            Ok(())
+        };
+        macro_rules! draw {
+            ($xr:expr) => {{
+                let mut chart = ChartBuilder::on(&root)
+                    .caption(title, ("sans-serif", 18))
+                    .margin(12)
+                    .x_label_area_size(45)
+                    .y_label_area_size(80)
+                    .build_cartesian_2d($xr, (y0 - pad)..(y1 + pad))
+                    .map_err(|e| e.to_string())?;
+                chart.configure_mesh().light_line_style(WHITE).x_desc(axis).y_desc(format!("{q} (mean ± 95 %)")).draw().map_err(|e| e.to_string())?;
+                series(&mut |s, color, label| {
+                    chart.draw_series(s.iter().map(|&(x, m, h)| PathElement::new(vec![(x, m - h), (x, m + h)], ShapeStyle::from(&color).stroke_width(1)))).map_err(|e| e.to_string())?;
+                    chart
+                        .draw_series(LineSeries::new(s.iter().map(|&(x, m, _)| (x, m)), ShapeStyle::from(&color.mix(0.6)).stroke_width(1)))
+                        .map_err(|e| e.to_string())?
+                        .label(label)
+                        .legend(move |(x, y)| Circle::new((x + 10, y), 4, ShapeStyle::from(&color).filled()));
+                    chart.draw_series(s.iter().map(|&(x, m, _)| Circle::new((x, m), 4, ShapeStyle::from(&color).filled()))).map_err(|e| e.to_string())?;
+                    Ok(())
+                })?;
+                crate::plot::draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+            }};
+        }
+        if log {
+            draw!((x0 / 1.3..x1 * 1.3).log_scale());
+        } else {
+            let xp = 0.08 * (x1 - x0).max(1e-12);
+            draw!((x0 - xp)..(x1 + xp));
+        }
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(svg)
+}
