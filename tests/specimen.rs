@@ -265,3 +265,61 @@ fn the_hole_concentrates_strain_towards_lekhnitskii_as_it_grows_against_the_spac
     }
     assert!(last > 2.5, "R/l0 = 16: K_t = {last:.3}");
 }
+
+/// A specimen study: the pulled plate at two displacements, regular and perturbed.
+fn pulled_study(d: &std::path::Path) -> std::path::PathBuf {
+    write(d, "pulled.toml", PULLED_PLATE);
+    write(
+        d,
+        "study.toml",
+        r#"
+kind = "specimen"
+specimen = "pulled.toml"
+seed = 11
+levels = [0.0, 0.1]
+realisations = 2
+[sweep]
+"loads[0].value_m" = [1e-6, 2e-6]
+"#,
+    )
+}
+
+/// The same tables on one thread and two; a sweep over an array-of-tables key reaches the
+/// load (the regular plate's reaction doubles with u0: the plate is linear); a perturbed
+/// realisation differs from the regular grid and is the same at both sweep points' seeds.
+#[test]
+fn a_specimen_study_sweeps_a_load_and_gives_the_same_tables_on_any_thread_count() {
+    let d = tmp("specimen", "study");
+    let s = pulled_study(&d);
+    let (a, b) = (d.join("t1"), d.join("t2"));
+    for (out, t) in [(&a, "1"), (&b, "2")] {
+        let o = brittle().arg("study").arg(&s).arg("--out").arg(out).args(["--threads", t]).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let (ra, rb) = (csv_without_wall(&a.join("runs.csv")), csv_without_wall(&b.join("runs.csv")));
+    assert_eq!(ra, rb);
+    assert_eq!(std::fs::read(a.join("summary.csv")).unwrap(), std::fs::read(b.join("summary.csv")).unwrap());
+    let header: Vec<&str> = ra[0].split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name} in {header:?}"));
+    let rows: Vec<Vec<&str>> = ra[1..].iter().map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 2 * (1 + 2), "2 sweep points × (the regular grid + 2 realisations)");
+    let force = |r: &Vec<&str>| r[col("pull.peak_force_n")].parse::<f64>().unwrap();
+    let regular: Vec<&Vec<&str>> = rows.iter().filter(|r| r[col("level")] == "0.0").collect();
+    assert_eq!(regular.len(), 2);
+    assert!((force(regular[1]) / force(regular[0]) - 2.0).abs() < 1e-9, "{} against {}", force(regular[1]), force(regular[0]));
+    let perturbed: Vec<&Vec<&str>> = rows.iter().filter(|r| r[col("level")] == "0.1" && r[col("realisation")] == "0").collect();
+    assert_eq!(perturbed[0][col("seed")], perturbed[1][col("seed")], "common random numbers across the sweep");
+    assert!((force(perturbed[0]) / force(regular[0]) - 1.0).abs() > 1e-6, "the perturbed grid is another lattice");
+}
+
+#[test]
+fn a_specimen_study_refuses_a_sweep_key_the_specimen_does_not_have() {
+    let d = tmp("specimen", "bad-sweep");
+    let s = pulled_study(&d);
+    let text = std::fs::read_to_string(&s).unwrap().replace("loads[0].value_m", "loads[3].value_m");
+    let s = write(&d, "study.toml", &text);
+    let o = brittle().arg("study").arg(&s).arg("--out").arg(d.join("out")).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("sweep.loads[3].value_m") && err.contains("study.toml"), "{err}");
+}
