@@ -310,6 +310,14 @@ fn a_specimen_study_sweeps_a_load_and_gives_the_same_tables_on_any_thread_count(
     let perturbed: Vec<&Vec<&str>> = rows.iter().filter(|r| r[col("level")] == "0.1" && r[col("realisation")] == "0").collect();
     assert_eq!(perturbed[0][col("seed")], perturbed[1][col("seed")], "common random numbers across the sweep");
     assert!((force(perturbed[0]) / force(regular[0]) - 1.0).abs() > 1e-6, "the perturbed grid is another lattice");
+    // Regression (a 95 % interval once reported as its upper end): the summary's ci95 is the
+    // Student-t half-width, t(0.975, 1) = 12.706 for two realisations, times sd/√2.
+    let summary = csv_without_wall(&a.join("summary.csv"));
+    let sh: Vec<&str> = summary[0].split(',').collect();
+    let at = |name: &str| sh.iter().position(|h| *h == name).unwrap();
+    let cell: Vec<&str> = summary.iter().skip(1).map(|l| l.as_str()).find(|l| l.split(',').nth(at("level")) == Some("0.1")).unwrap().split(',').collect();
+    let (sd, half) = (cell[at("pull.peak_force_n.sd")].parse::<f64>().unwrap(), cell[at("pull.peak_force_n.ci95")].parse::<f64>().unwrap());
+    assert!((half / (12.706 * sd / 2f64.sqrt()) - 1.0).abs() < 1e-4, "half-width {half} for sd {sd}");
 }
 
 #[test]

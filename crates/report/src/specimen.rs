@@ -123,7 +123,7 @@ pub fn summarise(rows: &[SpecimenRow]) -> Vec<SpecimenCell> {
             .map(|q| {
                 let v: Vec<f64> = group.iter().filter_map(|r| quantities(r.result).get(q).and_then(|x| x.1)).collect();
                 let (m, s) = if v.is_empty() { (None, None) } else { let (m, s) = mean_sd(&v); (Some(m), Some(s)) };
-                (names[q].0.clone(), v.len(), m, s, ci95(&v).map(|c| c.1))
+                (names[q].0.clone(), v.len(), m, s, ci95(&v).map(|(lo, hi)| 0.5 * (hi - lo)))
             })
             .collect();
         out.push(SpecimenCell {
@@ -180,6 +180,7 @@ pub fn quantity_vs_axis_svg(cells: &[SpecimenCell], axis: &str, q: &str, title: 
         let root = SVGBackend::with_string(&mut svg, (820, 520)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let mut levels: Vec<f64> = pts.iter().map(|p| p.0).collect();
+        levels.sort_by(f64::total_cmp);
         levels.dedup();
         let series = |chart: &mut dyn FnMut(Vec<(f64, f64, f64)>, RGBColor, String) -> Result<(), String>| -> Result<(), String> {
             for (k, l) in levels.iter().enumerate() {
