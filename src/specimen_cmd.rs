@@ -229,6 +229,8 @@ fn write_study(dir: &std::path::Path, name: &str, st: &brittle_ensemble::specime
         }
     }
     let mut manifest = crate::study_cmd::manifest_of(st, p, quick, started);
+    // The specimen as the study ran it (the file's values, `[quick.set]` applied).
+    manifest["specimen_as_run"] = st.base(p, quick).map(|(d, _)| serde_json::json!(d)).unwrap_or_default();
     manifest["summary"] = serde_json::json!(cells);
     write_atomic(&dir.join("manifest.json"), serde_json::to_string_pretty(&manifest).unwrap_or_default().as_bytes()).map_err(|e| fail(e.to_string()))?;
     println!("{name}: {} runs → {}", results.len(), dir.display());

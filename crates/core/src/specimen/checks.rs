@@ -158,7 +158,7 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
                     }
                     (None, Some(f), Some(d)) if f.iter().chain(&d).all(|v| v.is_finite()) && d[0].hypot(d[1]) > 0.0 => {
                         let g = &b.grid;
-                        let reach = m.start_radius_m.unwrap_or(super::run::START_CELLS_SPACINGS * g.spacing_m);
+                        let reach = super::run::start_reach(&b.def, m, g.spacing_m);
                         if !(reach.is_finite() && reach > 0.0) {
                             return Err(CoreError::bad(&format!("{key}.start_radius_m"), format!("{reach} must be a positive finite number")));
                         }

@@ -387,7 +387,8 @@ pub struct MeasurementDef {
     /// Crack: or the edge of this (circular) hole, 0-based, where `direction` leaves it.
     pub from_hole: Option<usize>,
     /// Crack from a point: the radius of its starting cells, m (default
-    /// [`crate::specimen::run::START_CELLS_SPACINGS`] spacings).
+    /// [`crate::specimen::run::START_CELLS_SPACINGS`] spacings, or from a hole
+    /// [`crate::specimen::run::START_HOLE_RADII`] of its radius).
     pub start_radius_m: Option<f64>,
     /// Crack: which side of the pre-crack's line counts as positive across: +1 (left of its
     /// running direction, the default) or −1.

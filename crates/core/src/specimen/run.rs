@@ -84,6 +84,20 @@ pub fn crack_start(d: &super::model::SpecimenDef, m: &super::model::MeasurementD
     }
 }
 
+/// A crack from a hole's edge collects, unless its file says otherwise, the breaks connected
+/// to the cells within this fraction of the hole's radius of where it starts: the largest
+/// strain of a staircase hole sits a few rows off its equator, farther on a larger hole.
+pub const START_HOLE_RADII: f64 = 0.5;
+
+/// How far from its start a crack measurement's starting cells reach, m.
+pub fn start_reach(d: &super::model::SpecimenDef, m: &super::model::MeasurementDef, spacing_m: f64) -> f64 {
+    let hole_radius = m.from_hole.and_then(|h| d.domain.holes.get(h)).and_then(|h| h.radius_m);
+    m.start_radius_m.unwrap_or(match hole_radius {
+        Some(r) => START_HOLE_RADII * r,
+        None => START_CELLS_SPACINGS * spacing_m,
+    })
+}
+
 /// Beams within this angle of a beam-strain measurement's direction are measured, degrees.
 pub const BEAM_STRAIN_CONE_DEG: f64 = 30.0;
 
@@ -394,7 +408,7 @@ impl Experiment for SpecimenRun<'_> {
                 let n = dir[0].hypot(dir[1]);
                 let along = (dir[0] / n, dir[1] / n);
                 let frame = CrackFrame { origin_m: (f[0], f[1]), along, across: (-along.1, along.0) };
-                let reach = m.start_radius_m.unwrap_or(START_CELLS_SPACINGS * g.spacing_m);
+                let reach = start_reach(d, m, g.spacing_m);
                 let cells: Vec<u32> = (0..g.cells()).filter(|&c| g.cell(c).iter().any(|&p| (g.x[p as usize] - f[0]).hypot(g.y[p as usize] - f[1]) <= reach)).map(|c| c as u32).collect();
                 (frame, cells, Vec::new(), 0.0)
             };
