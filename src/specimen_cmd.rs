@@ -136,11 +136,13 @@ pub fn check(text: &str, p: &str) -> Result<u8, Failure> {
 /// Seconds between progress lines in `progress.log` (and on stderr off a terminal).
 const PROGRESS_EVERY_S: f64 = 10.0;
 
-/// `brittle study` of a specimen study file (`kind = "specimen"`): every run on the pool, the
+/// `brittle study` of a specimen study file (`kind = "specimen"`): every run on the pool, each
+/// appended to the folder's journal as it ends (a rerun resumes; `--fresh` starts over), the
 /// run and summary tables, each quantity against the first sweep axis, a crack picture per
 /// sweep point (its regular grid), the manifest.
-pub fn study(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: bool) -> Result<u8, Failure> {
-    use brittle_ensemble::specimen_file::SpecimenStudy;
+pub fn study(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: bool, fresh: bool) -> Result<u8, Failure> {
+    use brittle_ensemble::journal::{journal_path, Journal};
+    use brittle_ensemble::specimen_file::{SpecimenRecord, SpecimenStudy};
     use rayon::prelude::*;
     use std::io::Write;
     let input = |e: brittle_ensemble::EnsembleError| Failure::input(e.to_string());
@@ -151,17 +153,33 @@ pub fn study(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: b
     let st = if quick { base.quick() } else { base.clone() };
     let runs = st.plan(p, quick).map_err(input)?;
     let axes = st.axes(p).map_err(input)?.names();
+    let hash = st.settings_hash(p, quick).map_err(input)?;
     let stem = std::path::Path::new(p).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "specimen".into());
     let name = if quick { format!("{stem}-quick") } else { stem };
     let dir = crate::study_cmd::output_dir(out, &name)?;
+    let _lock = crate::guard::lock_folder(&dir, None)?;
+    let jpath = journal_path(&dir, None);
+    if fresh {
+        let _ = std::fs::remove_file(&jpath);
+    }
+    let (done, report) = Journal::read_records_at::<SpecimenRecord>(&jpath, &hash).map_err(input)?;
+    let (journal, repaired) = Journal::open_at(&jpath).map_err(input)?;
+    if repaired || report.truncated_tail {
+        eprintln!("warning: {}: the last line was cut off (stopped while writing); dropped it, that run is redone", jpath.display());
+    }
+    let planned: std::collections::HashSet<&str> = runs.iter().map(|r| r.id.as_str()).collect();
+    let done: Vec<SpecimenRecord> = done.into_iter().filter(|r| planned.contains(r.id.as_str())).collect();
+    let done_ids: std::collections::HashSet<String> = done.iter().map(|r| r.id.clone()).collect();
+    let todo: Vec<_> = runs.iter().filter(|r| !done_ids.contains(&r.id)).cloned().collect();
     let started = crate::study_cmd::unix_now();
     let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let bar = indicatif::ProgressBar::with_draw_target(Some(runs.len() as u64), if tty { indicatif::ProgressDrawTarget::stderr() } else { indicatif::ProgressDrawTarget::hidden() });
     bar.set_message(format!("{name}: {} runs", runs.len()));
+    bar.set_position(done.len() as u64);
     let log = std::sync::Mutex::new(std::fs::OpenOptions::new().create(true).append(true).open(dir.join("progress.log")).ok());
     let clock = std::time::Instant::now();
     let last = std::sync::Mutex::new(0.0f64);
-    let done = std::sync::atomic::AtomicUsize::new(0);
+    let count = std::sync::atomic::AtomicUsize::new(done.len());
     let say = |line: String| {
         if !tty {
             eprintln!("{line}");
@@ -172,18 +190,29 @@ pub fn study(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: b
             }
         }
     };
+    if !done.is_empty() {
+        say(format!("{name}: {} of {} runs from the journal", done.len(), runs.len()));
+    }
+    let journal = std::sync::Mutex::new(journal);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Failure { code: 1, message: e.to_string() })?;
-    let inner: &dyn brittle_core::pool::Pool = if runs.len() < pool.current_num_threads() { &brittle_ensemble::pool::RayonPool } else { &brittle_core::pool::Serial };
-    type Done = (brittle_ensemble::specimen_file::SpecimenRunKey, f64, SpecimenResult, Built);
-    let results: Vec<Result<Done, String>> = pool.install(|| {
-        runs.par_iter()
+    let inner: &dyn brittle_core::pool::Pool = if todo.len() < pool.current_num_threads() { &brittle_ensemble::pool::RayonPool } else { &brittle_core::pool::Serial };
+    let one = |run: &brittle_ensemble::specimen_file::SpecimenRunKey, picture: bool| -> Result<(SpecimenRecord, Built, SpecimenResult), String> {
+        let b = st.build_run(p, quick, run).map_err(|e| e.to_string())?;
+        let r = run_specimen(&b.built, picture, inner, &brittle_core::stability::NoMemo).map_err(|e| format!("{p}: {}: {e}", run.id))?;
+        let mut lean = r.clone();
+        lean.final_state = None;
+        let rec = SpecimenRecord { settings_hash: hash.clone(), id: run.id.clone(), sweep_index: run.sweep_index, sweep: run.sweep.clone(), level: run.key.level, level_realised: b.level_realised, realisation: run.key.index, seed: run.key.seed(), code_version: brittle_ensemble::schedule::CODE_VERSION.to_string(), result: lean };
+        Ok((rec, b.built, r))
+    };
+    let new: Vec<Result<(SpecimenRecord, Option<(Built, SpecimenResult)>), String>> = pool.install(|| {
+        todo.par_iter()
             .with_max_len(1)
             .map(|run| {
-                let b = st.build_run(p, quick, run).map_err(|e| e.to_string())?;
                 // Pictures of each sweep point's regular grid.
                 let picture = run.key.level == 0.0;
-                let r = run_specimen(&b.built, picture, inner, &brittle_core::stability::NoMemo).map_err(|e| format!("{p}: {}: {e}", run.id))?;
-                let n = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
+                let (rec, b, r) = one(run, picture)?;
+                journal.lock().map_err(|e| e.to_string())?.append(&rec).map_err(|e| e.to_string())?;
+                let n = count.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
                 bar.inc(1);
                 let secs = clock.elapsed().as_secs_f64();
                 let mut l = last.lock().unwrap_or_else(|e| e.into_inner());
@@ -191,23 +220,35 @@ pub fn study(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: b
                     *l = secs;
                     say(format!("{name}: {n}/{} runs, {secs:.0} s elapsed; {} {}, {} broken", runs.len(), run.id, r.status, r.broken_bonds));
                 }
-                Ok((run.clone(), b.level_realised, r, b.built))
+                Ok((rec, picture.then_some((b, r))))
             })
             .collect()
     });
     bar.finish_and_clear();
-    let results: Vec<Done> = results.into_iter().collect::<Result<_, _>>().map_err(|e| Failure { code: 1, message: e })?;
-    write_study(&dir, &name, &st, &axes, &results, p, quick, started)
+    let mut all: Vec<(SpecimenRecord, Option<(Built, SpecimenResult)>)> = new.into_iter().collect::<Result<_, _>>().map_err(|e| Failure { code: 1, message: e })?;
+    let from_journal = done.len();
+    // A picture's run taken from the journal is redone for its final state (the same bits).
+    for rec in done {
+        let picture = if rec.level == 0.0 {
+            let run = runs.iter().find(|r| r.id == rec.id).ok_or_else(|| Failure { code: 1, message: format!("{}: {} is not in the plan", jpath.display(), rec.id) })?;
+            let (_, b, r) = pool.install(|| one(run, true)).map_err(|e| Failure { code: 1, message: e })?;
+            Some((b, r))
+        } else {
+            None
+        };
+        all.push((rec, picture));
+    }
+    write_study(&dir, &name, &st, &axes, &all, p, quick, started, from_journal)
 }
 
 #[allow(clippy::too_many_arguments)]
-fn write_study(dir: &std::path::Path, name: &str, st: &brittle_ensemble::specimen_file::SpecimenStudy, axes: &[String], results: &[(brittle_ensemble::specimen_file::SpecimenRunKey, f64, SpecimenResult, Built)], p: &str, quick: bool, started: f64) -> Result<u8, Failure> {
+fn write_study(dir: &std::path::Path, name: &str, st: &brittle_ensemble::specimen_file::SpecimenStudy, axes: &[String], all: &[(brittle_ensemble::specimen_file::SpecimenRecord, Option<(Built, SpecimenResult)>)], p: &str, quick: bool, started: f64, from_journal: usize) -> Result<u8, Failure> {
     use brittle_report::specimen::{quantity_vs_axis_svg, runs_frame, summarise, summary_frame, SpecimenRow};
     use brittle_report::tables::write_frame;
     let fail = |e: String| Failure { code: 1, message: e };
-    let rows: Vec<SpecimenRow> = results
+    let rows: Vec<SpecimenRow> = all
         .iter()
-        .map(|(run, realised, r, _)| SpecimenRow { id: run.id.clone(), sweep_index: run.sweep_index, sweep: run.sweep.clone(), level: run.key.level, level_realised: *realised, realisation: run.key.index, seed: run.key.seed(), result: r })
+        .map(|(rec, _)| SpecimenRow { id: rec.id.clone(), sweep_index: rec.sweep_index, sweep: rec.sweep.clone(), level: rec.level, level_realised: rec.level_realised, realisation: rec.realisation, seed: rec.seed, result: &rec.result })
         .collect();
     let mut df = runs_frame(&rows, axes).map_err(|e| fail(e.to_string()))?;
     write_frame(dir, "runs", &mut df).map_err(|e| fail(e.to_string()))?;
@@ -221,11 +262,13 @@ fn write_study(dir: &std::path::Path, name: &str, st: &brittle_ensemble::specime
             }
         }
     }
-    for (run, _, r, b) in results.iter().filter(|(run, ..)| run.key.level == 0.0) {
-        if let Some(state) = &r.final_state {
-            let title = format!("{name}: {} — {}, {} broken", if run.sweep.is_empty() { "regular grid".to_string() } else { run.sweep.join(", ") }, r.status, r.broken_bonds);
-            let pic = crack_svg(&thinned(state), &title, 900.0, &marks(b));
-            write_atomic(&dir.join(format!("crack-P{}.svg", run.sweep_index)), pic.as_bytes()).map_err(|e| fail(e.to_string()))?;
+    for (rec, picture) in all {
+        if let Some((b, r)) = picture {
+            if let Some(state) = &r.final_state {
+                let title = format!("{name}: {} — {}, {} broken", if rec.sweep.is_empty() { "regular grid".to_string() } else { rec.sweep.join(", ") }, r.status, r.broken_bonds);
+                let pic = crack_svg(&thinned(state), &title, 900.0, &marks(b));
+                write_atomic(&dir.join(format!("crack-P{}.svg", rec.sweep_index)), pic.as_bytes()).map_err(|e| fail(e.to_string()))?;
+            }
         }
     }
     let mut manifest = crate::study_cmd::manifest_of(st, p, quick, started);
@@ -233,11 +276,11 @@ fn write_study(dir: &std::path::Path, name: &str, st: &brittle_ensemble::specime
     manifest["specimen_as_run"] = st.base(p, quick).map(|(d, _)| serde_json::json!(d)).unwrap_or_default();
     manifest["summary"] = serde_json::json!(cells);
     write_atomic(&dir.join("manifest.json"), serde_json::to_string_pretty(&manifest).unwrap_or_default().as_bytes()).map_err(|e| fail(e.to_string()))?;
-    println!("{name}: {} runs → {}", results.len(), dir.display());
+    println!("{name}: {} runs ({from_journal} from the journal) → {}", all.len(), dir.display());
     for c in &cells {
         let shown: Vec<String> = c.quantities.iter().filter(|q| q.0.ends_with("mean_velocity_m_s") || q.0.ends_with("peak_force_n")).filter_map(|q| Some(format!("{} {:.4e}", q.0, q.2?))).collect();
         println!("  {} r̃Δ/l0 = {}: {} of {} propagated; {}", if c.sweep.is_empty() { String::new() } else { c.sweep.join(", ") }, c.level, c.propagated, c.runs, shown.join(", "));
     }
-    let bad = results.iter().filter(|(_, _, r, _)| r.status.is_failure()).count();
+    let bad = all.iter().filter(|(rec, _)| rec.result.status.is_failure()).count();
     Ok(if bad > 0 { 1 } else { 0 })
 }

@@ -105,7 +105,7 @@ pub fn study(a: StudyArgs) -> Result<u8, Failure> {
         if a.shard.is_some() {
             return Err(Failure::input(format!("{p}: --shard: specimen studies run on one machine for now")));
         }
-        return crate::specimen_cmd::study(&text, &p, a.out, threads, a.quick);
+        return crate::specimen_cmd::study(&text, &p, a.out, threads, a.quick, a.fresh);
     }
     let mut study = Study::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
     if a.quick {

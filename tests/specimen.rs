@@ -331,3 +331,42 @@ fn a_specimen_study_refuses_a_sweep_key_the_specimen_does_not_have() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("sweep.loads[3].value_m") && err.contains("study.toml"), "{err}");
 }
+
+/// A specimen study resumes from its journal: stopped after half its runs (the journal cut
+/// there, its last line cut mid-write), the same command runs the rest and writes the tables of
+/// an undisturbed run; an edited specimen file starts a new journal rather than mixing runs.
+#[test]
+fn a_specimen_study_resumes_from_its_journal_and_never_mixes_settings() {
+    let d = tmp("specimen", "resume");
+    let s = pulled_study(&d);
+    let (whole, cut) = (d.join("whole"), d.join("cut"));
+    for out in [&whole, &cut] {
+        let o = brittle().arg("study").arg(&s).arg("--out").arg(out).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let journal = std::fs::read_to_string(cut.join("journal.jsonl")).unwrap();
+    let lines: Vec<&str> = journal.lines().collect();
+    assert_eq!(lines.len(), 6);
+    // Three whole lines and half of the fourth, as a kill mid-write leaves it.
+    let kept = format!("{}\n{}", lines[..3].join("\n"), &lines[3][..lines[3].len() / 2]);
+    std::fs::write(cut.join("journal.jsonl"), kept).unwrap();
+    std::fs::remove_file(cut.join("runs.csv")).unwrap();
+    let o = brittle().arg("study").arg(&s).arg("--out").arg(&cut).output().unwrap();
+    let (out, err) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("cut off"), "the repair is said: {err}");
+    assert!(out.contains("6 runs (3 from the journal)"), "{out}");
+    assert_eq!(csv_without_wall(&whole.join("runs.csv")), csv_without_wall(&cut.join("runs.csv")));
+    assert_eq!(std::fs::read(whole.join("summary.csv")).unwrap(), std::fs::read(cut.join("summary.csv")).unwrap());
+    // The regular grid's picture, whose run came from the journal, redone to the same picture.
+    for k in 0..2 {
+        let pic = format!("crack-P{k}.svg");
+        assert_eq!(std::fs::read(whole.join(&pic)).unwrap(), std::fs::read(cut.join(&pic)).unwrap(), "{pic}");
+    }
+    // Another specimen (a thicker plate): none of the old runs is taken.
+    let spec = std::fs::read_to_string(d.join("pulled.toml")).unwrap().replace("thickness_m = 0.01", "thickness_m = 0.02");
+    write(&d, "pulled.toml", &spec);
+    let o = brittle().arg("study").arg(&s).arg("--out").arg(&cut).output().unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && out.contains("6 runs (0 from the journal)"), "{out}");
+}

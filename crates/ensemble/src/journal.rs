@@ -46,6 +46,24 @@ pub struct RunRecord {
     pub code_version: String,
 }
 
+/// A journal line: its study settings' fingerprint and its run's id (the strip's
+/// [`RunRecord`], a specimen study's record).
+pub trait Record {
+    /// Fingerprint of the settings that made it.
+    fn settings_hash(&self) -> &str;
+    /// Run identity within the study.
+    fn id(&self) -> &str;
+}
+
+impl Record for RunRecord {
+    fn settings_hash(&self) -> &str {
+        &self.settings_hash
+    }
+    fn id(&self) -> &str {
+        &self.id
+    }
+}
+
 /// Appends records to a journal file (`journal.jsonl`, or a shard's own).
 pub struct Journal {
     path: PathBuf,
@@ -93,7 +111,7 @@ impl Journal {
     }
 
     /// Append one record and flush it to the file: one `write` of the whole line.
-    pub fn append(&mut self, r: &RunRecord) -> Result<(), EnsembleError> {
+    pub fn append<R: Serialize>(&mut self, r: &R) -> Result<(), EnsembleError> {
         let mut line = serde_json::to_string(r).map_err(|e| EnsembleError::io(&self.path.display().to_string(), e))?;
         line.push('\n');
         // On disk before the next run starts: a run once in the journal survives a crash or a
@@ -105,6 +123,11 @@ impl Journal {
     /// cut off mid-write is dropped and reported; any other line that is not a record is an
     /// error naming its line number.
     pub fn read_at(path: &Path, settings_hash: &str) -> Result<(Vec<RunRecord>, ReadReport), EnsembleError> {
+        Self::read_records_at(path, settings_hash)
+    }
+
+    /// [`Journal::read_at`] for any kind of record.
+    pub fn read_records_at<R: serde::de::DeserializeOwned + Record>(path: &Path, settings_hash: &str) -> Result<(Vec<R>, ReadReport), EnsembleError> {
         let Ok(text) = std::fs::read_to_string(path) else {
             return Ok((Vec::new(), ReadReport::default()));
         };
@@ -118,10 +141,10 @@ impl Journal {
             if l.trim().is_empty() {
                 continue;
             }
-            match serde_json::from_str::<RunRecord>(l) {
-                Ok(r) if r.settings_hash != settings_hash => report.other_settings += 1,
+            match serde_json::from_str::<R>(l) {
+                Ok(r) if r.settings_hash() != settings_hash => report.other_settings += 1,
                 Ok(r) => {
-                    if seen.insert(r.id.clone()) {
+                    if seen.insert(r.id().to_string()) {
                         out.push(r);
                     }
                 }

@@ -143,6 +143,16 @@ impl SpecimenStudy {
         Ok((def, sp_s))
     }
 
+    /// The fingerprint of everything that decides the runs' results: the study, the specimen as
+    /// run (so editing the specimen file starts a new journal), `--quick`, the code version and
+    /// the kernel's operation order.
+    pub fn settings_hash(&self, path: &str, quick: bool) -> Result<String, EnsembleError> {
+        let (def, _) = self.base(path, quick)?;
+        let version = (crate::schedule::CODE_VERSION, brittle_core::kernel::KERNEL_VERSION);
+        let text = serde_json::to_string(&(self, &def, quick, version)).unwrap_or_default();
+        Ok(format!("{:016x}", crate::study::fnv1a(text.as_bytes())))
+    }
+
     /// The sweep axes.
     pub fn axes(&self, path: &str) -> Result<crate::sweep::Sweep, EnsembleError> {
         crate::sweep::Sweep::from_table(&self.sweep, path)
@@ -201,5 +211,40 @@ fn retag(e: EnsembleError, what: &str) -> EnsembleError {
     match e {
         EnsembleError::Bad { path, key, reason } => EnsembleError::Bad { path, key: key.replacen("sweep", what, 1), reason },
         other => other,
+    }
+}
+
+/// One finished specimen run as the journal keeps it (the final state is not kept: a picture's
+/// run is redone, bit for bit, when its record comes from the journal).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SpecimenRecord {
+    /// Fingerprint of the study settings ([`SpecimenStudy::settings_hash`]).
+    pub settings_hash: String,
+    /// Run identity (`P0-L0.1-R2`).
+    pub id: String,
+    /// Sweep point.
+    pub sweep_index: usize,
+    /// Its values, as shown.
+    pub sweep: Vec<String>,
+    /// Nominal level.
+    pub level: f64,
+    /// Realised mean |Δ| in spacings.
+    pub level_realised: f64,
+    /// Realisation index.
+    pub realisation: u32,
+    /// The realisation's stream seed.
+    pub seed: u64,
+    /// Code version.
+    pub code_version: String,
+    /// The result.
+    pub result: brittle_core::specimen::SpecimenResult,
+}
+
+impl crate::journal::Record for SpecimenRecord {
+    fn settings_hash(&self) -> &str {
+        &self.settings_hash
+    }
+    fn id(&self) -> &str {
+        &self.id
     }
 }
