@@ -141,7 +141,7 @@ const PROGRESS_EVERY_S: f64 = 10.0;
 /// run and summary tables, each quantity against the first sweep axis, a crack picture per
 /// sweep point (its regular grid), the manifest.
 pub fn study(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: bool, fresh: bool) -> Result<u8, Failure> {
-    use brittle_ensemble::journal::{journal_path, Journal};
+    use brittle_ensemble::journal::journal_path;
     use brittle_ensemble::specimen_file::{SpecimenRecord, SpecimenStudy};
     use rayon::prelude::*;
     use std::io::Write;
@@ -159,16 +159,7 @@ pub fn study(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: b
     let dir = crate::study_cmd::output_dir(out, &name)?;
     let _lock = crate::guard::lock_folder(&dir, None)?;
     let jpath = journal_path(&dir, None);
-    if fresh {
-        let _ = std::fs::remove_file(&jpath);
-    }
-    let (done, report) = Journal::read_records_at::<SpecimenRecord>(&jpath, &hash).map_err(input)?;
-    let (journal, repaired) = Journal::open_at(&jpath).map_err(input)?;
-    if repaired || report.truncated_tail {
-        eprintln!("warning: {}: the last line was cut off (stopped while writing); dropped it, that run is redone", jpath.display());
-    }
-    let planned: std::collections::HashSet<&str> = runs.iter().map(|r| r.id.as_str()).collect();
-    let done: Vec<SpecimenRecord> = done.into_iter().filter(|r| planned.contains(r.id.as_str())).collect();
+    let (done, journal) = open_journal(&jpath, fresh, &hash, &runs)?;
     let done_ids: std::collections::HashSet<String> = done.iter().map(|r| r.id.clone()).collect();
     let todo: Vec<_> = runs.iter().filter(|r| !done_ids.contains(&r.id)).cloned().collect();
     let started = crate::study_cmd::unix_now();
@@ -239,6 +230,23 @@ pub fn study(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: b
         all.push((rec, picture));
     }
     write_study(&dir, &name, &st, &axes, &all, p, quick, started, from_journal)
+}
+
+/// The study's journal at `jpath` (removed first with `fresh`), opened for appending, and the
+/// records in it of these settings and this plan.
+fn open_journal(jpath: &std::path::Path, fresh: bool, hash: &str, runs: &[brittle_ensemble::specimen_file::SpecimenRunKey]) -> Result<(Vec<brittle_ensemble::specimen_file::SpecimenRecord>, brittle_ensemble::journal::Journal), Failure> {
+    use brittle_ensemble::journal::Journal;
+    let input = |e: brittle_ensemble::EnsembleError| Failure::input(e.to_string());
+    if fresh {
+        let _ = std::fs::remove_file(jpath);
+    }
+    let (done, report) = Journal::read_records_at::<brittle_ensemble::specimen_file::SpecimenRecord>(jpath, hash).map_err(input)?;
+    let (journal, repaired) = Journal::open_at(jpath).map_err(input)?;
+    if repaired || report.truncated_tail {
+        eprintln!("warning: {}: the last line was cut off (stopped while writing); dropped it, that run is redone", jpath.display());
+    }
+    let planned: std::collections::HashSet<&str> = runs.iter().map(|r| r.id.as_str()).collect();
+    Ok((done.into_iter().filter(|r| planned.contains(r.id.as_str())).collect(), journal))
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -176,7 +176,7 @@ impl Effect for Probe {
             o.peak_force_n = f;
             o.peak_t_s = t;
         }
-        if self.step % self.stride == 0 {
+        if self.step.is_multiple_of(self.stride) {
             let u = displacement(s, self.dof);
             let mean = self.particles.iter().map(|&p| u[p]).sum::<f64>() / self.particles.len() as f64;
             o.t_s.push(t);

@@ -88,14 +88,13 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
     // (particle, dof) → who prescribes it.
     let mut owner: HashMap<(u32, usize), String> = HashMap::new();
     let mut claim = |key: String, nodes: &[u32], dofs: &[Dof]| -> Result<(), CoreError> {
-        for &p in nodes {
-            for dof in dofs {
-                if let Some(other) = owner.insert((p, dof.index()), key.clone()) {
-                    if other != key {
-                        let both = nodes.iter().filter(|&&q| owner.get(&(q, dof.index())).is_some()).count();
-                        return Err(CoreError::bad(&key, format!("{other} already prescribes {} of {both} of its particles", dof.name())));
-                    }
-                }
+        for dof in dofs {
+            let taken: Vec<&String> = nodes.iter().filter_map(|&p| owner.get(&(p, dof.index()))).collect();
+            if let Some(other) = taken.first() {
+                return Err(CoreError::bad(&key, format!("{other} already prescribes {} of {} of its particles", dof.name(), taken.len())));
+            }
+            for &p in nodes {
+                owner.insert((p, dof.index()), key.clone());
             }
         }
         Ok(())

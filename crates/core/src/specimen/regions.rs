@@ -79,7 +79,7 @@ pub fn resolve(defs: &[RegionDef], g: &Grid, holes: &[Shape]) -> Result<Vec<Regi
             let within = positive(&format!("{key}.near_hole.within_m"), h.within_m)?;
             select(&|p| hole.distance_m(p) <= within)
         } else {
-            let names = d.union.as_ref().map(|v| v.as_slice()).unwrap_or_default();
+            let names = d.union.as_deref().unwrap_or_default();
             let mut all = Vec::new();
             for n in names {
                 let r = out.iter().find(|r| &r.name == n).ok_or_else(|| CoreError::bad(&format!("{key}.union"), format!("{n:?} is not a region named before this one")))?;
