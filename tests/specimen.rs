@@ -370,3 +370,17 @@ fn a_specimen_study_resumes_from_its_journal_and_never_mixes_settings() {
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success() && out.contains("6 runs (0 from the journal)"), "{out}");
 }
+
+/// The README's annotated specimen is the shipped compact-tension file, value for value.
+#[test]
+fn the_readme_example_is_the_shipped_compact_tension_file() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let section = &readme[readme.find("## Your own specimen").expect("the section")..];
+    let start = section.find("```toml\n").expect("a TOML block") + "```toml\n".len();
+    let block = &section[start..start + section[start..].find("```").unwrap()];
+    let example: toml::Table = block.parse().unwrap();
+    let shipped: toml::Table = shipped("compact-tension.toml").parse().unwrap();
+    assert_eq!(example, shipped);
+    specimen_file::load(block, "README.md").unwrap();
+}
