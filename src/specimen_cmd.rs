@@ -251,13 +251,10 @@ fn open_journal(jpath: &std::path::Path, fresh: bool, hash: &str, runs: &[brittl
 
 #[allow(clippy::too_many_arguments)]
 fn write_study(dir: &std::path::Path, name: &str, st: &brittle_ensemble::specimen_file::SpecimenStudy, axes: &[String], all: &[(brittle_ensemble::specimen_file::SpecimenRecord, Option<(Built, SpecimenResult)>)], p: &str, quick: bool, started: f64, from_journal: usize) -> Result<u8, Failure> {
-    use brittle_report::specimen::{quantity_vs_axis_svg, runs_frame, summarise, summary_frame, SpecimenRow};
+    use brittle_report::specimen::{quantity_vs_axis_svg, runs_frame, summarise, summary_frame};
     use brittle_report::tables::write_frame;
     let fail = |e: String| Failure { code: 1, message: e };
-    let rows: Vec<SpecimenRow> = all
-        .iter()
-        .map(|(rec, _)| SpecimenRow { id: rec.id.clone(), sweep_index: rec.sweep_index, sweep: rec.sweep.clone(), level: rec.level, level_realised: rec.level_realised, realisation: rec.realisation, seed: rec.seed, result: &rec.result })
-        .collect();
+    let rows: Vec<&brittle_ensemble::specimen_file::SpecimenRecord> = all.iter().map(|(rec, _)| rec).collect();
     let mut df = runs_frame(&rows, axes).map_err(|e| fail(e.to_string()))?;
     write_frame(dir, "runs", &mut df).map_err(|e| fail(e.to_string()))?;
     let cells = summarise(&rows);

@@ -364,11 +364,7 @@ impl<'s> Kalthoff<'s> {
 
     /// The struck edge moves with the projectile: prescribed, its mass the projectile's.
     fn hold_struck(&self, s: &mut System) {
-        for &p in &self.struck {
-            s.prescribe(p);
-            s.mass[p] = 0.0;
-            s.inertia[p] = 0.0;
-        }
+        crate::striker::hold_contact(s, &self.struck);
     }
 
     /// The path of crack `k` from its tip.

@@ -43,6 +43,16 @@ impl Effect for Rollers {
     }
 }
 
+/// Hold a striker's contact `particles` on `s`: prescribed (the striker moves them), their
+/// mass and rotational inertia zero (counted with the striker's own).
+pub fn hold_contact(s: &mut System, particles: &[usize]) {
+    for &p in particles {
+        s.prescribe(p);
+        s.mass[p] = 0.0;
+        s.inertia[p] = 0.0;
+    }
+}
+
 /// The direction a [`Hammer`] moves in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Axis {

@@ -6,28 +6,9 @@
 use brittle_core::specimen::run::Measured;
 use brittle_core::specimen::SpecimenResult;
 use brittle_ensemble::aggregate::{ci95, mean_sd};
+use brittle_ensemble::specimen_file::SpecimenRecord;
 use plotters::prelude::*;
 use polars::prelude::*;
-
-/// One finished run of a specimen study.
-pub struct SpecimenRow<'a> {
-    /// `P0-L0.08-R2`.
-    pub id: String,
-    /// Sweep point.
-    pub sweep_index: usize,
-    /// Its values, as shown.
-    pub sweep: Vec<String>,
-    /// Nominal level r̃Δ/l0.
-    pub level: f64,
-    /// Realised mean |Δ| in spacings.
-    pub level_realised: f64,
-    /// Realisation index.
-    pub realisation: u32,
-    /// Its stream's seed.
-    pub seed: u64,
-    /// The result.
-    pub result: &'a SpecimenResult,
-}
 
 /// The measured quantities of a run, in file order: (`NAME.QUANTITY`, value).
 pub fn quantities(r: &SpecimenResult) -> Vec<(String, Option<f64>)> {
@@ -56,19 +37,19 @@ pub fn quantities(r: &SpecimenResult) -> Vec<(String, Option<f64>)> {
     out
 }
 
-fn sorted<'r, 'a>(rows: &'r [SpecimenRow<'a>]) -> Vec<&'r SpecimenRow<'a>> {
-    let mut rs: Vec<&SpecimenRow> = rows.iter().collect();
+fn sorted<'a>(rows: &[&'a SpecimenRecord]) -> Vec<&'a SpecimenRecord> {
+    let mut rs: Vec<&SpecimenRecord> = rows.to_vec();
     rs.sort_by(|a, b| a.sweep_index.cmp(&b.sweep_index).then(a.level.total_cmp(&b.level)).then(a.realisation.cmp(&b.realisation)));
     rs
 }
 
 /// One row per run, sorted by (sweep point, level, realisation).
-pub fn runs_frame(rows: &[SpecimenRow], axes: &[String]) -> PolarsResult<DataFrame> {
+pub fn runs_frame(rows: &[&SpecimenRecord], axes: &[String]) -> PolarsResult<DataFrame> {
     let rs = sorted(rows);
     let mut cols = vec![Column::new("id".into(), rs.iter().map(|r| r.id.clone()).collect::<Vec<_>>())];
     cols.extend(crate::tables::sweep_columns(axes, &rs.iter().map(|r| &r.sweep).collect::<Vec<_>>()));
-    let f = |name: &str, g: &dyn Fn(&SpecimenRow) -> f64| Column::new(name.into(), rs.iter().map(|r| g(r)).collect::<Vec<f64>>());
-    let u = |name: &str, g: &dyn Fn(&SpecimenRow) -> u64| Column::new(name.into(), rs.iter().map(|r| g(r)).collect::<Vec<u64>>());
+    let f = |name: &str, g: &dyn Fn(&SpecimenRecord) -> f64| Column::new(name.into(), rs.iter().map(|r| g(r)).collect::<Vec<f64>>());
+    let u = |name: &str, g: &dyn Fn(&SpecimenRecord) -> u64| Column::new(name.into(), rs.iter().map(|r| g(r)).collect::<Vec<u64>>());
     cols.push(f("level", &|r| r.level));
     cols.push(f("level_realised", &|r| r.level_realised));
     cols.push(u("realisation", &|r| r.realisation as u64));
@@ -84,9 +65,11 @@ pub fn runs_frame(rows: &[SpecimenRow], axes: &[String]) -> PolarsResult<DataFra
     cols.push(u("off_crack_broken", &|r| r.result.off_crack_broken as u64));
     cols.push(f("max_ledger_closure", &|r| r.result.max_ledger_closure));
     cols.push(f("wall_s", &|r| r.result.wall_s));
-    if let Some(first) = rs.first() {
-        for (k, (name, _)) in quantities(first.result).into_iter().enumerate() {
-            cols.push(Column::new(name.into(), rs.iter().map(|r| quantities(r.result).get(k).and_then(|q| q.1)).collect::<Vec<Option<f64>>>()));
+    // Every run's quantities once; a column per quantity of the first run.
+    let qs: Vec<Vec<(String, Option<f64>)>> = rs.iter().map(|r| quantities(&r.result)).collect();
+    if let Some(first) = qs.first() {
+        for (k, (name, _)) in first.iter().enumerate() {
+            cols.push(Column::new(name.as_str().into(), qs.iter().map(|q| q.get(k).and_then(|x| x.1)).collect::<Vec<Option<f64>>>()));
         }
     }
     DataFrame::new_infer_height(cols)
@@ -110,7 +93,7 @@ pub struct SpecimenCell {
 }
 
 /// The summary per sweep point and level.
-pub fn summarise(rows: &[SpecimenRow]) -> Vec<SpecimenCell> {
+pub fn summarise(rows: &[&SpecimenRecord]) -> Vec<SpecimenCell> {
     let rs = sorted(rows);
     let mut out: Vec<SpecimenCell> = Vec::new();
     let mut start = 0;
@@ -118,10 +101,11 @@ pub fn summarise(rows: &[SpecimenRow]) -> Vec<SpecimenCell> {
         let (k, l) = (rs[start].sweep_index, rs[start].level);
         let end = start + rs[start..].iter().take_while(|r| r.sweep_index == k && r.level == l).count();
         let group = &rs[start..end];
-        let names = quantities(group[0].result);
+        let qs: Vec<Vec<(String, Option<f64>)>> = group.iter().map(|r| quantities(&r.result)).collect();
+        let names = &qs[0];
         let quantities = (0..names.len())
             .map(|q| {
-                let v: Vec<f64> = group.iter().filter_map(|r| quantities(r.result).get(q).and_then(|x| x.1)).collect();
+                let v: Vec<f64> = qs.iter().filter_map(|x| x.get(q).and_then(|x| x.1)).collect();
                 let (m, s) = if v.is_empty() { (None, None) } else { let (m, s) = mean_sd(&v); (Some(m), Some(s)) };
                 (names[q].0.clone(), v.len(), m, s, ci95(&v).map(|(lo, hi)| 0.5 * (hi - lo)))
             })

@@ -111,11 +111,7 @@ impl<'s> HammerTest<'s> {
 
     /// The contact particles move with the hammer: prescribed, their mass the hammer's.
     fn hold_contact(&self, s: &mut System) {
-        for &p in &self.contact {
-            s.prescribe(p);
-            s.mass[p] = 0.0;
-            s.inertia[p] = 0.0;
-        }
+        crate::striker::hold_contact(s, &self.contact);
     }
 
     /// Ψ0: the largest Ψ near the notch tip of the static run at the force that gives K_c.

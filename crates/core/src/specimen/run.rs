@@ -251,11 +251,7 @@ impl<'b> SpecimenRun<'b> {
         for &p in &self.full {
             s.prescribe(p);
         }
-        for &p in &self.struck {
-            s.prescribe(p);
-            s.mass[p] = 0.0;
-            s.inertia[p] = 0.0;
-        }
+        crate::striker::hold_contact(s, &self.struck);
     }
 
     fn psi0(&self) -> Result<f64, CoreError> {
