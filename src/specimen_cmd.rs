@@ -151,9 +151,11 @@ pub fn study(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: b
         base.plan(p, false).map_err(input)?;
     }
     let st = if quick { base.quick() } else { base.clone() };
-    let runs = st.plan(p, quick).map_err(input)?;
+    // The specimen is read once: every run, the fingerprint and the manifest use these values.
+    let (def, sp) = st.base(p, quick).map_err(input)?;
+    let runs = st.plan_of(&def, &sp, p).map_err(input)?;
     let axes = st.axes(p).map_err(input)?.names();
-    let hash = st.settings_hash(p, quick).map_err(input)?;
+    let hash = st.settings_hash(&def, quick);
     let stem = std::path::Path::new(p).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "specimen".into());
     let name = if quick { format!("{stem}-quick") } else { stem };
     let dir = crate::study_cmd::output_dir(out, &name)?;
@@ -188,7 +190,7 @@ pub fn study(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: b
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Failure { code: 1, message: e.to_string() })?;
     let inner: &dyn brittle_core::pool::Pool = if todo.len() < pool.current_num_threads() { &brittle_ensemble::pool::RayonPool } else { &brittle_core::pool::Serial };
     let one = |run: &brittle_ensemble::specimen_file::SpecimenRunKey, picture: bool| -> Result<(SpecimenRecord, Built, SpecimenResult), String> {
-        let b = st.build_run(p, quick, run).map_err(|e| e.to_string())?;
+        let b = st.build_run(&def, &sp, p, run).map_err(|e| e.to_string())?;
         let r = run_specimen(&b.built, picture, inner, &brittle_core::stability::NoMemo).map_err(|e| format!("{p}: {}: {e}", run.id))?;
         let mut lean = r.clone();
         lean.final_state = None;
@@ -229,7 +231,7 @@ pub fn study(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: b
         };
         all.push((rec, picture));
     }
-    write_study(&dir, &name, &st, &axes, &all, p, quick, started, from_journal)
+    write_study(&dir, &name, &st, &def, &axes, &all, p, quick, started, from_journal)
 }
 
 /// The study's journal at `jpath` (removed first with `fresh`), opened for appending, and the
@@ -250,7 +252,7 @@ fn open_journal(jpath: &std::path::Path, fresh: bool, hash: &str, runs: &[brittl
 }
 
 #[allow(clippy::too_many_arguments)]
-fn write_study(dir: &std::path::Path, name: &str, st: &brittle_ensemble::specimen_file::SpecimenStudy, axes: &[String], all: &[(brittle_ensemble::specimen_file::SpecimenRecord, Option<(Built, SpecimenResult)>)], p: &str, quick: bool, started: f64, from_journal: usize) -> Result<u8, Failure> {
+fn write_study(dir: &std::path::Path, name: &str, st: &brittle_ensemble::specimen_file::SpecimenStudy, def: &brittle_core::specimen::SpecimenDef, axes: &[String], all: &[(brittle_ensemble::specimen_file::SpecimenRecord, Option<(Built, SpecimenResult)>)], p: &str, quick: bool, started: f64, from_journal: usize) -> Result<u8, Failure> {
     use brittle_report::specimen::{quantity_vs_axis_svg, runs_frame, summarise, summary_frame};
     use brittle_report::tables::write_frame;
     let fail = |e: String| Failure { code: 1, message: e };
@@ -278,7 +280,7 @@ fn write_study(dir: &std::path::Path, name: &str, st: &brittle_ensemble::specime
     }
     let mut manifest = crate::study_cmd::manifest_of(st, p, quick, started);
     // The specimen as the study ran it (the file's values, `[quick.set]` applied).
-    manifest["specimen_as_run"] = st.base(p, quick).map(|(d, _)| serde_json::json!(d)).unwrap_or_default();
+    manifest["specimen_as_run"] = serde_json::json!(def);
     manifest["summary"] = serde_json::json!(cells);
     write_atomic(&dir.join("manifest.json"), serde_json::to_string_pretty(&manifest).unwrap_or_default().as_bytes()).map_err(|e| fail(e.to_string()))?;
     println!("{name}: {} runs ({from_journal} from the journal) → {}", all.len(), dir.display());

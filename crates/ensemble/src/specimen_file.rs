@@ -137,7 +137,7 @@ impl SpecimenStudy {
         let text = std::fs::read_to_string(&sp).map_err(|e| EnsembleError::bad(path, "specimen", format!("{sp_s}: {e}")))?;
         let mut def = parse(&text, &sp_s)?;
         if quick && !self.quick.set.is_empty() {
-            let sweep = crate::sweep::Sweep { axes: flat(&self.quick.set).into_iter().map(|(k, v)| (k, vec![v])).collect() };
+            let sweep = crate::sweep::Sweep { axes: crate::sweep::flatten_table(&self.quick.set).into_iter().map(|(k, v)| (k, vec![v])).collect() };
             def = sweep.apply(&def, 0, path).map_err(|e| retag(e, "quick.set"))?;
         }
         Ok((def, sp_s))
@@ -146,11 +146,10 @@ impl SpecimenStudy {
     /// The fingerprint of everything that decides the runs' results: the study, the specimen as
     /// run (so editing the specimen file starts a new journal), `--quick`, the code version and
     /// the kernel's operation order.
-    pub fn settings_hash(&self, path: &str, quick: bool) -> Result<String, EnsembleError> {
-        let (def, _) = self.base(path, quick)?;
+    pub fn settings_hash(&self, def: &SpecimenDef, quick: bool) -> String {
         let version = (crate::schedule::CODE_VERSION, brittle_core::kernel::KERNEL_VERSION);
-        let text = serde_json::to_string(&(self, &def, quick, version)).unwrap_or_default();
-        Ok(format!("{:016x}", crate::study::fnv1a(text.as_bytes())))
+        let text = serde_json::to_string(&(self, def, quick, version)).unwrap_or_default();
+        format!("{:016x}", crate::study::fnv1a(text.as_bytes()))
     }
 
     /// The sweep axes.
@@ -162,11 +161,16 @@ impl SpecimenStudy {
     /// built once here so a bad value is refused before anything runs.
     pub fn plan(&self, path: &str, quick: bool) -> Result<Vec<SpecimenRunKey>, EnsembleError> {
         let (def, sp) = self.base(path, quick)?;
+        self.plan_of(&def, &sp, path)
+    }
+
+    /// [`Self::plan`] of the specimen `def` (read from `sp`) the study runs.
+    pub fn plan_of(&self, def: &SpecimenDef, sp: &str, path: &str) -> Result<Vec<SpecimenRunKey>, EnsembleError> {
         let sweep = self.axes(path)?;
         let mut out = Vec::new();
         for k in 0..sweep.len() {
-            let d = sweep.apply(&def, k, path)?;
-            build(&d).map_err(|e| core_error(&sp, e)).map_err(|e| if sweep.is_empty() { e } else { EnsembleError::bad(path, &format!("sweep ({})", sweep.label(k)), e.to_string()) })?;
+            let d = sweep.apply(def, k, path)?;
+            build(&d).map_err(|e| core_error(sp, e)).map_err(|e| if sweep.is_empty() { e } else { EnsembleError::bad(path, &format!("sweep ({})", sweep.label(k)), e.to_string()) })?;
             for &level in &self.levels {
                 let n = if level == 0.0 { 1 } else { self.realisations };
                 for index in 0..n {
@@ -178,33 +182,18 @@ impl SpecimenStudy {
         Ok(out)
     }
 
-    /// Build run `r`: the sweep point applied, the grid perturbed by its realisation's stream.
-    pub fn build_run(&self, path: &str, quick: bool, r: &SpecimenRunKey) -> Result<BuiltRun, EnsembleError> {
-        let (def, sp) = self.base(path, quick)?;
-        let d = self.axes(path)?.apply(&def, r.sweep_index, path)?;
-        let regular = build(&d).map_err(|e| core_error(&sp, e))?;
+    /// Build run `r` of the specimen `def` (read once, from `sp`, for the whole study): the
+    /// sweep point applied, the grid perturbed by its realisation's stream.
+    pub fn build_run(&self, def: &SpecimenDef, sp: &str, path: &str, r: &SpecimenRunKey) -> Result<BuiltRun, EnsembleError> {
+        let d = self.axes(path)?.apply(def, r.sweep_index, path)?;
+        let regular = build(&d).map_err(|e| core_error(sp, e))?;
         if r.key.level == 0.0 {
             return Ok(BuiltRun { built: regular, level_realised: 0.0 });
         }
         let drawn = crate::perturb::perturb(&regular.grid, r.key.level, &r.key).map_err(|e| EnsembleError::bad(path, "levels", e))?;
-        let built = brittle_core::specimen::with_grid(&regular, drawn.grid).map_err(|e| core_error(&sp, e))?;
+        let built = brittle_core::specimen::with_grid(&regular, drawn.grid).map_err(|e| core_error(sp, e))?;
         Ok(BuiltRun { built, level_realised: drawn.mean_displacement })
     }
-}
-
-fn flat(t: &toml::Table) -> Vec<(String, toml::Value)> {
-    let mut out = Vec::new();
-    fn walk(prefix: &str, t: &toml::Table, out: &mut Vec<(String, toml::Value)>) {
-        for (k, v) in t {
-            let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
-            match v {
-                toml::Value::Table(inner) => walk(&key, inner, out),
-                other => out.push((key, other.clone())),
-            }
-        }
-    }
-    walk("", t, &mut out);
-    out
 }
 
 fn retag(e: EnsembleError, what: &str) -> EnsembleError {

@@ -26,6 +26,13 @@ pub fn show(v: &toml::Value) -> String {
     }
 }
 
+/// Every leaf of `t` under its dotted key, in key order.
+pub fn flatten_table(t: &toml::Table) -> Vec<(String, toml::Value)> {
+    let mut out = Vec::new();
+    flatten("", t, &mut out);
+    out
+}
+
 fn flatten(prefix: &str, t: &toml::Table, out: &mut Vec<(String, toml::Value)>) {
     for (k, v) in t {
         let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
@@ -40,8 +47,7 @@ impl Sweep {
     /// The axes of a study's `[sweep]` table, checked: every entry a non-empty list without
     /// repeated values, no key the study sets itself.
     pub fn from_table(t: &toml::Table, path: &str) -> Result<Sweep, EnsembleError> {
-        let mut flat = Vec::new();
-        flatten("", t, &mut flat);
+        let flat = flatten_table(t);
         let mut axes = Vec::new();
         for (key, v) in flat {
             let bad = |why: String| EnsembleError::bad(path, &format!("sweep.{key}"), why);
