@@ -107,7 +107,7 @@ fn write_outputs(b: &Built, r: &SpecimenResult, p: &str, dir: &std::path::Path) 
 /// `brittle check` of a specimen file: what it builds, and the step it will take.
 pub fn check(text: &str, p: &str) -> Result<u8, Failure> {
     let b = load(text, p)?;
-    let exp = SpecimenRun::new(&b, false);
+    let exp = SpecimenRun::new(&b, false).map_err(|e| Failure::input(format!("{p}: {e}")))?;
     let dt_crit = brittle_core::pipeline::critical_time_step(&exp);
     let dt = brittle_core::pipeline::choose_time_step(b.time_step, dt_crit).map_err(|e| Failure::input(format!("{p}: numerics.dt_fraction: {e}")))?;
     println!(

@@ -43,7 +43,7 @@ fn same<T: PartialEq + std::fmt::Debug>(what: &str, a: &[T], b: &[T]) {
 /// Run both and compare every measured field bit for bit (wall time aside).
 fn assert_same_run(b: &Built, k: &KalthoffScene) {
     use brittle_core::pipeline::Experiment;
-    let exp = SpecimenRun::new(b, false);
+    let exp = SpecimenRun::new(b, false).unwrap();
     let built = brittle_core::kalthoff::Kalthoff::new(k).unwrap();
     let (x, y) = (exp.lattice(), built.lattice());
     same("x", &x.x, &y.x);
@@ -383,4 +383,82 @@ fn the_readme_example_is_the_shipped_compact_tension_file() {
     let shipped: toml::Table = shipped("compact-tension.toml").parse().unwrap();
     assert_eq!(example, shipped);
     specimen_file::load(block, "README.md").unwrap();
+}
+
+/// The built-in strip of `lattice` with `nx` across and a pre-crack of `cracks` spacings or
+/// cells, perturbed by `key` when given.
+fn strip_builtin(lattice: &str, nx: usize, cracks: usize, key: Option<brittle_ensemble::perturb::RealisationKey>) -> brittle_core::Scene {
+    let crack = if lattice == "square" { format!("a0_over_l0 = {cracks}.0") } else { format!("crack_cells = {cracks}") };
+    let level = key.map_or(0.0, |k| k.level);
+    let text = format!("lattice = \"{lattice}\"\nnx = {nx}\n{crack}\nperturbation = {level}\n");
+    brittle_ensemble::scene_file::SceneKeys::parse(&text, "strip.toml").unwrap().build("strip.toml", key).unwrap().scene
+}
+
+/// The shipped strip specimen file of `lattice` on `nx` with a pre-crack of `cracks` spacings
+/// (square) or cells (honeycomb): its tip half a spacing past the last cut wall (square), or
+/// (n − ¼) cell pitches from the edge (the middle row's walls sit at whole or half pitches,
+/// with the parity of the rows), perturbed by `key` as a specimen study does.
+fn strip_specimen(lattice: &str, nx: usize, cracks: usize, key: Option<brittle_ensemble::perturb::RealisationKey>) -> Built {
+    let mut t: toml::Table = shipped("strip-square-specimen.toml").parse().unwrap();
+    let w = 0.305;
+    let tip = if lattice == "square" { (cracks as f64 - 0.5) * w / (nx - 1) as f64 } else { (cracks as f64 - 0.25) * w / nx as f64 };
+    t["lattice"]["kind"] = toml::Value::String(lattice.into());
+    t["lattice"]["nx"] = toml::Value::Integer(nx as i64);
+    t["precracks"][0]["to_m"][0] = toml::Value::Float(tip);
+    let b = load(&t);
+    assert_eq!(b.precracks[0].walls.len(), cracks, "the pre-crack's cut walls");
+    match key {
+        None => b,
+        Some(k) => brittle_core::specimen::with_grid(&b, brittle_ensemble::perturb::perturb(&b.grid, k.level, &k).unwrap().grid).unwrap(),
+    }
+}
+
+/// The strip as a specimen file against the built-in strip. Their constructions differ in one
+/// place: the built-in static pre-load starts from the uniform stretch, the specimen's from
+/// rest, and both stop once the residual is under 1e-10 of the largest bond force — Newton's
+/// last step leaves both near 1e-12 of it, so their Ψ0 (∝ ε², twice the strain's relative
+/// error) may differ in the last few digits: 1.1e-12 measured on the square strip, 9e-13 on the
+/// honeycomb, hence 1e-11. Everything the dynamics then decides — status, steps, every break,
+/// the window's velocity and branches — must be the same bits (the arrest window, from the
+/// tangent at the static state, the same digits as Ψ0), and the ledger's terms the
+/// same to the sums' rounding over the steps (each term a sum of ~10⁴ products at 1e-16).
+fn assert_same_strip(b: &Built, sc: &brittle_core::Scene) {
+    let s = run_specimen(b, false, &Serial, &NoMemo).unwrap();
+    let r = brittle_core::strip::run_strip(sc).unwrap();
+    assert_eq!(s.status, r.status);
+    assert_eq!((s.dt_s.to_bits(), s.dt_crit_s.to_bits(), s.steps, s.broken_bonds, s.off_crack_broken), (r.dt_s.to_bits(), r.dt_crit_s.to_bits(), r.steps, r.broken_bonds, r.off_crack_broken));
+    assert!((s.psi0 / r.psi0 - 1.0).abs() < 1e-11, "Ψ0 {} against {}", s.psi0, r.psi0);
+    // The arrest window's relaxation time is the tangent's at the static state: the same digits.
+    let arrest = s.arrest_window_s.unwrap();
+    assert!((arrest / r.arrest_window_s - 1.0).abs() < 1e-11, "the arrest window {arrest} against {}", r.arrest_window_s);
+    let c = s.crack("crack").unwrap();
+    let w = c.window.as_ref().unwrap();
+    assert_eq!((w.from_m.to_bits(), w.to_m.to_bits()), (r.window_from_m.to_bits(), r.window_to_m.to_bits()), "the window");
+    assert_eq!(w.velocity_m_s.map(f64::to_bits), r.v_m_s.map(f64::to_bits), "the window's velocity");
+    assert_eq!((w.branches, w.max_branches, c.path.bonds), (r.branches, r.max_branches, r.crack_bonds));
+    let (a, e) = (s.ledger, r.ledger);
+    for (name, x, y) in [("initial", a.initial_j, e.initial_j), ("strain", a.strain_j, e.strain_j), ("kinetic", a.kinetic_j, e.kinetic_j), ("damped", a.damped_j, e.damped_j), ("broken", a.broken_j, e.broken_j)] {
+        assert!((x - y).abs() <= 1e-11 * e.initial_j, "ledger {name}: {x} against {y}");
+    }
+    assert!(r.broken_bonds > 3, "the comparison needs a run that cracks: {} broken", r.broken_bonds);
+}
+
+#[test]
+fn the_shipped_strip_specimen_file_gives_the_builtin_strip() {
+    // The shipped square file as it is (200 across, 2 spacings: 2.5 s each) and the honeycomb
+    // the strip-honeycomb scene runs (46 cells, a pre-crack of 5).
+    assert_same_strip(&strip_specimen("square", 200, 2, None), &strip_builtin("square", 200, 2, None));
+    let honeycomb = specimen_file::load(&shipped("strip-honeycomb-specimen.toml"), "strip-honeycomb-specimen.toml").unwrap();
+    assert_same_strip(&honeycomb, &strip_builtin("honeycomb", 46, 5, None));
+}
+
+#[test]
+fn strip_specimen_files_give_the_builtin_strip_on_perturbed_grids_and_other_crack_lengths() {
+    use brittle_ensemble::perturb::RealisationKey;
+    let key = |kind, level, index| Some(RealisationKey { study_seed: 7, kind, level, index });
+    let (sq, hc) = (brittle_core::LatticeKind::Square, brittle_core::LatticeKind::Honeycomb);
+    assert_same_strip(&strip_specimen("square", 80, 9, key(sq, 0.04, 1)), &strip_builtin("square", 80, 9, key(sq, 0.04, 1)));
+    for index in 0..2 {
+        assert_same_strip(&strip_specimen("honeycomb", 30, 8, key(hc, 0.16, index)), &strip_builtin("honeycomb", 30, 8, key(hc, 0.16, index)));
+    }
 }

@@ -30,6 +30,14 @@ pub fn cell_pitch_m(lat: &Lattice) -> f64 {
     }
 }
 
+/// The strip's arrest window: the longer of [`ARREST_TRANSITS`] transits of the height at c2
+/// and [`ARREST_RELAXATIONS`] times the slowest relaxation time (when it is finite), s.
+pub fn relaxed_arrest_window_s(height_m: f64, c2_m_s: f64, relaxation_s: f64) -> f64 {
+    let transit = ARREST_TRANSITS * height_m / c2_m_s;
+    let relax = if relaxation_s.is_finite() { ARREST_RELAXATIONS * relaxation_s } else { 0.0 };
+    transit.max(relax)
+}
+
 /// The strip's measurement in progress.
 pub struct StripMeasure {
     /// The crack runs along x from the crack line.
@@ -77,9 +85,7 @@ impl StripMeasure {
         let cluster = frame.cluster(join, lat.cells, &lat.precrack_cells, &lat.precrack_midpoints, lat.tip0_x_m);
         let mut band = TipTracker::new(lat.crack_y_m, st.band_rows * lat.row_pitch_m, lat.tip0_x_m);
         band.max_jump_m = st.band_rows * lat.row_pitch_m;
-        let transit = ARREST_TRANSITS * lat.height_m / c2_m_s;
-        let relax = if relaxation_s.is_finite() { ARREST_RELAXATIONS * relaxation_s } else { 0.0 };
-        let base = st.arrest_window_s.unwrap_or(transit.max(relax));
+        let base = st.arrest_window_s.unwrap_or(relaxed_arrest_window_s(lat.height_m, c2_m_s, relaxation_s));
         StripMeasure {
             frame,
             cluster,

@@ -98,6 +98,6 @@ pub fn honeycomb_grid(
         a0_m: 0.0,
         cut_walls: 0,
     };
-    cut_pre_crack(&mut grid, crack_cells, crack_cells as f64 * 3f64.sqrt() * l)?;
+    cut_pre_crack(&mut grid, crack_cells, super::pre_crack_length_m(LatticeKind::Honeycomb, crack_cells, l))?;
     Ok(grid)
 }

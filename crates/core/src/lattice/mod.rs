@@ -404,6 +404,15 @@ impl Lattice {
     }
 }
 
+/// The length of a straight pre-crack that cuts `walls` walls in a row, counted as the strip
+/// counts it: a cell pitch per wall (l0 on the square grid, √3·L on the honeycomb), m.
+pub fn pre_crack_length_m(kind: LatticeKind, walls: usize, spacing_m: f64) -> f64 {
+    match kind {
+        LatticeKind::Square => walls as f64 * spacing_m,
+        LatticeKind::Honeycomb => walls as f64 * 3f64.sqrt() * spacing_m,
+    }
+}
+
 /// Mark the first `n` walls that cross the crack line (ordered by the x of their midpoint) as
 /// cut, and record the pre-crack geometry. Shared by both lattice builders.
 pub(crate) fn cut_pre_crack(grid: &mut Grid, n: usize, a0_m: f64) -> Result<(), CoreError> {

@@ -90,6 +90,6 @@ pub fn square_grid(
         a0_m: 0.0,
         cut_walls: 0,
     };
-    cut_pre_crack(&mut grid, crack_spacings, crack_spacings as f64 * l0)?;
+    cut_pre_crack(&mut grid, crack_spacings, super::pre_crack_length_m(LatticeKind::Square, crack_spacings, l0))?;
     Ok(grid)
 }

@@ -6,12 +6,13 @@
 //! The order is the built-in experiments' (generator, cuts, lattice), so a specimen file that
 //! describes one of them gives its grid, its cut walls and its node sets bit for bit.
 
+use super::checks::{time_fn, TimeFn};
 use super::geometry::{carve, crosses_line, cut_by, node, polygon, Shape};
 use super::model::*;
 use super::regions::{bounds, checked_corners, circle, resolve, Region};
 use crate::cluster::CrackFrame;
 use crate::error::CoreError;
-use crate::lattice::{honeycomb::honeycomb_grid, square::square_grid, Alpha, Grid, Lattice, LatticeKind};
+use crate::lattice::{honeycomb::honeycomb_grid, pre_crack_length_m, square::square_grid, Alpha, Grid, Lattice, LatticeKind};
 use crate::material::Material;
 use crate::scene::{check_step_and_alpha, TimeStep};
 
@@ -64,6 +65,8 @@ pub struct Built {
     pub cutouts: Vec<Vec<Point>>,
     /// Grid nodes the domain, holes and notches removed.
     pub removed_nodes: usize,
+    /// Each load's u(t), in file order.
+    pub load_fns: Vec<TimeFn>,
 }
 
 impl Built {
@@ -239,6 +242,8 @@ pub fn build(def: &SpecimenDef) -> Result<Built, CoreError> {
     let precracks = cut_precracks(def, &mut grid, &domain)?;
     let regions = resolve(&def.regions, &grid, &holes)?;
     let lattice = Lattice::from_grid(&grid, def.lattice.wall_segments, def.material.thickness_m, material.rho_kg_m3, def.numerics.mass_rule, alpha)?;
+    let opening = |key: &str, c: &CriticalOpeningDef| critical_opening_m(key, c, &precracks, &lattice, &material);
+    let load_fns = def.loads.iter().enumerate().map(|(k, l)| time_fn(k, l, opening)).collect::<Result<Vec<_>, _>>()?;
     let built = Built {
         def: def.clone(),
         grid,
@@ -251,10 +256,23 @@ pub fn build(def: &SpecimenDef) -> Result<Built, CoreError> {
         outline: outline_pts,
         cutouts: holes.iter().chain(&notches).map(|s| s.outline()).collect(),
         removed_nodes,
+        load_fns,
     };
     super::checks::check_references(&built)?;
     super::checks::check_one_body(&built)?;
     Ok(built)
+}
+
+/// `c.factor` × the opening at which pre-crack `c.precrack` is critical in a Nilsson strip of
+/// the lattice's height: v_c = h·K_c(1 − ν²)/(E·√(π·a)), the strip experiment's formula and
+/// its count of a (cut walls × cell pitch), m.
+fn critical_opening_m(key: &str, c: &CriticalOpeningDef, precracks: &[BuiltPreCrack], lat: &Lattice, m: &Material) -> Result<f64, CoreError> {
+    let pc = precracks.iter().find(|p| p.name == c.precrack).ok_or_else(|| CoreError::bad(&format!("{key}.precrack"), format!("{:?} is not a pre-crack", c.precrack)))?;
+    if !c.factor.is_finite() {
+        return Err(CoreError::bad(&format!("{key}.factor"), format!("{} must be finite", c.factor)));
+    }
+    let a = pre_crack_length_m(lat.kind, pc.walls.len(), lat.spacing_m);
+    Ok(c.factor * crate::strip::nilsson_opening_m(lat.height_m, a, m))
 }
 
 /// Cut every pre-crack into `grid` and find its tip and front.

@@ -3,7 +3,7 @@
 //! is one body held somewhere (a piece nothing holds, loads or strikes would fly off).
 
 use super::build::Built;
-use super::model::{Dof, LoadDef, MeasureKind};
+use super::model::{CriticalOpeningDef, Dof, LoadDef, MeasureKind, Psi0From};
 use crate::error::CoreError;
 use std::collections::HashMap;
 
@@ -51,10 +51,16 @@ impl TimeFn {
     }
 }
 
-/// The function load `k` describes.
-pub fn time_fn(k: usize, l: &LoadDef) -> Result<TimeFn, CoreError> {
+/// The function load `k` describes; `opening` gives a `critical_opening`'s displacement.
+pub fn time_fn(k: usize, l: &LoadDef, opening: impl Fn(&str, &CriticalOpeningDef) -> Result<f64, CoreError>) -> Result<TimeFn, CoreError> {
     let key = format!("loads[{k}]");
     let finite = |n: &str, v: f64| if v.is_finite() { Ok(v) } else { Err(CoreError::bad(&format!("{key}.{n}"), format!("{v} must be finite"))) };
+    if let Some(c) = &l.critical_opening {
+        if l.value_m.is_some() || l.rate_m_per_s.is_some() || l.hold_after_s.is_some() || l.t_s.is_some() || l.u_m.is_some() {
+            return Err(CoreError::bad(&key, "give one of value_m; rate_m_per_s (and hold_after_s); t_s with u_m; or critical_opening"));
+        }
+        return Ok(TimeFn::Constant(opening(&format!("{key}.critical_opening"), c)?));
+    }
     match (l.value_m, l.rate_m_per_s, &l.t_s, &l.u_m) {
         (Some(u), None, None, None) if l.hold_after_s.is_none() => Ok(TimeFn::Constant(finite("value_m", u)?)),
         (None, Some(r), None, None) => {
@@ -77,7 +83,7 @@ pub fn time_fn(k: usize, l: &LoadDef) -> Result<TimeFn, CoreError> {
             }
             Ok(TimeFn::Table { t_s: t.clone(), u: u.clone() })
         }
-        _ => Err(CoreError::bad(&key, "give one of value_m; rate_m_per_s (and hold_after_s); or t_s with u_m")),
+        _ => Err(CoreError::bad(&key, "give one of value_m; rate_m_per_s (and hold_after_s); t_s with u_m; or critical_opening")),
     }
 }
 
@@ -108,7 +114,6 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
     }
     for (k, l) in d.loads.iter().enumerate() {
         let key = format!("loads[{k}]");
-        time_fn(k, l)?;
         claim(key.clone(), &region(&format!("{key}.region"), &l.region)?.nodes, &[l.dof])?;
     }
     for (k, s) in d.strikers.iter().enumerate() {
@@ -134,9 +139,10 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
         region("fracture.unbreakable", name)?;
     }
     match (d.fracture.psi0_from, d.fracture.psi0_j_m3) {
-        (super::model::Psi0From::Value, Some(v)) if v.is_finite() && v > 0.0 => {}
-        (super::model::Psi0From::Value, v) => return Err(CoreError::bad("fracture.psi0_j_m3", format!("{v:?}: psi0_from = \"value\" needs a positive finite psi0_j_m3"))),
-        (super::model::Psi0From::Strip, Some(_)) => return Err(CoreError::bad("fracture.psi0_j_m3", "is used only with psi0_from = \"value\"")),
+        (Psi0From::Value, Some(v)) if v.is_finite() && v > 0.0 => {}
+        (Psi0From::Value, v) => return Err(CoreError::bad("fracture.psi0_j_m3", format!("{v:?}: psi0_from = \"value\" needs a positive finite psi0_j_m3"))),
+        (_, Some(_)) => return Err(CoreError::bad("fracture.psi0_j_m3", "is used only with psi0_from = \"value\"")),
+        (Psi0From::Preload, None) if !d.numerics.preload => return Err(CoreError::bad("fracture.psi0_from", "\"preload\" calibrates on the static pre-load: set numerics.preload = true")),
         _ => {}
     }
     let mut names: Vec<&str> = Vec::new();
@@ -167,6 +173,11 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
                     }
                     _ => return Err(CoreError::bad(&key, "a crack measurement names the pre-crack it starts from, or gives from_m or from_hole (a circular hole) and a non-zero direction")),
                 }
+                if let Some([lo, hi]) = m.window {
+                    if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo < hi && hi <= 1.0) {
+                        return Err(CoreError::bad(&format!("{key}.window"), format!("[{lo}, {hi}] must be fractions of the ligament with 0 <= from < to <= 1")));
+                    }
+                }
                 if let Some(s) = m.across_sign {
                     if s != 1.0 && s != -1.0 {
                         return Err(CoreError::bad(&format!("{key}.across_sign"), format!("{s} must be 1 or -1")));
@@ -191,7 +202,11 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
             }
         }
     }
-    if d.stop.arrested_after_s.is_some() && !d.measurements.iter().any(|m| m.kind == MeasureKind::Crack) {
+    let stop = &d.stop;
+    if stop.arrested_after_s.is_some() && stop.arrested_after.is_some() {
+        return Err(CoreError::bad("stop.arrested_after", "give arrested_after_s or arrested_after, not both"));
+    }
+    if (stop.arrested_after_s.is_some() || stop.arrested_after.is_some()) && !d.measurements.iter().any(|m| m.kind == MeasureKind::Crack) {
         return Err(CoreError::bad("stop.arrested_after_s", "needs a crack measurement to watch"));
     }
     if let Some(c) = &d.stop.crack_reaches {
@@ -199,8 +214,12 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
         if !is_crack {
             return Err(CoreError::bad("stop.crack_reaches.crack", format!("{:?} is not a crack measurement", c.crack)));
         }
-        if !(c.length_m.is_finite() && c.length_m > 0.0) {
-            return Err(CoreError::bad("stop.crack_reaches.length_m", format!("{} must be a positive finite number", c.length_m)));
+        match (c.length_m, c.ligament_fraction) {
+            (Some(l), None) if l.is_finite() && l > 0.0 => {}
+            (Some(l), None) => return Err(CoreError::bad("stop.crack_reaches.length_m", format!("{l} must be a positive finite number"))),
+            (None, Some(f)) if f.is_finite() && f > 0.0 && f <= 1.0 => {}
+            (None, Some(f)) => return Err(CoreError::bad("stop.crack_reaches.ligament_fraction", format!("{f} must lie in (0, 1]"))),
+            _ => return Err(CoreError::bad("stop.crack_reaches", "give length_m or ligament_fraction")),
         }
     }
     Ok(())

@@ -267,7 +267,8 @@ pub struct SupportDef {
 
 /// A prescribed displacement u(t) of a region's degree of freedom: `value_m` (constant),
 /// `rate_m_per_s` (a ramp, a prescribed velocity; held from `hold_after_s` on, if given), or a
-/// piecewise-linear table `t_s`, `u_m` (held at its last value after it ends). m, or rad for φ.
+/// piecewise-linear table `t_s`, `u_m` (held at its last value after it ends), or a constant
+/// `critical_opening` (the Nilsson strip's). m, or rad for φ.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LoadDef {
@@ -285,6 +286,21 @@ pub struct LoadDef {
     pub t_s: Option<Vec<f64>>,
     /// Table displacements.
     pub u_m: Option<Vec<f64>>,
+    /// A constant displacement: `factor` times the opening at which a pre-crack is critical in
+    /// a Nilsson strip of this specimen's height (the strip experiment's load).
+    pub critical_opening: Option<CriticalOpeningDef>,
+}
+
+/// `factor` × v_c, v_c = h·K_c(1 − ν²)/(E·√(π·a)): h half the lattice's height, a the named
+/// pre-crack's length counted as the strip counts it, its cut walls × the cell pitch along the
+/// line (l0 on the square grid, √3·L on the honeycomb).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CriticalOpeningDef {
+    /// The pre-crack.
+    pub precrack: String,
+    /// Multiple of v_c (signed: −1 for the lower edge).
+    pub factor: f64,
 }
 
 /// A region's initial velocity.
@@ -332,6 +348,10 @@ pub enum Psi0From {
     Strip,
     /// The number `psi0_j_m3`.
     Value,
+    /// (1 − [`crate::strip::PSI0_MARGIN`]) × the largest Ψ of the static pre-load's state: the
+    /// most strained bond is critical at the pre-load (the strip's calibration; needs
+    /// `numerics.preload`).
+    Preload,
 }
 
 /// `[fracture]`.
@@ -400,6 +420,10 @@ pub struct MeasurementDef {
     /// Beam strain: the beams' direction (default [0, 1]); a crack from a point: the direction
     /// it is expected to run in.
     pub direction: Option<Point>,
+    /// Crack: the velocity window as fractions of the ligament (from the front's start to the
+    /// lattice's farthest particle along the crack): the front's speed is fitted inside it,
+    /// and the run has propagated only if the front crossed its end (the strip's rule).
+    pub window: Option<[f64; 2]>,
 }
 
 /// `[stop]`: the run ends at the first rule met.
@@ -412,16 +436,30 @@ pub struct StopDef {
     pub crack_reaches: Option<CrackReachesDef>,
     /// Stop once every crack measurement has started and none has advanced for this long, s.
     pub arrested_after_s: Option<f64>,
+    /// Or for as long as the strip waits: the longer of [`crate::measure::ARREST_TRANSITS`]
+    /// transits of the lattice's height at c2 and [`crate::measure::ARREST_RELAXATIONS`]
+    /// relaxation times of its slowest mode between the top and bottom edges.
+    pub arrested_after: Option<ArrestRule>,
 }
 
-/// See [`StopDef::crack_reaches`].
+/// A named arrest window.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ArrestRule {
+    /// See [`StopDef::arrested_after`].
+    Relaxation,
+}
+
+/// See [`StopDef::crack_reaches`]: give `length_m` or `ligament_fraction`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CrackReachesDef {
     /// Crack measurement.
     pub crack: String,
-    /// Distance past the tip, m.
-    pub length_m: f64,
+    /// Distance past the front's start, m.
+    pub length_m: Option<f64>,
+    /// Or this fraction of the crack's ligament (see [`MeasurementDef::window`]).
+    pub ligament_fraction: Option<f64>,
 }
 
 /// `[numerics]`.
@@ -440,6 +478,21 @@ pub struct NumericsDef {
     pub mass_rule: MassRule,
     /// Solve the static equilibrium at the loads' t = 0 displacements before the dynamics.
     pub preload: bool,
+    /// The lattice whose stability limit sets Δt.
+    pub stability_lattice: StabilityLattice,
+}
+
+/// Which lattice Δt_crit is computed on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StabilityLattice {
+    /// The lattice as it runs, pre-cracks cut.
+    #[default]
+    AsRun,
+    /// The same lattice with no pre-crack cut: a lower bound on Δt_crit for every pre-crack
+    /// (cutting beams only lowers the largest eigenvalue), shared by every pre-crack length of
+    /// a study (the strip's choice).
+    Uncut,
 }
 
 /// Rotational inertia factor in a file.
@@ -454,6 +507,6 @@ pub enum AlphaDef {
 
 impl Default for NumericsDef {
     fn default() -> Self {
-        NumericsDef { dt_fraction: 0.1, damping_rate_per_s: 0.0, ledger_bound: 1e-3, alpha: AlphaDef::Name("physical".into()), mass_rule: MassRule::Cell, preload: false }
+        NumericsDef { dt_fraction: 0.1, damping_rate_per_s: 0.0, ledger_bound: 1e-3, alpha: AlphaDef::Name("physical".into()), mass_rule: MassRule::Cell, preload: false, stability_lattice: StabilityLattice::AsRun }
     }
 }

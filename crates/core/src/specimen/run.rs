@@ -6,8 +6,8 @@
 
 use super::boundary::{Holds, Motion, Motions, Probe, ReactionSeries, PROBE_SAMPLES};
 use super::build::Built;
-use super::checks::time_fn;
-use super::model::{AxisDef, Dof, MeasureKind, Psi0From};
+use super::checks::TimeFn;
+use super::model::{ArrestRule, AxisDef, Dof, MeasureKind, Psi0From, StabilityLattice};
 use crate::cluster::{ArrestWatch, CrackCluster, CrackFrame, Join};
 use crate::dynamics::{Control, StepInfo};
 use crate::effects::Effect;
@@ -15,11 +15,11 @@ use crate::error::CoreError;
 use crate::kalthoff::{crack_path, CrackPath};
 use crate::lattice::Lattice;
 use crate::ledger::Ledger;
-use crate::measure::ARREST_PACE_FACTOR;
+use crate::measure::{relaxed_arrest_window_s, ARREST_PACE_FACTOR};
 use crate::pipeline::{self, Experiment, Run, Setup};
 use crate::pool::Pool;
 use crate::result::{FinalState, Status};
-use crate::stability::StabilityMemo;
+use crate::stability::{lowest_ritz_omega_sq, relaxation_time_s, StabilityMemo};
 use crate::striker::{Axis, Hammer};
 use crate::system::{BreakRule, System};
 use std::sync::{Arc, Mutex};
@@ -50,6 +50,26 @@ pub struct CrackMeasure {
     pub advances: u32,
     /// Least-squares front speed over every advance, m/s.
     pub mean_velocity_m_s: Option<f64>,
+    /// The velocity window's measurement, when the file asks for one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window: Option<WindowMeasure>,
+}
+
+/// What a crack measurement's velocity window saw (the strip's measurement).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct WindowMeasure {
+    /// Its start and end, along the crack from its frame's origin, m.
+    pub from_m: f64,
+    /// See `from_m`.
+    pub to_m: f64,
+    /// The front passed its end.
+    pub crossed: bool,
+    /// The front's least-squares speed inside it, when it crossed (three advances at least), m/s.
+    pub velocity_m_s: Option<f64>,
+    /// Paths crossing its end (0 when the front did not reach it).
+    pub branches: u32,
+    /// Most paths across any line the front passed.
+    pub max_branches: u32,
 }
 
 /// A beam-strain measurement's result.
@@ -180,6 +200,9 @@ pub struct SpecimenResult {
     pub ledger: Ledger,
     /// Largest ledger closure.
     pub max_ledger_closure: f64,
+    /// The arrest window the crack measurements waited, s (none without an arrest rule).
+    #[serde(default)]
+    pub arrest_window_s: Option<f64>,
     /// Wall seconds.
     pub wall_s: f64,
     /// Each measurement, in file order.
@@ -204,54 +227,106 @@ struct Crack {
     tip: f64,
     cluster: CrackCluster,
     watch: ArrestWatch,
+    /// The velocity window, along, m.
+    window: Option<(f64, f64)>,
+    /// Stop once the front passes this along, m (`stop.crack_reaches.ligament_fraction`).
+    stop_at_m: Option<f64>,
 }
 
 /// The specimen as an [`Experiment`].
 pub struct SpecimenRun<'b> {
     b: &'b Built,
     keep_final_state: bool,
-    full: Vec<usize>,
+    /// The lattice without its pre-cracks (`numerics.stability_lattice = "uncut"`).
+    uncut: Option<Lattice>,
+    /// Particles whose three dofs are all held or held at a constant: prescribed, at these
+    /// displacements (ux, uy, φ).
+    full: Vec<(usize, [f64; 3])>,
     partial: Vec<(usize, Dof)>,
     struck: Vec<usize>,
     cracks: Vec<Crack>,
     probes: Vec<(usize, Arc<Mutex<ReactionSeries>>)>,
     strains: Vec<BeamStrain>,
     dt_s: f64,
+    arrest_s: f64,
     stopped_by: StopReason,
 }
 
 /// Run a built specimen with the step's tasks on `pool`, Δt_crit remembered in `memo`.
 pub fn run_specimen(b: &Built, keep_final_state: bool, pool: &dyn Pool, memo: &dyn StabilityMemo) -> Result<SpecimenResult, CoreError> {
-    pipeline::run_memo(SpecimenRun::new(b, keep_final_state), None, pool, memo)
+    pipeline::run_memo(SpecimenRun::new(b, keep_final_state)?, None, pool, memo)
+}
+
+/// The window measurement of a crack whose front started at `tip` (the strip's fit, status
+/// line and branch counts).
+fn window_measure(c: &CrackCluster, tip: f64, (lo, hi): (f64, f64), lat: &Lattice) -> WindowMeasure {
+    let crossed = c.front_m >= hi;
+    let pitch = crate::measure::cell_pitch_m(lat);
+    let gap = crate::measure::BRANCH_GAP_ROWS * lat.row_pitch_m;
+    WindowMeasure {
+        from_m: lo,
+        to_m: hi,
+        crossed,
+        velocity_m_s: if crossed { crate::crack::fit_velocity(&c.t_s, &c.front_series_m, lo, hi).map(|f| f.v_m_s) } else { None },
+        branches: if crossed { c.paths_at(hi, 0.5 * pitch, gap) } else { 0 },
+        max_branches: c.max_paths(tip, pitch, 0.5 * pitch, gap),
+    }
 }
 
 impl<'b> SpecimenRun<'b> {
     /// The run of `b`.
-    pub fn new(b: &'b Built, keep_final_state: bool) -> Self {
+    pub fn new(b: &'b Built, keep_final_state: bool) -> Result<Self, CoreError> {
         let d = &b.def;
         let nodes = |r: &str| b.region(r).map(|r| r.nodes.iter().map(|&p| p as usize).collect::<Vec<_>>()).unwrap_or_default();
-        let mut full = Vec::new();
-        let mut partial = Vec::new();
+        // What fixes each dof at a constant: a support (0) or a constant load (its value).
+        let mut fixed: Vec<[Option<f64>; 3]> = vec![[None; 3]; b.lattice.particles()];
         for s in &d.supports {
-            let all = [Dof::Ux, Dof::Uy, Dof::Phi].iter().all(|x| s.dofs.contains(x));
             for p in nodes(&s.region) {
-                if all {
-                    full.push(p);
-                } else {
-                    partial.extend(s.dofs.iter().map(|&dof| (p, dof)));
-                }
+                s.dofs.iter().for_each(|dof| fixed[p][dof.index()] = Some(0.0));
             }
         }
+        for (l, f) in d.loads.iter().zip(&b.load_fns) {
+            if let TimeFn::Constant(u) = f {
+                nodes(&l.region).into_iter().for_each(|p| fixed[p][l.dof.index()] = Some(*u));
+            }
+        }
+        let full: Vec<(usize, [f64; 3])> = fixed.iter().enumerate().filter_map(|(p, f)| Some((p, [f[0]?, f[1]?, f[2]?]))).collect();
+        let is_full = |p: usize| fixed[p].iter().all(Option::is_some);
+        let partial = d.supports.iter().flat_map(|s| nodes(&s.region).into_iter().filter(|&p| !is_full(p)).flat_map(|p| s.dofs.iter().map(move |&dof| (p, dof)))).collect();
         let struck = d.strikers.iter().flat_map(|s| nodes(&s.region)).collect();
-        SpecimenRun { b, keep_final_state, full, partial, struck, cracks: Vec::new(), probes: Vec::new(), strains: Vec::new(), dt_s: 0.0, stopped_by: StopReason::Time }
+        let uncut = match d.numerics.stability_lattice {
+            StabilityLattice::AsRun => None,
+            StabilityLattice::Uncut => {
+                let mut g = b.grid.clone();
+                g.walls.iter_mut().for_each(|w| w.cut = false);
+                Some(Lattice::from_grid(&g, d.lattice.wall_segments, d.material.thickness_m, b.material.rho_kg_m3, d.numerics.mass_rule, b.alpha)?)
+            }
+        };
+        Ok(SpecimenRun { b, keep_final_state, uncut, full, partial, struck, cracks: Vec::new(), probes: Vec::new(), strains: Vec::new(), dt_s: 0.0, arrest_s: f64::INFINITY, stopped_by: StopReason::Time })
     }
 
-    /// Full supports and strikers: prescribed; a striker's contact particles' mass is its own.
+    /// Fully held particles and strikers: prescribed; a striker's contact particles' mass is
+    /// its own.
     fn hold(&self, s: &mut System) {
-        for &p in &self.full {
+        for &(p, _) in &self.full {
             s.prescribe(p);
         }
         crate::striker::hold_contact(s, &self.struck);
+    }
+
+    /// The fully held particles at their displacements.
+    fn place_held(&self, s: &mut System) {
+        for &(p, [ux, uy, phi]) in &self.full {
+            s.ux[p] = ux;
+            s.uy[p] = uy;
+            s.phi[p] = phi;
+        }
+        s.sync_half_angles();
+    }
+
+    /// A particle the run prescribes whole.
+    fn fully_held(&self, p: usize) -> bool {
+        self.full.binary_search_by_key(&p, |&(q, _)| q).is_ok()
     }
 
     fn psi0(&self) -> Result<f64, CoreError> {
@@ -259,6 +334,8 @@ impl<'b> SpecimenRun<'b> {
         let d = &b.def;
         match d.fracture.psi0_from {
             Psi0From::Value => Ok(d.fracture.psi0_j_m3.unwrap_or(f64::NAN)),
+            // Set once the pre-load is solved.
+            Psi0From::Preload => Ok(f64::NAN),
             Psi0From::Strip => {
                 let g = &b.grid;
                 let width_over_l = g.walls.first().map(|w| w.width_m / g.spacing_m).unwrap_or(d.lattice.wall_width_over_l);
@@ -273,10 +350,9 @@ impl<'b> SpecimenRun<'b> {
     fn preload(&self, s: &mut System) -> Result<(), CoreError> {
         let d = &self.b.def;
         let mut held: Vec<usize> = self.partial.iter().map(|&(p, dof)| 3 * p + dof.index()).collect();
-        for (k, l) in d.loads.iter().enumerate() {
-            let u0 = time_fn(k, l)?.value(0.0);
-            for &p in &self.b.region(&l.region).map(|r| r.nodes.clone()).unwrap_or_default() {
-                let p = p as usize;
+        for (l, f) in d.loads.iter().zip(&self.b.load_fns) {
+            let u0 = f.value(0.0);
+            for p in self.region_particles(&l.region).into_iter().filter(|&p| !self.fully_held(p)) {
                 match l.dof {
                     Dof::Ux => s.ux[p] = u0,
                     Dof::Uy => s.uy[p] = u0,
@@ -345,14 +421,19 @@ impl Experiment for SpecimenRun<'_> {
         }
     }
 
+    fn stability_lattice(&self) -> &Lattice {
+        self.uncut.as_ref().unwrap_or(&self.b.lattice)
+    }
+
     fn hold_for_stability(&self, s: &mut System) {
         self.hold(s);
     }
 
     fn prepare(&mut self, s: &mut System, dt_s: f64) -> Result<f64, CoreError> {
         self.dt_s = dt_s;
-        let psi0 = self.psi0()?;
+        let mut psi0 = self.psi0()?;
         self.hold(s);
+        self.place_held(s);
         let d = &self.b.def;
         for v in &d.initial_velocity {
             for p in self.region_particles(&v.region) {
@@ -364,6 +445,10 @@ impl Experiment for SpecimenRun<'_> {
         }
         if d.numerics.preload {
             self.preload(s)?;
+        }
+        let lat = &self.b.lattice;
+        if d.fracture.psi0_from == Psi0From::Preload {
+            psi0 = (1.0 - crate::strip::PSI0_MARGIN) * crate::strip::max_psi(s, lat, self.b.material.e_pa, self.b.material.g_pa());
         }
         self.strains = d
             .measurements
@@ -387,11 +472,20 @@ impl Experiment for SpecimenRun<'_> {
                 s.bphi_crit[k] = f64::INFINITY;
             }
         }
+        let arrest_s = match (d.stop.arrested_after_s, d.stop.arrested_after) {
+            (Some(a), _) => a,
+            (None, Some(ArrestRule::Relaxation)) => {
+                let relax = relaxation_time_s(lowest_ritz_omega_sq(s, &crate::strip::strip_trials(lat)), d.numerics.damping_rate_per_s);
+                relaxed_arrest_window_s(lat.height_m, self.b.material.c2_m_s(), relax)
+            }
+            (None, None) => f64::INFINITY,
+        };
+        self.arrest_s = arrest_s;
         let g = &self.b.grid;
         let wall_cells = g.wall_cells();
         for m in d.measurements.iter().filter(|m| m.kind == MeasureKind::Crack) {
             let sign = m.across_sign.unwrap_or(1.0);
-            let watch = ArrestWatch::new(d.stop.arrested_after_s.unwrap_or(f64::INFINITY), ARREST_PACE_FACTOR);
+            let watch = ArrestWatch::new(arrest_s, ARREST_PACE_FACTOR);
             let (frame, cells, mids, front0) = if let Some(c) = self.b.precracks.iter().find(|c| Some(&c.name) == m.precrack.as_ref()) {
                 let cells: Vec<u32> = c.walls.iter().flat_map(|&w| wall_cells[w as usize]).collect();
                 let mids: Vec<(f64, f64)> = c.walls.iter().map(|&w| {
@@ -410,7 +504,12 @@ impl Experiment for SpecimenRun<'_> {
             };
             let frame = CrackFrame { across: (sign * frame.across.0, sign * frame.across.1), ..frame };
             let cluster = frame.cluster(Join::Cells, self.b.lattice.cells, &cells, &mids, front0);
-            self.cracks.push(Crack { name: m.name.clone(), frame, tip: front0, cluster, watch });
+            // The ligament: from the front's start to the farthest particle along the crack.
+            let far = (0..lat.particles()).map(|p| frame.coords((lat.x[p], lat.y[p])).0).fold(f64::NEG_INFINITY, f64::max);
+            let lig = far - front0;
+            let window = m.window.map(|[lo, hi]| (front0 + lo * lig, front0 + hi * lig));
+            let stop_at_m = d.stop.crack_reaches.as_ref().filter(|r| r.crack == m.name).and_then(|r| r.ligament_fraction).map(|f| front0 + f * lig);
+            self.cracks.push(Crack { name: m.name.clone(), frame, tip: front0, cluster, watch, window, stop_at_m });
         }
         Ok(psi0)
     }
@@ -431,7 +530,13 @@ impl Experiment for SpecimenRun<'_> {
         if !self.partial.is_empty() {
             out.push(Box::new(Holds { held: self.partial.clone() }));
         }
-        let motions: Vec<Motion> = d.loads.iter().enumerate().filter_map(|(k, l)| Some(Motion::new(self.region_particles(&l.region), l.dof, time_fn(k, l).ok()?))).collect();
+        let motions: Vec<Motion> = d
+            .loads
+            .iter()
+            .zip(&self.b.load_fns)
+            .map(|(l, f)| Motion::new(self.region_particles(&l.region).into_iter().filter(|&p| !self.fully_held(p)).collect(), l.dof, f.clone()))
+            .filter(|m| !m.particles.is_empty())
+            .collect();
         if !motions.is_empty() {
             out.push(Box::new(Motions(motions)));
         }
@@ -453,12 +558,17 @@ impl Experiment for SpecimenRun<'_> {
     fn control(&mut self, info: &StepInfo) -> Control {
         let stop = &self.b.def.stop;
         if let Some(r) = &stop.crack_reaches {
-            if self.cracks.iter().any(|c| c.name == r.crack && c.cluster.front_m - c.tip >= r.length_m) {
+            let reached = |c: &Crack| match (r.length_m, c.stop_at_m) {
+                (Some(l), _) => c.cluster.front_m - c.tip >= l,
+                (None, Some(x)) => c.cluster.front_m >= x,
+                (None, None) => false,
+            };
+            if self.cracks.iter().any(|c| c.name == r.crack && reached(c)) {
                 self.stopped_by = StopReason::CrackReached;
                 return Control::Stop;
             }
         }
-        if stop.arrested_after_s.is_some() && !self.cracks.is_empty() && self.cracks.iter().all(|c| c.cluster.members > 0 && c.watch.arrested(info.t_s)) {
+        if (stop.arrested_after_s.is_some() || stop.arrested_after.is_some()) && !self.cracks.is_empty() && self.cracks.iter().all(|c| c.cluster.members > 0 && c.watch.arrested(info.t_s)) {
             self.stopped_by = StopReason::Arrested;
             return Control::Stop;
         }
@@ -477,7 +587,8 @@ impl Experiment for SpecimenRun<'_> {
                 MeasureKind::Crack => {
                     let Some(c) = cracks.next() else { continue };
                     let fit = crate::crack::fit_velocity(&c.cluster.t_s, &c.cluster.front_series_m, f64::NEG_INFINITY, f64::INFINITY);
-                    let crack = CrackMeasure { path: crack_path(&c.cluster, c.tip, lat.spacing_m), front_past_tip_m: c.cluster.front_m - c.tip, advances: c.cluster.t_s.len() as u32, mean_velocity_m_s: fit.map(|f| f.v_m_s) };
+                    let window = c.window.map(|w| window_measure(&c.cluster, c.tip, w, lat));
+                    let crack = CrackMeasure { path: crack_path(&c.cluster, c.tip, lat.spacing_m), front_past_tip_m: c.cluster.front_m - c.tip, advances: c.cluster.t_s.len() as u32, mean_velocity_m_s: fit.map(|f| f.v_m_s), window };
                     measurements.push(Measured::Crack { name: c.name.clone(), crack });
                 }
                 MeasureKind::BeamStrain => {
@@ -494,10 +605,20 @@ impl Experiment for SpecimenRun<'_> {
         let members: u32 = self.cracks.iter().map(|c| c.cluster.members).sum();
         let stopped_by = if outcome.unstable.is_some() { StopReason::Unstable } else { self.stopped_by };
         let broken = run.broken_pairs.len() as u32;
+        let windowed: Vec<&Crack> = self.cracks.iter().filter(|c| c.window.is_some()).collect();
         let status = if outcome.unstable.is_some() {
             Status::Unstable
         } else if (self.cracks.is_empty() && broken == 0) || (!self.cracks.is_empty() && members == 0) {
             Status::NoInitiation
+        } else if !windowed.is_empty() {
+            // The strip's rule: propagated once every windowed front crossed its window.
+            if windowed.iter().all(|c| c.window.is_some_and(|(_, hi)| c.cluster.front_m >= hi)) {
+                Status::Propagated
+            } else if stopped_by == StopReason::Arrested {
+                Status::Arrested
+            } else {
+                Status::Timeout
+            }
         } else if stopped_by == StopReason::Arrested {
             Status::Arrested
         } else {
@@ -523,6 +644,7 @@ impl Experiment for SpecimenRun<'_> {
             off_crack_broken: broken - in_crack,
             ledger: outcome.ledger,
             max_ledger_closure: outcome.max_closure,
+            arrest_window_s: self.arrest_s.is_finite().then_some(self.arrest_s),
             wall_s: run.wall_s,
             measurements,
             final_state: run.final_state,

@@ -34,7 +34,7 @@ pub const MAX_TIME_TRANSITS: f64 = 100.0;
 
 /// Trial shapes for the strip's slowest mode between its clamped edges: u_x = sin(πη),
 /// u_y = sin(πη) and φ = cos(πη), η = (y − y_min)/2h.
-fn strip_trials(lat: &Lattice) -> Vec<Vec<f64>> {
+pub(crate) fn strip_trials(lat: &Lattice) -> Vec<Vec<f64>> {
     let ymin = lat.y.iter().cloned().fold(f64::INFINITY, f64::min);
     let n = lat.particles();
     (0..3)
@@ -69,7 +69,7 @@ fn load(s: &mut System, lat: &Lattice, v0_m: f64) {
 }
 
 /// Largest Ψ over the intact bonds, J/m³.
-fn max_psi(s: &System, lat: &Lattice, e: f64, g: f64) -> f64 {
+pub(crate) fn max_psi(s: &System, lat: &Lattice, e: f64, g: f64) -> f64 {
     s.intact()
         .map(|k| {
             let (i, j) = s.ends(k);
@@ -109,8 +109,13 @@ pub fn critical_time_step(scene: &Scene, lat: &Lattice) -> f64 {
 
 /// The edge displacement at which the pre-crack is critical, v_c = h·K_c(1 − ν²)/(E√(πa0)), m.
 pub fn critical_opening_m(scene: &Scene, lat: &Lattice) -> f64 {
-    let m = scene.material;
-    0.5 * lat.height_m * m.kc_pa_sqrt_m * (1.0 - m.nu * m.nu) / (m.e_pa * (std::f64::consts::PI * lat.a0_m).sqrt())
+    nilsson_opening_m(lat.height_m, lat.a0_m, &scene.material)
+}
+
+/// The edge displacement at which a crack of length `a0_m` is critical in a strip of height
+/// `height_m` = 2h clamped along both edges: h·K_c(1 − ν²)/(E√(πa0)), m.
+pub fn nilsson_opening_m(height_m: f64, a0_m: f64, m: &crate::Material) -> f64 {
+    0.5 * height_m * m.kc_pa_sqrt_m * (1.0 - m.nu * m.nu) / (m.e_pa * (std::f64::consts::PI * a0_m).sqrt())
 }
 
 /// The static pre-load of `s` (a system of `lat`) at v0: the static report and the largest Ψ
