@@ -462,3 +462,27 @@ fn strip_specimen_files_give_the_builtin_strip_on_perturbed_grids_and_other_crac
         assert_same_strip(&strip_specimen("honeycomb", 30, 8, key(hc, 0.16, index)), &strip_builtin("honeycomb", 30, 8, key(hc, 0.16, index)));
     }
 }
+
+/// The shipped hammer specimen file against the built-in hammer. The same construction but
+/// for Ψ0's static force, written in the file as the 17 digits of K_c·B·h^{3/2}/(L·f) that the
+/// built-in computes: Ψ0 ∝ F², so the two may differ by a few ulps (1e-15); every break, the
+/// steps, the status and the ledger must then agree (the ledger's terms to their rounding).
+#[test]
+fn the_shipped_hammer_specimen_file_gives_the_builtin_hammer() {
+    let b = specimen_file::load(&shipped("hammer-specimen.toml"), "hammer-specimen.toml").unwrap();
+    let sc = brittle_core::hammer::HammerScene::default();
+    let r = brittle_core::hammer::run_hammer(&sc).unwrap();
+    let s = run_specimen(&b, false, &Serial, &NoMemo).unwrap();
+    assert_eq!(b.region("contact").unwrap().nodes, r.contact_particles, "the tup");
+    assert_eq!([b.region("left").unwrap().nodes[0], b.region("right").unwrap().nodes[0]], [r.support_particles[0], r.support_particles[1]], "the rollers");
+    assert_eq!(s.status, r.status);
+    assert!((s.psi0 / r.psi0 - 1.0).abs() < 1e-14, "Ψ0 {} against {}", s.psi0, r.psi0);
+    assert_eq!((s.dt_s.to_bits(), s.dt_crit_s.to_bits(), s.steps, s.broken_bonds, s.off_crack_broken), (r.dt_s.to_bits(), r.dt_crit_s.to_bits(), r.steps, r.broken_bonds, r.off_crack_broken));
+    let c = s.crack("crack").unwrap();
+    assert_eq!((c.path.bonds, c.path.initiation_s.map(f64::to_bits)), (r.crack_bonds, r.initiation_s.map(f64::to_bits)));
+    let (a, e) = (s.ledger, r.ledger);
+    for (name, x, y) in [("initial", a.initial_j, e.initial_j), ("strain", a.strain_j, e.strain_j), ("kinetic", a.kinetic_j, e.kinetic_j), ("damped", a.damped_j, e.damped_j), ("broken", a.broken_j, e.broken_j), ("external", a.external_j, e.external_j)] {
+        assert!((x - y).abs() <= 1e-12 * e.external_j.abs(), "ledger {name}: {x} against {y}");
+    }
+    assert!(r.crack_bonds > 10, "the comparison needs a run that cracks: {} crack bonds", r.crack_bonds);
+}

@@ -23,6 +23,11 @@ pub fn quantities(r: &SpecimenResult) -> Vec<(String, Option<f64>)> {
                 out.push((format!("{n}.length_m"), Some(crack.path.length_m)));
                 out.push((format!("{n}.angle_deg"), crack.path.angle_deg));
                 out.push((format!("{n}.mean_velocity_m_s"), crack.mean_velocity_m_s));
+                if let Some(w) = &crack.window {
+                    out.push((format!("{n}.window_velocity_m_s"), w.velocity_m_s));
+                    out.push((format!("{n}.window_v_over_c2"), w.velocity_m_s.map(|v| v / r.c2_m_s)));
+                    out.push((format!("{n}.branches"), Some(w.branches as f64)));
+                }
             }
             Measured::Reaction { series, .. } => {
                 out.push((format!("{n}.peak_force_n"), Some(series.peak_force_n)));

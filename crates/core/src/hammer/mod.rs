@@ -156,11 +156,11 @@ impl Experiment for HammerTest<'_> {
         }
     }
 
+    /// The contact only: the rollers hold just u_y, which a whole-particle hold would
+    /// over-constrain (holding more only lowers the largest eigenvalue, so the estimate would
+    /// promise a longer step than the run's own system allows); left free they give a bound.
     fn hold_for_stability(&self, s: &mut System) {
         self.hold_contact(s);
-        for &p in &self.supports {
-            s.prescribe(p);
-        }
     }
 
     /// Load introduction zones: the bonds within `load_zone_spacings` of a contact or support

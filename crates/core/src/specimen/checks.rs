@@ -138,6 +138,40 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
     for name in &d.fracture.unbreakable {
         region("fracture.unbreakable", name)?;
     }
+    for (k, z) in d.fracture.load_zones.iter().enumerate() {
+        let key = format!("fracture.load_zones[{k}]");
+        region(&format!("{key}.region"), &z.region)?;
+        if !(z.radius_m.is_finite() && z.radius_m > 0.0) {
+            return Err(CoreError::bad(&format!("{key}.radius_m"), format!("{} must be a positive finite number", z.radius_m)));
+        }
+    }
+    match (d.fracture.psi0_from, &d.fracture.static_load) {
+        (Psi0From::StaticLoad, Some(l)) => {
+            region("fracture.static_load.region", &l.region)?;
+            if !(l.force_n.is_finite() && l.force_n != 0.0) {
+                return Err(CoreError::bad("fracture.static_load.force_n", format!("{} must be a finite non-zero force", l.force_n)));
+            }
+            if !(l.within_m.is_finite() && l.within_m > 0.0) {
+                return Err(CoreError::bad("fracture.static_load.within_m", format!("{} must be a positive finite number", l.within_m)));
+            }
+            if !l.near_m.iter().all(|v| v.is_finite()) {
+                return Err(CoreError::bad("fracture.static_load.near_m", "must be a finite point"));
+            }
+            let lat = &b.lattice;
+            if !(0..lat.bonds()).any(|k| {
+                let (x, y) = lat.bond_midpoint(k);
+                (x - l.near_m[0]).hypot(y - l.near_m[1]) <= l.within_m
+            }) {
+                return Err(CoreError::bad("fracture.static_load.within_m", format!("no beam has its midpoint within {:e} m of ({}, {})", l.within_m, l.near_m[0], l.near_m[1])));
+            }
+            for (k, h) in l.hold.iter().enumerate() {
+                region(&format!("fracture.static_load.hold[{k}].region"), &h.region)?;
+            }
+        }
+        (Psi0From::StaticLoad, None) => return Err(CoreError::bad("fracture.static_load", "psi0_from = \"static-load\" needs a [fracture.static_load] table")),
+        (_, Some(_)) => return Err(CoreError::bad("fracture.static_load", "is used only with psi0_from = \"static-load\"")),
+        _ => {}
+    }
     match (d.fracture.psi0_from, d.fracture.psi0_j_m3) {
         (Psi0From::Value, Some(v)) if v.is_finite() && v > 0.0 => {}
         (Psi0From::Value, v) => return Err(CoreError::bad("fracture.psi0_j_m3", format!("{v:?}: psi0_from = \"value\" needs a positive finite psi0_j_m3"))),

@@ -352,6 +352,42 @@ pub enum Psi0From {
     /// most strained bond is critical at the pre-load (the strip's calibration; needs
     /// `numerics.preload`).
     Preload,
+    /// The largest Ψ near a point of the static state under a dead load ([`StaticLoadDef`]):
+    /// the load at which the fracture mechanics of the specimen puts K_I = K_c there (the
+    /// drop hammer's calibration).
+    StaticLoad,
+}
+
+/// `[fracture.static_load]`: a dead load `force_n` shared equally by `region`'s particles
+/// along `dof`, the file's supports and `hold` held, solved statically; Ψ0 is then the largest
+/// Ψ of the intact beams whose midpoint lies within `within_m` of `near_m`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StaticLoadDef {
+    /// The loaded region.
+    pub region: String,
+    /// The load's direction.
+    pub dof: Dof,
+    /// The total force (signed), N (N·m on φ).
+    pub force_n: f64,
+    /// Where the critical beam is looked for, m.
+    pub near_m: Point,
+    /// How far from `near_m`, m.
+    pub within_m: f64,
+    /// More held dofs for this static solve only (to remove a rigid-body mode the dynamics
+    /// does not have: the struck region is free here).
+    #[serde(default)]
+    pub hold: Vec<SupportDef>,
+}
+
+/// Beams whose midpoint lies closer than `radius_m` to a particle of `region` never break.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadZoneDef {
+    /// The region (a punch's contact, a support).
+    pub region: String,
+    /// The zone's radius around each of its particles, m.
+    pub radius_m: f64,
 }
 
 /// `[fracture]`.
@@ -366,11 +402,15 @@ pub struct FractureDef {
     pub break_rule: BreakRule,
     /// Regions whose beams (either end inside) never break: load-introduction zones.
     pub unbreakable: Vec<String>,
+    /// Load-introduction zones by distance from a region's particles.
+    pub load_zones: Vec<LoadZoneDef>,
+    /// The dead load `psi0_from = "static-load"` calibrates under.
+    pub static_load: Option<StaticLoadDef>,
 }
 
 impl Default for FractureDef {
     fn default() -> Self {
-        FractureDef { psi0_from: Psi0From::Strip, psi0_j_m3: None, break_rule: BreakRule::EnergyInTension, unbreakable: Vec::new() }
+        FractureDef { psi0_from: Psi0From::Strip, psi0_j_m3: None, break_rule: BreakRule::EnergyInTension, unbreakable: Vec::new(), load_zones: Vec::new(), static_load: None }
     }
 }
 

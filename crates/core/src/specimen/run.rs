@@ -182,6 +182,9 @@ pub struct SpecimenResult {
     pub removed_nodes: usize,
     /// Grid spacing, m.
     pub spacing_m: f64,
+    /// The bulk material's shear wave speed c2 = √(G/ρ), m/s.
+    #[serde(default)]
+    pub c2_m_s: f64,
     /// Ψ0, J/m³.
     pub psi0: f64,
     /// Time step, s.
@@ -336,6 +339,7 @@ impl<'b> SpecimenRun<'b> {
             Psi0From::Value => Ok(d.fracture.psi0_j_m3.unwrap_or(f64::NAN)),
             // Set once the pre-load is solved.
             Psi0From::Preload => Ok(f64::NAN),
+            Psi0From::StaticLoad => self.static_load_psi0(),
             Psi0From::Strip => {
                 let g = &b.grid;
                 let width_over_l = g.walls.first().map(|w| w.width_m / g.spacing_m).unwrap_or(d.lattice.wall_width_over_l);
@@ -344,6 +348,32 @@ impl<'b> SpecimenRun<'b> {
                 crate::strip::calibrate_psi0(&strip)
             }
         }
+    }
+
+    /// Ψ0 of `psi0_from = "static-load"`: the largest Ψ near its point of the static state
+    /// under its dead load, the supports and its extra holds held (the hammer's calibration).
+    fn static_load_psi0(&self) -> Result<f64, CoreError> {
+        let (b, d) = (self.b, &self.b.def);
+        let Some(l) = &d.fracture.static_load else { return Ok(f64::NAN) };
+        let lat = &b.lattice;
+        let mut st = System::new(lat, &b.material, d.material.thickness_m);
+        let loaded = self.region_particles(&l.region);
+        let mut f_ext = vec![0.0; 3 * st.particles()];
+        for &p in &loaded {
+            f_ext[3 * p + l.dof.index()] = l.force_n / loaded.len() as f64;
+        }
+        let held: Vec<usize> = d.supports.iter().chain(&l.hold).flat_map(|h| self.region_particles(&h.region).into_iter().flat_map(move |p| h.dofs.iter().map(move |dof| 3 * p + dof.index()))).collect();
+        crate::statics::solve_static_held(&mut st, &f_ext, &held, crate::hammer::HAMMER_STATIC_TOL, crate::hammer::HAMMER_STATIC_ITERATIONS)?;
+        let (e, g) = (b.material.e_pa, b.material.g_pa());
+        let near = |k: usize| {
+            let (x, y) = lat.bond_midpoint(st.bid[k] as usize);
+            (x - l.near_m[0]).hypot(y - l.near_m[1]) <= l.within_m
+        };
+        let psi = |k: usize| {
+            let (i, j) = st.ends(k);
+            crate::bond::bond_psi(e, g, lat.bh[st.bid[k] as usize], &crate::bond::bond_strains(&st.frame(k), &st.dof(i), &st.dof(j)))
+        };
+        Ok(st.intact().filter(|&k| near(k)).map(psi).fold(0.0, f64::max))
     }
 
     /// The static equilibrium at the loads' u(0), every held and moved dof fixed.
@@ -470,6 +500,15 @@ impl Experiment for SpecimenRun<'_> {
             let (i, j) = s.ends(k);
             if unbreakable[i] || unbreakable[j] {
                 s.bphi_crit[k] = f64::INFINITY;
+            }
+        }
+        for z in &d.fracture.load_zones {
+            let anchors = self.region_particles(&z.region);
+            for k in 0..s.slots() {
+                let (xm, ym) = lat.bond_midpoint(s.bid[k] as usize);
+                if anchors.iter().any(|&p| (lat.x[p] - xm).hypot(lat.y[p] - ym) < z.radius_m) {
+                    s.bphi_crit[k] = f64::INFINITY;
+                }
             }
         }
         let arrest_s = match (d.stop.arrested_after_s, d.stop.arrested_after) {
@@ -635,6 +674,7 @@ impl Experiment for SpecimenRun<'_> {
             bonds: lat.bonds(),
             removed_nodes: self.b.removed_nodes,
             spacing_m: lat.spacing_m,
+            c2_m_s: self.b.material.c2_m_s(),
             psi0: run.psi0,
             dt_s: run.dt_s,
             dt_crit_s: run.dt_crit_s,
