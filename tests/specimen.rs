@@ -205,6 +205,15 @@ fn bad_specimen_files_are_refused_with_one_line_naming_the_key() {
         ("striker contact empty", "[[supports]]\nregion = \"bottom\"", "[[regions]]\nname = \"none\"\ncircle = { centre_m = [0.5, 0.5], radius_m = 0.001 }\n[[strikers]]\nregion = \"none\"\naxis = \"y\"\nspeed_m_per_s = 1.0\n[[supports]]\nregion = \"bottom\""),
         ("non-finite rate", "value_m = 3e-6", "rate_m_per_s = nan"),
         ("negative striker mass", "[[supports]]\nregion = \"bottom\"", "[[strikers]]\nregion = \"top\"\naxis = \"y\"\nspeed_m_per_s = 1.0\nmass_kg = -3.0\n[[supports]]\nregion = \"bottom\""),
+
+        ("critical opening of a missing pre-crack", "value_m = 3e-6", "critical_opening = { precrack = \"nowhere\", factor = 1.0 }"),
+        ("two displacement functions", "value_m = 3e-6", "value_m = 3e-6\nrate_m_per_s = 1.0"),
+        ("preload calibration without a pre-load", "psi0_from = \"value\"\npsi0_j_m3 = 1e12\n[[measurements]]\nname = \"pull\"\nkind = \"reaction\"\nregion = \"top\"\ndof = \"uy\"\n[stop]\ntime_s = 1e-7\n[numerics]\npreload = true", "psi0_from = \"preload\"\n[[measurements]]\nname = \"pull\"\nkind = \"reaction\"\nregion = \"top\"\ndof = \"uy\"\n[stop]\ntime_s = 1e-7\n[numerics]\npreload = false"),
+        ("window out of order", "dof = \"uy\"\n[stop]", "dof = \"uy\"\n[[measurements]]\nname = \"c\"\nkind = \"crack\"\nfrom_m = [0.01, 0.015]\ndirection = [1.0, 0.0]\nwindow = [0.7, 0.3]\n[stop]"),
+        ("ligament fraction past the end", "time_s = 1e-7", "time_s = 1e-7\ncrack_reaches = { crack = \"c\", ligament_fraction = 1.5 }\n[[measurements]]\nname = \"c\"\nkind = \"crack\"\nfrom_m = [0.01, 0.015]\ndirection = [1.0, 0.0]"),
+        ("static-load calibration without its table", "psi0_from = \"value\"\npsi0_j_m3 = 1e12", "psi0_from = \"static-load\""),
+        ("static load near no beam", "psi0_from = \"value\"\npsi0_j_m3 = 1e12", "psi0_from = \"static-load\"\nstatic_load = { region = \"top\", dof = \"uy\", force_n = 1.0, near_m = [1.0, 1.0], within_m = 1e-3 }"),
+        ("load zone of no region", "psi0_from = \"value\"", "load_zones = [{ region = \"tup\", radius_m = 1e-3 }]\npsi0_from = \"value\""),
     ];
     let mut seen = Vec::new();
     for (what, from, to) in cases {
@@ -219,7 +228,8 @@ fn bad_specimen_files_are_refused_with_one_line_naming_the_key() {
         assert!(!out.exists(), "{what}: nothing written");
         seen.push(format!("{what}: {}", err.trim()));
     }
-    let keys = ["numerics.smoothing", "regions.top", "loads[0]", "material.thickness_m", "domain.holes[0]", "loads[0].t_s", "measurements.crack.precrack", "precracks.a.to_m", "domain", "regions.none", "loads[0].rate_m_per_s", "strikers[0].mass_kg"];
+    let keys = ["numerics.smoothing", "regions.top", "loads[0]", "material.thickness_m", "domain.holes[0]", "loads[0].t_s", "measurements.crack.precrack", "precracks.a.to_m", "domain", "regions.none", "loads[0].rate_m_per_s", "strikers[0].mass_kg", "loads[0].critical_opening.precrack", "loads[0]", "fracture.psi0_from", "measurements.c.window", "stop.crack_reaches.ligament_fraction", "fracture.static_load", "fracture.static_load.within_m", "fracture.load_zones[0].region"];
+    assert_eq!(seen.len(), keys.len());
     for (line, key) in seen.iter().zip(keys) {
         assert!(line.contains(key), "expected the key {key}: {line}");
     }
