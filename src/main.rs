@@ -9,6 +9,7 @@ mod properties_cmd;
 mod run_cmd;
 mod slurm_cmd;
 mod specimen_cmd;
+mod specimen_study_cmd;
 mod study_cmd;
 
 brittle_ensemble::huge_page_allocator!();

@@ -41,24 +41,38 @@ fn header(job: &str, log: &Path, a: &SlurmArgs) -> String {
 }
 
 /// Write (and with `--submit`, submit) the array and merge jobs.
+/// The study's output name and its number of runs (a strip study or a specimen study).
+fn planned(text: &str, p: &str, quick: bool) -> Result<(String, usize), Failure> {
+    let input = |e: brittle_ensemble::EnsembleError| Failure::input(e.to_string());
+    if crate::study_cmd::kind_is(text, "specimen") {
+        let base = brittle_ensemble::specimen_file::SpecimenStudy::parse(text, p).map_err(input)?;
+        let st = if quick { base.quick() } else { base };
+        let (def, sp) = st.base(p, quick).map_err(input)?;
+        let stem = Path::new(p).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "specimen".into());
+        return Ok((if quick { format!("{stem}-quick") } else { stem }, st.plan_of(&def, &sp, p).map_err(input)?.len()));
+    }
+    let mut study = brittle_ensemble::study::Study::parse(text, p).map_err(input)?;
+    if quick {
+        study = study.quick();
+    }
+    let plan = study.plan(p).map_err(input)?;
+    Ok((study.name.clone(), plan.runs.len()))
+}
+
 pub fn slurm(a: &SlurmArgs) -> Result<u8, Failure> {
     let (path, text) = crate::study_cmd::study_file(&a.name)?;
     let p = path.display().to_string();
-    let mut study = brittle_ensemble::study::Study::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
-    if a.quick {
-        study = study.quick();
+    let (name, runs) = planned(&text, &p, a.quick)?;
+    if a.tasks > runs {
+        return Err(Failure::input(format!("--tasks: {} tasks for {runs} runs would leave some tasks empty", a.tasks)));
     }
-    let plan = study.plan(&p).map_err(|e| Failure::input(e.to_string()))?;
-    if a.tasks > plan.runs.len() {
-        return Err(Failure::input(format!("--tasks: {} tasks for {} runs would leave some tasks empty", a.tasks, plan.runs.len())));
-    }
-    let out = crate::study_cmd::output_dir(a.out.clone(), &study.name)?;
+    let out = crate::study_cmd::output_dir(a.out.clone(), &name)?;
     let (out, study_file, work) = (abs(&out), abs(&path), abs(Path::new(".")));
     let exe = std::env::current_exe().map_err(|e| Failure { code: 1, message: format!("cannot find this program's path: {e}") })?;
     let sdir = out.join("slurm");
     std::fs::create_dir_all(&sdir).map_err(|e| Failure::input(format!("{}: {e}", sdir.display())))?;
     let quick = if a.quick { " --quick" } else { "" };
-    let mut array = header(&format!("brittle-{}", study.name), &sdir.join("task-%a.out"), a);
+    let mut array = header(&format!("brittle-{}", name), &sdir.join("task-%a.out"), a);
     array.push_str(&format!("#SBATCH --array=0-{}\n#SBATCH --cpus-per-task={}\n", a.tasks - 1, a.cpus_per_task));
     array.push_str(&format!(
         "cd {}\nexec {} study {} --out {}{quick} --shard $((SLURM_ARRAY_TASK_ID + 1))/{} --threads \"${{SLURM_CPUS_PER_TASK:-1}}\"\n",
@@ -68,14 +82,14 @@ pub fn slurm(a: &SlurmArgs) -> Result<u8, Failure> {
         q(&out),
         a.tasks
     ));
-    let mut merge = header(&format!("brittle-{}-merge", study.name), &sdir.join("merge.out"), a);
+    let mut merge = header(&format!("brittle-{}-merge", name), &sdir.join("merge.out"), a);
     merge.push_str(&format!("cd {}\nexec {} merge {}\n", q(&work), q(&exe), q(&out)));
     let (ap, mp) = (sdir.join("array.sbatch"), sdir.join("merge.sbatch"));
     let fail = |e: brittle_report::ReportError| Failure { code: 1, message: e.to_string() };
     brittle_report::write_atomic(&ap, array.as_bytes()).map_err(fail)?;
     brittle_report::write_atomic(&mp, merge.as_bytes()).map_err(fail)?;
     if !a.submit {
-        println!("{}: {} runs in {} tasks → {} and {}; submit with: jid=$(sbatch --parsable {}) && sbatch --dependency=afterok:$jid {}", study.name, plan.runs.len(), a.tasks, ap.display(), mp.display(), ap.display(), mp.display());
+        println!("{}: {} runs in {} tasks → {} and {}; submit with: jid=$(sbatch --parsable {}) && sbatch --dependency=afterok:$jid {}", name, runs, a.tasks, ap.display(), mp.display(), ap.display(), mp.display());
         return Ok(0);
     }
     let sbatch = |args: &[&str]| -> Result<String, Failure> {
@@ -88,6 +102,6 @@ pub fn slurm(a: &SlurmArgs) -> Result<u8, Failure> {
     };
     let array_id = sbatch(&[&ap.display().to_string()])?;
     let merge_id = sbatch(&[&format!("--dependency=afterok:{array_id}"), &mp.display().to_string()])?;
-    println!("{}: array job {array_id} ({} tasks), merge job {merge_id} after it → {}", study.name, a.tasks, out.display());
+    println!("{}: array job {array_id} ({} tasks), merge job {merge_id} after it → {}", name, a.tasks, out.display());
     Ok(0)
 }

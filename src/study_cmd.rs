@@ -102,10 +102,7 @@ pub fn study(a: StudyArgs) -> Result<u8, Failure> {
         return crate::kalthoff_cmd::study(&text, &p, a.out, threads, a.quick);
     }
     if kind_is(&text, "specimen") {
-        if a.shard.is_some() {
-            return Err(Failure::input(format!("{p}: --shard: specimen studies run on one machine for now")));
-        }
-        return crate::specimen_cmd::study(&text, &p, a.out, threads, a.quick, a.fresh);
+        return crate::specimen_study_cmd::study(&text, &p, a.out, threads, a.quick, a.fresh, a.shard);
     }
     let mut study = Study::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
     if a.quick {
@@ -233,8 +230,12 @@ pub fn merge(out: &Path) -> Result<u8, Failure> {
     if let Some(k) = (1..=n).find(|k| !manifests.iter().any(|m| m.0 == *k)) {
         return Err(Failure::input(format!("{o}: shard {k} of {n} has not run (no shard-{k}-of-{n}.json)")));
     }
-    let study: Study = serde_json::from_value(first["study"].clone()).map_err(|e| Failure::input(format!("{o}: shard-1-of-{n}.json: study: {e}")))?;
     let p = first["study_file"].as_str().unwrap_or(&o).to_string();
+    let started = manifests.iter().filter_map(|m| m.2["start_unix_s"].as_f64()).fold(unix_now(), f64::min);
+    if first["kind"].as_str() == Some("specimen") {
+        return crate::specimen_study_cmd::merge(out, &p, first["quick"].as_bool().unwrap_or(false), &hash, n, started);
+    }
+    let study: Study = serde_json::from_value(first["study"].clone()).map_err(|e| Failure::input(format!("{o}: shard-1-of-{n}.json: study: {e}")))?;
     let plan = study.plan(&p).map_err(|e| Failure::input(e.to_string()))?;
     if plan.settings_hash != hash {
         return Err(Failure::input(format!("{o}: the shards were made by another code version than this brittle ({CODE_VERSION}); merge with the brittle that ran them")));
@@ -258,13 +259,12 @@ pub fn merge(out: &Path) -> Result<u8, Failure> {
     crate::guard::merge_hook("before-journal");
     write_atomic(&journal_path(out, None), lines.as_bytes()).map_err(|e| Failure { code: 1, message: e.to_string() })?;
     crate::guard::merge_hook("before-tables");
-    let started = manifests.iter().filter_map(|m| m.2["start_unix_s"].as_f64()).fold(unix_now(), f64::min);
     finish(out, &plan, &records, &p, started, records.len())
 }
 
 /// Why a shard journal holds lines of another study: the first such line, its settings
 /// fingerprint and code version against this study's.
-fn foreign_line(jp: &Path, hash: &str) -> String {
+pub(crate) fn foreign_line(jp: &Path, hash: &str) -> String {
     let text = std::fs::read_to_string(jp).unwrap_or_default();
     for (k, l) in text.lines().enumerate() {
         let v: serde_json::Value = serde_json::from_str(l).unwrap_or_default();

@@ -11,41 +11,63 @@ use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-
-
-
 fn in_queue(id: &str) -> bool {
     let o = Command::new("squeue").args(["-h", "-j", id, "-o", "%i"]).output().unwrap();
     !String::from_utf8_lossy(&o.stdout).trim().is_empty()
 }
 
-#[test]
-#[ignore = "needs a running Slurm: scripts/local-slurm.sh up DIR, export the SLURM_CONF it prints, then just test"]
-fn slurm_array_and_merge_match_a_local_run() {
+/// Submit the array and merge jobs of `study` (`--quick`, `tasks` shards) into `cluster`, wait
+/// for both and check each shard ran; the wall time since `started` is printed at the end.
+fn submit_and_wait(study: &Path, tasks: usize, cluster: &Path) -> Vec<String> {
     assert!(std::env::var_os("SLURM_CONF").is_some(), "SLURM_CONF is unset: start a Slurm with scripts/local-slurm.sh up DIR and export the SLURM_CONF it prints");
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let study = root.join("studies/perturbed-honeycomb.toml");
-    let d = tmp("slurm", "array");
-    let (cluster, local) = (d.join("cluster"), d.join("local"));
     let started = Instant::now();
-    let o = brittle().arg("slurm").arg(&study).args(["--quick", "--tasks", "4", "--submit", "--out"]).arg(&cluster).output().unwrap();
+    let o = brittle().arg("slurm").arg(study).args(["--quick", "--tasks", &tasks.to_string(), "--submit", "--out"]).arg(cluster).output().unwrap();
     let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
     assert!(o.status.success(), "{stdout}{}", String::from_utf8_lossy(&o.stderr));
-    // "NAME: array job A (4 tasks), merge job M after it → OUT"
+    // "NAME: array job A (N tasks), merge job M after it → OUT"
     let ids: Vec<String> = stdout.split("job ").skip(1).map(|s| s.split_whitespace().next().unwrap().to_string()).collect();
     assert_eq!(ids.len(), 2, "{stdout}");
     while in_queue(&ids[0]) || in_queue(&ids[1]) {
         assert!(started.elapsed() < Duration::from_secs(300), "the jobs did not finish in 5 minutes");
         std::thread::sleep(Duration::from_millis(500));
     }
-    for k in 1..=4 {
-        assert!(cluster.join(format!("journal-shard-{k}-of-4.jsonl")).is_file(), "shard {k} did not run");
+    for k in 1..=tasks {
+        assert!(cluster.join(format!("journal-shard-{k}-of-{tasks}.jsonl")).is_file(), "shard {k} did not run");
     }
     assert!(cluster.join("manifest.json").is_file(), "the merge job did not run: {}", std::fs::read_to_string(cluster.join("slurm/merge.out")).unwrap_or_default());
-    let o = brittle().arg("study").arg(&study).args(["--quick", "--out"]).arg(&local).output().unwrap();
+    eprintln!("array {} + merge {} done in {:.1} s", ids[0], ids[1], started.elapsed().as_secs_f64());
+    ids
+}
+
+/// The one-machine run of `study --quick` into `local`.
+fn run_locally(study: &Path, local: &Path) {
+    let o = brittle().arg("study").arg(study).args(["--quick", "--out"]).arg(local).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+#[ignore = "needs a running Slurm: scripts/local-slurm.sh up DIR, export the SLURM_CONF it prints, then just test"]
+fn slurm_array_and_merge_match_a_local_run() {
+    let study = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/perturbed-honeycomb.toml");
+    let d = tmp("slurm", "array");
+    let (cluster, local) = (d.join("cluster"), d.join("local"));
+    submit_and_wait(&study, 4, &cluster);
+    run_locally(&study, &local);
     for t in ["runs.csv", "summary.csv", "level-tests.csv"] {
         assert_eq!(csv_without_wall(&cluster.join(t)), csv_without_wall(&local.join(t)), "{t}");
     }
-    eprintln!("array {} + merge {} done in {:.1} s", ids[0], ids[1], started.elapsed().as_secs_f64());
+}
+
+/// The same for a specimen study (the strip as a specimen file over two pre-crack lengths).
+#[test]
+#[ignore = "needs a running Slurm: scripts/local-slurm.sh up DIR, export the SLURM_CONF it prints, then just test"]
+fn slurm_array_and_merge_of_a_specimen_study_match_a_local_run() {
+    let study = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/strip-specimen.toml");
+    let d = tmp("slurm", "specimen");
+    let (cluster, local) = (d.join("cluster"), d.join("local"));
+    submit_and_wait(&study, 2, &cluster);
+    run_locally(&study, &local);
+    for t in ["runs.csv", "summary.csv"] {
+        assert_eq!(csv_without_wall(&cluster.join(t)), csv_without_wall(&local.join(t)), "{t}");
+    }
 }

@@ -496,3 +496,34 @@ fn the_shipped_hammer_specimen_file_gives_the_builtin_hammer() {
     }
     assert!(r.crack_bonds > 10, "the comparison needs a run that cracks: {} crack bonds", r.crack_bonds);
 }
+
+/// A specimen study in three shards and merged gives the one-machine tables and pictures;
+/// merging refuses shards once the specimen file has changed under them, naming why.
+#[test]
+fn a_specimen_study_in_shards_merges_to_the_one_machine_tables() {
+    let d = tmp("specimen", "shards");
+    let s = pulled_study(&d);
+    let (whole, parts) = (d.join("whole"), d.join("parts"));
+    let o = brittle().arg("study").arg(&s).arg("--out").arg(&whole).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for k in 1..=3 {
+        let o = brittle().arg("study").arg(&s).arg("--out").arg(&parts).args(["--shard", &format!("{k}/3")]).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let lines = std::fs::read_to_string(parts.join(format!("journal-shard-{k}-of-3.jsonl"))).unwrap().lines().count();
+        assert_eq!(lines, 2, "six runs, two a shard");
+    }
+    assert!(!parts.join("runs.csv").exists(), "a shard writes no table");
+    let o = brittle().arg("merge").arg(&parts).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(csv_without_wall(&whole.join("runs.csv")), csv_without_wall(&parts.join("runs.csv")));
+    assert_eq!(std::fs::read(whole.join("summary.csv")).unwrap(), std::fs::read(parts.join("summary.csv")).unwrap());
+    for pic in ["crack-P0.svg", "crack-P1.svg"] {
+        assert_eq!(std::fs::read(whole.join(pic)).unwrap(), std::fs::read(parts.join(pic)).unwrap(), "{pic}");
+    }
+    let specimen = d.join("pulled.toml");
+    std::fs::write(&specimen, std::fs::read_to_string(&specimen).unwrap().replace("thickness_m = 0.01", "thickness_m = 0.02")).unwrap();
+    let o = brittle().arg("merge").arg(&parts).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("has changed since they ran") && err.trim().lines().count() == 1, "{err}");
+}

@@ -10,14 +10,21 @@ use crate::study::{Plan, PlannedRun};
 
 /// The runs of shard `k` (1-based) of `n`.
 pub fn shard_runs(plan: &Plan, k: usize, n: usize) -> Vec<PlannedRun> {
+    // plan.runs is sorted longest first (ties by id): a fixed order on every machine.
+    let costs: Vec<f64> = plan.runs.iter().map(|r| r.cost).collect();
+    balanced(&costs, k, n).into_iter().map(|i| plan.runs[i].clone()).collect()
+}
+
+/// The indices of shard `k` (1-based) of `n` of jobs costing `costs`, in their order: each
+/// job, in order, goes to the shard with the least work so far (lowest index on ties).
+pub fn balanced(costs: &[f64], k: usize, n: usize) -> Vec<usize> {
     let mut load = vec![0.0f64; n];
     let mut out = Vec::new();
-    // plan.runs is sorted longest first (ties by id): a fixed order on every machine.
-    for r in &plan.runs {
+    for (i, &c) in costs.iter().enumerate() {
         let (best, _) = load.iter().enumerate().fold((0, f64::INFINITY), |acc, (i, &l)| if l < acc.1 { (i, l) } else { acc });
-        load[best] += r.cost;
+        load[best] += c;
         if best + 1 == k {
-            out.push(r.clone());
+            out.push(i);
         }
     }
     out
@@ -57,21 +64,27 @@ pub enum MergeError {
 /// Check that `parts` (journal name, its records) hold every planned run exactly once, and
 /// return the records in plan order.
 pub fn merge(plan: &Plan, parts: &[(String, Vec<RunRecord>)]) -> Result<Vec<RunRecord>, MergeError> {
-    let mut by_id: std::collections::HashMap<&str, (&str, &RunRecord)> = std::collections::HashMap::new();
-    let planned: std::collections::HashSet<&str> = plan.runs.iter().map(|r| r.id.as_str()).collect();
+    let planned: Vec<&str> = plan.runs.iter().map(|r| r.id.as_str()).collect();
+    merge_by_id(&planned, parts, |r| r.id.as_str())
+}
+
+/// [`merge`] for records of any kind, named by `id`, against the planned ids in plan order.
+pub fn merge_by_id<R: Clone>(planned_ids: &[&str], parts: &[(String, Vec<R>)], id: impl Fn(&R) -> &str) -> Result<Vec<R>, MergeError> {
+    let mut by_id: std::collections::HashMap<&str, (&str, &R)> = std::collections::HashMap::new();
+    let planned: std::collections::HashSet<&str> = planned_ids.iter().copied().collect();
     for (name, recs) in parts {
         for r in recs {
-            if !planned.contains(r.id.as_str()) {
-                return Err(MergeError::Unknown { id: r.id.clone(), journal: name.clone() });
+            if !planned.contains(id(r)) {
+                return Err(MergeError::Unknown { id: id(r).to_string(), journal: name.clone() });
             }
-            if let Some((other, _)) = by_id.insert(r.id.as_str(), (name.as_str(), r)) {
-                return Err(MergeError::Duplicate { id: r.id.clone(), a: other.to_string(), b: name.clone() });
+            if let Some((other, _)) = by_id.insert(id(r), (name.as_str(), r)) {
+                return Err(MergeError::Duplicate { id: id(r).to_string(), a: other.to_string(), b: name.clone() });
             }
         }
     }
-    let missing: Vec<&str> = plan.runs.iter().map(|r| r.id.as_str()).filter(|id| !by_id.contains_key(id)).collect();
+    let missing: Vec<&str> = planned_ids.iter().copied().filter(|i| !by_id.contains_key(i)).collect();
     if !missing.is_empty() {
         return Err(MergeError::Missing { count: missing.len(), first: missing.iter().take(3).copied().collect::<Vec<_>>().join(", ") });
     }
-    Ok(plan.runs.iter().map(|r| by_id[r.id.as_str()].1.clone()).collect())
+    Ok(planned_ids.iter().map(|i| by_id[i].1.clone()).collect())
 }
