@@ -424,23 +424,22 @@ fn strip_specimen(lattice: &str, nx: usize, cracks: usize, key: Option<brittle_e
 }
 
 /// The strip as a specimen file against the built-in strip. Their constructions differ in one
-/// place: the built-in static pre-load starts from the uniform stretch, the specimen's from
-/// rest, and both stop once the residual is under 1e-10 of the largest bond force — Newton's
-/// last step leaves both near 1e-12 of it, so their Ψ0 (∝ ε², twice the strain's relative
-/// error) may differ in the last few digits: 1.1e-12 measured on the square strip, 9e-13 on the
-/// honeycomb, hence 1e-11. Everything the dynamics then decides — status, steps, every break,
-/// the window's velocity and branches — must be the same bits (the arrest window, from the
-/// tangent at the static state, the same digits as Ψ0), and the ledger's terms the
-/// same to the sums' rounding over the steps (each term a sum of ~10⁴ products at 1e-16).
+/// place: the built-in static pre-load starts from the uniform stretch v0·(y − y_c)/h, the
+/// specimen's from the least-squares affine field of its prescribed values — the same field,
+/// rounded another way — and Newton then takes the same steps, so Ψ0 and the arrest window
+/// (from the tangent at the static state) differ by a few ulps (at most 2.0e-15 measured over
+/// the five strips here, hence 1e-14). Everything the dynamics decides — status, steps, every
+/// break, the window's velocity and branches — must be the same bits, and the ledger's terms
+/// the same to the sums' rounding over the steps (each a sum of ~10⁴ products at 1e-16).
 fn assert_same_strip(b: &Built, sc: &brittle_core::Scene) {
     let s = run_specimen(b, false, &Serial, &NoMemo).unwrap();
     let r = brittle_core::strip::run_strip(sc).unwrap();
     assert_eq!(s.status, r.status);
     assert_eq!((s.dt_s.to_bits(), s.dt_crit_s.to_bits(), s.steps, s.broken_bonds, s.off_crack_broken), (r.dt_s.to_bits(), r.dt_crit_s.to_bits(), r.steps, r.broken_bonds, r.off_crack_broken));
-    assert!((s.psi0 / r.psi0 - 1.0).abs() < 1e-11, "Ψ0 {} against {}", s.psi0, r.psi0);
+    assert!((s.psi0 / r.psi0 - 1.0).abs() < 1e-14, "Ψ0 {} against {}", s.psi0, r.psi0);
     // The arrest window's relaxation time is the tangent's at the static state: the same digits.
     let arrest = s.arrest_window_s.unwrap();
-    assert!((arrest / r.arrest_window_s - 1.0).abs() < 1e-11, "the arrest window {arrest} against {}", r.arrest_window_s);
+    assert!((arrest / r.arrest_window_s - 1.0).abs() < 1e-14, "the arrest window {arrest} against {}", r.arrest_window_s);
     let c = s.crack("crack").unwrap();
     let w = c.window.as_ref().unwrap();
     assert_eq!((w.from_m.to_bits(), w.to_m.to_bits()), (r.window_from_m.to_bits(), r.window_to_m.to_bits()), "the window");
@@ -473,10 +472,10 @@ fn strip_specimen_files_give_the_builtin_strip_on_perturbed_grids_and_other_crac
     }
 }
 
-/// The shipped hammer specimen file against the built-in hammer. The same construction but
-/// for Ψ0's static force, written in the file as the 17 digits of K_c·B·h^{3/2}/(L·f) that the
-/// built-in computes: Ψ0 ∝ F², so the two may differ by a few ulps (1e-15); every break, the
-/// steps, the status and the ledger must then agree (the ledger's terms to their rounding).
+/// The shipped hammer specimen file against the built-in hammer: the same construction (its
+/// static force written as the 17 digits of K_c·B·h^{3/2}/(L·f) the built-in computes, the same
+/// double), so the same bits of Ψ0, Δt, the steps, every break and the status; the ledger's
+/// terms to their rounding.
 #[test]
 fn the_shipped_hammer_specimen_file_gives_the_builtin_hammer() {
     let b = specimen_file::load(&shipped("hammer-specimen.toml"), "hammer-specimen.toml").unwrap();
@@ -486,7 +485,7 @@ fn the_shipped_hammer_specimen_file_gives_the_builtin_hammer() {
     assert_eq!(b.region("contact").unwrap().nodes, r.contact_particles, "the tup");
     assert_eq!([b.region("left").unwrap().nodes[0], b.region("right").unwrap().nodes[0]], [r.support_particles[0], r.support_particles[1]], "the rollers");
     assert_eq!(s.status, r.status);
-    assert!((s.psi0 / r.psi0 - 1.0).abs() < 1e-14, "Ψ0 {} against {}", s.psi0, r.psi0);
+    assert_eq!(s.psi0.to_bits(), r.psi0.to_bits(), "Ψ0 {} against {}", s.psi0, r.psi0);
     assert_eq!((s.dt_s.to_bits(), s.dt_crit_s.to_bits(), s.steps, s.broken_bonds, s.off_crack_broken), (r.dt_s.to_bits(), r.dt_crit_s.to_bits(), r.steps, r.broken_bonds, r.off_crack_broken));
     let c = s.crack("crack").unwrap();
     assert_eq!((c.path.bonds, c.path.initiation_s.map(f64::to_bits)), (r.crack_bonds, r.initiation_s.map(f64::to_bits)));

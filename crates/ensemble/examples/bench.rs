@@ -104,11 +104,33 @@ fn runs_per_minute(name: &str, kind: LatticeKind, nx: usize, crack: usize, reps:
     );
 }
 
+/// Whole runs of a shipped strip scene file on the built-in strip and of its specimen file,
+/// alternately (the same grid, steps and breaks: the specimen pipeline must not cost more).
+fn builtin_against_specimen(name: &str, scene_file: &str, specimen_file: &str, reps: usize) {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../studies/scenes");
+    let read = |f: &str| (std::fs::read_to_string(dir.join(f)).unwrap(), dir.join(f).display().to_string());
+    let (text, p) = read(scene_file);
+    let sc = brittle_ensemble::scene_file::SceneKeys::parse(&text, &p).unwrap().build(&p, None).unwrap().scene;
+    let (text, p) = read(specimen_file);
+    let b = brittle_ensemble::specimen_file::load(&text, &p).unwrap();
+    let (mut tb, mut ts) = (Vec::new(), Vec::new());
+    let mut steps = (0, 0);
+    for _ in 0..reps {
+        let r = run_strip(&sc).unwrap();
+        tb.push(r.wall_s);
+        let s = brittle_core::specimen::run_specimen(&b, false, &Serial, &brittle_core::stability::NoMemo).unwrap();
+        ts.push(s.wall_s);
+        steps = (r.steps, s.steps);
+    }
+    let (mb, ms) = (median(tb), median(ts));
+    println!("{name} runs/min = {:.1} built-in {scene_file}, {:.1} specimen {specimen_file} (medians of {reps} alternated whole runs; {} and {} steps; specimen/built-in time {:.3})", 60.0 / mb, 60.0 / ms, steps.0, steps.1, ms / mb);
+}
+
 /// `just bench [FILTER]`: only the lines whose name contains FILTER (all without one); a
 /// filter that names no line is refused with the names.
 fn main() {
     type Line = (&'static str, fn());
-    let lines: [Line; 6] = [
+    let lines: [Line; 8] = [
         ("strip-square-200x152", || step_loop("strip-square-200x152", LatticeKind::Square, 200, 2000, 5)),
         // The same strip on a grid whose whole state stays in the L2 cache: the step's compute
         // alone, against the 200-spacing grid's compute and memory traffic.
@@ -117,6 +139,8 @@ fn main() {
         ("big-square-1000x760", || big(40, 3)),
         ("run-square-a0=2", || runs_per_minute("run-square-a0=2", LatticeKind::Square, 200, 2, 3)),
         ("run-honeycomb-5cells", || runs_per_minute("run-honeycomb-5cells", LatticeKind::Honeycomb, 46, 5, 5)),
+        ("file-square-a0=2", || builtin_against_specimen("file-square-a0=2", "strip-square.toml", "strip-square-specimen.toml", 5)),
+        ("file-honeycomb-5cells", || builtin_against_specimen("file-honeycomb-5cells", "strip-honeycomb.toml", "strip-honeycomb-specimen.toml", 9)),
     ];
     let filter = std::env::args().nth(1).unwrap_or_default();
     let chosen: Vec<&Line> = lines.iter().filter(|(name, _)| name.contains(filter.as_str())).collect();

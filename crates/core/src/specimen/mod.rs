@@ -15,6 +15,7 @@ pub mod boundary;
 pub mod build;
 pub mod checks;
 pub mod geometry;
+pub mod guess;
 pub mod model;
 pub mod regions;
 pub mod run;

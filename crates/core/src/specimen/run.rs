@@ -391,6 +391,22 @@ impl<'b> SpecimenRun<'b> {
                 held.push(3 * p + l.dof.index());
             }
         }
+        // Every free dof starts on the affine field of the prescribed values of its kind.
+        let lat = &self.b.lattice;
+        let is_held: std::collections::HashSet<usize> = held.iter().copied().collect();
+        for c in 0..3 {
+            let points: Vec<(f64, f64, f64)> = held.iter().filter(|&&d| d % 3 == c).map(|&d| d / 3).chain(self.full.iter().map(|&(p, _)| p)).map(|p| (lat.x[p], lat.y[p], [s.ux[p], s.uy[p], s.phi[p]][c])).collect();
+            let Some(u) = super::guess::affine_fit(&points) else { continue };
+            let free: Vec<usize> = (0..s.particles()).filter(|&p| !s.is_prescribed(p) && !is_held.contains(&(3 * p + c))).collect();
+            for p in free {
+                let v = u(lat.x[p], lat.y[p]);
+                match c {
+                    0 => s.ux[p] = v,
+                    1 => s.uy[p] = v,
+                    _ => s.phi[p] = v,
+                }
+            }
+        }
         s.sync_half_angles();
         crate::statics::solve_static_held(s, &[], &held, crate::strip::STATIC_TOL, crate::strip::STATIC_MAX_ITERATIONS)?;
         s.sync_half_angles();
