@@ -245,12 +245,15 @@ fn run(path: &Path, json: bool, out: Option<PathBuf>, frames: run_cmd::FramePlan
     let text = read(path)?;
     file_kind::expect(&text, &p, file_kind::FileKind::is_scene, "a scene file")?;
     let kind = scene_kind(&text, &p)?;
-    if kind != SceneKind::Strip && frames != run_cmd::FramePlan::None {
-        return Err(Failure::input(format!("{p}: --frames: frames are written for strip scenes only")));
+    if kind == SceneKind::KalthoffWinkler && frames != run_cmd::FramePlan::None {
+        return Err(Failure::input(format!("{p}: --frames: frames are written for strip scenes and specimen files (the plate's specimen file: studies/scenes/kalthoff-winkler-specimen.toml)")));
+    }
+    if out.is_none() && frames != run_cmd::FramePlan::None {
+        return Err(Failure::input("--frames and --frame-every-s need --out DIR"));
     }
     match kind {
         SceneKind::KalthoffWinkler => return kalthoff_cmd::run(&text, &p, json, out),
-        SceneKind::Specimen => return specimen_cmd::run(&text, &p, json, out),
+        SceneKind::Specimen => return specimen_cmd::run(&text, &p, json, out, frames),
         SceneKind::Strip => {}
     }
     let keys = SceneKeys::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;

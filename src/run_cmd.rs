@@ -23,6 +23,25 @@ pub enum FramePlan {
     Every(f64),
 }
 
+impl FramePlan {
+    /// The frame times of a run of `steps` steps of `dt_s`: N on whole steps, as the time loop
+    /// computes them (t = step·Δt), so the last falls exactly on the last step; or one every S
+    /// seconds up to the end.
+    pub fn times_s(&self, steps: u64, dt_s: f64) -> Vec<f64> {
+        match *self {
+            FramePlan::None => Vec::new(),
+            FramePlan::Count(n) => {
+                let last = steps.saturating_sub(1);
+                let step_of = |k: usize| if n == 1 { last } else { (k as u64 * last) / (n as u64 - 1) };
+                let mut at: Vec<u64> = (0..n).map(step_of).collect();
+                at.dedup();
+                at.into_iter().map(|s| s as f64 * dt_s).collect()
+            }
+            FramePlan::Every(s) => (0..).map(|k| k as f64 * s).take_while(|&t| t <= steps as f64 * dt_s).collect(),
+        }
+    }
+}
+
 /// Run `scene` (keeping history and final state) and write its pictures and frames into `dir`;
 /// `identity` names the run in every caption.
 pub fn run_with_outputs(scene: &Scene, dir: &Path, identity: &str, frames: FramePlan) -> Result<RunResult, Failure> {
@@ -33,19 +52,7 @@ pub fn run_with_outputs(scene: &Scene, dir: &Path, identity: &str, frames: Frame
     sc.keep_history = true;
     let pool = brittle_ensemble::pool::for_bonds(crate::scene_bonds(&sc));
     let first = run_strip_in(&sc, None, pool).map_err(|e| Failure::input(format!("{identity}: {e}")))?;
-    let times: Vec<f64> = match frames {
-        FramePlan::None => Vec::new(),
-        FramePlan::Count(n) => {
-            // On whole steps, as the time loop computes them (t = step·Δt), so the last frame
-            // falls exactly on the last step.
-            let last = first.steps.saturating_sub(1);
-            let step_of = |k: usize| if n == 1 { last } else { (k as u64 * last) / (n as u64 - 1) };
-            let mut steps: Vec<u64> = (0..n).map(step_of).collect();
-            steps.dedup();
-            steps.into_iter().map(|s| s as f64 * first.dt_s).collect()
-        }
-        FramePlan::Every(s) => (0..).map(|k| k as f64 * s).take_while(|&t| t <= first.t_end_s).collect(),
-    };
+    let times = frames.times_s(first.steps, first.dt_s);
     let r = if times.is_empty() {
         first
     } else {
@@ -95,6 +102,9 @@ pub fn replay(out: &Path, id: &str, frames: FramePlan) -> Result<u8, Failure> {
     let manifest_path = out.join("manifest.json");
     let text = crate::read(&manifest_path)?;
     let m: serde_json::Value = serde_json::from_str(&text).map_err(|e| Failure::input(format!("{}: not a study manifest: {e}", manifest_path.display())))?;
+    if m["study"]["kind"].as_str() == Some("specimen") {
+        return crate::specimen_study_cmd::replay(out, id, frames, &m);
+    }
     if let Some(kind) = m["study"]["kind"].as_str() {
         return Err(Failure::input(format!(
             "{}: study.kind: a {kind} study's manifest; replay re-runs the runs of a strip study's journal, and a {kind} study writes its own pictures (crack.svg) when it runs: `brittle study {}`",

@@ -4,7 +4,8 @@
 
 use crate::Failure;
 use brittle_core::specimen::run::{Measured, SpecimenRun};
-use brittle_core::specimen::{run_specimen, Built, SpecimenResult};
+use crate::run_cmd::FramePlan;
+use brittle_core::specimen::{run_specimen, run_specimen_with, Built, SpecimenResult};
 use brittle_report::crack_svg::{crack_svg, Mark};
 use brittle_report::kalthoff::thinned;
 use brittle_report::write_atomic;
@@ -67,14 +68,13 @@ fn measurement_line(m: &Measured) -> String {
     }
 }
 
-/// `brittle run` of a specimen file.
-pub fn run(text: &str, p: &str, json: bool, out: Option<PathBuf>) -> Result<u8, Failure> {
+/// `brittle run` of a specimen file; with `out`, its picture, `run.json` and the frames asked for.
+pub fn run(text: &str, p: &str, json: bool, out: Option<PathBuf>, frames: FramePlan) -> Result<u8, Failure> {
     let b = load(text, p)?;
-    let pool = brittle_ensemble::pool::for_bonds(b.lattice.bonds());
-    let r = run_specimen(&b, out.is_some(), pool, &brittle_core::stability::NoMemo).map_err(|e| Failure::input(format!("{p}: {e}")))?;
-    if let Some(dir) = &out {
-        write_outputs(&b, &r, p, dir)?;
-    }
+    let r = match &out {
+        Some(dir) => run_with_outputs(&b, dir, p, frames)?,
+        None => run_specimen(&b, false, brittle_ensemble::pool::for_bonds(b.lattice.bonds()), &brittle_core::stability::NoMemo).map_err(|e| Failure::input(format!("{p}: {e}")))?,
+    };
     let mut r = r;
     r.final_state = None;
     if json {
@@ -89,6 +89,35 @@ pub fn run(text: &str, p: &str, json: bool, out: Option<PathBuf>) -> Result<u8, 
         }
     }
     Ok(if r.status.is_failure() { 1 } else { 0 })
+}
+
+/// Run `b` keeping its final state and write its picture, `run.json` and, when asked, VTK
+/// frames into `dir` (`frames/*.vtp`, `run.pvd`); `identity` names it in the picture. With
+/// `--frames N` the run goes twice, once to learn its length and once with the frames, and the
+/// second must equal the first (runs are deterministic).
+pub(crate) fn run_with_outputs(b: &Built, dir: &std::path::Path, identity: &str, frames: FramePlan) -> Result<SpecimenResult, Failure> {
+    let fail = |e: String| Failure { code: 1, message: e };
+    std::fs::create_dir_all(dir).map_err(|e| Failure::input(format!("{}: cannot create the folder: {e}", dir.display())))?;
+    let pool = brittle_ensemble::pool::for_bonds(b.lattice.bonds());
+    let memo = brittle_core::stability::NoMemo;
+    let first = run_specimen(b, true, pool, &memo).map_err(|e| Failure::input(format!("{identity}: {e}")))?;
+    let times = frames.times_s(first.steps, first.dt_s);
+    let r = if times.is_empty() {
+        first
+    } else {
+        let mut sink = brittle_report::vtk::VtpSink::new(dir, &b.lattice, b.material, times).map_err(|e| fail(e.to_string()))?;
+        let second = run_specimen_with(b, true, Some(&mut sink), pool, &memo).map_err(|e| fail(e.to_string()))?;
+        if let Some(e) = &second.frames_error {
+            return Err(fail(format!("{}: frames: {e}", dir.display())));
+        }
+        if (second.steps, second.broken_bonds, second.status, second.ledger) != (first.steps, first.broken_bonds, first.status, first.ledger) {
+            return Err(fail(format!("{identity}: the run with frames differs from the run without: the solver is not deterministic")));
+        }
+        sink.finish().map_err(|e| fail(e.to_string()))?;
+        second
+    };
+    write_outputs(b, &r, identity, dir)?;
+    Ok(r)
 }
 
 fn write_outputs(b: &Built, r: &SpecimenResult, p: &str, dir: &std::path::Path) -> Result<(), Failure> {

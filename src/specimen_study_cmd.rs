@@ -302,3 +302,31 @@ fn write_study(dir: &Path, pr: &Prepared, all: &[Done], started: f64, from_journ
     let bad = all.iter().filter(|(rec, _)| rec.result.status.is_failure()).count();
     Ok(if bad > 0 { 1 } else { 0 })
 }
+
+/// `brittle replay OUT RUN-ID` of a specimen study: the study planned again from its file (as
+/// the manifest names it), the run rebuilt and run with its picture, `run.json` and the frames
+/// asked for into `OUT/runs/RUN-ID/`, and checked against its journal line bit for bit (every
+/// field but the wall time).
+pub fn replay(out: &Path, id: &str, frames: crate::run_cmd::FramePlan, manifest: &serde_json::Value) -> Result<u8, Failure> {
+    let o = out.display().to_string();
+    let p = manifest["study_file"].as_str().unwrap_or_default().to_string();
+    let text = std::fs::read_to_string(&p).map_err(|e| Failure::input(format!("{o}/manifest.json: study_file: cannot read {p}: {e}")))?;
+    let pr = Prepared::new(&text, &p, manifest["quick"].as_bool().unwrap_or(false))?;
+    let run = pr.runs.iter().find(|r| r.id == id).ok_or_else(|| {
+        let some: Vec<&str> = pr.runs.iter().take(3).map(|r| r.id.as_str()).collect();
+        Failure::input(format!("{o}: {id}: no such run in this study (ids look like {})", some.join(", ")))
+    })?;
+    let (recs, _) = Journal::read_records_at::<SpecimenRecord>(&journal_path(out, None), &pr.hash).map_err(|e| Failure::input(e.to_string()))?;
+    let want = recs.into_iter().find(|r| r.id == id).ok_or_else(|| Failure::input(format!("{o}/journal.jsonl: {id}: not in the journal of this study file, specimen and code version (rerun the study first)")))?;
+    let b = pr.st.build_run(&pr.def, &pr.sp, &p, run).map_err(|e| Failure::input(e.to_string()))?.built;
+    let identity = format!("{} {id} (r̃Δ/l0 = {}, realisation {}, seed {:#x}{})", pr.name, run.key.level, run.key.index, run.key.seed(), if run.sweep.is_empty() { String::new() } else { format!(", {}", run.sweep.join(", ")) });
+    let dir = out.join("runs").join(id);
+    let r = crate::specimen_cmd::run_with_outputs(&b, &dir, &identity, frames)?;
+    let lean = |r: &SpecimenResult| SpecimenResult { wall_s: 0.0, final_state: None, frames_error: None, ..r.clone() };
+    println!("{id}: replayed {}, {} steps, {} broken | journal {}, {} steps, {} broken → {}", r.status, r.steps, r.broken_bonds, want.result.status, want.result.steps, want.result.broken_bonds, dir.display());
+    if lean(&r) != lean(&want.result) {
+        return Err(Failure { code: 1, message: format!("{id}: the replay differs from the journal entry") });
+    }
+    println!("identical to the journal entry, bit for bit");
+    Ok(0)
+}

@@ -40,12 +40,14 @@ fn same<T: PartialEq + std::fmt::Debug>(what: &str, a: &[T], b: &[T]) {
     }
 }
 
-/// Run both and compare every measured field bit for bit (wall time aside).
+/// Run both and compare every measured field bit for bit (wall time aside): the shipped file,
+/// written by hand, against the scene file's plate, which runs as the specimen its parameters
+/// describe.
 fn assert_same_run(b: &Built, k: &KalthoffScene) {
     use brittle_core::pipeline::Experiment;
     let exp = SpecimenRun::new(b, false).unwrap();
-    let built = brittle_core::kalthoff::Kalthoff::new(k).unwrap();
-    let (x, y) = (exp.lattice(), built.lattice());
+    let plate = brittle_core::Lattice::from_grid(&k.grid, k.wall_segments, k.thickness_m, k.material.rho_kg_m3, k.mass_rule, k.alpha).unwrap();
+    let (x, y) = (exp.lattice(), &plate);
     same("x", &x.x, &y.x);
     same("y", &x.y, &y.y);
     same("bi", &x.bi, &y.bi);
@@ -525,4 +527,27 @@ fn a_specimen_study_in_shards_merges_to_the_one_machine_tables() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("has changed since they ran") && err.trim().lines().count() == 1, "{err}");
+}
+
+/// `replay` of a specimen study's run gives its journal line bit for bit, with its picture and
+/// the frames asked for (VTK, the last on the last step); an unknown run is refused by name.
+#[test]
+fn a_specimen_study_run_replays_bit_for_bit_with_frames() {
+    let d = tmp("specimen", "replay");
+    let s = pulled_study(&d);
+    let out = d.join("out");
+    let o = brittle().arg("study").arg(&s).arg("--out").arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = brittle().arg("replay").arg(&out).arg("P1-L0.1-R1").args(["--frames", "4"]).output().unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{stdout}{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.contains("identical to the journal entry, bit for bit"), "{stdout}");
+    let run = out.join("runs/P1-L0.1-R1");
+    let frames = std::fs::read_dir(run.join("frames")).unwrap().count();
+    assert_eq!(frames, 4, "four frames");
+    assert!(run.join("run.pvd").is_file() && run.join("crack.svg").is_file() && run.join("run.json").is_file());
+    let o = brittle().arg("replay").arg(&out).arg("P7-L0-R0").output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("P7-L0-R0: no such run"), "{err}");
 }

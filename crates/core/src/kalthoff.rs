@@ -13,35 +13,22 @@
 //! spacing and material at its critical load ([`crate::strip::calibrate_psi0`]), so the plate
 //! breaks at the K_Ic the strip studies use.
 
-use crate::cluster::{CrackCluster, CrackFrame, Join};
-use crate::dynamics::{Control, StepInfo};
-use crate::effects::Effect;
+//!
+//! The run is the specimen of [`specimen_of`] on the shared specimen pipeline: this module
+//! keeps the plate's parameters, its grid with the notches found (which a study perturbs), and
+//! its result's shape.
+
+pub use crate::crack::{crack_path, line_through_origin, CrackPath};
 use crate::error::CoreError;
-use crate::hammer::{Axis, Hammer};
-use crate::lattice::{honeycomb::honeycomb_grid, square::square_grid, Alpha, Grid, Lattice, LatticeKind, MassRule};
+use crate::lattice::{honeycomb::honeycomb_grid, square::square_grid, Alpha, Grid, LatticeKind, MassRule};
 use crate::ledger::Ledger;
 use crate::material::Material;
-use crate::pipeline::{self, Experiment, Run, Setup};
 use crate::pool::{Pool, Serial};
 use crate::result::{FinalState, Status};
-use crate::scene::{check_step_and_alpha, Scene, StopRules, TimeStep};
-use crate::system::{BreakRule, System};
+use crate::scene::{check_step_and_alpha, Scene, TimeStep};
+use crate::specimen::SpecimenDef;
+use crate::system::BreakRule;
 
-/// Particles across the calibration strip's width (square grid): the paper's 200.
-pub const CALIBRATION_NX_SQUARE: usize = 200;
-/// Cells across the calibration strip's width (honeycomb): the shipped honeycomb strip's 46.
-pub const CALIBRATION_NX_HONEYCOMB: usize = 46;
-/// The calibration strip's height over its width: the paper's 0.23 m / 0.305 m.
-pub const CALIBRATION_ASPECT: f64 = 0.23 / 0.305;
-/// The calibration strip's pre-crack: 2 spacings (square), 5 cells (honeycomb), the scene-file defaults.
-pub const CALIBRATION_CRACK_SQUARE: usize = 2;
-/// See [`CALIBRATION_CRACK_SQUARE`].
-pub const CALIBRATION_CRACK_HONEYCOMB: usize = 5;
-/// Crack bonds behind the notch tip by more than this many spacings are left out of the angle
-/// fit (damage along the notch flanks is not the crack's path).
-pub const FIT_BEHIND_TIP_SPACINGS: f64 = 1.0;
-/// Fewest crack bonds for an angle.
-pub const MIN_FIT_BONDS: usize = 5;
 /// The experiment's angle between the cracks and the notches, degrees (Kalthoff 2000).
 pub const EXPERIMENT_ANGLE_DEG: f64 = 70.0;
 
@@ -119,25 +106,45 @@ fn crosses(g: &Grid, k: usize, line: f64) -> bool {
 /// The y of the steep walls' midpoints (a row of walls a horizontal cut crosses, and nothing
 /// else) nearest `target`.
 fn nearest_wall_line(g: &Grid, target: f64) -> f64 {
-    nearest_wall_line_on(g, 1, target)
+    crate::lattice::nearest_wall_line_on(g, 1, target)
 }
 
-/// The coordinate `axis` (1: y, for a horizontal cut; 0: x, for a vertical one) of the
-/// midpoints of the walls perpendicular to such a cut, nearest `target`: the line that cut
-/// crosses those walls on, and nothing else.
-pub(crate) fn nearest_wall_line_on(g: &Grid, axis: usize, target: f64) -> f64 {
-    let (along, across) = if axis == 1 { (&g.x, &g.y) } else { (&g.y, &g.x) };
-    g.walls
-        .iter()
-        .filter(|w| (along[w.j as usize] - along[w.i as usize]).abs() < 1e-9 * g.spacing_m)
-        .map(|w| 0.5 * (across[w.i as usize] + across[w.j as usize]))
-        .min_by(|a, b| (a - target).abs().total_cmp(&(b - target).abs()))
-        .unwrap_or(target)
+/// The plate's dimensions and its regular grid, as [`kalthoff_grid`] takes them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plate {
+    /// Grid family.
+    pub kind: LatticeKind,
+    /// Particles (square) or cells (honeycomb) across the width.
+    pub nx: usize,
+    /// Extent in the impact direction, m.
+    pub width_m: f64,
+    /// Extent across it, m.
+    pub height_m: f64,
+    /// Notch length, m.
+    pub notch_length_m: f64,
+    /// Distance of each notch from the centre line, m.
+    pub notch_offset_m: f64,
+    /// Honeycomb wall width over L.
+    pub wall_width_over_l: f64,
+}
+
+impl Plate {
+    /// The benchmark's plate.
+    pub fn benchmark(kind: LatticeKind, nx: usize) -> Self {
+        Plate { kind, nx, width_m: PLATE_WIDTH_M, height_m: PLATE_HEIGHT_M, notch_length_m: NOTCH_LENGTH_M, notch_offset_m: NOTCH_OFFSET_M, wall_width_over_l: 0.1 }
+    }
+
+    /// Its regular grid with both notches cut.
+    pub fn grid(&self) -> Result<(Grid, Notches), CoreError> {
+        kalthoff_grid(self.kind, self.nx, self.width_m, self.height_m, self.notch_length_m, self.notch_offset_m, self.wall_width_over_l)
+    }
 }
 
 /// Everything one Kalthoff–Winkler run needs.
 #[derive(Clone, Debug)]
 pub struct KalthoffScene {
+    /// The plate.
+    pub plate: Plate,
     /// The plate's grid (possibly perturbed), notches cut.
     pub grid: Grid,
     /// Its notches and struck edge, from the regular grid.
@@ -173,8 +180,10 @@ impl KalthoffScene {
     /// the impact direction, honeycomb walls 0.1·L wide, physical rotational inertia, no
     /// damping, Δt = 0.1·Δt_crit, bonds breaking in tension.
     pub fn benchmark(kind: LatticeKind, nx: usize) -> Result<Self, CoreError> {
-        let (grid, notches) = kalthoff_grid(kind, nx, PLATE_WIDTH_M, PLATE_HEIGHT_M, NOTCH_LENGTH_M, NOTCH_OFFSET_M, 0.1)?;
+        let plate = Plate::benchmark(kind, nx);
+        let (grid, notches) = plate.grid()?;
         Ok(KalthoffScene {
+            plate,
             grid,
             notches,
             wall_segments: 1,
@@ -222,65 +231,8 @@ impl KalthoffScene {
         let d = self.grid.spacing_m;
         let width_over_l = self.grid.walls.first().map(|w| w.width_m / d).unwrap_or(0.1);
         let (segments, mass_rule, alpha) = (self.wall_segments, self.mass_rule, self.alpha);
-        calibration_strip_of(self.grid.kind, d, width_over_l, segments, self.material, self.thickness_m, mass_rule, alpha, self.time_step, self.damping_rate_per_s, self.ledger_bound)
+        crate::strip::calibration_strip_of(self.grid.kind, d, width_over_l, segments, self.material, self.thickness_m, mass_rule, alpha, self.time_step, self.damping_rate_per_s, self.ledger_bound)
     }
-}
-
-/// The Nilsson strip of a lattice kind, spacing `d` (l0 or L) and wall width whose critical
-/// state sets Ψ0 for a plate or specimen of that lattice: regular, [`CALIBRATION_NX_SQUARE`] or
-/// [`CALIBRATION_NX_HONEYCOMB`] across, [`CALIBRATION_ASPECT`] high.
-#[allow(clippy::too_many_arguments)]
-pub fn calibration_strip_of(kind: LatticeKind, d: f64, width_over_l: f64, wall_segments: u32, material: Material, thickness_m: f64, mass_rule: MassRule, alpha: Alpha, time_step: TimeStep, damping_rate_per_s: f64, ledger_bound: f64) -> Result<Scene, CoreError> {
-    let grid = match kind {
-        LatticeKind::Square => {
-            let w = (CALIBRATION_NX_SQUARE - 1) as f64 * d;
-            square_grid(CALIBRATION_NX_SQUARE, w, CALIBRATION_ASPECT * w, CALIBRATION_CRACK_SQUARE, true)?
-        }
-        LatticeKind::Honeycomb => {
-            let w = CALIBRATION_NX_HONEYCOMB as f64 * 3f64.sqrt() * d;
-            honeycomb_grid(CALIBRATION_NX_HONEYCOMB, w, CALIBRATION_ASPECT * w, CALIBRATION_CRACK_HONEYCOMB, width_over_l)?
-        }
-    };
-    Ok(Scene {
-        grid,
-        wall_segments,
-        material,
-        thickness_m,
-        mass_rule,
-        alpha,
-        time_step,
-        damping_rate_per_s,
-        stop: StopRules::default(),
-        ledger_bound,
-        energy_from: crate::scene::EnergyFrom::Bulk,
-        normalise_by: crate::scene::SpeedScale::Bulk,
-        keep_final_state: false,
-        keep_history: false,
-    })
-}
-
-/// One crack's path from its notch tip.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct CrackPath {
-    /// First break joined to this crack, s.
-    pub initiation_s: Option<f64>,
-    /// Bonds in the crack cluster.
-    pub bonds: u32,
-    /// Farthest crack bond from the notch tip, m.
-    pub length_m: f64,
-    /// Angle of the least-squares line through the tip and the crack bonds, from the notch
-    /// direction, degrees, positive away from the centre line (the experiment: about +70).
-    pub angle_deg: Option<f64>,
-    /// Root-mean-square distance of the fitted bonds from that line, m.
-    pub fit_rms_m: Option<f64>,
-    /// Bonds in the fit.
-    pub fit_bonds: u32,
-    /// The same fit over the crack bonds on the outer side only (across > half a spacing,
-    /// away from the struck part), degrees: the kinked branch alone where the struck part
-    /// also shears out along the notch line and joins the cluster (the honeycomb).
-    pub outer_angle_deg: Option<f64>,
-    /// Bonds in the outer fit.
-    pub outer_fit_bonds: u32,
 }
 
 /// What a Kalthoff–Winkler run measured.
@@ -337,182 +289,107 @@ pub fn run_kalthoff(sc: &KalthoffScene) -> Result<KalthoffResult, CoreError> {
     run_kalthoff_in(sc, &Serial)
 }
 
-/// [`run_kalthoff`] with the step's tasks on `pool`: the same bits for any pool.
+/// [`run_kalthoff`] with the step's tasks on `pool`: the same bits for any pool. The plate
+/// runs as the specimen [`specimen_of`] describes, on the scene's own (possibly perturbed)
+/// grid: one experiment implementation for every specimen.
 pub fn run_kalthoff_in(sc: &KalthoffScene, pool: &dyn Pool) -> Result<KalthoffResult, CoreError> {
-    pipeline::run(Kalthoff::new(sc)?, None, pool)
+    sc.validate()?;
+    let b = built(sc)?;
+    let r = crate::specimen::run::run_specimen(&b, sc.keep_final_state, pool, &crate::stability::NoMemo)?;
+    let path = |name: &str| r.crack(name).map(|c| c.path.clone()).unwrap_or_default();
+    let (upper, lower) = (path("upper"), path("lower"));
+    let n = &sc.notches;
+    Ok(KalthoffResult {
+        status: r.status,
+        diagnostic: r.diagnostic,
+        lattice: r.lattice,
+        particles: r.particles,
+        bonds: r.bonds,
+        spacing_m: r.spacing_m,
+        psi0: r.psi0,
+        dt_s: r.dt_s,
+        dt_crit_s: r.dt_crit_s,
+        steps: r.steps,
+        crack_angle_deg: [upper.angle_deg, lower.angle_deg],
+        upper,
+        lower,
+        break_rule: r.break_rule,
+        broken_bonds: r.broken_bonds,
+        off_crack_broken: r.off_crack_broken,
+        ledger: r.ledger,
+        max_ledger_closure: r.max_ledger_closure,
+        wall_s: r.wall_s,
+        struck_particles: n.struck.clone(),
+        notch_m: [(n.line_y_m[0], n.tip_x_m[0]), (n.line_y_m[1], n.tip_x_m[1])],
+        final_state: r.final_state,
+    })
 }
 
-/// The Kalthoff–Winkler impact as an [`Experiment`].
-pub struct Kalthoff<'s> {
-    sc: &'s KalthoffScene,
-    lat: Lattice,
-    struck: Vec<usize>,
-    frames: [CrackFrame; 2],
-    clusters: Vec<CrackCluster>,
-}
-
-impl<'s> Kalthoff<'s> {
-    /// The plate of `sc`, checked, its lattice built.
-    pub fn new(sc: &'s KalthoffScene) -> Result<Self, CoreError> {
-        sc.validate()?;
-        let lat = Lattice::from_grid(&sc.grid, sc.wall_segments, sc.thickness_m, sc.material.rho_kg_m3, sc.mass_rule, sc.alpha)?;
-        let n = &sc.notches;
-        // Each crack's own frame: along the notch (+x), positive across away from the centre line.
-        let frame = |k: usize, side: f64| CrackFrame { origin_m: (0.0, n.line_y_m[k]), along: (1.0, 0.0), across: (0.0, side) };
-        Ok(Kalthoff { sc, lat, struck: n.struck.iter().map(|&p| p as usize).collect(), frames: [frame(0, 1.0), frame(1, -1.0)], clusters: Vec::new() })
-    }
-
-    /// The struck edge moves with the projectile: prescribed, its mass the projectile's.
-    fn hold_struck(&self, s: &mut System) {
-        crate::striker::hold_contact(s, &self.struck);
-    }
-
-    /// The path of crack `k` from its tip.
-    fn path(&self, k: usize) -> CrackPath {
-        crack_path(&self.clusters[k], self.sc.notches.tip_x_m[k], self.lat.spacing_m)
-    }
-}
-
-/// The path of the crack `c` whose front started at `tip` (along its frame), on a lattice of
-/// spacing `spacing_m`: its length, initiation and the angle fits through the tip.
-pub fn crack_path(c: &CrackCluster, tip: f64, spacing_m: f64) -> CrackPath {
-    let behind = FIT_BEHIND_TIP_SPACINGS * spacing_m;
-    let pts: Vec<(f64, f64)> = c.crack_breaks().map(|b| (b.along_m - tip, b.across_m)).filter(|&(a, _)| a >= -behind).collect();
-    let fit = (pts.len() >= MIN_FIT_BONDS).then(|| line_through_origin(&pts));
-    let outer: Vec<(f64, f64)> = pts.iter().copied().filter(|&(_, c)| c > 0.5 * spacing_m).collect();
-    let outer_fit = (outer.len() >= MIN_FIT_BONDS).then(|| line_through_origin(&outer));
-    CrackPath {
-        initiation_s: c.crack_breaks().map(|b| b.t_s).next(),
-        bonds: c.members,
-        length_m: c.crack_breaks().map(|b| (b.along_m - tip).hypot(b.across_m)).fold(0.0, f64::max),
-        angle_deg: fit.map(|f| f.0),
-        fit_rms_m: fit.map(|f| f.1),
-        fit_bonds: if fit.is_some() { pts.len() as u32 } else { 0 },
-        outer_angle_deg: outer_fit.map(|f| f.0),
-        outer_fit_bonds: if outer_fit.is_some() { outer.len() as u32 } else { 0 },
-    }
-}
-
-/// The total-least-squares line through the origin of `pts`: its angle from +x in degrees,
-/// pointing where the points lie on average, and the rms perpendicular distance, m.
-pub fn line_through_origin(pts: &[(f64, f64)]) -> (f64, f64) {
-    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
-    for &(x, y) in pts {
-        sxx += x * x;
-        sxy += x * y;
-        syy += y * y;
-    }
-    // The principal axis of the second moments about the origin.
-    let theta = 0.5 * (2.0 * sxy).atan2(sxx - syy);
-    let (c, s) = (theta.cos(), theta.sin());
-    let mean_proj: f64 = pts.iter().map(|&(x, y)| x * c + y * s).sum();
-    let theta = if mean_proj < 0.0 { theta + std::f64::consts::PI } else { theta };
-    let theta = (theta + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI;
-    let rms = (pts.iter().map(|&(x, y)| (y * c - x * s).powi(2)).sum::<f64>() / pts.len() as f64).sqrt();
-    (theta.to_degrees(), rms)
-}
-
-impl Experiment for Kalthoff<'_> {
-    type Output = KalthoffResult;
-
-    fn lattice(&self) -> &Lattice {
-        &self.lat
-    }
-
-    fn setup(&self) -> Setup {
-        let sc = self.sc;
-        Setup {
-            material: sc.material,
-            thickness_m: sc.thickness_m,
-            time_step: sc.time_step,
+/// The scene's plate as a specimen: its rectangle, the two notches as pre-cracks on the lines
+/// [`kalthoff_grid`] found, the struck edge between them driven along +x and held across, Ψ0
+/// from the calibration strip, each crack measured in its notch's frame (positive across away
+/// from the centre line) — what `studies/scenes/kalthoff-winkler-specimen.toml` writes out.
+pub fn specimen_of(sc: &KalthoffScene) -> Result<SpecimenDef, CoreError> {
+    use crate::specimen::model::*;
+    let (p, n, d) = (&sc.plate, &sc.notches, sc.grid.spacing_m);
+    let TimeStep::FractionOfCritical(dt_fraction) = sc.time_step else {
+        return Err(CoreError::bad("dt_s", "the plate runs at a fraction of dt_crit"));
+    };
+    let notch = |name: &str, y: f64| PreCrackDef { name: name.into(), from_m: [0.0, y], to_m: [p.notch_length_m, y], snap_to_walls: false };
+    let crack = |name: &str, sign: f64| MeasurementDef {
+        name: name.into(),
+        kind: MeasureKind::Crack,
+        precrack: Some(name.into()),
+        from_m: None,
+        from_hole: None,
+        start_radius_m: None,
+        across_sign: Some(sign),
+        region: None,
+        dof: None,
+        direction: None,
+        window: None,
+    };
+    let (lo, hi) = (n.line_y_m[1], n.line_y_m[0]);
+    let struck = RegionDef { name: "struck".into(), edge: None, box_m: Some([[-0.25 * d, lo + 0.25 * d], [0.25 * d, hi - 0.25 * d]]), circle: None, polygon_m: None, band: None, near_hole: None, union: None, within: None };
+    let m = sc.material;
+    Ok(SpecimenDef {
+        scene: "specimen".into(),
+        name: "kalthoff-winkler".into(),
+        lattice: LatticeDef { kind: p.kind, nx: Some(p.nx), spacing_m: None, wall_width_over_l: p.wall_width_over_l, wall_segments: sc.wall_segments },
+        material: MaterialDef { e_pa: m.e_pa, nu: m.nu, rho_kg_m3: m.rho_kg_m3, kc_pa_sqrt_m: m.kc_pa_sqrt_m, thickness_m: sc.thickness_m },
+        domain: DomainDef { rectangle_m: Some([[0.0, 0.0], [p.width_m, p.height_m]]), polygon_m: None, holes: Vec::new(), notches: Vec::new() },
+        precracks: vec![notch("upper", hi), notch("lower", lo)],
+        regions: vec![struck],
+        supports: Vec::new(),
+        loads: Vec::new(),
+        initial_velocity: Vec::new(),
+        strikers: vec![StrikerDef { region: "struck".into(), axis: AxisDef::X, speed_m_per_s: sc.impact_velocity_m_s, mass_kg: None }],
+        fracture: FractureDef { psi0_from: Psi0From::Strip, break_rule: sc.break_rule, ..FractureDef::default() },
+        measurements: vec![crack("upper", 1.0), crack("lower", -1.0)],
+        stop: StopDef { time_s: sc.max_time_s, crack_reaches: None, arrested_after_s: None, arrested_after: None },
+        numerics: NumericsDef {
+            dt_fraction,
             damping_rate_per_s: sc.damping_rate_per_s,
             ledger_bound: sc.ledger_bound,
-            keep_final_state: sc.keep_final_state,
-            keep_history: false,
-        }
-    }
+            alpha: match sc.alpha {
+                Alpha::Fixed(a) => AlphaDef::Number(a),
+                Alpha::Physical => AlphaDef::Name("physical".into()),
+            },
+            mass_rule: sc.mass_rule,
+            preload: false,
+            stability_lattice: StabilityLattice::AsRun,
+        },
+    })
+}
 
-    fn hold_for_stability(&self, s: &mut System) {
-        self.hold_struck(s);
+/// The specimen of `sc` built on its regular grid, checked to have the scene's notches and
+/// struck edge, then moved onto the scene's own grid.
+fn built(sc: &KalthoffScene) -> Result<crate::specimen::Built, CoreError> {
+    let b = crate::specimen::build(&specimen_of(sc)?)?;
+    let n = &sc.notches;
+    let same = b.precracks.iter().zip(&n.walls).all(|(c, w)| &c.walls == w) && b.region("struck").is_some_and(|r| r.nodes == n.struck);
+    if !same {
+        return Err(CoreError::Topology("the plate's specimen does not cut the scene's notches or strike its edge".into()));
     }
-
-    fn prepare(&mut self, s: &mut System, _dt_s: f64) -> Result<f64, CoreError> {
-        let psi0 = crate::strip::calibrate_psi0(&self.sc.calibration_strip()?)?;
-        self.hold_struck(s);
-        s.break_rule = self.sc.break_rule;
-        for k in 0..s.slots() {
-            s.bphi_crit[k] = psi0 * s.barea[k] * s.bl[k];
-        }
-        let g = &self.sc.grid;
-        let wall_cells = g.wall_cells();
-        let n = &self.sc.notches;
-        self.clusters = (0..2)
-            .map(|k| {
-                let cells: Vec<u32> = n.walls[k].iter().flat_map(|&w| wall_cells[w as usize]).collect();
-                let mids: Vec<(f64, f64)> = n.walls[k].iter().map(|&w| {
-                    let w = g.walls[w as usize];
-                    (0.5 * (g.x[w.i as usize] + g.x[w.j as usize]), 0.5 * (g.y[w.i as usize] + g.y[w.j as usize]))
-                }).collect();
-                self.frames[k].cluster(Join::Cells, self.lat.cells, &cells, &mids, n.tip_x_m[k])
-            })
-            .collect();
-        Ok(psi0)
-    }
-
-    fn max_time_s(&self) -> f64 {
-        self.sc.max_time_s
-    }
-
-    fn effects(&mut self) -> Vec<Box<dyn Effect>> {
-        vec![Box::new(Hammer::driven(self.struck.clone(), Axis::X, self.sc.impact_velocity_m_s))]
-    }
-
-    fn record_break(&mut self, t_s: f64, b: usize) {
-        // Each crack takes what touches it; damage in neither is off-crack.
-        for (c, f) in self.clusters.iter_mut().zip(&self.frames) {
-            c.record(f.break_of(&self.lat, t_s, b));
-        }
-    }
-
-    fn control(&mut self, _info: &StepInfo) -> Control {
-        Control::Continue
-    }
-
-    fn finish(self, run: Run<'_>) -> KalthoffResult {
-        let (upper, lower) = (self.path(0), self.path(1));
-        let outcome = &run.outcome;
-        let status = if outcome.unstable.is_some() {
-            Status::Unstable
-        } else if upper.bonds + lower.bonds == 0 {
-            Status::NoInitiation
-        } else {
-            Status::Propagated
-        };
-        let in_crack = (0..run.broken_pairs.len()).filter(|&i| self.clusters.iter().any(|c| c.in_crack[i])).count() as u32;
-        let n = &self.sc.notches;
-        KalthoffResult {
-            status,
-            diagnostic: outcome.unstable.clone(),
-            lattice: self.lat.kind,
-            particles: self.lat.particles(),
-            bonds: self.lat.bonds(),
-            spacing_m: self.lat.spacing_m,
-            psi0: run.psi0,
-            dt_s: run.dt_s,
-            dt_crit_s: run.dt_crit_s,
-            steps: outcome.steps,
-            crack_angle_deg: [upper.angle_deg, lower.angle_deg],
-            upper,
-            lower,
-            break_rule: self.sc.break_rule,
-            broken_bonds: run.broken_pairs.len() as u32,
-            off_crack_broken: run.broken_pairs.len() as u32 - in_crack,
-            ledger: outcome.ledger,
-            max_ledger_closure: outcome.max_closure,
-            wall_s: run.wall_s,
-            struck_particles: n.struck.clone(),
-            notch_m: [(n.line_y_m[0], n.tip_x_m[0]), (n.line_y_m[1], n.tip_x_m[1])],
-            final_state: run.final_state,
-        }
-    }
+    crate::specimen::with_grid(&b, sc.grid.clone())
 }

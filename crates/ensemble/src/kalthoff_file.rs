@@ -8,7 +8,7 @@ use crate::perturb::{perturb, RealisationKey};
 use crate::scene_file::{toml_error, AlphaKey};
 pub use crate::scene_file::{scene_kind, SceneKind};
 use crate::EnsembleError;
-use brittle_core::kalthoff::{self as kw, kalthoff_grid, KalthoffResult, KalthoffScene};
+use brittle_core::kalthoff::{self as kw, KalthoffResult, KalthoffScene, Plate};
 use brittle_core::system::BreakRule;
 use brittle_core::{Alpha, CoreError, LatticeKind, MassRule, Material, Status, TimeStep};
 use serde::{Deserialize, Serialize};
@@ -224,10 +224,12 @@ impl KalthoffKeys {
         self.check(path)?;
         let (p, m) = (&self.plate, &self.material);
         let nx = self.nx.unwrap_or(default_nx(self.lattice));
-        let (grid, notches) = kalthoff_grid(self.lattice, nx, p.width_m, p.height_m, p.notch_length_m, p.notch_offset_m, self.wall_width_over_l).map_err(|e| core_bad(path, "plate", e))?;
+        let plate = Plate { kind: self.lattice, nx, width_m: p.width_m, height_m: p.height_m, notch_length_m: p.notch_length_m, notch_offset_m: p.notch_offset_m, wall_width_over_l: self.wall_width_over_l };
+        let (grid, notches) = plate.grid().map_err(|e| core_bad(path, "plate", e))?;
         let key = key.unwrap_or(RealisationKey { study_seed: self.seed, kind: self.lattice, level: self.perturbation, index: 0 });
         let drawn = perturb(&grid, self.perturbation, &key).map_err(|e| EnsembleError::bad(path, "perturbation", e))?;
         let scene = KalthoffScene {
+            plate,
             grid: drawn.grid,
             notches,
             wall_segments: self.wall_segments,

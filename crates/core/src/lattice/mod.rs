@@ -404,6 +404,19 @@ impl Lattice {
     }
 }
 
+/// The coordinate `axis` (1: y, for a horizontal cut; 0: x, for a vertical one) of the
+/// midpoints of the walls perpendicular to such a cut, nearest `target`: the line that cut
+/// crosses those walls on, and nothing else.
+pub fn nearest_wall_line_on(g: &Grid, axis: usize, target: f64) -> f64 {
+    let (along, across) = if axis == 1 { (&g.x, &g.y) } else { (&g.y, &g.x) };
+    g.walls
+        .iter()
+        .filter(|w| (along[w.j as usize] - along[w.i as usize]).abs() < 1e-9 * g.spacing_m)
+        .map(|w| 0.5 * (across[w.i as usize] + across[w.j as usize]))
+        .min_by(|a, b| (a - target).abs().total_cmp(&(b - target).abs()))
+        .unwrap_or(target)
+}
+
 /// The length of a straight pre-crack that cuts `walls` walls in a row, counted as the strip
 /// counts it: a cell pitch per wall (l0 on the square grid, √3·L on the honeycomb), m.
 pub fn pre_crack_length_m(kind: LatticeKind, walls: usize, spacing_m: f64) -> f64 {

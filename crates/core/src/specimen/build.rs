@@ -293,7 +293,7 @@ fn cut_precracks(def: &SpecimenDef, grid: &mut Grid, domain: &Shape) -> Result<V
                 return Err(CoreError::bad(&format!("{key}.snap_to_walls"), "snaps only a horizontal or a vertical pre-crack"));
             }
             let (axis, target) = if horizontal { (1, from[1]) } else { (0, from[0]) };
-            let line = crate::kalthoff::nearest_wall_line_on(grid, axis, target);
+            let line = crate::lattice::nearest_wall_line_on(grid, axis, target);
             from[axis] = line;
             to[axis] = line;
         }

@@ -12,7 +12,7 @@ use crate::cluster::{ArrestWatch, CrackCluster, CrackFrame, Join};
 use crate::dynamics::{Control, StepInfo};
 use crate::effects::Effect;
 use crate::error::CoreError;
-use crate::kalthoff::{crack_path, CrackPath};
+use crate::crack::{crack_path, CrackPath};
 use crate::lattice::Lattice;
 use crate::ledger::Ledger;
 use crate::measure::{relaxed_arrest_window_s, ARREST_PACE_FACTOR};
@@ -210,6 +210,9 @@ pub struct SpecimenResult {
     pub wall_s: f64,
     /// Each measurement, in file order.
     pub measurements: Vec<Measured>,
+    /// The frame sink's error, if it failed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frames_error: Option<String>,
     /// Final state, when kept.
     pub final_state: Option<FinalState>,
 }
@@ -257,7 +260,12 @@ pub struct SpecimenRun<'b> {
 
 /// Run a built specimen with the step's tasks on `pool`, Δt_crit remembered in `memo`.
 pub fn run_specimen(b: &Built, keep_final_state: bool, pool: &dyn Pool, memo: &dyn StabilityMemo) -> Result<SpecimenResult, CoreError> {
-    pipeline::run_memo(SpecimenRun::new(b, keep_final_state)?, None, pool, memo)
+    run_specimen_with(b, keep_final_state, None, pool, memo)
+}
+
+/// [`run_specimen`] handing frames to `sink` at the times it asks for (the same bits).
+pub fn run_specimen_with(b: &Built, keep_final_state: bool, sink: Option<&mut dyn crate::history::FrameSink>, pool: &dyn Pool, memo: &dyn StabilityMemo) -> Result<SpecimenResult, CoreError> {
+    pipeline::run_memo(SpecimenRun::new(b, keep_final_state)?, sink, pool, memo)
 }
 
 /// The window measurement of a crack whose front started at `tip` (the strip's fit, status
@@ -344,7 +352,7 @@ impl<'b> SpecimenRun<'b> {
                 let g = &b.grid;
                 let width_over_l = g.walls.first().map(|w| w.width_m / g.spacing_m).unwrap_or(d.lattice.wall_width_over_l);
                 let n = &d.numerics;
-                let strip = crate::kalthoff::calibration_strip_of(g.kind, g.spacing_m, width_over_l, d.lattice.wall_segments, b.material, d.material.thickness_m, n.mass_rule, b.alpha, b.time_step, n.damping_rate_per_s, n.ledger_bound)?;
+                let strip = crate::strip::calibration_strip_of(g.kind, g.spacing_m, width_over_l, d.lattice.wall_segments, b.material, d.material.thickness_m, n.mass_rule, b.alpha, b.time_step, n.damping_rate_per_s, n.ledger_bound)?;
                 crate::strip::calibrate_psi0(&strip)
             }
         }
@@ -703,6 +711,7 @@ impl Experiment for SpecimenRun<'_> {
             arrest_window_s: self.arrest_s.is_finite().then_some(self.arrest_s),
             wall_s: run.wall_s,
             measurements,
+            frames_error: run.frames_error,
             final_state: run.final_state,
         }
     }

@@ -17,7 +17,9 @@ use crate::stability::{lowest_ritz_omega_sq, relaxation_time_s, NoMemo, Stabilit
 use crate::statics::{solve_static, StaticReport};
 use crate::system::System;
 
+mod calibration;
 mod result;
+pub use calibration::*;
 use result::{record_breaks, strip_result};
 
 pub use crate::pipeline::LANCZOS_STEPS;
