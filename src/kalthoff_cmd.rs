@@ -11,7 +11,6 @@ use brittle_report::kalthoff::{angles_svg, marks, runs_frame, summary_frame, thi
 use brittle_report::tables::write_frame;
 use brittle_report::write_atomic;
 use indicatif::{ProgressBar, ProgressDrawTarget};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Seconds between progress lines in `progress.log` (and on stderr off a terminal).
@@ -40,20 +39,11 @@ pub fn study(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: b
     let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let bar = ProgressBar::with_draw_target(Some(runs.len() as u64), if tty { ProgressDrawTarget::stderr() } else { ProgressDrawTarget::hidden() });
     bar.set_message(format!("{name}: {} plates", runs.len()));
-    let log = std::sync::Mutex::new(std::fs::OpenOptions::new().create(true).append(true).open(dir.join("progress.log")).ok());
+    let log = crate::study_cmd::ProgressLog::open(&dir, tty);
+    let say = |line: String| log.say(line);
     let clock = std::time::Instant::now();
     let last = std::sync::Mutex::new(0.0f64);
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let say = |line: String| {
-        if !tty {
-            eprintln!("{line}");
-        }
-        if let Ok(mut g) = log.lock() {
-            if let Some(f) = g.as_mut() {
-                let _ = writeln!(f, "{line}");
-            }
-        }
-    };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Failure { code: 1, message: e.to_string() })?;
     // Threads inside a plate only when the plates alone cannot fill the pool.
     let inner: &dyn brittle_core::pool::Pool = if runs.len() < pool.current_num_threads() { &RayonPool } else { &brittle_core::pool::Serial };

@@ -120,27 +120,17 @@ pub fn study(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: b
 #[allow(clippy::too_many_arguments)]
 fn run_all(pr: &Prepared, mine: &[SpecimenRunKey], done: &[SpecimenRecord], journal: Journal, pool: &rayon::ThreadPool, dir: &Path, label: &str, pictures: bool) -> Result<Vec<Done>, Failure> {
     use rayon::prelude::*;
-    use std::io::Write;
     let done_ids: std::collections::HashSet<&str> = done.iter().map(|r| r.id.as_str()).collect();
     let todo: Vec<&SpecimenRunKey> = mine.iter().filter(|r| !done_ids.contains(r.id.as_str())).collect();
     let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let bar = indicatif::ProgressBar::with_draw_target(Some(mine.len() as u64), if tty { indicatif::ProgressDrawTarget::stderr() } else { indicatif::ProgressDrawTarget::hidden() });
     bar.set_message(format!("{label}: {} runs", mine.len()));
     bar.set_position(done.len() as u64);
-    let log = std::sync::Mutex::new(std::fs::OpenOptions::new().create(true).append(true).open(dir.join("progress.log")).ok());
+    let log = crate::study_cmd::ProgressLog::open(dir, tty);
+    let say = |line: String| log.say(line);
     let clock = std::time::Instant::now();
     let last = std::sync::Mutex::new(0.0f64);
     let count = std::sync::atomic::AtomicUsize::new(done.len());
-    let say = |line: String| {
-        if !tty {
-            eprintln!("{line}");
-        }
-        if let Ok(mut g) = log.lock() {
-            if let Some(f) = g.as_mut() {
-                let _ = writeln!(f, "{line}");
-            }
-        }
-    };
     if !done.is_empty() {
         say(format!("{label}: {} of {} runs from the journal", done.len(), mine.len()));
     }
@@ -247,14 +237,7 @@ pub fn merge(out: &Path, p: &str, quick: bool, hash: &str, n: usize, started: f6
     }
     let planned: Vec<&str> = pr.runs.iter().map(|r| r.id.as_str()).collect();
     let records = brittle_ensemble::shard::merge_by_id(&planned, &parts, |r| r.id.as_str()).map_err(|e| Failure::input(format!("{o}: {e}")))?;
-    let mut lines = String::new();
-    for r in &records {
-        lines.push_str(&serde_json::to_string(r).unwrap_or_default());
-        lines.push('\n');
-    }
-    crate::guard::merge_hook("before-journal");
-    write_atomic(&journal_path(out, None), lines.as_bytes()).map_err(|e| Failure { code: 1, message: e.to_string() })?;
-    crate::guard::merge_hook("before-tables");
+    crate::study_cmd::write_merged_journal(out, &records)?;
     let pool = rayon::ThreadPoolBuilder::new().build().map_err(|e| Failure { code: 1, message: e.to_string() })?;
     let from_journal = records.len();
     let all = with_pictures(&pr, records, &pool)?;

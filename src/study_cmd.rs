@@ -251,15 +251,49 @@ pub fn merge(out: &Path) -> Result<u8, Failure> {
         parts.push((jp.file_name().unwrap_or_default().to_string_lossy().into_owned(), recs));
     }
     let records = brittle_ensemble::shard::merge(&plan, &parts).map_err(|e| Failure::input(format!("{o}: {e}")))?;
+    write_merged_journal(out, &records)?;
+    finish(out, &plan, &records, &p, started, records.len())
+}
+
+/// The merged records as the folder's `journal.jsonl`, written whole and atomically (the
+/// shard journals stay as they are).
+pub(crate) fn write_merged_journal<R: serde::Serialize>(out: &Path, records: &[R]) -> Result<(), Failure> {
     let mut lines = String::new();
-    for r in &records {
+    for r in records {
         lines.push_str(&serde_json::to_string(r).unwrap_or_default());
         lines.push('\n');
     }
     crate::guard::merge_hook("before-journal");
     write_atomic(&journal_path(out, None), lines.as_bytes()).map_err(|e| Failure { code: 1, message: e.to_string() })?;
     crate::guard::merge_hook("before-tables");
-    finish(out, &plan, &records, &p, started, records.len())
+    Ok(())
+}
+
+/// Progress lines of a study: on stderr when it is not a terminal (a bar shows progress on
+/// one), and appended to the folder's `progress.log` alike.
+pub(crate) struct ProgressLog {
+    tty: bool,
+    file: std::sync::Mutex<Option<std::fs::File>>,
+}
+
+impl ProgressLog {
+    /// The log of `dir`.
+    pub(crate) fn open(dir: &Path, tty: bool) -> Self {
+        ProgressLog { tty, file: std::sync::Mutex::new(std::fs::OpenOptions::new().create(true).append(true).open(dir.join("progress.log")).ok()) }
+    }
+
+    /// Say `line`.
+    pub(crate) fn say(&self, line: String) {
+        use std::io::Write;
+        if !self.tty {
+            eprintln!("{line}");
+        }
+        if let Ok(mut g) = self.file.lock() {
+            if let Some(f) = g.as_mut() {
+                let _ = writeln!(f, "{line}");
+            }
+        }
+    }
 }
 
 /// Why a shard journal holds lines of another study: the first such line, its settings
