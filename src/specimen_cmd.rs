@@ -64,6 +64,7 @@ fn measurement_line(m: &Measured) -> String {
             format!("crack {name}: {} bonds, initiation {t}, front {:.2} mm past the tip, length {:.2} mm, angle {a}, mean front speed {v}", crack.path.bonds, crack.front_past_tip_m * 1e3, crack.path.length_m * 1e3)
         }
         Measured::BeamStrain { name, strain } => format!("beam strain {name}: {} beams, max {:.4e} at ({:.4e}, {:.4e}) m, mean {:.4e}", strain.beams, strain.max, strain.max_at_m[0], strain.max_at_m[1], strain.mean),
+        Measured::Striker { name, series } => format!("striker {name}: impulse {:.4e} N·s, final velocity {:.4} m/s, {} samples", series.impulse_n_s, series.final_velocity_m_s, series.t_s.len()),
         Measured::Reaction { name, series } => format!("reaction {name}: peak {:.4e} at {:.2} µs, {} samples", series.peak_force_n, series.peak_t_s * 1e6, series.t_s.len()),
     }
 }

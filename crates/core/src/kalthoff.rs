@@ -348,6 +348,10 @@ pub fn specimen_of(sc: &KalthoffScene) -> Result<SpecimenDef, CoreError> {
         dof: None,
         direction: None,
         window: None,
+        front_from: None,
+        front_history: false,
+        striker: None,
+        every_steps: None,
     };
     let (lo, hi) = (n.line_y_m[1], n.line_y_m[0]);
     let struck = RegionDef { name: "struck".into(), edge: None, box_m: Some([[-0.25 * d, lo + 0.25 * d], [0.25 * d, hi - 0.25 * d]]), circle: None, polygon_m: None, band: None, near_hole: None, union: None, within: None };

@@ -33,6 +33,10 @@ pub fn quantities(r: &SpecimenResult) -> Vec<(String, Option<f64>)> {
                 out.push((format!("{n}.peak_force_n"), Some(series.peak_force_n)));
                 out.push((format!("{n}.peak_t_s"), Some(series.peak_t_s)));
             }
+            Measured::Striker { series, .. } => {
+                out.push((format!("{n}.impulse_n_s"), Some(series.impulse_n_s)));
+                out.push((format!("{n}.final_velocity_m_s"), Some(series.final_velocity_m_s)));
+            }
             Measured::BeamStrain { strain, .. } => {
                 out.push((format!("{n}.max"), Some(strain.max)));
                 out.push((format!("{n}.mean"), Some(strain.mean)));

@@ -142,6 +142,9 @@ pub struct ReactionSeries {
     pub peak_force_n: f64,
     /// When it was reached, s.
     pub peak_t_s: f64,
+    /// Σ force·Δt over every step, N·s.
+    #[serde(default)]
+    pub impulse_n_s: f64,
 }
 
 /// Records a region's reaction each step (before any hold clears the forces).
@@ -169,9 +172,10 @@ impl Effect for Probe {
     fn name(&self) -> &'static str {
         "probe"
     }
-    fn before_integrate(&mut self, s: &mut System, t: f64, _dt: f64) {
+    fn before_integrate(&mut self, s: &mut System, t: f64, dt: f64) {
         let f: f64 = -self.particles.iter().map(|&p| force(s, self.dof)[p]).sum::<f64>();
         let Ok(mut o) = self.out.lock() else { return };
+        o.impulse_n_s += f * dt;
         if f.abs() > o.peak_force_n.abs() {
             o.peak_force_n = f;
             o.peak_t_s = t;

@@ -227,6 +227,15 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
                     }
                 }
             }
+            MeasureKind::Striker => {
+                let k = m.striker.ok_or_else(|| CoreError::bad(&format!("{key}.striker"), "a striker measurement names its striker (0-based)"))?;
+                if k >= d.strikers.len() {
+                    return Err(CoreError::bad(&format!("{key}.striker"), format!("{k}: the file has {} strikers", d.strikers.len())));
+                }
+                if m.every_steps == Some(0) {
+                    return Err(CoreError::bad(&format!("{key}.every_steps"), "must be at least 1"));
+                }
+            }
             MeasureKind::Reaction => {
                 let r = m.region.as_deref().ok_or_else(|| CoreError::bad(&format!("{key}.region"), "a reaction measurement names its region"))?;
                 region(&format!("{key}.region"), r)?;

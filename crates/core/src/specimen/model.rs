@@ -428,6 +428,22 @@ pub enum MeasureKind {
     /// and the mean — a stress concentration is the ratio of two such measurements.
     #[serde(rename = "beam_strain")]
     BeamStrain,
+    /// A striker's velocity and the lattice's force on it over time, the impulse it took and
+    /// its momentum change.
+    Striker,
+}
+
+/// Where a crack measurement's front starts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FrontFrom {
+    /// At the first intact wall crossing the pre-crack's line beyond its tip (its first break
+    /// there is not an advance).
+    #[default]
+    Wall,
+    /// At the pre-crack's tip itself (a notch whose tip lies between two rows: the crack
+    /// length from the notch, as the drop hammer counts it).
+    Tip,
 }
 
 /// A named measurement.
@@ -460,6 +476,15 @@ pub struct MeasurementDef {
     /// Beam strain: the beams' direction (default [0, 1]); a crack from a point: the direction
     /// it is expected to run in.
     pub direction: Option<Point>,
+    /// Crack from a pre-crack: where its front starts (default the first intact wall).
+    pub front_from: Option<FrontFrom>,
+    /// Crack: report the front's every advance (time, position along) with the result.
+    #[serde(default)]
+    pub front_history: bool,
+    /// Striker: which of the file's strikers (0-based).
+    pub striker: Option<usize>,
+    /// Striker: sample every this many steps (default: at most 2000 samples).
+    pub every_steps: Option<u64>,
     /// Crack: the velocity window as fractions of the ligament (from the front's start to the
     /// lattice's farthest particle along the crack): the front's speed is fitted inside it,
     /// and the run has propagated only if the front crossed its end (the strip's rule).

@@ -7,7 +7,7 @@
 use super::boundary::{Holds, Motion, Motions, Probe, ReactionSeries, PROBE_SAMPLES};
 use super::build::Built;
 use super::checks::TimeFn;
-use super::model::{ArrestRule, AxisDef, Dof, MeasureKind, Psi0From, StabilityLattice};
+use super::model::{ArrestRule, AxisDef, Dof, FrontFrom, MeasureKind, Psi0From, StabilityLattice};
 use crate::cluster::{ArrestWatch, CrackCluster, CrackFrame, Join};
 use crate::dynamics::{Control, StepInfo};
 use crate::effects::Effect;
@@ -39,7 +39,7 @@ pub enum StopReason {
 }
 
 /// A crack measurement's result.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CrackMeasure {
     /// Path, length and angle from the tip.
     #[serde(flatten)]
@@ -53,10 +53,52 @@ pub struct CrackMeasure {
     /// The velocity window's measurement, when the file asks for one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub window: Option<WindowMeasure>,
+    /// The crack bonds' extent across the crack's line, m.
+    #[serde(default)]
+    pub across_extent_m: f64,
+    /// Every front advance, when the file asks (`front_history = true`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub front: Option<FrontHistory>,
+}
+
+/// A crack front's advances.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FrontHistory {
+    /// When, s.
+    pub t_s: Vec<f64>,
+    /// The front's position along the crack from its frame's origin, m.
+    pub along_m: Vec<f64>,
+}
+
+impl FrontHistory {
+    /// The front at `t_s`: the last advance at or before it, or `start_m` before the first.
+    pub fn at(&self, t_s: f64, start_m: f64) -> f64 {
+        match self.t_s.partition_point(|&t| t <= t_s) {
+            0 => start_m,
+            k => self.along_m[k - 1],
+        }
+    }
+}
+
+/// What a striker measurement recorded.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StrikerSeries {
+    /// Sample times, s.
+    pub t_s: Vec<f64>,
+    /// The striker's velocity along its axis, m/s.
+    pub velocity_m_s: Vec<f64>,
+    /// The lattice's force on it along its axis, N.
+    pub force_n: Vec<f64>,
+    /// Σ force·Δt over every step, N·s.
+    pub impulse_n_s: f64,
+    /// Its velocity after the last step, m/s.
+    pub final_velocity_m_s: f64,
+    /// Mass × (final − initial velocity), N·s (none for a driven striker).
+    pub momentum_change_n_s: Option<f64>,
 }
 
 /// What a crack measurement's velocity window saw (the strip's measurement).
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WindowMeasure {
     /// Its start and end, along the crack from its frame's origin, m.
     pub from_m: f64,
@@ -150,13 +192,21 @@ pub enum Measured {
         #[serde(flatten)]
         series: ReactionSeries,
     },
+    /// A striker.
+    Striker {
+        /// Its name.
+        name: String,
+        /// What it recorded.
+        #[serde(flatten)]
+        series: StrikerSeries,
+    },
 }
 
 impl Measured {
     /// Its name.
     pub fn name(&self) -> &str {
         match self {
-            Measured::Crack { name, .. } | Measured::Reaction { name, .. } | Measured::BeamStrain { name, .. } => name,
+            Measured::Crack { name, .. } | Measured::Reaction { name, .. } | Measured::BeamStrain { name, .. } | Measured::Striker { name, .. } => name,
         }
     }
 }
@@ -203,6 +253,10 @@ pub struct SpecimenResult {
     pub ledger: Ledger,
     /// Largest ledger closure.
     pub max_ledger_closure: f64,
+    /// The lattice's momentum after the last step (strikers' contacts, whose mass is the
+    /// strikers', left out), N·s (x, y).
+    #[serde(default)]
+    pub momentum_n_s: [f64; 2],
     /// The arrest window the crack measurements waited, s (none without an arrest rule).
     #[serde(default)]
     pub arrest_window_s: Option<f64>,
@@ -237,6 +291,18 @@ struct Crack {
     window: Option<(f64, f64)>,
     /// Stop once the front passes this along, m (`stop.crack_reaches.ligament_fraction`).
     stop_at_m: Option<f64>,
+    /// Report every advance.
+    history: bool,
+}
+
+/// A striker measurement in progress.
+struct StrikerWatch {
+    axis: AxisDef,
+    particles: Vec<usize>,
+    every: u64,
+    mass_kg: Option<f64>,
+    v0: f64,
+    series: StrikerSeries,
 }
 
 /// The specimen as an [`Experiment`].
@@ -252,6 +318,7 @@ pub struct SpecimenRun<'b> {
     struck: Vec<usize>,
     cracks: Vec<Crack>,
     probes: Vec<(usize, Arc<Mutex<ReactionSeries>>)>,
+    strikers: Vec<StrikerWatch>,
     strains: Vec<BeamStrain>,
     dt_s: f64,
     arrest_s: f64,
@@ -313,7 +380,7 @@ impl<'b> SpecimenRun<'b> {
                 Some(Lattice::from_grid(&g, d.lattice.wall_segments, d.material.thickness_m, b.material.rho_kg_m3, d.numerics.mass_rule, b.alpha)?)
             }
         };
-        Ok(SpecimenRun { b, keep_final_state, uncut, full, partial, struck, cracks: Vec::new(), probes: Vec::new(), strains: Vec::new(), dt_s: 0.0, arrest_s: f64::INFINITY, stopped_by: StopReason::Time })
+        Ok(SpecimenRun { b, keep_final_state, uncut, full, partial, struck, cracks: Vec::new(), probes: Vec::new(), strikers: Vec::new(), strains: Vec::new(), dt_s: 0.0, arrest_s: f64::INFINITY, stopped_by: StopReason::Time })
     }
 
     /// Fully held particles and strikers: prescribed; a striker's contact particles' mass is
@@ -555,7 +622,8 @@ impl Experiment for SpecimenRun<'_> {
                     let w = g.walls[w as usize];
                     (0.5 * (g.x[w.i as usize] + g.x[w.j as usize]), 0.5 * (g.y[w.i as usize] + g.y[w.j as usize]))
                 }).collect();
-                (c.frame, cells, mids, c.front0_m)
+                let front0 = if m.front_from == Some(FrontFrom::Tip) { c.tip_along_m } else { c.front0_m };
+                (c.frame, cells, mids, front0)
             } else {
                 let (Some(f), Some(dir)) = (crack_start(d, m), m.direction) else { continue };
                 let n = dir[0].hypot(dir[1]);
@@ -572,7 +640,14 @@ impl Experiment for SpecimenRun<'_> {
             let lig = far - front0;
             let window = m.window.map(|[lo, hi]| (front0 + lo * lig, front0 + hi * lig));
             let stop_at_m = d.stop.crack_reaches.as_ref().filter(|r| r.crack == m.name).and_then(|r| r.ligament_fraction).map(|f| front0 + f * lig);
-            self.cracks.push(Crack { name: m.name.clone(), frame, tip: front0, cluster, watch, window, stop_at_m });
+            self.cracks.push(Crack { name: m.name.clone(), frame, tip: front0, cluster, watch, window, stop_at_m, history: m.front_history });
+        }
+        let steps = (d.stop.time_s / dt_s).ceil() as u64;
+        for m in d.measurements.iter().filter(|m| m.kind == MeasureKind::Striker) {
+            let Some(st) = m.striker.and_then(|k| d.strikers.get(k)) else { continue };
+            let every = m.every_steps.unwrap_or((steps / PROBE_SAMPLES).max(1));
+            let series = StrikerSeries { final_velocity_m_s: st.speed_m_per_s, ..StrikerSeries::default() };
+            self.strikers.push(StrikerWatch { axis: st.axis, particles: self.region_particles(&st.region), every, mass_kg: st.mass_kg, v0: st.speed_m_per_s, series });
         }
         Ok(psi0)
     }
@@ -619,6 +694,18 @@ impl Experiment for SpecimenRun<'_> {
     }
 
     fn control(&mut self, info: &StepInfo) -> Control {
+        let dt = self.dt_s;
+        for w in &mut self.strikers {
+            let (f, v) = if w.axis == AxisDef::X { (&info.system.fx, &info.system.vx) } else { (&info.system.fy, &info.system.vy) };
+            let force: f64 = w.particles.iter().map(|&p| f[p]).sum();
+            w.series.impulse_n_s += force * dt;
+            w.series.final_velocity_m_s = w.particles.first().map_or(w.v0, |&p| v[p]);
+            if info.step.is_multiple_of(w.every) {
+                w.series.t_s.push(info.t_s);
+                w.series.velocity_m_s.push(w.series.final_velocity_m_s);
+                w.series.force_n.push(force);
+            }
+        }
         let stop = &self.b.def.stop;
         if let Some(r) = &stop.crack_reaches {
             let reached = |c: &Crack| match (r.length_m, c.stop_at_m) {
@@ -645,18 +732,34 @@ impl Experiment for SpecimenRun<'_> {
         let mut cracks = self.cracks.iter();
         let mut probes = self.probes.iter();
         let mut strains = self.strains.iter();
+        let mut strikers = self.strikers.iter();
         for m in &self.b.def.measurements {
             match m.kind {
                 MeasureKind::Crack => {
                     let Some(c) = cracks.next() else { continue };
                     let fit = crate::crack::fit_velocity(&c.cluster.t_s, &c.cluster.front_series_m, f64::NEG_INFINITY, f64::INFINITY);
                     let window = c.window.map(|w| window_measure(&c.cluster, c.tip, w, lat));
-                    let crack = CrackMeasure { path: crack_path(&c.cluster, c.tip, lat.spacing_m), front_past_tip_m: c.cluster.front_m - c.tip, advances: c.cluster.t_s.len() as u32, mean_velocity_m_s: fit.map(|f| f.v_m_s), window };
+                    let front = c.history.then(|| FrontHistory { t_s: c.cluster.t_s.clone(), along_m: c.cluster.front_series_m.clone() });
+                    let crack = CrackMeasure {
+                        path: crack_path(&c.cluster, c.tip, lat.spacing_m),
+                        front_past_tip_m: c.cluster.front_m - c.tip,
+                        advances: c.cluster.t_s.len() as u32,
+                        mean_velocity_m_s: fit.map(|f| f.v_m_s),
+                        window,
+                        across_extent_m: c.cluster.across_extent_m(),
+                        front,
+                    };
                     measurements.push(Measured::Crack { name: c.name.clone(), crack });
                 }
                 MeasureKind::BeamStrain => {
                     let Some(strain) = strains.next() else { continue };
                     measurements.push(Measured::BeamStrain { name: m.name.clone(), strain: strain.clone() });
+                }
+                MeasureKind::Striker => {
+                    let Some(w) = strikers.next() else { continue };
+                    let mut series = w.series.clone();
+                    series.momentum_change_n_s = w.mass_kg.map(|m| m * (series.final_velocity_m_s - w.v0));
+                    measurements.push(Measured::Striker { name: m.name.clone(), series });
                 }
                 MeasureKind::Reaction => {
                     let Some((_, s)) = probes.next() else { continue };
@@ -684,6 +787,9 @@ impl Experiment for SpecimenRun<'_> {
             }
         } else if stopped_by == StopReason::Arrested {
             Status::Arrested
+        } else if stopped_by == StopReason::Time && self.b.def.stop.crack_reaches.is_some() {
+            // The crack the run waited for did not get there.
+            Status::Timeout
         } else {
             Status::Propagated
         };
@@ -708,6 +814,7 @@ impl Experiment for SpecimenRun<'_> {
             off_crack_broken: broken - in_crack,
             ledger: outcome.ledger,
             max_ledger_closure: outcome.max_closure,
+            momentum_n_s: [(0..run.system.particles()).map(|p| run.system.mass[p] * run.system.vx[p]).sum(), (0..run.system.particles()).map(|p| run.system.mass[p] * run.system.vy[p]).sum()],
             arrest_window_s: self.arrest_s.is_finite().then_some(self.arrest_s),
             wall_s: run.wall_s,
             measurements,
