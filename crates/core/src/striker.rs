@@ -1,47 +1,9 @@
-//! Moving boundaries driven through [`Effect`]: roller supports that hold one direction, and a
-//! striker whose contact particles move with it — a drop hammer slowed by the lattice's
-//! reaction, or, with an infinite mass, an edge driven at a constant speed.
+//! A striker driven through [`Effect`]: its contact particles move with it — a drop hammer
+//! slowed by the lattice's reaction, or, with an infinite mass, an edge driven at a constant
+//! speed. (Supports that hold one direction are a specimen's `Holds`.)
 
 use crate::effects::Effect;
 use crate::system::System;
-
-/// Roller supports: the vertical degree of freedom of these particles is held at zero.
-pub struct Rollers {
-    /// The supported particles.
-    pub particles: Vec<usize>,
-    /// The impulse the supports have given the lattice along y, N·s (f64 bits), shared with
-    /// whoever reads it after the run: the reaction they cancel each step, times Δt.
-    pub impulse_bits: std::sync::Arc<std::sync::atomic::AtomicU64>,
-}
-
-impl Rollers {
-    /// Rollers under `particles`, with their impulse starting at zero.
-    pub fn new(particles: Vec<usize>) -> Self {
-        Rollers { particles, impulse_bits: Default::default() }
-    }
-
-    /// The impulse given so far, N·s.
-    pub fn impulse_n_s(&self) -> f64 {
-        f64::from_bits(self.impulse_bits.load(std::sync::atomic::Ordering::Relaxed))
-    }
-}
-
-impl Effect for Rollers {
-    fn name(&self) -> &'static str {
-        "rollers"
-    }
-    fn before_integrate(&mut self, s: &mut System, _t: f64, dt: f64) {
-        let mut reaction = 0.0;
-        for &p in &self.particles {
-            // Holding the particle still takes the force that cancels the lattice's on it.
-            reaction -= s.fy[p];
-            s.fy[p] = 0.0;
-            s.vy[p] = 0.0;
-        }
-        let total = self.impulse_n_s() + reaction * dt;
-        self.impulse_bits.store(total.to_bits(), std::sync::atomic::Ordering::Relaxed);
-    }
-}
 
 /// Hold a striker's contact `particles` on `s`: prescribed (the striker moves them), their
 /// mass and rotational inertia zero (counted with the striker's own).

@@ -14,7 +14,7 @@
 mod history;
 mod scene;
 
-pub use crate::striker::{Axis, Hammer, Rollers};
+pub use crate::striker::{Axis, Hammer};
 pub use history::{crack_history, CrackHistory};
 pub use scene::{HammerResult, HammerScene};
 
