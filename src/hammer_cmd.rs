@@ -34,6 +34,8 @@ pub fn hammer(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: 
     write_frame(&dir, "crack-length", &mut crack).map_err(|e| fail(e.to_string()))?;
     let mut series = brittle_report::hammer::hammer_frame(&r).map_err(|e| fail(e.to_string()))?;
     write_frame(&dir, "hammer", &mut series).map_err(|e| fail(e.to_string()))?;
+    let mut bursts = brittle_report::hammer::bursts_frame(&r).map_err(|e| fail(e.to_string()))?;
+    write_frame(&dir, "bursts", &mut bursts).map_err(|e| fail(e.to_string()))?;
     let title = format!("{name}: drop-hammer three-point bend, {} particles along the span", scene.nx);
     let svg = brittle_report::hammer::crack_growth_svg(&r, &title).map_err(fail)?;
     write_atomic(&dir.join("crack-growth.svg"), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;

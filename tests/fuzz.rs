@@ -42,7 +42,7 @@ fn value() -> impl Strategy<Value = String> {
 
 fn key() -> impl Strategy<Value = String> {
     prop::sample::select(vec![
-        "description", "seed", "levels", "realisations", "cracks", "lattice", "nx", "a0_over_l0", "crack_cells", "perturbation", "dt_fraction", "dt_s", "unchecked_dt",
+        "description", "seed", "levels", "realisations", "cracks", "lattice", "nx", "a0_over_l0", "crack_cells", "perturbation", "dt_fraction", "dt_s", "unchecked_dt", "log_breaks",
         "damping_rate_per_s", "paper_lambda", "paper_dt_s", "alpha", "wall_segments", "wall_width_over_l", "edge_half_width", "mass_rule", "ledger_bound", "energy_from",
         "normalise_by", "scene", "kind", "E_pa", "nu", "rho_kg_m3", "kc_pa_sqrt_m", "w_m", "height_m", "thickness_m", "window_from", "window_to", "stop_at", "max_time_s",
         "arrest_window_s", "band_rows", "join_distance_m", "speed_m_s", "dt_fractions", "grid_nx", "lattices", "striker_speed_m_s", "unknown_key",

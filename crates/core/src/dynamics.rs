@@ -14,8 +14,11 @@ pub struct StepInfo<'a> {
     pub step: u64,
     /// Time t_n = n·Δt at which the forces were evaluated, s.
     pub t_s: f64,
-    /// Lattice indices of the bonds that broke in this step.
+    /// Lattice indices of the bonds that broke in this step, ascending.
     pub broken: &'a [u32],
+    /// Their strain energies Φ when they broke and their thresholds Φ_crit = Ψ0·A·l, J, in
+    /// the same order.
+    pub broken_phi: &'a [(f64, f64)],
     /// The ledger after this step.
     pub ledger: &'a Ledger,
     /// The system after this step.
@@ -103,6 +106,7 @@ fn run_loop<const FRACTURE: bool, const DAMPING: bool>(
     let lambda = if DAMPING { lambda_for(cfg.effects.damping_rate_per_s, dt) } else { 0.0 };
     let mut broken = Vec::with_capacity(256);
     let mut broken_ids = Vec::with_capacity(256);
+    let mut broken_phi: Vec<(f64, f64)> = Vec::with_capacity(256);
     let mut ledger = Ledger::default();
     let mut max_closure: f64 = 0.0;
     let mut closure = 0.0;
@@ -118,13 +122,16 @@ fn run_loop<const FRACTURE: bool, const DAMPING: bool>(
             (v, eb) = forces::<FRACTURE>(s, dt, &mut broken, pool, cfg.kernel, &mut scratch);
         }
         broken_ids.clear();
-        if FRACTURE {
+        broken_phi.clear();
+        if FRACTURE && !broken.is_empty() {
+            let mut events: Vec<(u32, f64, f64)> = broken.iter().enumerate().map(|(n, &k)| (s.bid[k as usize], scratch.broken_phi_j.get(n).copied().unwrap_or(f64::NAN), s.bphi_crit[k as usize])).collect();
             for &k in &broken {
-                broken_ids.push(s.bid[k as usize]);
                 s.break_bond(k as usize);
             }
             // The observer sees a step's breaks in lattice order, whatever the slot order.
-            broken_ids.sort_unstable();
+            events.sort_unstable_by_key(|e| e.0);
+            broken_ids.extend(events.iter().map(|e| e.0));
+            broken_phi.extend(events.iter().map(|e| (e.1, e.2)));
         }
         if !fused {
             for e in extra.iter_mut() {
@@ -152,7 +159,7 @@ fn run_loop<const FRACTURE: bool, const DAMPING: bool>(
             return Outcome { steps: step + 1, ledger, closure, max_closure, unstable: Some(what), stopped: true };
         }
         ledger.damped_j += loss;
-        let info = StepInfo { step, t_s: t, broken: &broken_ids, ledger: &ledger, system: s };
+        let info = StepInfo { step, t_s: t, broken: &broken_ids, broken_phi: &broken_phi, ledger: &ledger, system: s };
         if observer(&info) == Control::Stop {
             let unstable = non_finite_at_end(s, step);
             return Outcome { steps: step + 1, ledger, closure, max_closure, unstable, stopped: true };

@@ -382,6 +382,7 @@ pub fn specimen_of(sc: &KalthoffScene) -> Result<SpecimenDef, CoreError> {
             mass_rule: sc.mass_rule,
             preload: false,
             stability_lattice: StabilityLattice::AsRun,
+            log_breaks: false,
         },
     })
 }

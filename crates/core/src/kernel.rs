@@ -58,6 +58,8 @@ struct TileOut {
     energy_j: f64,
     broken_energy_j: f64,
     broken: Vec<u32>,
+    /// Each broken bond's strain energy Φ when it broke, J (beside `broken`).
+    broken_phi: Vec<f64>,
     kinetic_j: f64,
     damped_j: f64,
 }
@@ -68,6 +70,9 @@ pub struct Scratch {
     tiles: Vec<Mutex<TileOut>>,
     /// True when the force arrays are known to be zero (a fused step consumed them).
     forces_clear: bool,
+    /// The last step's broken bonds' strain energies Φ when they broke, J, in the order of
+    /// its `broken` slots.
+    pub broken_phi_j: Vec<f64>,
 }
 
 impl Scratch {
@@ -212,12 +217,16 @@ pub fn forces<const FRACTURE: bool>(
         });
     }
     let (mut energy, mut broken_energy) = (0.0, 0.0);
-    for o in outs {
+    let mut phi = std::mem::take(&mut scratch.broken_phi_j);
+    phi.clear();
+    for o in scratch.ensure(nt) {
         let o = lock(o);
         energy += o.energy_j;
         broken_energy += o.broken_energy_j;
         broken.extend_from_slice(&o.broken);
+        phi.extend_from_slice(&o.broken_phi);
     }
+    scratch.broken_phi_j = phi;
     (energy, broken_energy)
 }
 
@@ -274,9 +283,13 @@ pub fn step_fused<const FRACTURE: bool, const DAMPING: bool>(
         particle_tile::<DAMPING, true>(&d, t, dt_s, lambda, kernel, &mut o);
     }
     // Summed in the same order as `forces` and `integrate` sum them.
+    let mut phi = std::mem::take(&mut scratch.broken_phi_j);
+    phi.clear();
+    let outs = scratch.ensure(nt);
     for o in outs {
         let o = lock(o);
         broken.extend_from_slice(&o.broken);
+        phi.extend_from_slice(&o.broken_phi);
         sums[0] += o.energy_j;
         sums[1] += o.broken_energy_j;
     }
@@ -285,6 +298,7 @@ pub fn step_fused<const FRACTURE: bool, const DAMPING: bool>(
         sums[2] += o.kinetic_j;
         sums[3] += o.damped_j;
     }
+    scratch.broken_phi_j = phi;
     scratch.forces_clear = true;
     sums
 }
@@ -298,6 +312,7 @@ fn zero_forces(s: &mut System) {
 fn bond_tile<const FRACTURE: bool>(d: &StepData, t: usize, dt_s: f64, kernel: Kernel, out: &mut TileOut) {
     let slots = (d.tiles.bond_start[t], d.tiles.bond_start[t + 1]);
     out.broken.clear();
+    out.broken_phi.clear();
     match kernel {
         Kernel::Dispatched => bond_task_fast::<FRACTURE>(&d.b, d.rb, d.p, t, slots, dt_s, out),
         Kernel::Portable => bond_task::<FRACTURE>(&d.b, d.rb, d.p, t, slots, dt_s, out),
@@ -564,6 +579,7 @@ fn broken_bond(b: &Bonds, p: Particles, k: usize, dt_s: f64, o: &mut BlockOut, q
     let (i, j) = (b.bi[k] as usize, b.bj[k] as usize);
     out.broken_energy_j += book_break(p, i, j, dt_s, o.e[q], o.gx[q], o.gy[q], o.mi[q], o.mj[q]);
     out.broken.push(k as u32);
+    out.broken_phi.push(o.e[q]);
     o.e[q] = 0.0;
     o.gx[q] = 0.0;
     o.gy[q] = 0.0;

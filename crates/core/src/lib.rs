@@ -16,6 +16,7 @@
 //! caller hands in (rayon, in the ensemble crate), with the same bits for any pool.
 
 pub mod bond;
+pub mod breaks;
 pub mod cluster;
 pub mod crack;
 pub mod dynamics;

@@ -17,6 +17,7 @@ use crate::kernel::Kernel;
 use crate::lattice::Lattice;
 use crate::material::Material;
 use crate::pool::Pool;
+use crate::breaks::BreakEvent;
 use crate::result::FinalState;
 use crate::scene::TimeStep;
 use crate::stability::{fingerprint, stability_limit, NoMemo, StabilityMemo};
@@ -42,6 +43,8 @@ pub struct Setup {
     pub keep_final_state: bool,
     /// Keep the ledger against time (for pictures).
     pub keep_history: bool,
+    /// Keep every break ([`crate::breaks::BreakEvent`]).
+    pub log_breaks: bool,
 }
 
 /// What differs between experiments. The pipeline calls these in the order they are listed.
@@ -95,6 +98,8 @@ pub struct Run<'a> {
     pub broken_pairs: Vec<[u32; 2]>,
     /// The ledger against time, when kept.
     pub history: Option<History>,
+    /// Every break, when the setup asked ([`Setup::log_breaks`]).
+    pub breaks: Option<Vec<BreakEvent>>,
     /// The frame sink's error, if it failed.
     pub frames_error: Option<String>,
     /// The final deformed state, when kept.
@@ -178,12 +183,20 @@ pub fn run_memo<E: Experiment>(mut exp: E, mut sink: Option<&mut dyn FrameSink>,
         kernel: Kernel::Dispatched,
     };
     let mut broken_ids: Vec<u32> = Vec::new();
+    let mut breaks: Option<Vec<BreakEvent>> = st.log_breaks.then(Vec::new);
     let mut history = st.keep_history.then(History::new);
     let mut frames = FrameClock::default();
     let outcome = simulate_in(&mut s, &cfg, pool, &mut effects, &mut |info| {
         for &b in info.broken {
             exp.record_break(info.t_s, b as usize);
             broken_ids.push(b);
+        }
+        if let Some(log) = breaks.as_mut() {
+            let lat = exp.lattice();
+            for (&b, &(phi, crit)) in info.broken.iter().zip(info.broken_phi) {
+                let (x_m, y_m) = lat.bond_midpoint(b as usize);
+                log.push(BreakEvent { t_s: info.t_s, bond: b, x_m, y_m, psi_over_psi0: phi / crit, energy_j: phi });
+            }
         }
         if let Some(h) = history.as_mut() {
             h.sample(info.step, info.t_s, info.ledger);
@@ -200,7 +213,7 @@ pub fn run_memo<E: Experiment>(mut exp: E, mut sink: Option<&mut dyn FrameSink>,
     let since_start = started.elapsed().as_secs_f64();
     phases.finish_s = since_start - phases.stability_s - phases.prepare_s - phases.step_s;
     let wall_s = since_start + phases.build_s;
-    Ok(exp.finish(Run { system: &s, outcome, dt_s: dt, dt_crit_s: dt_crit, psi0, broken_pairs, history, frames_error: frames.error, final_state, wall_s, phases }))
+    Ok(exp.finish(Run { system: &s, outcome, dt_s: dt, dt_crit_s: dt_crit, psi0, broken_pairs, breaks, history, frames_error: frames.error, final_state, wall_s, phases }))
 }
 
 /// The deformed lattice for pictures: reference positions, displacements, intact and broken

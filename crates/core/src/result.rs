@@ -213,6 +213,12 @@ pub struct RunResult {
     /// A frame sink that failed: why (the run itself is complete).
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub frames_error: Option<String>,
+    /// Every break, when asked for (`log_breaks`).
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub breaks: Option<Vec<crate::breaks::BreakEvent>>,
+    /// The breaks' bursts ([`crate::breaks::bursts`]), with the break log.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub bursts: Option<Vec<crate::breaks::Burst>>,
     /// The final deformed state, when asked for.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub final_state: Option<FinalState>,

@@ -117,6 +117,8 @@ pub struct Scene {
     pub keep_final_state: bool,
     /// Keep the ledger against time and every break in the result (for pictures).
     pub keep_history: bool,
+    /// Keep every break (time, beam, place, Ψ/Ψ0, energy) and the bursts they form.
+    pub log_breaks: bool,
 }
 
 impl Scene {

@@ -51,5 +51,6 @@ pub fn small_strip(kind: LatticeKind, n: usize, crack: usize, dt_fraction: f64, 
         normalise_by: brittle_core::scene::SpeedScale::Bulk,
         keep_final_state: false,
         keep_history: false,
+        log_breaks: false,
     }
 }

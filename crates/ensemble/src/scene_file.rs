@@ -111,6 +111,8 @@ pub struct SceneKeys {
     pub dt_s: Option<f64>,
     /// Run `dt_s` even above the stability limit (the run is expected to go unstable).
     pub unchecked_dt: bool,
+    /// Keep every break (time, beam, place, Ψ/Ψ0, energy) and the bursts they form.
+    pub log_breaks: bool,
     /// Damping rate, 1/s.
     pub damping_rate_per_s: Option<f64>,
     /// The paper's per-step λ (with `paper_dt_s`).
@@ -153,6 +155,7 @@ impl Default for SceneKeys {
             dt_fraction: None,
             dt_s: None,
             unchecked_dt: false,
+            log_breaks: false,
             damping_rate_per_s: None,
             paper_lambda: None,
             paper_dt_s: None,
@@ -402,6 +405,7 @@ impl SceneKeys {
             normalise_by: self.normalise_by,
             keep_final_state: false,
             keep_history: false,
+            log_breaks: self.log_breaks,
         };
         Ok(BuiltScene { scene, mean_displacement: p.mean_displacement, rejected_draws: p.rejected_draws })
     }

@@ -23,6 +23,22 @@ pub fn hammer_frame(r: &HammerResult) -> PolarsResult<DataFrame> {
     ])
 }
 
+/// The break log's bursts: start, duration, breaks, extent, energy, mean speed (and over c2),
+/// the wait to the next.
+pub fn bursts_frame(r: &HammerResult) -> PolarsResult<DataFrame> {
+    let b = &r.bursts;
+    DataFrame::new_infer_height(vec![
+        Column::new("start_s".into(), b.iter().map(|b| b.start_s).collect::<Vec<_>>()),
+        Column::new("duration_s".into(), b.iter().map(|b| b.duration_s).collect::<Vec<_>>()),
+        Column::new("breaks".into(), b.iter().map(|b| b.breaks).collect::<Vec<_>>()),
+        Column::new("extent_m".into(), b.iter().map(|b| b.extent_m).collect::<Vec<_>>()),
+        Column::new("energy_j".into(), b.iter().map(|b| b.energy_j).collect::<Vec<_>>()),
+        Column::new("mean_velocity_m_s".into(), b.iter().map(|b| b.mean_velocity_m_s).collect::<Vec<_>>()),
+        Column::new("mean_velocity_over_c2".into(), b.iter().map(|b| b.mean_velocity_m_s.map(|v| v / r.c2_m_s)).collect::<Vec<_>>()),
+        Column::new("wait_s".into(), b.iter().map(|b| b.wait_s).collect::<Vec<_>>()),
+    ])
+}
+
 /// SVG of crack growth (mm) against time (µs), with lines of slope 0.3·c2 and 0.5·c2 from the
 /// initiation point.
 pub fn crack_growth_svg(r: &HammerResult, title: &str) -> Result<String, String> {

@@ -163,6 +163,7 @@ fn specimen_of(sc: &HammerScene, beam: &Beam) -> Result<SpecimenDef, CoreError> 
             mass_rule: crate::lattice::MassRule::Cell,
             preload: false,
             stability_lattice: StabilityLattice::AsRun,
+            log_breaks: true,
         },
     })
 }
@@ -229,6 +230,7 @@ fn hammer_result(sc: &HammerScene, beam: &Beam, r: SpecimenResult) -> HammerResu
         wall_s: r.wall_s,
         support_particles: beam.supports.to_vec(),
         contact_particles: beam.contact.clone(),
+        bursts: r.bursts.unwrap_or_default(),
         final_state: r.final_state.unwrap_or_default(),
     }
 }

@@ -142,6 +142,10 @@ pub struct HammerResult {
     pub support_particles: Vec<u32>,
     /// Particles moving with the hammer, for the picture.
     pub contact_particles: Vec<u32>,
+    /// The break log's bursts ([`crate::breaks::bursts`]: breaks following each other faster
+    /// than a crack at 0.1·c2 crosses a spacing), every break counted, on the crack or not.
+    #[serde(default)]
+    pub bursts: Vec<crate::breaks::Burst>,
     /// Final state for the picture.
     pub final_state: FinalState,
 }

@@ -181,6 +181,7 @@ fn breaks(b: &Bonds, p: Particles, r: &PairRun, dt_s: f64, ro: &mut RunOut, out:
             }
             out.broken_energy_j += book_break(p, i, j, dt_s, ro.e[side][q], ro.gx[side][q], ro.gy[side][q], ro.mi[side][q], ro.mj[side][q]);
             out.broken.push(k as u32);
+            out.broken_phi.push(ro.e[side][q]);
             ro.e[side][q] = 0.0;
             ro.gx[side][q] = 0.0;
             ro.gy[side][q] = 0.0;

@@ -545,6 +545,8 @@ pub struct NumericsDef {
     pub preload: bool,
     /// The lattice whose stability limit sets Δt.
     pub stability_lattice: StabilityLattice,
+    /// Keep every break (time, beam, place, Ψ/Ψ0, energy) and the bursts they form.
+    pub log_breaks: bool,
 }
 
 /// Which lattice Δt_crit is computed on.
@@ -572,6 +574,6 @@ pub enum AlphaDef {
 
 impl Default for NumericsDef {
     fn default() -> Self {
-        NumericsDef { dt_fraction: 0.1, damping_rate_per_s: 0.0, ledger_bound: 1e-3, alpha: AlphaDef::Name("physical".into()), mass_rule: MassRule::Cell, preload: false, stability_lattice: StabilityLattice::AsRun }
+        NumericsDef { dt_fraction: 0.1, damping_rate_per_s: 0.0, ledger_bound: 1e-3, alpha: AlphaDef::Name("physical".into()), mass_rule: MassRule::Cell, preload: false, stability_lattice: StabilityLattice::AsRun, log_breaks: false }
     }
 }

@@ -267,6 +267,12 @@ pub struct SpecimenResult {
     /// The frame sink's error, if it failed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub frames_error: Option<String>,
+    /// Every break, when asked for (`numerics.log_breaks`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub breaks: Option<Vec<crate::breaks::BreakEvent>>,
+    /// The breaks' bursts ([`crate::breaks::bursts`]), with the break log.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bursts: Option<Vec<crate::breaks::Burst>>,
     /// Final state, when kept.
     pub final_state: Option<FinalState>,
 }
@@ -539,6 +545,7 @@ impl Experiment for SpecimenRun<'_> {
             ledger_bound: d.numerics.ledger_bound,
             keep_final_state: self.keep_final_state,
             keep_history: false,
+            log_breaks: self.b.def.numerics.log_breaks,
         }
     }
 
@@ -819,6 +826,8 @@ impl Experiment for SpecimenRun<'_> {
             wall_s: run.wall_s,
             measurements,
             frames_error: run.frames_error,
+            bursts: run.breaks.as_ref().map(|b| crate::breaks::bursts(b, crate::breaks::burst_pause_s(crate::measure::cell_pitch_m(lat), self.b.material.c2_m_s()))),
+            breaks: run.breaks,
             final_state: run.final_state,
         }
     }

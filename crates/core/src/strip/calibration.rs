@@ -47,6 +47,7 @@ pub fn calibration_strip_of(kind: LatticeKind, d: f64, width_over_l: f64, wall_s
         normalise_by: crate::scene::SpeedScale::Bulk,
         keep_final_state: false,
         keep_history: false,
+        log_breaks: false,
     })
 }
 

@@ -262,6 +262,7 @@ impl Experiment for Strip<'_> {
             ledger_bound: sc.ledger_bound,
             keep_final_state: sc.keep_final_state,
             keep_history: sc.keep_history,
+            log_breaks: sc.log_breaks,
         }
     }
 

@@ -142,6 +142,8 @@ pub(super) fn strip_result(sc: &Scene, lat: &Lattice, measure: &StripMeasure, ru
         band_x_m: tracker.x_m.clone(),
         history,
         frames_error: run.frames_error.clone(),
+        bursts: run.breaks.as_ref().map(|b| crate::breaks::bursts(b, crate::breaks::burst_pause_s(crate::measure::cell_pitch_m(lat), c2_bulk))),
+        breaks: run.breaks.clone(),
         final_state: run.final_state.clone(),
     }
 }

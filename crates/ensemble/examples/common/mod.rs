@@ -25,5 +25,6 @@ pub fn strip_scene(kind: LatticeKind, nx: usize, crack: usize) -> Scene {
         normalise_by: brittle_core::scene::SpeedScale::Bulk,
         keep_final_state: false,
         keep_history: false,
+        log_breaks: false,
     }
 }

@@ -1,0 +1,45 @@
+//! The break log: it changes nothing it records, every break is at or past its threshold, the
+//! calibrated first break is exactly the calibration's margin past it, and the bursts of a
+//! regular strip's crack are one.
+
+mod common;
+use brittle_core::*;
+
+/// A square strip of 60 across, a pre-crack of 3 spacings, with and without the log: the same
+/// bits (status, steps, velocity, ledger); every logged break at Ψ/Ψ0 ≥ 1 (the paper's rule
+/// breaks at Ψ ≥ Ψ0; the step can carry a beam past it, never short of it); the first break,
+/// the bond the calibration set at Ψ0 = (1 − 1e-9)·Ψ_max, at 1/(1 − 1e-9) to rounding (2e-16);
+/// the log's breaks are the run's, in time order. The bursts cover every break once, each gap
+/// inside one is at most the pause (a spacing at 0.1·c2) and each wait longer; on this strip
+/// the crack starts slowly — its first two breaks 26 and 17 µs apart, longer than the 16.7 µs
+/// pause — and then runs as one burst over nearly the whole run distance.
+#[test]
+fn the_break_log_changes_nothing_and_every_break_is_past_its_threshold() {
+    let sc = common::small_strip(LatticeKind::Square, 60, 3, 0.1, 3e5);
+    let plain = run_strip(&sc).unwrap();
+    let logged = run_strip(&Scene { log_breaks: true, ..sc.clone() }).unwrap();
+    assert_eq!((plain.status, plain.steps, plain.v_m_s.map(f64::to_bits)), (logged.status, logged.steps, logged.v_m_s.map(f64::to_bits)));
+    assert_eq!(plain.ledger, logged.ledger);
+    assert!(plain.breaks.is_none() && plain.bursts.is_none(), "nothing kept without the log");
+    let b = logged.breaks.unwrap();
+    assert_eq!(b.len() as u32, logged.broken_bonds);
+    assert!(b.windows(2).all(|w| w[0].t_s <= w[1].t_s), "in time order");
+    assert!(b.iter().all(|e| e.psi_over_psi0 >= 1.0 && e.energy_j > 0.0), "a break short of its threshold");
+    let margin = 1.0 / (1.0 - strip::PSI0_MARGIN);
+    assert!((b[0].psi_over_psi0 - margin).abs() < 2e-16, "first break at {} against {margin}", b[0].psi_over_psi0);
+    assert_eq!(b[0].t_s, 0.0);
+    let bursts = logged.bursts.unwrap();
+    assert_eq!(logged.status, result::Status::Propagated);
+    assert_eq!(bursts.iter().map(|x| x.breaks as usize).sum::<usize>(), b.len());
+    let pause = breaks::burst_pause_s(logged.spacing_m, logged.c2_bulk_m_s);
+    let mut k = 0;
+    for burst in &bursts {
+        let inside = &b[k..k + burst.breaks as usize];
+        assert!(inside.windows(2).all(|w| w[1].t_s - w[0].t_s <= pause));
+        assert!(burst.wait_s.is_none_or(|w| w > pause));
+        k += burst.breaks as usize;
+    }
+    let running = bursts.last().unwrap();
+    assert_eq!(bursts.len(), 3, "{bursts:?}");
+    assert!(running.extent_m > 0.9 * logged.run_distance_m, "{} against {}", running.extent_m, logged.run_distance_m);
+}
