@@ -330,6 +330,13 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
     let tests = brittle_ensemble::aggregate::level_tests(records);
     let mut tests = brittle_report::tables::level_tests_frame(&tests, &axes).map_err(|e| fail(e.to_string()))?;
     write_frame(dir, "level-tests", &mut tests).map_err(|e| fail(e.to_string()))?;
+    if records.iter().any(|r| r.result.as_ref().is_some_and(|x| x.breaks.is_some())) {
+        use brittle_report::breaks::{breaks_frame, burst_stats_frame, bursts_frame};
+        write_frame(dir, "breaks", &mut breaks_frame(records).map_err(|e| fail(e.to_string()))?).map_err(|e| fail(e.to_string()))?;
+        write_frame(dir, "bursts", &mut bursts_frame(records).map_err(|e| fail(e.to_string()))?).map_err(|e| fail(e.to_string()))?;
+        let stats = brittle_ensemble::bursts::burst_stats(records);
+        write_frame(dir, "burst-statistics", &mut burst_stats_frame(&stats, &axes).map_err(|e| fail(e.to_string()))?).map_err(|e| fail(e.to_string()))?;
+    }
     let title = if study.description.is_empty() { format!("{} ({} lattice)", study.name, study.scene.lattice) } else { study.description.clone() };
     let crack_label = if study.scene.lattice == "honeycomb" { "pre-crack length, cells" } else { "pre-crack length a0/l0" };
     // One pair of plots per sweep point (a facet each); without a sweep, one pair.

@@ -9,6 +9,7 @@
 pub mod huge_pages;
 pub mod accuracy;
 pub mod aggregate;
+pub mod bursts;
 pub mod error;
 pub mod estimate;
 pub mod hammer_file;

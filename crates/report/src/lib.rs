@@ -4,6 +4,7 @@
 
 pub mod accuracy;
 pub mod atomic;
+pub mod breaks;
 pub mod crack_svg;
 pub mod hammer;
 pub mod kalthoff;
