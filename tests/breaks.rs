@@ -6,7 +6,7 @@ use common::*;
 
 /// `log_breaks = true` in a study's scene: `breaks.csv` holds each run's broken bonds, one row
 /// each; `bursts.csv` groups exactly those (its sizes sum to them run by run);
-/// `burst-statistics.csv` has a row per level with as many bursts as `bursts.csv`; all three
+/// `break-statistics.csv` has a row per level with as many bursts as `bursts.csv`; all three
 /// are the same on one thread and two; without the key none is written.
 #[test]
 fn a_study_with_break_logs_writes_breaks_bursts_and_their_statistics() {
@@ -18,13 +18,13 @@ fn a_study_with_break_logs_writes_breaks_bursts_and_their_statistics() {
         let o = brittle().arg("study").arg(&s).arg("--out").arg(out).args(["--threads", t]).output().unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
-    for t in ["breaks.csv", "bursts.csv", "burst-statistics.csv"] {
+    for t in ["breaks.csv", "bursts.csv", "break-statistics.csv"] {
         assert_eq!(std::fs::read(a.join(t)).unwrap(), std::fs::read(b.join(t)).unwrap(), "{t}");
     }
     let table = |f: &str| -> Vec<Vec<String>> { std::fs::read_to_string(a.join(f)).unwrap().lines().map(|l| l.split(',').map(str::to_string).collect()).collect() };
     let col = |t: &[Vec<String>], name: &str| t[0].iter().position(|h| h == name).unwrap_or_else(|| panic!("no {name}"));
     let runs = table("runs.csv");
-    let (breaks, bursts, stats) = (table("breaks.csv"), table("bursts.csv"), table("burst-statistics.csv"));
+    let (breaks, bursts, stats) = (table("breaks.csv"), table("bursts.csv"), table("break-statistics.csv"));
     let key = |t: &[Vec<String>], r: &[String]| -> String { ["level", "realisation", "crack"].iter().map(|c| r[col(t, c)].clone()).collect::<Vec<_>>().join("/") };
     let rbroken = col(&runs, "broken_bonds");
     let bsize = col(&bursts, "breaks");

@@ -35,6 +35,7 @@ pub mod pipeline;
 pub mod pool;
 pub mod properties;
 pub mod result;
+pub mod roughness;
 pub mod scene;
 pub mod specimen;
 pub mod stability;

@@ -219,6 +219,9 @@ pub struct RunResult {
     /// The breaks' bursts ([`crate::breaks::bursts`]), with the break log.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub bursts: Option<Vec<crate::breaks::Burst>>,
+    /// The crack path's roughness ([`crate::roughness`]), with the break log.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub roughness: Option<crate::roughness::Roughness>,
     /// The final deformed state, when asked for.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub final_state: Option<FinalState>,

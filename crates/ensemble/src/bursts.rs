@@ -1,7 +1,8 @@
-//! Burst statistics of a study, per sweep point and level: how many bursts the break logs hold,
+//! Break-log statistics of a study, per sweep point and level: how many bursts the break logs
+//! hold,
 //! the exponent of a power law fitted to their sizes, and the mean waiting time between them
 //! with its interval — the avalanche-size and waiting-time statistics of random-fuse and
-//! beam-lattice studies of disordered fracture.
+//! beam-lattice studies of disordered fracture — and the crack paths' mean Hurst exponent.
 //!
 //! Sizes (breaks per burst, whole numbers from 1) take the discrete power law's exact
 //! maximum-likelihood exponent over the fit range s ≥ s_min = 1 (every burst): the α that
@@ -48,6 +49,14 @@ pub struct BurstStats {
     pub mean_wait_lo_s: Option<f64>,
     /// See `mean_wait_s`.
     pub mean_wait_hi_s: Option<f64>,
+    /// Runs whose crack path gave a Hurst exponent ([`brittle_core::roughness`]).
+    pub hurst_runs: u32,
+    /// Their mean exponent, sd and Student-t 95 % half-width.
+    pub hurst_mean: Option<f64>,
+    /// See `hurst_mean`.
+    pub hurst_sd: Option<f64>,
+    /// See `hurst_mean`.
+    pub hurst_ci95: Option<f64>,
 }
 
 /// Terms of the Hurwitz ζ summed before its Euler–Maclaurin tail (the tail's error is then
@@ -114,6 +123,9 @@ pub fn burst_stats(records: &[RunRecord]) -> Vec<BurstStats> {
             let sizes: Vec<f64> = bursts.iter().map(|b| b.breaks as f64).collect();
             let waits: Vec<f64> = bursts.iter().filter_map(|b| b.wait_s).collect();
             let alpha = power_law_alpha(&sizes, SIZE_MIN);
+            let hurst: Vec<f64> = mine.iter().filter_map(|r| r.result.as_ref()?.roughness.as_ref()?.hurst).collect();
+            let (hm, hsd) = if hurst.is_empty() { (None, None) } else { let (m, sd) = crate::aggregate::mean_sd(&hurst); (Some(m), (hurst.len() > 1).then_some(sd)) };
+            let half = crate::aggregate::ci95(&hurst).map(|(lo, hi)| 0.5 * (hi - lo));
             let wait = exponential_mean(&waits);
             BurstStats {
                 sweep_index,
@@ -129,6 +141,10 @@ pub fn burst_stats(records: &[RunRecord]) -> Vec<BurstStats> {
                 mean_wait_s: wait.map(|w| w.0),
                 mean_wait_lo_s: wait.map(|w| w.1),
                 mean_wait_hi_s: wait.map(|w| w.2),
+                hurst_runs: hurst.len() as u32,
+                hurst_mean: hm,
+                hurst_sd: hsd,
+                hurst_ci95: half,
             }
         })
         .collect()

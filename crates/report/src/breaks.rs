@@ -63,5 +63,9 @@ pub fn burst_stats_frame(stats: &[BurstStats], axes: &[String]) -> PolarsResult<
     cols.push(f("mean_wait_s", &|s| s.mean_wait_s));
     cols.push(f("mean_wait_ci95_lo_s", &|s| s.mean_wait_lo_s));
     cols.push(f("mean_wait_ci95_hi_s", &|s| s.mean_wait_hi_s));
+    cols.push(u("hurst_runs", &|s| s.hurst_runs));
+    cols.push(f("hurst_mean", &|s| s.hurst_mean));
+    cols.push(f("hurst_sd", &|s| s.hurst_sd));
+    cols.push(f("hurst_ci95", &|s| s.hurst_ci95));
     DataFrame::new_infer_height(cols)
 }
