@@ -191,7 +191,9 @@ pub fn quantity_vs_axis_svg(cells: &[SpecimenCell], axis: &str, q: &str, title: 
                     .y_label_area_size(80)
                     .build_cartesian_2d($xr, (y0 - pad)..(y1 + pad))
                     .map_err(|e| e.to_string())?;
-                chart.configure_mesh().light_line_style(WHITE).x_desc(axis).y_desc(format!("{q} (mean ± 95 %)")).draw().map_err(|e| e.to_string())?;
+                // At most a handful of x labels, in three significant digits: a log axis over one
+                // decade would otherwise print every 1…9 × 10^k in full and run them together.
+                chart.configure_mesh().light_line_style(WHITE).x_labels(6).x_label_formatter(&|x| format!("{:.3}", x).trim_end_matches('0').trim_end_matches('.').to_string()).x_desc(axis).y_desc(format!("{q} (mean ± 95 %)")).draw().map_err(|e| e.to_string())?;
                 series(&mut |s, color, label| {
                     chart.draw_series(s.iter().map(|&(x, m, h)| PathElement::new(vec![(x, m - h), (x, m + h)], ShapeStyle::from(&color).stroke_width(1)))).map_err(|e| e.to_string())?;
                     chart
