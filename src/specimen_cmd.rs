@@ -82,8 +82,8 @@ pub fn run(text: &str, p: &str, json: bool, out: Option<PathBuf>, frames: FrameP
         println!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());
     } else {
         println!(
-            "{p}: specimen {} on a {} grid ({} particles, {} bonds, {} grid nodes cut away)\n  status {}, stopped by {:?}, Ψ0 = {:.4e} J/m³, dt = {:.3e} s (dt_crit {:.3e} s), {} steps, {} broken ({} off-crack), ledger closure {:.1e}, {:.2} s",
-            r.name, r.lattice.name(), r.particles, r.bonds, r.removed_nodes, r.status, r.stopped_by, r.psi0, r.dt_s, r.dt_crit_s, r.steps, r.broken_bonds, r.off_crack_broken, r.max_ledger_closure, r.wall_s
+            "{p}: specimen {} on a {} grid ({} particles, {} bonds, {} grid nodes cut away)\n  status {}, stopped by {}, Ψ0 = {:.4e} J/m³, dt = {:.3e} s (dt_crit {:.3e} s), {} steps, {} broken ({} off-crack), ledger closure {:.1e}, {:.2} s",
+            r.name, r.lattice.name(), r.particles, r.bonds, r.removed_nodes, r.status, serde_json::to_value(r.stopped_by).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default(), r.psi0, r.dt_s, r.dt_crit_s, r.steps, r.broken_bonds, r.off_crack_broken, r.max_ledger_closure, r.wall_s
         );
         for m in &r.measurements {
             println!("  {}", measurement_line(m));

@@ -46,6 +46,11 @@ pub fn quantities(r: &SpecimenResult) -> Vec<(String, Option<f64>)> {
     out
 }
 
+/// A stop reason's name as files write it (its serde name, kebab-case).
+fn stop_name(r: brittle_core::specimen::run::StopReason) -> String {
+    serde_json::to_value(r).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default()
+}
+
 fn sorted<'a>(rows: &[&'a SpecimenRecord]) -> Vec<&'a SpecimenRecord> {
     let mut rs: Vec<&SpecimenRecord> = rows.to_vec();
     rs.sort_by(|a, b| a.sweep_index.cmp(&b.sweep_index).then(a.level.total_cmp(&b.level)).then(a.realisation.cmp(&b.realisation)));
@@ -64,7 +69,7 @@ pub fn runs_frame(rows: &[&SpecimenRecord], axes: &[String]) -> PolarsResult<Dat
     cols.push(u("realisation", &|r| r.realisation as u64));
     cols.push(u("seed", &|r| r.seed));
     cols.push(Column::new("status".into(), rs.iter().map(|r| r.result.status.name().to_string()).collect::<Vec<_>>()));
-    cols.push(Column::new("stopped_by".into(), rs.iter().map(|r| format!("{:?}", r.result.stopped_by).to_lowercase()).collect::<Vec<_>>()));
+    cols.push(Column::new("stopped_by".into(), rs.iter().map(|r| stop_name(r.result.stopped_by)).collect::<Vec<_>>()));
     cols.push(u("particles", &|r| r.result.particles as u64));
     cols.push(u("bonds", &|r| r.result.bonds as u64));
     cols.push(f("psi0_j_m3", &|r| r.result.psi0));
