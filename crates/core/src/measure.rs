@@ -54,6 +54,9 @@ pub struct StripMeasure {
     pub x_hi: f64,
     x_stop: f64,
     arrested: bool,
+    /// (front, energy released) when the front first passed the window's start and its end:
+    /// released = damped + broken − external work, J.
+    pub released_at: [Option<(f64, f64)>; 2],
 }
 
 /// What the strip measured, at the end.
@@ -95,6 +98,7 @@ impl StripMeasure {
             x_hi: lat.tip0_x_m + st.window_to * lig,
             x_stop: lat.tip0_x_m + st.stop_at * lig,
             arrested: false,
+            released_at: [None; 2],
         }
     }
 
@@ -105,6 +109,24 @@ impl StripMeasure {
             self.watch.advanced(t_s);
         }
         self.band.record(t_s, xm, ym);
+    }
+
+    /// After a step whose ledger is `l`: note the energy the lattice has released (damped,
+    /// broken, less the external work) when the front first passes the window's ends.
+    pub fn watch_energy(&mut self, l: &crate::ledger::Ledger) {
+        let front = self.cluster.front_m;
+        for (k, line) in [self.x_lo, self.x_hi].into_iter().enumerate() {
+            if self.released_at[k].is_none() && front >= line {
+                self.released_at[k] = Some((front, l.damped_j + l.broken_j - l.external_j));
+            }
+        }
+    }
+
+    /// The energy released per unit of new crack surface between the window's ends (two
+    /// surfaces per unit of crack area, as γf counts them), J/m²: G over the window.
+    pub fn window_release_j_m2(&self, thickness_m: f64) -> Option<f64> {
+        let ((a0, e0), (a1, e1)) = (self.released_at[0]?, self.released_at[1]?);
+        (a1 > a0).then(|| (e1 - e0) / (2.0 * thickness_m * (a1 - a0)))
     }
 
     /// After a step at `t_s`: stop once the front passed the stop line or the crack arrested.

@@ -219,6 +219,10 @@ pub struct RunResult {
     /// The breaks' bursts ([`crate::breaks::bursts`]), with the break log.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub bursts: Option<Vec<crate::breaks::Burst>>,
+    /// The energy released per unit of new crack surface while the front crossed the velocity
+    /// window, J/m² (G over the window, comparable to γf), with the break log.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub g_window_j_m2: Option<f64>,
     /// The crack path's roughness ([`crate::roughness`]), with the break log.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub roughness: Option<crate::roughness::Roughness>,

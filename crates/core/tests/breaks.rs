@@ -43,3 +43,26 @@ fn the_break_log_changes_nothing_and_every_break_is_past_its_threshold() {
     assert_eq!(bursts.len(), 3, "{bursts:?}");
     assert!(running.extent_m > 0.9 * logged.run_distance_m, "{} against {}", running.extent_m, logged.run_distance_m);
 }
+
+/// G over the velocity window, from the ledger: the energy the lattice released (damped,
+/// broken) per unit of new crack surface while the front crossed the window. In the quasi-static
+/// limit (damping 3e6 1/s: the crack creeps at 0.03·c2) it is the energy the strip stored ahead
+/// of the crack, its lattice's own γf, counted another way: within 1.5 % on this 100-spacing
+/// strip (measured 0.990; 0.99965 on the 200-spacing strip at a0 = 8, where the window and the
+/// far-field band γf is read in both lie further from the strip's free ends). A fast crack
+/// leaves part of the released energy in transit — in its moving field and in the wake's
+/// vibrations not yet damped — so its G over the window is lower (0.86 of γf at 0.82·c2 on the
+/// 200-spacing strip, 0.94 at 0.41·c2); the test checks that ordering on the same strip.
+#[test]
+fn g_over_the_window_is_the_strips_gamma_f_when_the_crack_creeps() {
+    let slow = Scene { log_breaks: true, ..common::small_strip(LatticeKind::Square, 100, 4, 0.1, 3e6) };
+    let r = run_strip(&slow).unwrap();
+    assert_eq!(r.status, result::Status::Propagated);
+    assert!(r.v_over_c2.unwrap() < 0.05, "v/c2 = {:?}", r.v_over_c2);
+    let ratio = r.g_window_j_m2.unwrap() / r.gamma_f_lattice_j_m2;
+    assert!((ratio - 1.0).abs() < 0.015, "G/γf = {ratio}");
+    let fast = run_strip(&Scene { log_breaks: true, ..common::small_strip(LatticeKind::Square, 100, 4, 0.1, 3e5) }).unwrap();
+    let fast_ratio = fast.g_window_j_m2.unwrap() / fast.gamma_f_lattice_j_m2;
+    assert!(fast.v_over_c2.unwrap() > 0.2 && fast_ratio < ratio, "fast: v/c2 = {:?}, G/γf = {fast_ratio}", fast.v_over_c2);
+    assert!(run_strip(&common::small_strip(LatticeKind::Square, 100, 4, 0.1, 3e5)).unwrap().g_window_j_m2.is_none(), "only with the log");
+}

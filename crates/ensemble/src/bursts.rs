@@ -2,7 +2,8 @@
 //! hold,
 //! the exponent of a power law fitted to their sizes, and the mean waiting time between them
 //! with its interval — the avalanche-size and waiting-time statistics of random-fuse and
-//! beam-lattice studies of disordered fracture — and the crack paths' mean Hurst exponent.
+//! beam-lattice studies of disordered fracture — the crack paths' mean Hurst exponent, and
+//! the energy released per unit of new surface over the velocity window against γf.
 //!
 //! Sizes (breaks per burst, whole numbers from 1) take the discrete power law's exact
 //! maximum-likelihood exponent over the fit range s ≥ s_min = 1 (every burst): the α that
@@ -57,6 +58,14 @@ pub struct BurstStats {
     pub hurst_sd: Option<f64>,
     /// See `hurst_mean`.
     pub hurst_ci95: Option<f64>,
+    /// Runs with G over their velocity window.
+    pub g_runs: u32,
+    /// Their mean G/γf (γf the lattice's own), sd and Student-t 95 % half-width.
+    pub g_over_gamma_f_mean: Option<f64>,
+    /// See `g_over_gamma_f_mean`.
+    pub g_over_gamma_f_sd: Option<f64>,
+    /// See `g_over_gamma_f_mean`.
+    pub g_over_gamma_f_ci95: Option<f64>,
 }
 
 /// Terms of the Hurwitz ζ summed before its Euler–Maclaurin tail (the tail's error is then
@@ -126,6 +135,9 @@ pub fn burst_stats(records: &[RunRecord]) -> Vec<BurstStats> {
             let hurst: Vec<f64> = mine.iter().filter_map(|r| r.result.as_ref()?.roughness.as_ref()?.hurst).collect();
             let (hm, hsd) = if hurst.is_empty() { (None, None) } else { let (m, sd) = crate::aggregate::mean_sd(&hurst); (Some(m), (hurst.len() > 1).then_some(sd)) };
             let half = crate::aggregate::ci95(&hurst).map(|(lo, hi)| 0.5 * (hi - lo));
+            let g: Vec<f64> = mine.iter().filter_map(|r| { let x = r.result.as_ref()?; Some(x.g_window_j_m2? / x.gamma_f_lattice_j_m2) }).collect();
+            let (gm, gsd) = if g.is_empty() { (None, None) } else { let (m, sd) = crate::aggregate::mean_sd(&g); (Some(m), (g.len() > 1).then_some(sd)) };
+            let ghalf = crate::aggregate::ci95(&g).map(|(lo, hi)| 0.5 * (hi - lo));
             let wait = exponential_mean(&waits);
             BurstStats {
                 sweep_index,
@@ -145,6 +157,10 @@ pub fn burst_stats(records: &[RunRecord]) -> Vec<BurstStats> {
                 hurst_mean: hm,
                 hurst_sd: hsd,
                 hurst_ci95: half,
+                g_runs: g.len() as u32,
+                g_over_gamma_f_mean: gm,
+                g_over_gamma_f_sd: gsd,
+                g_over_gamma_f_ci95: ghalf,
             }
         })
         .collect()

@@ -67,5 +67,9 @@ pub fn burst_stats_frame(stats: &[BurstStats], axes: &[String]) -> PolarsResult<
     cols.push(f("hurst_mean", &|s| s.hurst_mean));
     cols.push(f("hurst_sd", &|s| s.hurst_sd));
     cols.push(f("hurst_ci95", &|s| s.hurst_ci95));
+    cols.push(u("g_runs", &|s| s.g_runs));
+    cols.push(f("g_over_gamma_f_mean", &|s| s.g_over_gamma_f_mean));
+    cols.push(f("g_over_gamma_f_sd", &|s| s.g_over_gamma_f_sd));
+    cols.push(f("g_over_gamma_f_ci95", &|s| s.g_over_gamma_f_ci95));
     DataFrame::new_infer_height(cols)
 }

@@ -343,7 +343,12 @@ impl Experiment for Strip<'_> {
     }
 
     fn control(&mut self, info: &StepInfo) -> Control {
-        self.measure.as_mut().expect("prepared").control(info.t_s)
+        let log = self.scene.log_breaks;
+        let m = self.measure.as_mut().expect("prepared");
+        if log {
+            m.watch_energy(info.ledger);
+        }
+        m.control(info.t_s)
     }
 
     fn finish(self, mut run: Run<'_>) -> RunResult {

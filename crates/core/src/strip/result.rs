@@ -143,6 +143,7 @@ pub(super) fn strip_result(sc: &Scene, lat: &Lattice, measure: &StripMeasure, ru
         history,
         frames_error: run.frames_error.clone(),
         bursts: run.breaks.as_ref().map(|b| crate::breaks::bursts(b, crate::breaks::burst_pause_s(crate::measure::cell_pitch_m(lat), c2_bulk))),
+        g_window_j_m2: measure.window_release_j_m2(sc.thickness_m),
         roughness: run.breaks.is_some().then(|| crate::roughness::roughness(cluster.crack_breaks().map(|b| (b.along_m, b.across_m)), lat.tip0_x_m, cluster.front_m, crate::measure::cell_pitch_m(lat))),
         breaks: run.breaks.clone(),
         final_state: run.final_state.clone(),
