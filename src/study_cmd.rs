@@ -336,6 +336,8 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
         write_frame(dir, "bursts", &mut bursts_frame(records).map_err(|e| fail(e.to_string()))?).map_err(|e| fail(e.to_string()))?;
         let stats = brittle_ensemble::bursts::burst_stats(records);
         write_frame(dir, "break-statistics", &mut burst_stats_frame(&stats, &axes).map_err(|e| fail(e.to_string()))?).map_err(|e| fail(e.to_string()))?;
+        let svg = brittle_report::breaks::burst_sizes_svg(records, &stats, &format!("{}: burst sizes per level", plan.study.name)).map_err(fail)?;
+        write_atomic(&dir.join("burst-sizes.svg"), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
     }
     let title = if study.description.is_empty() { format!("{} ({} lattice)", study.name, study.scene.lattice) } else { study.description.clone() };
     let crack_label = if study.scene.lattice == "honeycomb" { "pre-crack length, cells" } else { "pre-crack length a0/l0" };

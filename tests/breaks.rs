@@ -18,8 +18,20 @@ fn a_study_with_break_logs_writes_breaks_bursts_and_their_statistics() {
         let o = brittle().arg("study").arg(&s).arg("--out").arg(out).args(["--threads", t]).output().unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
+    // Regression: the break statistics summed the runs in the journal's order, which is the
+    // order they ended in, so a study resumed from a journal written in another order gave α
+    // and the mean wait in other last digits (the 8th of α). A journal in reverse order, every
+    // run taken from it, must give the same tables.
+    let c = d.join("reversed");
+    std::fs::create_dir_all(&c).unwrap();
+    let journal = std::fs::read_to_string(a.join("journal.jsonl")).unwrap();
+    let reversed: Vec<&str> = journal.lines().rev().collect();
+    std::fs::write(c.join("journal.jsonl"), reversed.join("\n") + "\n").unwrap();
+    let o = brittle().arg("study").arg(&s).arg("--out").arg(&c).output().unwrap();
+    assert!(o.status.success() && String::from_utf8_lossy(&o.stdout).contains("from the journal"), "{}", String::from_utf8_lossy(&o.stderr));
     for t in ["breaks.csv", "bursts.csv", "break-statistics.csv"] {
-        assert_eq!(std::fs::read(a.join(t)).unwrap(), std::fs::read(b.join(t)).unwrap(), "{t}");
+        assert_eq!(std::fs::read(a.join(t)).unwrap(), std::fs::read(b.join(t)).unwrap(), "{t}: one thread and two");
+        assert_eq!(std::fs::read(a.join(t)).unwrap(), std::fs::read(c.join(t)).unwrap(), "{t}: from a journal in another order");
     }
     let table = |f: &str| -> Vec<Vec<String>> { std::fs::read_to_string(a.join(f)).unwrap().lines().map(|l| l.split(',').map(str::to_string).collect()).collect() };
     let col = |t: &[Vec<String>], name: &str| t[0].iter().position(|h| h == name).unwrap_or_else(|| panic!("no {name}"));

@@ -127,7 +127,11 @@ pub fn burst_stats(records: &[RunRecord]) -> Vec<BurstStats> {
     keys.dedup();
     keys.into_iter()
         .map(|(sweep_index, level)| {
-            let mine: Vec<&RunRecord> = records.iter().filter(|r| r.sweep_index == sweep_index && r.level.to_bits() == level && r.result.as_ref().is_some_and(|x| x.bursts.is_some())).collect();
+            let mut mine: Vec<&RunRecord> = records.iter().filter(|r| r.sweep_index == sweep_index && r.level.to_bits() == level && r.result.as_ref().is_some_and(|x| x.bursts.is_some())).collect();
+            // In run order, whatever order the journal holds them in (runs end in any order on
+            // several threads; sums in another order differ in their last digits, and the
+            // likelihood's flat top turns that into the eighth digit of α).
+            mine.sort_by(|a, b| a.id.cmp(&b.id));
             let bursts: Vec<&brittle_core::breaks::Burst> = mine.iter().flat_map(|r| r.result.as_ref().and_then(|x| x.bursts.as_ref()).into_iter().flatten()).collect();
             let sizes: Vec<f64> = bursts.iter().map(|b| b.breaks as f64).collect();
             let waits: Vec<f64> = bursts.iter().filter_map(|b| b.wait_s).collect();

@@ -7,8 +7,12 @@ use brittle_ensemble::journal::RunRecord;
 use polars::prelude::*;
 
 /// The runs that kept a break log, with it.
+/// The runs that kept a break log, with it, in run order (by id), whatever order the journal
+/// holds them in.
 fn logged(records: &[RunRecord]) -> Vec<(&RunRecord, &brittle_core::result::RunResult)> {
-    records.iter().filter_map(|r| r.result.as_ref().filter(|x| x.breaks.is_some()).map(|x| (r, x))).collect()
+    let mut out: Vec<(&RunRecord, &brittle_core::result::RunResult)> = records.iter().filter_map(|r| r.result.as_ref().filter(|x| x.breaks.is_some()).map(|x| (r, x))).collect();
+    out.sort_by(|a, b| a.0.id.cmp(&b.0.id));
+    out
 }
 
 /// One row per break: run, level, crack, then the break.
@@ -72,4 +76,64 @@ pub fn burst_stats_frame(stats: &[BurstStats], axes: &[String]) -> PolarsResult<
     cols.push(f("g_over_gamma_f_sd", &|s| s.g_over_gamma_f_sd));
     cols.push(f("g_over_gamma_f_ci95", &|s| s.g_over_gamma_f_ci95));
     DataFrame::new_infer_height(cols)
+}
+
+/// `burst-sizes.svg`: the distribution of burst sizes per level, log-binned (bins [2^k, 2^(k+1))
+/// breaks, the count over the bin's width and the level's bursts: a probability per break
+/// count), on log axes, with each level's fitted power law s^−α/ζ(α) dashed.
+pub fn burst_sizes_svg(records: &[RunRecord], stats: &[BurstStats], title: &str) -> Result<String, String> {
+    use crate::plot::{legend_panel, LegendEntry, COLORS};
+    use plotters::prelude::*;
+    let mut levels: Vec<f64> = stats.iter().map(|s| s.level).collect();
+    levels.sort_by(f64::total_cmp);
+    levels.dedup();
+    let sizes = |level: f64| -> Vec<u32> { logged(records).into_iter().filter(|(r, _)| r.level == level).flat_map(|(_, x)| x.bursts.iter().flatten().map(|b| b.breaks)).collect() };
+    let series: Vec<(f64, Vec<(f64, f64)>)> = levels
+        .iter()
+        .map(|&l| {
+            let s = sizes(l);
+            let n = s.len().max(1) as f64;
+            let top = s.iter().copied().max().unwrap_or(1);
+            let bins = (0..).take_while(|k| 1u32 << k <= top).map(|k| {
+                let (lo, hi) = (1u32 << k, 1u32 << (k + 1));
+                let count = s.iter().filter(|&&v| v >= lo && v < hi).count() as f64;
+                ((lo as f64 * hi as f64).sqrt(), count / (n * (hi - lo) as f64))
+            });
+            (l, bins.filter(|p| p.1 > 0.0).collect())
+        })
+        .collect();
+    let pts = series.iter().flat_map(|s| s.1.iter());
+    let (xmax, ymin) = pts.fold((2.0f64, 1.0f64), |(x, y), p| (x.max(p.0), y.min(p.1)));
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (980, 600)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let (left, right) = root.split_horizontally(980 - 250);
+        let mut chart = ChartBuilder::on(&left)
+            .caption(title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d((0.8f64..2.0 * xmax).log_scale(), (0.5 * ymin..1.5f64).log_scale())
+            .map_err(|e| e.to_string())?;
+        chart.configure_mesh().light_line_style(WHITE).x_desc("burst size, breaks (log bins)").y_desc("probability per break count").y_label_formatter(&|y| format!("{y:.0e}")).draw().map_err(|e| e.to_string())?;
+        let mut legend = Vec::new();
+        for (k, (level, pts)) in series.iter().enumerate() {
+            let color = COLORS[(k + 1) % COLORS.len()];
+            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, ShapeStyle::from(&color).filled()))).map_err(|e| e.to_string())?;
+            chart.draw_series(LineSeries::new(pts.iter().copied(), ShapeStyle::from(&color.mix(0.5)).stroke_width(1))).map_err(|e| e.to_string())?;
+            let fit = stats.iter().find(|s| s.level == *level).and_then(|s| s.size_alpha);
+            if let Some(a) = fit {
+                let z = brittle_ensemble::bursts::hurwitz_zeta(a, 1.0);
+                let line: Vec<(f64, f64)> = (0..=40).map(|i| 10f64.powf(i as f64 / 40.0 * (2.0 * xmax).log10())).map(|s| (s, s.powf(-a) / z)).filter(|p| p.1 >= 0.5 * ymin).collect();
+                chart.draw_series(DashedLineSeries::new(line, 6, 4, ShapeStyle::from(&color).stroke_width(1))).map_err(|e| e.to_string())?;
+            }
+            let n: usize = sizes(*level).len();
+            legend.push(LegendEntry { text: format!("r̃Δ/l0 = {level}: {n} bursts{}", fit.map(|a| format!(", α = {a:.2}")).unwrap_or_default()), color, line: false });
+        }
+        legend.push(LegendEntry { text: "dashed: fitted s^−α/ζ(α)".into(), color: RGBColor(90, 90, 90), line: true });
+        legend_panel(&right, "level", &legend)?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(svg)
 }
