@@ -336,23 +336,7 @@ pub fn specimen_of(sc: &KalthoffScene) -> Result<SpecimenDef, CoreError> {
         return Err(CoreError::bad("dt_s", "the plate runs at a fraction of dt_crit"));
     };
     let notch = |name: &str, y: f64| PreCrackDef { name: name.into(), from_m: [0.0, y], to_m: [p.notch_length_m, y], snap_to_walls: false };
-    let crack = |name: &str, sign: f64| MeasurementDef {
-        name: name.into(),
-        kind: MeasureKind::Crack,
-        precrack: Some(name.into()),
-        from_m: None,
-        from_hole: None,
-        start_radius_m: None,
-        across_sign: Some(sign),
-        region: None,
-        dof: None,
-        direction: None,
-        window: None,
-        front_from: None,
-        front_history: false,
-        striker: None,
-        every_steps: None,
-    };
+    let crack = |name: &str, sign: f64| MeasurementDef { precrack: Some(name.into()), across_sign: Some(sign), ..MeasurementDef::named(name, MeasureKind::Crack) };
     let (lo, hi) = (n.line_y_m[1], n.line_y_m[0]);
     let struck = RegionDef { name: "struck".into(), edge: None, box_m: Some([[-0.25 * d, lo + 0.25 * d], [0.25 * d, hi - 0.25 * d]]), circle: None, polygon_m: None, band: None, near_hole: None, union: None, within: None };
     let m = sc.material;

@@ -120,6 +120,15 @@ pub fn exponential_mean(waits: &[f64]) -> Option<(f64, f64, f64)> {
     Some((total / n as f64, 2.0 * total / chi.inverse_cdf(0.975), 2.0 * total / chi.inverse_cdf(0.025)))
 }
 
+/// Mean (none without values), sd (none below two) and Student-t 95 % half-width of `x`.
+fn mean_sd_half(x: &[f64]) -> (Option<f64>, Option<f64>, Option<f64>) {
+    if x.is_empty() {
+        return (None, None, None);
+    }
+    let (m, sd) = crate::aggregate::mean_sd(x);
+    (Some(m), (x.len() > 1).then_some(sd), crate::aggregate::ci95(x).map(|(lo, hi)| 0.5 * (hi - lo)))
+}
+
 /// Per sweep point and level (in that order), over the runs with a break log.
 pub fn burst_stats(records: &[RunRecord]) -> Vec<BurstStats> {
     let mut keys: Vec<(u32, u64)> = records.iter().filter(|r| r.result.as_ref().is_some_and(|x| x.bursts.is_some())).map(|r| (r.sweep_index, r.level.to_bits())).collect();
@@ -137,11 +146,9 @@ pub fn burst_stats(records: &[RunRecord]) -> Vec<BurstStats> {
             let waits: Vec<f64> = bursts.iter().filter_map(|b| b.wait_s).collect();
             let alpha = power_law_alpha(&sizes, SIZE_MIN);
             let hurst: Vec<f64> = mine.iter().filter_map(|r| r.result.as_ref()?.roughness.as_ref()?.hurst).collect();
-            let (hm, hsd) = if hurst.is_empty() { (None, None) } else { let (m, sd) = crate::aggregate::mean_sd(&hurst); (Some(m), (hurst.len() > 1).then_some(sd)) };
-            let half = crate::aggregate::ci95(&hurst).map(|(lo, hi)| 0.5 * (hi - lo));
+            let (hm, hsd, half) = mean_sd_half(&hurst);
             let g: Vec<f64> = mine.iter().filter_map(|r| { let x = r.result.as_ref()?; Some(x.g_window_j_m2? / x.gamma_f_lattice_j_m2) }).collect();
-            let (gm, gsd) = if g.is_empty() { (None, None) } else { let (m, sd) = crate::aggregate::mean_sd(&g); (Some(m), (g.len() > 1).then_some(sd)) };
-            let ghalf = crate::aggregate::ci95(&g).map(|(lo, hi)| 0.5 * (hi - lo));
+            let (gm, gsd, ghalf) = mean_sd_half(&g);
             let wait = exponential_mean(&waits);
             BurstStats {
                 sweep_index,

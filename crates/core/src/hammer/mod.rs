@@ -104,23 +104,7 @@ fn specimen_of(sc: &HammerScene, beam: &Beam) -> Result<SpecimenDef, CoreError> 
         region("left", [-q, -q], [q, q]),
         region("right", [2.0 * beam.mid_m - q, -q], [2.0 * beam.mid_m + q, q]),
     ];
-    let measurement = |name: &str, kind: MeasureKind| MeasurementDef {
-        name: name.into(),
-        kind,
-        precrack: None,
-        from_m: None,
-        from_hole: None,
-        start_radius_m: None,
-        across_sign: None,
-        region: None,
-        dof: None,
-        direction: None,
-        front_from: None,
-        front_history: false,
-        striker: None,
-        every_steps: None,
-        window: None,
-    };
+    let measurement = MeasurementDef::named;
     let roller = |name: &str| MeasurementDef { region: Some(name.into()), dof: Some(Dof::Uy), ..measurement(name, MeasureKind::Reaction) };
     let support = |name: &str, dofs: Vec<Dof>| SupportDef { region: name.into(), dofs };
     let zone = |name: &str| LoadZoneDef { region: name.into(), radius_m: sc.load_zone_spacings * d0 };

@@ -491,6 +491,30 @@ pub struct MeasurementDef {
     pub window: Option<[f64; 2]>,
 }
 
+impl MeasurementDef {
+    /// A measurement named `name` of `kind` with every other key at its default (what code
+    /// that writes a specimen, as the built-in scenes do, fills in from).
+    pub fn named(name: &str, kind: MeasureKind) -> Self {
+        MeasurementDef {
+            name: name.into(),
+            kind,
+            precrack: None,
+            from_m: None,
+            from_hole: None,
+            start_radius_m: None,
+            across_sign: None,
+            region: None,
+            dof: None,
+            direction: None,
+            front_from: None,
+            front_history: false,
+            striker: None,
+            every_steps: None,
+            window: None,
+        }
+    }
+}
+
 /// `[stop]`: the run ends at the first rule met.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
