@@ -338,6 +338,9 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
         write_frame(dir, "break-statistics", &mut burst_stats_frame(&stats, &axes).map_err(|e| fail(e.to_string()))?).map_err(|e| fail(e.to_string()))?;
         let svg = brittle_report::breaks::burst_sizes_svg(records, &stats, &format!("{}: burst sizes per level", plan.study.name)).map_err(fail)?;
         write_atomic(&dir.join("burst-sizes.svg"), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
+        let release = brittle_ensemble::release::release_rows(records);
+        write_frame(dir, "energy-release", &mut brittle_report::release::release_frame(&release).map_err(|e| fail(e.to_string()))?).map_err(|e| fail(e.to_string()))?;
+        write_frame(dir, "g-running", &mut brittle_report::release::g_running_frame(records).map_err(|e| fail(e.to_string()))?).map_err(|e| fail(e.to_string()))?;
     }
     let title = if study.description.is_empty() { format!("{} ({} lattice)", study.name, study.scene.lattice) } else { study.description.clone() };
     let crack_label = if study.scene.lattice == "honeycomb" { "pre-crack length, cells" } else { "pre-crack length a0/l0" };
@@ -352,6 +355,11 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
         write_atomic(&dir.join(format!("velocity-vs-energy{suffix}.svg")), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
         let svg = brittle_report::plot::propagation_svg(&mine, crack_label, &t).map_err(fail)?;
         write_atomic(&dir.join(format!("propagation{suffix}.svg")), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
+        let release: Vec<_> = brittle_ensemble::release::release_rows(records).into_iter().filter(|r| r.sweep_index as usize == sp && r.n > 0).collect();
+        if !release.is_empty() {
+            let svg = brittle_report::release::energy_release_svg(&release, &material, &format!("{t}: G(v) from the ledger")).map_err(fail)?;
+            write_atomic(&dir.join(format!("energy-release{suffix}.svg")), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
+        }
     }
     // The representative crack, by a stated rule: among the propagated runs of the most
     // perturbed level that has any, the one whose v/c2 is the (lower) median, lowest id on ties;

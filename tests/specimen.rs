@@ -474,6 +474,32 @@ fn strip_specimen_files_give_the_builtin_strip_on_perturbed_grids_and_other_crac
     }
 }
 
+/// With the break log on, a strip specimen's crack measures what the built-in strip does: the
+/// same running G(v) points (their fronts and speeds the same bits, since every break is; G as
+/// close as the two Ψ0, which differ by a few ulps and scale every energy, 1e-14, and a tenfold
+/// loss in the difference of two ledger sums, hence 1e-13: measured 5.8e-15), G over the window
+/// the same way (3.7e-15), and the same roughness bits.
+#[test]
+fn a_logged_strip_specimen_measures_the_strips_g_and_roughness() {
+    use brittle_ensemble::perturb::RealisationKey;
+    let key = Some(RealisationKey { study_seed: 7, kind: brittle_core::LatticeKind::Square, level: 0.04, index: 1 });
+    let mut b = strip_specimen("square", 80, 9, key);
+    b.def.numerics.log_breaks = true;
+    let sc = brittle_core::Scene { log_breaks: true, ..strip_builtin("square", 80, 9, key) };
+    let (s, r) = (run_specimen(&b, false, &Serial, &NoMemo).unwrap(), brittle_core::strip::run_strip(&sc).unwrap());
+    let c = s.crack("crack").unwrap();
+    let (gs, gr) = (c.g_running.as_ref().unwrap(), r.g_running.as_ref().unwrap());
+    assert!(gr.len() >= 20, "{} running points", gr.len());
+    assert_eq!(gs.len(), gr.len());
+    for (a, e) in gs.iter().zip(gr) {
+        assert_eq!((a.front_m.to_bits(), a.v_m_s.to_bits()), (e.front_m.to_bits(), e.v_m_s.to_bits()));
+        assert!((a.g_j_m2 / e.g_j_m2 - 1.0).abs() < 1e-13, "{a:?} against {e:?}");
+    }
+    let (ws, wr) = (c.g_window_j_m2.unwrap(), r.g_window_j_m2.unwrap());
+    assert!((ws / wr - 1.0).abs() < 1e-13, "G over the window {ws} against {wr}");
+    assert_eq!(c.roughness, r.roughness);
+}
+
 /// The shipped hammer specimen file against the built-in hammer: the same construction (its
 /// static force written as the 17 digits of K_c·B·h^{3/2}/(L·f) the built-in computes, the same
 /// double), so the same bits of Ψ0, Δt, the steps, every break and the status; the ledger's

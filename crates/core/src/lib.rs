@@ -34,6 +34,7 @@ pub mod measure;
 pub mod pipeline;
 pub mod pool;
 pub mod properties;
+pub mod release;
 pub mod result;
 pub mod roughness;
 pub mod scene;

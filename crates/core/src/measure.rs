@@ -10,6 +10,7 @@ use crate::crack::{fit_velocity, TipTracker, VelocityFit};
 use crate::dynamics::Control;
 use crate::lattice::{Lattice, LatticeKind};
 use crate::result::Status;
+use crate::release::{ReleaseSampler, SAMPLE_CELLS};
 use crate::scene::Scene;
 
 /// The arrest window's base is at least this many transits of the height 2h at c2.
@@ -54,9 +55,8 @@ pub struct StripMeasure {
     pub x_hi: f64,
     x_stop: f64,
     arrested: bool,
-    /// (front, energy released) when the front first passed the window's start and its end:
-    /// released = damped + broken − external work, J.
-    pub released_at: [Option<(f64, f64)>; 2],
+    /// The ledger along the front (the running G(v) and G over the window), with the log.
+    pub release: Option<ReleaseSampler>,
 }
 
 /// What the strip measured, at the end.
@@ -88,17 +88,19 @@ impl StripMeasure {
         let cluster = frame.cluster(join, lat.cells, &lat.precrack_cells, &lat.precrack_midpoints, lat.tip0_x_m);
         let mut band = TipTracker::new(lat.crack_y_m, st.band_rows * lat.row_pitch_m, lat.tip0_x_m);
         band.max_jump_m = st.band_rows * lat.row_pitch_m;
+        let (x_lo, x_hi) = (lat.tip0_x_m + st.window_from * lig, lat.tip0_x_m + st.window_to * lig);
+        let release = scene.log_breaks.then(|| ReleaseSampler::new(lat.tip0_x_m, SAMPLE_CELLS * cell_pitch_m(lat), Some((x_lo, x_hi))));
         let base = st.arrest_window_s.unwrap_or(relaxed_arrest_window_s(lat.height_m, c2_m_s, relaxation_s));
         StripMeasure {
             frame,
             cluster,
             band,
             watch: ArrestWatch::new(base, ARREST_PACE_FACTOR),
-            x_lo: lat.tip0_x_m + st.window_from * lig,
-            x_hi: lat.tip0_x_m + st.window_to * lig,
+            x_lo,
+            x_hi,
             x_stop: lat.tip0_x_m + st.stop_at * lig,
             arrested: false,
-            released_at: [None; 2],
+            release,
         }
     }
 
@@ -111,22 +113,12 @@ impl StripMeasure {
         self.band.record(t_s, xm, ym);
     }
 
-    /// After a step whose ledger is `l`: note the energy the lattice has released (damped,
-    /// broken, less the external work) when the front first passes the window's ends.
-    pub fn watch_energy(&mut self, l: &crate::ledger::Ledger) {
+    /// After a step at `t_s` whose ledger is `l`: sample the energy released along the front.
+    pub fn watch_energy(&mut self, t_s: f64, l: &crate::ledger::Ledger) {
         let front = self.cluster.front_m;
-        for (k, line) in [self.x_lo, self.x_hi].into_iter().enumerate() {
-            if self.released_at[k].is_none() && front >= line {
-                self.released_at[k] = Some((front, l.damped_j + l.broken_j - l.external_j));
-            }
+        if let Some(r) = self.release.as_mut() {
+            r.observe(t_s, front, crate::release::released_j(l));
         }
-    }
-
-    /// The energy released per unit of new crack surface between the window's ends (two
-    /// surfaces per unit of crack area, as γf counts them), J/m²: G over the window.
-    pub fn window_release_j_m2(&self, thickness_m: f64) -> Option<f64> {
-        let ((a0, e0), (a1, e1)) = (self.released_at[0]?, self.released_at[1]?);
-        (a1 > a0).then(|| (e1 - e0) / (2.0 * thickness_m * (a1 - a0)))
     }
 
     /// After a step at `t_s`: stop once the front passed the stop line or the crack arrested.

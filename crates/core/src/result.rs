@@ -223,6 +223,9 @@ pub struct RunResult {
     /// window, J/m² (G over the window, comparable to γf), with the break log.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub g_window_j_m2: Option<f64>,
+    /// The running G(v) along the front ([`crate::release`]), with the break log.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub g_running: Option<Vec<crate::release::ReleasePoint>>,
     /// The crack path's roughness ([`crate::roughness`]), with the break log.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub roughness: Option<crate::roughness::Roughness>,

@@ -53,6 +53,13 @@ fn the_break_log_changes_nothing_and_every_break_is_past_its_threshold() {
 /// leaves part of the released energy in transit — in its moving field and in the wake's
 /// vibrations not yet damped — so its G over the window is lower (0.86 of γf at 0.82·c2 on the
 /// 200-spacing strip, 0.94 at 0.41·c2); the test checks that ordering on the same strip.
+///
+/// The running G(v) over 10 cells on the creeping strip: inside the window every point within
+/// 4.5 % of γf (measured 0.962 … 0.998, mean 0.991, rising towards 1 as the crack lengthens)
+/// and none above it by more than rounding and the wake's last vibrations (0.5 %); at the
+/// start, with the crack still short against the strip's height, the released energy per unit
+/// advance is a short crack's, well below the long crack's γf (measured 0.59 at the first
+/// point): the strip's G(a) approaches γf only once a ≫ h.
 #[test]
 fn g_over_the_window_is_the_strips_gamma_f_when_the_crack_creeps() {
     let slow = Scene { log_breaks: true, ..common::small_strip(LatticeKind::Square, 100, 4, 0.1, 3e6) };
@@ -61,8 +68,16 @@ fn g_over_the_window_is_the_strips_gamma_f_when_the_crack_creeps() {
     assert!(r.v_over_c2.unwrap() < 0.05, "v/c2 = {:?}", r.v_over_c2);
     let ratio = r.g_window_j_m2.unwrap() / r.gamma_f_lattice_j_m2;
     assert!((ratio - 1.0).abs() < 0.015, "G/γf = {ratio}");
+    let running = r.g_running.as_ref().unwrap();
+    let inside: Vec<f64> = running.iter().filter(|p| p.front_m >= r.window_from_m && p.front_m <= r.window_to_m).map(|p| p.g_j_m2 / r.gamma_f_lattice_j_m2).collect();
+    assert!(inside.len() >= 30, "{} points in the window", inside.len());
+    assert!(inside.iter().all(|g| (g - 1.0).abs() < 0.045 && *g < 1.005), "running G/γf in the window: {inside:?}");
+    let mean = inside.iter().sum::<f64>() / inside.len() as f64;
+    assert!((mean - 1.0).abs() < 0.015, "mean running G/γf {mean}");
+    assert!(running[0].g_j_m2 / r.gamma_f_lattice_j_m2 < 0.7, "a short crack's G: {:?}", running[0]);
     let fast = run_strip(&Scene { log_breaks: true, ..common::small_strip(LatticeKind::Square, 100, 4, 0.1, 3e5) }).unwrap();
     let fast_ratio = fast.g_window_j_m2.unwrap() / fast.gamma_f_lattice_j_m2;
     assert!(fast.v_over_c2.unwrap() > 0.2 && fast_ratio < ratio, "fast: v/c2 = {:?}, G/γf = {fast_ratio}", fast.v_over_c2);
     assert!(run_strip(&common::small_strip(LatticeKind::Square, 100, 4, 0.1, 3e5)).unwrap().g_window_j_m2.is_none(), "only with the log");
 }
+

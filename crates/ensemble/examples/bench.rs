@@ -126,11 +126,28 @@ fn builtin_against_specimen(name: &str, scene_file: &str, specimen_file: &str, r
     println!("{name} runs/min = {:.1} built-in {scene_file}, {:.1} specimen {specimen_file} (medians of {reps} alternated whole runs; {} and {} steps; specimen/built-in time {:.3})", 60.0 / mb, 60.0 / ms, steps.0, steps.1, ms / mb);
 }
 
+/// Whole runs of the built-in strip with the break log off and on, alternately (the log keeps
+/// every break, the bursts, the running G(v) and the roughness: it must cost next to nothing).
+fn log_off_against_on(name: &str, kind: LatticeKind, nx: usize, crack: usize, reps: usize) {
+    let off = scene(kind, nx, crack);
+    let on = brittle_core::Scene { log_breaks: true, ..off.clone() };
+    let (mut t0, mut t1) = (Vec::new(), Vec::new());
+    let mut breaks = 0;
+    for _ in 0..reps {
+        t0.push(run_strip(&off).unwrap().wall_s);
+        let r = run_strip(&on).unwrap();
+        t1.push(r.wall_s);
+        breaks = r.breaks.map_or(0, |b| b.len());
+    }
+    let (m0, m1) = (median(t0), median(t1));
+    println!("{name} runs/min = {:.1} log off, {:.1} log on (medians of {reps} alternated whole runs; {breaks} breaks logged; on/off time {:.3})", 60.0 / m0, 60.0 / m1, m1 / m0);
+}
+
 /// `just bench [FILTER]`: only the lines whose name contains FILTER (all without one); a
 /// filter that names no line is refused with the names.
 fn main() {
     type Line = (&'static str, fn());
-    let lines: [Line; 8] = [
+    let lines: [Line; 10] = [
         ("strip-square-200x152", || step_loop("strip-square-200x152", LatticeKind::Square, 200, 2000, 5)),
         // The same strip on a grid whose whole state stays in the L2 cache: the step's compute
         // alone, against the 200-spacing grid's compute and memory traffic.
@@ -141,6 +158,8 @@ fn main() {
         ("run-honeycomb-5cells", || runs_per_minute("run-honeycomb-5cells", LatticeKind::Honeycomb, 46, 5, 5)),
         ("file-square-a0=2", || builtin_against_specimen("file-square-a0=2", "strip-square.toml", "strip-square-specimen.toml", 5)),
         ("file-honeycomb-5cells", || builtin_against_specimen("file-honeycomb-5cells", "strip-honeycomb.toml", "strip-honeycomb-specimen.toml", 9)),
+        ("log-square-a0=2", || log_off_against_on("log-square-a0=2", LatticeKind::Square, 200, 2, 5)),
+        ("log-honeycomb-5cells", || log_off_against_on("log-honeycomb-5cells", LatticeKind::Honeycomb, 46, 5, 9)),
     ];
     let filter = std::env::args().nth(1).unwrap_or_default();
     let chosen: Vec<&Line> = lines.iter().filter(|(name, _)| name.contains(filter.as_str())).collect();

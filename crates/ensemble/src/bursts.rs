@@ -121,7 +121,7 @@ pub fn exponential_mean(waits: &[f64]) -> Option<(f64, f64, f64)> {
 }
 
 /// Mean (none without values), sd (none below two) and Student-t 95 % half-width of `x`.
-fn mean_sd_half(x: &[f64]) -> (Option<f64>, Option<f64>, Option<f64>) {
+pub(crate) fn mean_sd_half(x: &[f64]) -> (Option<f64>, Option<f64>, Option<f64>) {
     if x.is_empty() {
         return (None, None, None);
     }

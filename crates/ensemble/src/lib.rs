@@ -17,6 +17,7 @@ pub mod journal;
 pub mod kalthoff_file;
 pub mod perturb;
 pub mod properties;
+pub mod release;
 pub mod pool;
 pub mod scene_file;
 pub mod shard;

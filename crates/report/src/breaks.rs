@@ -6,7 +6,6 @@ use brittle_ensemble::bursts::BurstStats;
 use brittle_ensemble::journal::RunRecord;
 use polars::prelude::*;
 
-/// The runs that kept a break log, with it.
 /// The runs that kept a break log, with it, in run order (by id), whatever order the journal
 /// holds them in.
 fn logged(records: &[RunRecord]) -> Vec<(&RunRecord, &brittle_core::result::RunResult)> {

@@ -9,6 +9,7 @@ pub mod crack_svg;
 pub mod hammer;
 pub mod kalthoff;
 pub mod plot;
+pub mod release;
 pub mod run_plots;
 pub mod specimen;
 pub mod tables;

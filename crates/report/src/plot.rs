@@ -14,9 +14,9 @@ use plotters::prelude::*;
 
 pub(crate) const COLORS: [RGBColor; 6] = [RGBColor(0, 0, 0), RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189), RGBColor(255, 127, 14)];
 /// Canvas of every study plot, px.
-const SIZE: (u32, u32) = (980, 600);
+pub(crate) const SIZE: (u32, u32) = (980, 600);
 /// Width of the legend panel at the right, px.
-const LEGEND_W: u32 = 250;
+pub(crate) const LEGEND_W: u32 = 250;
 
 /// One legend entry: its text, colour, and whether it is a line (else a filled dot).
 pub(crate) struct LegendEntry {
@@ -51,7 +51,7 @@ fn levels_of(rows: &[SummaryRow]) -> Vec<f64> {
 }
 
 /// An SVG polyline through `pts` (data coordinates) in the chart's pixel frame, unrounded.
-fn polyline(chart: &ChartContext<'_, SVGBackend<'_>, Cartesian2d<RangedCoordf64, RangedCoordf64>>, pts: &[(f64, f64)], stroke: &str) -> String {
+pub(crate) fn polyline(chart: &ChartContext<'_, SVGBackend<'_>, Cartesian2d<RangedCoordf64, RangedCoordf64>>, pts: &[(f64, f64)], stroke: &str) -> String {
     let (xr, yr) = chart.plotting_area().get_pixel_range();
     let (x0, x1) = (xr.start as f64, xr.end as f64);
     let (y0, y1) = (yr.start as f64, yr.end as f64);
@@ -69,7 +69,7 @@ fn polyline(chart: &ChartContext<'_, SVGBackend<'_>, Cartesian2d<RangedCoordf64,
 }
 
 /// Insert `extra` SVG elements just before the closing tag.
-fn insert_before_end(svg: &mut String, extra: &str) {
+pub(crate) fn insert_before_end(svg: &mut String, extra: &str) {
     if let Some(k) = svg.rfind("</svg>") {
         svg.insert_str(k, extra);
     }

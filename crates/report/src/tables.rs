@@ -101,6 +101,19 @@ pub fn runs_frame(records: &[RunRecord], axes: &[String]) -> PolarsResult<DataFr
         Column::new("code_version".into(), rs.iter().map(|r| r.code_version.clone()).collect::<Vec<_>>()),
         Column::new("error".into(), rs.iter().map(|r| r.error.clone()).collect::<Vec<Option<String>>>()),
     ];
+    let mut cols = cols;
+    // The break log's per-run figures, only in a study that keeps the log.
+    if rs.iter().any(|r| r.result.as_ref().is_some_and(|x| x.breaks.is_some())) {
+        let at = cols.len() - 2;
+        let logged = vec![
+            opt("g_window_j_m2", go(&|x| x.g_window_j_m2)),
+            opt("g_over_gamma_0", go(&|x| Some(x.g_window_j_m2? / x.gamma_0_j_m2))),
+            opt("g_over_gamma_f_lattice", go(&|x| Some(x.g_window_j_m2? / x.gamma_f_lattice_j_m2))),
+            opt("hurst", go(&|x| x.roughness.as_ref()?.hurst)),
+            opt("dh_one_pitch_m", go(&|x| x.roughness.as_ref().map(|h| h.dh_one_pitch_m))),
+        ];
+        cols.splice(at..at, logged);
+    }
     let (head, tail) = cols.split_at(2);
     with_front(head.iter().cloned().chain(sweep).collect(), tail.to_vec())
 }

@@ -15,7 +15,7 @@ use crate::error::CoreError;
 use crate::crack::{crack_path, CrackPath};
 use crate::lattice::Lattice;
 use crate::ledger::Ledger;
-use crate::measure::{relaxed_arrest_window_s, ARREST_PACE_FACTOR};
+use crate::measure::{cell_pitch_m, relaxed_arrest_window_s, ARREST_PACE_FACTOR};
 use crate::pipeline::{self, Experiment, Run, Setup};
 use crate::pool::Pool;
 use crate::result::{FinalState, Status};
@@ -59,6 +59,16 @@ pub struct CrackMeasure {
     /// Every front advance, when the file asks (`front_history = true`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub front: Option<FrontHistory>,
+    /// G over the velocity window, J/m² ([`crate::release`]), with the break log and a window.
+    /// The ledger is the whole specimen's: with several cracks running, one balance feeds all.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub g_window_j_m2: Option<f64>,
+    /// The running G(v) along this front, with the break log.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub g_running: Option<Vec<crate::release::ReleasePoint>>,
+    /// The path's roughness from the front's start ([`crate::roughness`]), with the break log.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roughness: Option<crate::roughness::Roughness>,
 }
 
 /// A crack front's advances.
@@ -299,6 +309,8 @@ struct Crack {
     stop_at_m: Option<f64>,
     /// Report every advance.
     history: bool,
+    /// The ledger along this front, with the break log.
+    release: Option<crate::release::ReleaseSampler>,
 }
 
 /// A striker measurement in progress.
@@ -647,7 +659,8 @@ impl Experiment for SpecimenRun<'_> {
             let lig = far - front0;
             let window = m.window.map(|[lo, hi]| (front0 + lo * lig, front0 + hi * lig));
             let stop_at_m = d.stop.crack_reaches.as_ref().filter(|r| r.crack == m.name).and_then(|r| r.ligament_fraction).map(|f| front0 + f * lig);
-            self.cracks.push(Crack { name: m.name.clone(), frame, tip: front0, cluster, watch, window, stop_at_m, history: m.front_history });
+            let release = d.numerics.log_breaks.then(|| crate::release::ReleaseSampler::new(front0, crate::release::SAMPLE_CELLS * cell_pitch_m(lat), window));
+            self.cracks.push(Crack { name: m.name.clone(), frame, tip: front0, cluster, watch, window, stop_at_m, history: m.front_history, release });
         }
         let steps = (d.stop.time_s / dt_s).ceil() as u64;
         for m in d.measurements.iter().filter(|m| m.kind == MeasureKind::Striker) {
@@ -702,6 +715,11 @@ impl Experiment for SpecimenRun<'_> {
 
     fn control(&mut self, info: &StepInfo) -> Control {
         let dt = self.dt_s;
+        for c in &mut self.cracks {
+            if let Some(r) = c.release.as_mut() {
+                r.observe(info.t_s, c.cluster.front_m, crate::release::released_j(info.ledger));
+            }
+        }
         for w in &mut self.strikers {
             let (f, v) = if w.axis == AxisDef::X { (&info.system.fx, &info.system.vx) } else { (&info.system.fy, &info.system.vy) };
             let force: f64 = w.particles.iter().map(|&p| f[p]).sum();
@@ -735,6 +753,7 @@ impl Experiment for SpecimenRun<'_> {
     fn finish(self, run: Run<'_>) -> SpecimenResult {
         let outcome = &run.outcome;
         let lat = &self.b.lattice;
+        let (pitch, thickness_m) = (cell_pitch_m(lat), self.b.def.material.thickness_m);
         let mut measurements: Vec<Measured> = Vec::new();
         let mut cracks = self.cracks.iter();
         let mut probes = self.probes.iter();
@@ -755,6 +774,9 @@ impl Experiment for SpecimenRun<'_> {
                         window,
                         across_extent_m: c.cluster.across_extent_m(),
                         front,
+                        g_window_j_m2: c.release.as_ref().and_then(|r| r.window_g_j_m2(thickness_m)),
+                        g_running: c.release.as_ref().map(|r| r.running(crate::release::RUNNING_WINDOW_CELLS * pitch, thickness_m)),
+                        roughness: c.release.is_some().then(|| crate::roughness::roughness(c.cluster.crack_breaks().map(|b| (b.along_m, b.across_m)), c.tip, c.cluster.front_m, pitch)),
                     };
                     measurements.push(Measured::Crack { name: c.name.clone(), crack });
                 }

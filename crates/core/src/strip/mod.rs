@@ -343,11 +343,8 @@ impl Experiment for Strip<'_> {
     }
 
     fn control(&mut self, info: &StepInfo) -> Control {
-        let log = self.scene.log_breaks;
         let m = self.measure.as_mut().expect("prepared");
-        if log {
-            m.watch_energy(info.ledger);
-        }
+        m.watch_energy(info.t_s, info.ledger);
         m.control(info.t_s)
     }
 
