@@ -357,7 +357,7 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
         write_atomic(&dir.join(format!("propagation{suffix}.svg")), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
         let release: Vec<_> = brittle_ensemble::release::release_rows(records).into_iter().filter(|r| r.sweep_index as usize == sp && r.n > 0).collect();
         if !release.is_empty() {
-            let svg = brittle_report::release::energy_release_svg(&release, &material, &format!("{t}: G(v) from the ledger")).map_err(fail)?;
+            let svg = brittle_report::release::energy_release_svg(&release, &material, &format!("{}{}: G(v) from the ledger and γf/γ0", plan.study.name, if plan.sweep.is_empty() { String::new() } else { format!(", {}", plan.sweep.label(sp)) })).map_err(fail)?;
             write_atomic(&dir.join(format!("energy-release{suffix}.svg")), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
         }
     }

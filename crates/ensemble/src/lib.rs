@@ -8,6 +8,7 @@
 
 pub mod huge_pages;
 pub mod accuracy;
+pub mod adaptive;
 pub mod aggregate;
 pub mod bursts;
 pub mod error;

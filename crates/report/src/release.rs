@@ -52,33 +52,38 @@ pub fn energy_release_svg(rows: &[ReleaseRow], material: &Material, title: &str)
     let mut levels: Vec<f64> = rows.iter().map(|r| r.level).collect();
     levels.sort_by(f64::total_cmp);
     levels.dedup();
-    let top = rows.iter().flat_map(|r| [r.mean_g_over_gamma_0.map(|g| g + r.sd_g_over_gamma_0.unwrap_or(0.0)), r.gamma_f_over_gamma_0]).flatten().fold(1.0, f64::max);
-    let ymax = 1.15 * top;
+    // A log axis: on a honeycomb the ledger's G is a few hundredths of the bulk formula's γf.
+    let values = || rows.iter().flat_map(|r| [r.mean_g_over_gamma_0.map(|g| g - r.sd_g_over_gamma_0.unwrap_or(0.0)), r.mean_g_over_gamma_0.map(|g| g + r.sd_g_over_gamma_0.unwrap_or(0.0)), r.gamma_f_over_gamma_0]).flatten().filter(|v| *v > 0.0);
+    let top = values().fold(1.0, f64::max);
+    let bottom = values().fold(1.0, f64::min);
+    let (ylo, yhi) = ((0.7 * bottom).log10().floor(), (1.5 * top).log10());
+    let lg = |v: f64| v.max(10f64.powf(ylo)).log10();
     let mut svg = String::new();
     let extra;
     {
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let (left, right) = root.split_horizontally(SIZE.0 - LEGEND_W);
-        let mut chart = ChartBuilder::on(&left).caption(title, ("sans-serif", 18)).margin(12).x_label_area_size(45).y_label_area_size(60).build_cartesian_2d(0.0..1.0f64, 0.0..ymax).map_err(|e| e.to_string())?;
+        let mut chart = ChartBuilder::on(&left).caption(title, ("sans-serif", 18)).margin(12).x_label_area_size(45).y_label_area_size(60).build_cartesian_2d(0.0..1.0f64, ylo..yhi).map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
             .light_line_style(WHITE)
             .x_desc("crack velocity over the window v/c2")
-            .y_desc("energy per unit crack surface / γ0")
+            .y_desc("energy per unit crack surface / γ0 (log)")
+            .y_label_formatter(&|y| format!("{:.3}", 10f64.powf(*y)).trim_end_matches('0').trim_end_matches('.').to_string())
             .draw()
             .map_err(|e| e.to_string())?;
         let c2 = material.c2_m_s();
-        let freund: Vec<(f64, f64)> = (0..2000).map(|k| k as f64 / 2000.0 * 0.9162).map(|x| (x, freund_a_i(x * c2, material))).filter(|p| p.1.is_finite() && p.1 <= ymax).collect();
+        let freund: Vec<(f64, f64)> = (0..2000).map(|k| k as f64 / 2000.0 * 0.9162).map(|x| (x, freund_a_i(x * c2, material))).filter(|p| p.1.is_finite() && p.1.log10() <= yhi).map(|(x, a)| (x, a.log10())).collect();
         extra = polyline(&chart, &freund, "black");
         let mut legend = vec![LegendEntry { text: "Freund A_I(v), undamped".into(), color: BLACK, line: true }];
         for (k, &level) in levels.iter().enumerate() {
             let color = COLORS[(k + 1) % COLORS.len()];
             let pts: Vec<(f64, f64, f64, Option<f64>)> = rows.iter().filter(|r| r.level == level).filter_map(|r| Some((r.mean_v_over_c2?, r.mean_g_over_gamma_0?, r.sd_g_over_gamma_0.unwrap_or(0.0), r.gamma_f_over_gamma_0))).collect();
-            chart.draw_series(pts.iter().map(|&(v, g, sd, _)| PathElement::new(vec![(v, g - sd), (v, g + sd)], ShapeStyle::from(&color).stroke_width(1)))).map_err(|e| e.to_string())?;
-            chart.draw_series(pts.iter().filter_map(|&(v, g, _, f)| f.map(|f| PathElement::new(vec![(v, g), (v, f)], ShapeStyle::from(&color.mix(0.35)).stroke_width(1))))).map_err(|e| e.to_string())?;
-            chart.draw_series(pts.iter().map(|&(v, g, _, _)| Circle::new((v, g), 4, ShapeStyle::from(&color).filled()))).map_err(|e| e.to_string())?;
-            chart.draw_series(pts.iter().filter_map(|&(v, _, _, f)| f.map(|f| Circle::new((v, f), 4, ShapeStyle::from(&color).stroke_width(1))))).map_err(|e| e.to_string())?;
+            chart.draw_series(pts.iter().map(|&(v, g, sd, _)| PathElement::new(vec![(v, lg(g - sd)), (v, lg(g + sd))], ShapeStyle::from(&color).stroke_width(1)))).map_err(|e| e.to_string())?;
+            chart.draw_series(pts.iter().filter_map(|&(v, g, _, f)| f.map(|f| PathElement::new(vec![(v, lg(g)), (v, lg(f))], ShapeStyle::from(&color.mix(0.25)).stroke_width(1))))).map_err(|e| e.to_string())?;
+            chart.draw_series(pts.iter().map(|&(v, g, _, _)| Circle::new((v, lg(g)), 4, ShapeStyle::from(&color).filled()))).map_err(|e| e.to_string())?;
+            chart.draw_series(pts.iter().filter_map(|&(v, _, _, f)| f.map(|f| Circle::new((v, lg(f)), 4, ShapeStyle::from(&color).stroke_width(1))))).map_err(|e| e.to_string())?;
             let n: usize = rows.iter().filter(|r| r.level == level).map(|r| r.n).sum();
             legend.push(LegendEntry { text: format!("r̃Δ/l0 = {level}: {n} runs"), color, line: false });
         }
