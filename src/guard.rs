@@ -80,7 +80,12 @@ pub fn merge_hook(point: &str) {
     }
 }
 
-fn test_hook(finished: usize) {
+/// Runs finished in this process, over every call of [`run_guarded`] (an adaptive study makes
+/// one a round).
+static FINISHED_IN_PROCESS: AtomicUsize = AtomicUsize::new(0);
+
+fn test_hook(_finished_in_call: usize) {
+    let finished = FINISHED_IN_PROCESS.fetch_add(1, Ordering::SeqCst) + 1;
     let at = |var: &str| std::env::var(var).ok().and_then(|v| v.parse::<usize>().ok());
     if at("BRITTLE_TEST_HALT_AFTER_RUNS") == Some(finished) {
         std::process::exit(137);

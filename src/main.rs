@@ -340,6 +340,30 @@ fn human_seconds(secs: f64) -> String {
     }
 }
 
+/// `brittle check` on an adaptive study: the rule, the worst case (every cell at the cap) and,
+/// when the study's folder already holds a journal of these settings, the runs its decisions
+/// so far expect (from the pilot batch: what each open cell's spread asks for).
+fn adaptive_check(study: &Study, plan: &brittle_ensemble::study::Plan, a: &brittle_ensemble::adaptive::Adaptive, threads: usize, pilot_secs: f64) {
+    let per_run = pilot_secs / plan.runs.len().max(1) as f64;
+    let target = match a.target {
+        brittle_ensemble::adaptive::Target::Mean => "each cell's mean v/c2".to_string(),
+        brittle_ensemble::adaptive::Target::Difference => format!("each level's difference from {} in mean v/c2", a.reference_level.unwrap_or(0.0)),
+        brittle_ensemble::adaptive::Target::Propagated => "each cell's propagated fraction".to_string(),
+    };
+    println!("  adaptive: {target} to ±{} (95 %), pilot {} realisations, then batches of {}, at most {}", a.half_width, a.min_realisations, a.batch, a.max_realisations);
+    let journal = Path::new("results").join(&study.name).join("journal.jsonl");
+    let (records, _) = brittle_ensemble::journal::Journal::read_at(&journal, &plan.settings_hash).unwrap_or_default();
+    let (worst, expected) = brittle_ensemble::adaptive::planned_totals(plan, &records);
+    println!("  the pilot round: {} runs (the estimate above); worst case {worst} runs, about {} on {threads} threads", plan.runs.len(), human_seconds(worst as f64 * per_run));
+    if records.is_empty() {
+        println!("  expected: run the pilot first (no journal of these settings in {}), then check again", journal.display());
+    } else {
+        let cells = brittle_ensemble::adaptive::cells(plan, &records);
+        let open = cells.iter().filter(|c| c.open()).count();
+        println!("  expected from the {} runs in {}: {expected} runs, about {} on {threads} threads; {open} of {} cells still open", records.len(), journal.display(), human_seconds(expected as f64 * per_run), cells.len());
+    }
+}
+
 fn check(path: &Path) -> Result<u8, Failure> {
     let p = path.display().to_string();
     let text = read(path)?;
@@ -393,7 +417,7 @@ fn check(path: &Path) -> Result<u8, Failure> {
             plan.runs.len(),
             if plan.sweep.is_empty() { String::new() } else { format!("{} sweep points × ", plan.sweep.len()) },
             study.levels.len(),
-            study.realisations,
+            if let Some(a) = plan.adaptive { format!("{}…{} adaptive", a.min_realisations, a.max_realisations) } else { study.realisations.to_string() },
             study.cracks.len(),
             study.scene.lattice,
             study.seed,
@@ -411,6 +435,9 @@ fn check(path: &Path) -> Result<u8, Failure> {
             brittle_ensemble::estimate::BOND_STEPS_PER_S,
             brittle_ensemble::estimate::ASSUMED_SPEED_OVER_C2
         );
+        if let Some(a) = plan.adaptive {
+            adaptive_check(&study, &plan, &a, threads, secs);
+        }
         let q = study.quick().plan(&p).map_err(|e| Failure::input(e.to_string()))?;
         println!("  --quick: {} runs", q.runs.len());
     } else if scene_kind(&text, &p)? == SceneKind::Specimen {

@@ -109,6 +109,9 @@ pub fn study(a: StudyArgs) -> Result<u8, Failure> {
         study = study.quick();
     }
     let plan = study.plan(&p).map_err(|e| Failure::input(e.to_string()))?;
+    if plan.adaptive.is_some() && a.shard.is_some() {
+        return Err(Failure::input(format!("{p}: adaptive: a study with [adaptive] decides each round from the one before, so it runs on one machine; --shard is for fixed studies")));
+    }
     let dir = output_dir(a.out, &study.name)?;
     let _lock = crate::guard::lock_folder(&dir, a.shard)?;
     let jpath = journal_path(&dir, a.shard);
@@ -126,7 +129,8 @@ pub fn study(a: StudyArgs) -> Result<u8, Failure> {
         eprintln!("warning: {}: the last line was cut off (stopped while writing); dropped it, that run is redone", jpath.display());
     }
     let mine_ids: std::collections::HashSet<&str> = mine.iter().map(|r| r.id.as_str()).collect();
-    let done: Vec<RunRecord> = done.into_iter().filter(|r| mine_ids.contains(r.id.as_str())).collect();
+    // An adaptive study's journal also holds the later rounds' runs (same settings, same code).
+    let done: Vec<RunRecord> = done.into_iter().filter(|r| plan.adaptive.is_some() || mine_ids.contains(r.id.as_str())).collect();
     let done_ids: std::collections::HashSet<&str> = done.iter().map(|r| r.id.as_str()).collect();
     let todo: Vec<PlannedRun> = mine.iter().filter(|r| !done_ids.contains(r.id.as_str())).cloned().collect();
     if let Some((k, n)) = a.shard {
@@ -136,8 +140,14 @@ pub fn study(a: StudyArgs) -> Result<u8, Failure> {
         Some((k, n)) => format!("{} shard {k}/{n}", study.name),
         None => study.name.clone(),
     };
-    let new = crate::guard::run_guarded(&plan, &todo, &p, threads, journal, &label, mine.len(), done.len(), &dir)?;
+    let from_journal = done.len();
     let mut records = done;
+    if plan.adaptive.is_some() {
+        let mut journal = Some(journal);
+        adaptive_rounds(&plan, &p, threads, &mut journal, &label, &dir, &mut records)?;
+        return finish(&dir, &plan, &records, &p, started, from_journal);
+    }
+    let new = crate::guard::run_guarded(&plan, &todo, &p, threads, journal, &label, mine.len(), records.len(), &dir)?;
     records.extend(new);
     if let Some((k, n)) = a.shard {
         write_shard_manifest(&dir, &plan, &p, a.quick, (k, n), &mine, true)?;
@@ -145,6 +155,28 @@ pub fn study(a: StudyArgs) -> Result<u8, Failure> {
         return Ok(if records.iter().any(|r| r.status.is_failure()) { 1 } else { 0 });
     }
     finish(&dir, &plan, &records, &p, started, records.len() - todo.len())
+}
+
+/// An adaptive study's rounds: ask the rule which runs its decisions need, run them, until
+/// none. Each round is decided from complete batches only, so whatever was interrupted, the
+/// rounds resume where the journal stands and end with the same runs.
+fn adaptive_rounds(plan: &Plan, p: &str, threads: usize, journal: &mut Option<Journal>, label: &str, dir: &Path, records: &mut Vec<RunRecord>) -> Result<(), Failure> {
+    for round in 1.. {
+        let next = brittle_ensemble::adaptive::next_runs(plan, records).map_err(|e| Failure::input(e.to_string()))?;
+        let cells = brittle_ensemble::adaptive::cells(plan, records);
+        let open = cells.iter().filter(|c| c.open()).count();
+        if next.is_empty() {
+            break;
+        }
+        let label = format!("{label} round {round} ({open} of {} cells open)", cells.len());
+        let j = match journal.take() {
+            Some(j) => j,
+            None => Journal::open_at(&journal_path(dir, None)).map_err(|e| Failure::input(e.to_string()))?.0,
+        };
+        let new = crate::guard::run_guarded(plan, &next, p, threads, j, &label, records.len() + next.len(), records.len(), dir)?;
+        records.extend(new);
+    }
+    Ok(())
 }
 
 /// Write tables, plots and manifest of a complete set of records and print the closing line.
@@ -325,7 +357,11 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
     let mut runs = runs_frame(records, &axes).map_err(|e| fail(e.to_string()))?;
     write_frame(dir, "runs", &mut runs).map_err(|e| fail(e.to_string()))?;
     let rows = summarise(records);
-    let mut summary = summary_frame(&rows, &axes).map_err(|e| fail(e.to_string()))?;
+    let mut summary = match plan.adaptive {
+        Some(_) => brittle_report::tables::adaptive_summary_frame(&rows, &axes, &brittle_ensemble::adaptive::cells(plan, records)),
+        None => summary_frame(&rows, &axes),
+    }
+    .map_err(|e| fail(e.to_string()))?;
     write_frame(dir, "summary", &mut summary).map_err(|e| fail(e.to_string()))?;
     let tests = brittle_ensemble::aggregate::level_tests(records);
     let mut tests = brittle_report::tables::level_tests_frame(&tests, &axes).map_err(|e| fail(e.to_string()))?;

@@ -14,8 +14,11 @@
 //! came out small, so the reported intervals' coverage under the rule is measured by simulation
 //! (the tests below: ten thousand synthetic studies per case).
 
+use crate::journal::RunRecord;
 use crate::scene_file::toml_error;
+use crate::study::{Plan, PlannedRun};
 use crate::EnsembleError;
+use std::collections::{HashMap, HashSet};
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF, StudentsT};
 
@@ -154,6 +157,9 @@ pub struct Decision {
     pub half_width: Option<f64>,
     /// The reported estimate (its centre), once closed.
     pub estimate: Option<f64>,
+    /// The realisations it is expected to end with: its own once closed; while open, what
+    /// its pilot asks for at the fraction of runs with a value so far, within the cap.
+    pub expected: u32,
 }
 
 /// The other side of a `"difference"` comparison.
@@ -221,6 +227,7 @@ fn value(a: &Adaptive, o: &Obs, r: Option<&Obs>, exact: Option<f64>) -> Option<f
 /// look at them. `"propagated"` sizes the cell from the pilot the same way — n* from the
 /// Wilson interval's point nearest ½ — and reports the Wilson interval of all its runs.
 pub fn decide(a: &Adaptive, obs: &[Obs], reference: Reference<'_>) -> Decision {
+    let max = a.max_realisations as usize;
     let (refs, exact) = match reference {
         Reference::Sampled(r) => (Some(r), None),
         Reference::Exact(v) => (None, Some(v)),
@@ -228,35 +235,38 @@ pub fn decide(a: &Adaptive, obs: &[Obs], reference: Reference<'_>) -> Decision {
     };
     let available = refs.map_or(obs.len(), |r| obs.len().min(r.len()));
     let values: Vec<Option<f64>> = (0..available).map(|k| value(a, &obs[k], refs.map(|r| &r[k]), exact.flatten())).collect();
-    let open = |n: usize, half_width: Option<f64>| Decision { realisations: n as u32, stopped: None, half_width, estimate: None };
-    let max = a.max_realisations as usize;
+    let open = |n: usize, expected: usize| Decision { realisations: n as u32, stopped: None, half_width: None, estimate: None, expected: expected.clamp(n, max) as u32 };
     let step = |n: usize| (n + a.batch as usize).min(max);
     // The pilot.
     let mut n = (a.min_realisations as usize).min(max);
     let pilot: Vec<f64> = loop {
         if available < n {
-            return open(n, None);
+            return open(n, n);
         }
         let v: Vec<f64> = values[..n].iter().flatten().copied().collect();
         if v.is_empty() && a.target != Target::Propagated {
-            return Decision { realisations: n as u32, stopped: Some(StopReason::NoVelocities), half_width: None, estimate: None };
+            return Decision { realisations: n as u32, stopped: Some(StopReason::NoVelocities), half_width: None, estimate: None, expected: n as u32 };
         }
         if v.len() >= 2 {
             break v;
         }
         if n >= max {
-            return Decision { realisations: n as u32, stopped: Some(StopReason::MaxRealisations), half_width: None, estimate: v.first().copied() };
+            return Decision { realisations: n as u32, stopped: Some(StopReason::MaxRealisations), half_width: None, estimate: v.first().copied(), expected: n as u32 };
         }
         n = step(n);
     };
     let need = needed(a, &pilot);
     let t0 = t975((pilot.len() - 1) as f64);
     let s0 = crate::aggregate::mean_sd(&pilot).1;
+    let mut seen = (0usize, 0usize);
     loop {
         if available < n {
-            return open(n, None);
+            // The values so far per realisation so far, to size what the pilot asks for.
+            let per = seen.1 as f64 / seen.0.max(1) as f64;
+            return open(n, if per > 0.0 { (need as f64 / per).ceil() as usize } else { max });
         }
         let v: Vec<f64> = values[..n].iter().flatten().copied().collect();
+        seen = (n, v.len());
         let centre = crate::aggregate::mean_sd(&v).0;
         let half = match a.target {
             Target::Propagated => wilson_half_width(v.iter().filter(|&&x| x > 0.5).count(), v.len()),
@@ -267,10 +277,10 @@ pub fn decide(a: &Adaptive, obs: &[Obs], reference: Reference<'_>) -> Decision {
             _ => centre,
         });
         if v.len() >= need {
-            return Decision { realisations: n as u32, stopped: Some(StopReason::Target), half_width: half, estimate };
+            return Decision { realisations: n as u32, stopped: Some(StopReason::Target), half_width: half, estimate, expected: n as u32 };
         }
         if n >= max {
-            return Decision { realisations: n as u32, stopped: Some(StopReason::MaxRealisations), half_width: half, estimate };
+            return Decision { realisations: n as u32, stopped: Some(StopReason::MaxRealisations), half_width: half, estimate, expected: n as u32 };
         }
         n = step(n);
     }
@@ -301,6 +311,136 @@ const Z95: f64 = 1.959_963_984_540_054;
 /// done; the prefix up to the first missing one.
 pub fn complete_prefix(by_index: &[Option<Obs>]) -> Vec<Obs> {
     by_index.iter().map_while(|o| *o).collect()
+}
+
+/// One cell of an adaptive study and its decision.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CellState {
+    /// Sweep point.
+    pub sweep_index: u32,
+    /// Level.
+    pub level: f64,
+    /// Crack length.
+    pub crack: f64,
+    /// The cell's decision (for `"difference"`: its comparison's with the reference level; the
+    /// reference's own cell runs what its comparisons need).
+    pub decision: Decision,
+}
+
+impl CellState {
+    /// Whether the cell still needs runs.
+    pub fn open(&self) -> bool {
+        self.decision.stopped.is_none()
+    }
+}
+
+/// A record as the rule sees it.
+fn obs_of(r: &RunRecord) -> Obs {
+    let v = r.result.as_ref().and_then(|x| x.v_over_c2);
+    Obs { v, propagated: r.status == brittle_core::Status::Propagated }
+}
+
+/// Every cell's decision from the records so far.
+pub fn cells(plan: &Plan, records: &[RunRecord]) -> Vec<CellState> {
+    let Some(a) = plan.adaptive else { return Vec::new() };
+    let s = &plan.study;
+    let mut by_cell: HashMap<(u32, u64, u64), Vec<Option<Obs>>> = HashMap::new();
+    for r in records {
+        let v = by_cell.entry((r.sweep_index, r.level.to_bits(), r.crack.to_bits())).or_default();
+        let k = r.realisation as usize;
+        if v.len() <= k {
+            v.resize(k + 1, None);
+        }
+        v[k] = Some(obs_of(r));
+    }
+    let prefix = |sp: usize, level: f64, crack: f64| by_cell.get(&(sp as u32, level.to_bits(), crack.to_bits())).map(|v| complete_prefix(v)).unwrap_or_default();
+    let regular = Decision { realisations: 1, stopped: Some(StopReason::Regular), half_width: None, estimate: None, expected: 1 };
+    let mut out = Vec::new();
+    for sp in 0..plan.sweep.len() {
+        for &crack in &s.cracks {
+            let (mut reference_needs, mut reference_expected) = (0u32, 0u32);
+            let mut reference_open = false;
+            for &level in &s.levels {
+                let obs = prefix(sp, level, crack);
+                let decision = match (a.target, a.reference_level) {
+                    (Target::Difference, Some(rl)) if level == rl => continue,
+                    (Target::Difference, Some(rl)) => {
+                        let refs = prefix(sp, rl, crack);
+                        let d = if level == 0.0 {
+                            // The regular grid against a sampled reference: the sampled side is
+                            // the reference, and the difference's sign flips.
+                            match obs.first() {
+                                None => Decision { realisations: 1, stopped: None, half_width: None, estimate: None, expected: a.min_realisations },
+                                Some(o) => {
+                                    let d = decide(&a, &refs, Reference::Exact(o.v));
+                                    Decision { estimate: d.estimate.map(|e| -e), ..d }
+                                }
+                            }
+                        } else if rl == 0.0 {
+                            match refs.first() {
+                                None => Decision { realisations: a.min_realisations, stopped: None, half_width: None, estimate: None, expected: a.min_realisations },
+                                Some(o) => decide(&a, &obs, Reference::Exact(o.v)),
+                            }
+                        } else {
+                            decide(&a, &obs, Reference::Sampled(&refs))
+                        };
+                        if rl != 0.0 {
+                            reference_needs = reference_needs.max(d.realisations);
+                            reference_expected = reference_expected.max(d.expected);
+                            reference_open |= d.stopped.is_none();
+                        }
+                        if level == 0.0 {
+                            out.push(CellState { sweep_index: sp as u32, level, crack, decision: Decision { realisations: 1, expected: 1, ..d } });
+                            continue;
+                        }
+                        d
+                    }
+                    _ if level == 0.0 => regular,
+                    _ => decide(&a, &obs, Reference::None),
+                };
+                out.push(CellState { sweep_index: sp as u32, level, crack, decision });
+            }
+            if let (Target::Difference, Some(rl)) = (a.target, a.reference_level) {
+                let decision = if rl == 0.0 {
+                    regular
+                } else {
+                    let n = reference_needs.max(a.min_realisations);
+                    Decision { realisations: n, stopped: (!reference_open).then_some(StopReason::Reference), half_width: None, estimate: None, expected: reference_expected.max(n) }
+                };
+                out.push(CellState { sweep_index: sp as u32, level: rl, crack, decision });
+            }
+        }
+    }
+    out.sort_by(|x, y| x.sweep_index.cmp(&y.sweep_index).then(x.level.total_cmp(&y.level)).then(x.crack.total_cmp(&y.crack)));
+    out
+}
+
+/// Realisations per cell (level 0 once): the worst case, every perturbed cell at the cap; and
+/// the expected, from the decisions on `records` (the pilot: see [`Decision::expected`]).
+pub fn planned_totals(plan: &Plan, records: &[RunRecord]) -> (u64, u64) {
+    let Some(a) = plan.adaptive else { return (plan.runs.len() as u64, plan.runs.len() as u64) };
+    let s = &plan.study;
+    let per_point: u64 = s.levels.iter().map(|&l| if l == 0.0 { 1 } else { a.max_realisations as u64 }).sum::<u64>() * s.cracks.len() as u64;
+    let worst = per_point * plan.sweep.len() as u64;
+    let expected = cells(plan, records).iter().map(|c| c.decision.expected as u64).sum();
+    (worst, expected)
+}
+
+/// The runs the decisions need next that `records` do not hold, longest expected first; none
+/// once every cell is closed.
+pub fn next_runs(plan: &Plan, records: &[RunRecord]) -> Result<Vec<PlannedRun>, EnsembleError> {
+    let done: HashSet<&str> = records.iter().map(|r| r.id.as_str()).collect();
+    let mut runs = Vec::new();
+    for c in cells(plan, records) {
+        for r in 0..c.decision.realisations {
+            let id = plan.run_id(c.sweep_index as usize, c.level, r, c.crack);
+            if !done.contains(id.as_str()) {
+                runs.push(plan.study.planned_run(&plan.sweep, plan.kind, c.sweep_index as usize, c.level, r, c.crack, &plan.path)?);
+            }
+        }
+    }
+    runs.sort_by(|a, b| b.cost.total_cmp(&a.cost).then_with(|| a.id.cmp(&b.id)));
+    Ok(runs)
 }
 
 #[cfg(test)]
@@ -388,7 +528,7 @@ mod tests {
         // Cells that never propagate stop after their pilot, with no interval.
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(8);
         let none = cell(&mut rng, 200, 0.0, &|_| 0.3);
-        assert_eq!(decide(&rule(Target::Mean, 0.01), &none, Reference::None), Decision { realisations: 20, stopped: Some(StopReason::NoVelocities), half_width: None, estimate: None });
+        assert_eq!(decide(&rule(Target::Mean, 0.01), &none, Reference::None), Decision { realisations: 20, stopped: Some(StopReason::NoVelocities), half_width: None, estimate: None, expected: 20 });
     }
 
     /// `"difference"`: level L against a sampled reference, realisation k beside k, normal

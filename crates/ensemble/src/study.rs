@@ -39,7 +39,8 @@ pub struct Study {
     pub seed: u64,
     /// Perturbation levels r̃Δ/l0 (0 is the regular grid, run once).
     pub levels: Vec<f64>,
-    /// Realisations per perturbed level.
+    /// Realisations per perturbed level (0: not given, as in an adaptive study).
+    #[serde(default)]
     pub realisations: u32,
     /// Crack lengths: a0/l0 for square grids, cells for honeycombs.
     pub cracks: Vec<f64>,
@@ -52,6 +53,9 @@ pub struct Study {
     /// Sweep axes: scene keys given as lists (see [`crate::sweep`]).
     #[serde(default, skip_serializing_if = "toml::Table::is_empty")]
     pub sweep: toml::Table,
+    /// Run realisations until each answer is as precise as asked ([`crate::adaptive`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub adaptive: Option<crate::adaptive::AdaptiveKeys>,
 }
 
 /// One planned run.
@@ -84,6 +88,12 @@ pub struct Plan {
     pub settings_hash: String,
     /// The sweep axes.
     pub sweep: Sweep,
+    /// The adaptive rule, when the study has one: `runs` is then its first round.
+    pub adaptive: Option<crate::adaptive::Adaptive>,
+    /// The lattice kind.
+    pub kind: LatticeKind,
+    /// The study file's path, for messages.
+    pub path: String,
 }
 
 impl Study {
@@ -132,9 +142,15 @@ impl Study {
         if self.cracks.is_empty() {
             return Err(EnsembleError::bad(path, "cracks", "needs at least one crack length"));
         }
-        if self.realisations == 0 {
-            return Err(EnsembleError::bad(path, "realisations", "must be at least 1"));
-        }
+        let adaptive = match &self.adaptive {
+            Some(_) if self.realisations != 0 => {
+                return Err(EnsembleError::bad(path, "realisations", "is decided by [adaptive] in an adaptive study: leave it out"));
+            }
+            Some(a) => Some(a.check(path, &self.levels)?),
+            None if self.realisations == 0 => return Err(EnsembleError::bad(path, "realisations", "must be at least 1")),
+            None => None,
+        };
+        let first = adaptive.map_or(self.realisations, |a| a.min_realisations);
         for &l in &self.levels {
             if !(l.is_finite() && l >= 0.0) {
                 return Err(EnsembleError::bad(path, "levels", format!("{l} must be a finite number >= 0")));
@@ -152,7 +168,8 @@ impl Study {
             }
         }
         let sweep = self.sweep_axes(path)?;
-        let per_point: u64 = self.levels.iter().map(|&l| if l == 0.0 { 1 } else { self.realisations as u64 }).sum::<u64>() * self.cracks.len() as u64;
+        let most = adaptive.map_or(self.realisations, |a| a.max_realisations);
+        let per_point: u64 = self.levels.iter().map(|&l| if l == 0.0 { 1 } else { most as u64 }).sum::<u64>() * self.cracks.len() as u64;
         let count = per_point.saturating_mul(sweep.len() as u64);
         if count > MAX_PLANNED_RUNS {
             let one = crate::estimate::run_seconds(&self.scene_at(&sweep, 0, 0.0, self.cracks[0], path)?, path)?;
@@ -164,39 +181,11 @@ impl Study {
         }
         let mut runs = Vec::new();
         for sp in 0..sweep.len() {
-            let prefix = if sweep.is_empty() { String::new() } else { format!("S{sp}-") };
             for &level in &self.levels {
-                let n_real = if level == 0.0 { 1 } else { self.realisations };
+                let n_real = if level == 0.0 { 1 } else { first };
                 for r in 0..n_real {
-                    let key = RealisationKey { study_seed: self.seed, kind, level, index: r };
                     for &crack in &self.cracks {
-                        let keys = self.scene_at(&sweep, sp, level, crack, path)?;
-                        // Building checks every key; it also draws the perturbation (cheap).
-                        let built = keys.build(path, Some(key)).map_err(|e| match e {
-                            EnsembleError::Bad { path, key: k, reason } => {
-                                let k = if k == "a0_over_l0" || k == "crack_cells" {
-                                    "cracks".to_string()
-                                } else if k == "perturbation" {
-                                    "levels".to_string()
-                                } else if sweep.names().contains(&k) {
-                                    format!("sweep.{k}")
-                                } else {
-                                    format!("scene.{k}")
-                                };
-                                EnsembleError::Bad { path, key: k, reason }
-                            }
-                            other => other,
-                        })?;
-                        let bonds = built.scene.grid.walls.len() as f64 * keys.wall_segments as f64;
-                        runs.push(PlannedRun {
-                            id: format!("{prefix}L{level}-R{r}-C{crack}"),
-                            sweep: sp,
-                            level,
-                            realisation: r,
-                            crack,
-                            key,
-                            cost: bonds * (1.0 + crack),
-                        });
+                        runs.push(self.planned_run(&sweep, kind, sp, level, r, crack, path)?);
                     }
                 }
             }
@@ -207,12 +196,37 @@ impl Study {
         let dt_default = crate::scene_file::default_dt_fraction(kind);
         // The kernel's operation order is named on its own too: any change to it moves bits.
         let version = (crate::schedule::CODE_VERSION, brittle_core::kernel::KERNEL_VERSION);
-        let fingerprint = if sweep.is_empty() {
-            serde_json::to_string(&(self.seed, &self.scene, &self.levels, &self.cracks, self.realisations, dt_default, version)).unwrap_or_default()
-        } else {
-            serde_json::to_string(&(self.seed, &self.scene, &self.levels, &self.cracks, self.realisations, dt_default, version, &self.sweep)).unwrap_or_default()
+        let fingerprint = match (sweep.is_empty(), &adaptive) {
+            (true, None) => serde_json::to_string(&(self.seed, &self.scene, &self.levels, &self.cracks, self.realisations, dt_default, version)).unwrap_or_default(),
+            (false, None) => serde_json::to_string(&(self.seed, &self.scene, &self.levels, &self.cracks, self.realisations, dt_default, version, &self.sweep)).unwrap_or_default(),
+            (_, Some(a)) => serde_json::to_string(&(self.seed, &self.scene, &self.levels, &self.cracks, a, dt_default, version, &self.sweep)).unwrap_or_default(),
         };
-        Ok(Plan { study: self.clone(), runs, settings_hash: format!("{:016x}", fnv1a(fingerprint.as_bytes())), sweep })
+        Ok(Plan { study: self.clone(), runs, settings_hash: format!("{:016x}", fnv1a(fingerprint.as_bytes())), sweep, adaptive, kind, path: path.to_string() })
+    }
+
+    /// One run: realisation `r` of `level` at `crack`, sweep point `sp`. Building its scene
+    /// checks every key (and draws the perturbation, which is cheap).
+    #[allow(clippy::too_many_arguments)]
+    pub fn planned_run(&self, sweep: &Sweep, kind: LatticeKind, sp: usize, level: f64, r: u32, crack: f64, path: &str) -> Result<PlannedRun, EnsembleError> {
+        let key = RealisationKey { study_seed: self.seed, kind, level, index: r };
+        let keys = self.scene_at(sweep, sp, level, crack, path)?;
+        let built = keys.build(path, Some(key)).map_err(|e| match e {
+            EnsembleError::Bad { path, key: k, reason } => {
+                let k = if k == "a0_over_l0" || k == "crack_cells" {
+                    "cracks".to_string()
+                } else if k == "perturbation" {
+                    "levels".to_string()
+                } else if sweep.names().contains(&k) {
+                    format!("sweep.{k}")
+                } else {
+                    format!("scene.{k}")
+                };
+                EnsembleError::Bad { path, key: k, reason }
+            }
+            other => other,
+        })?;
+        let bonds = built.scene.grid.walls.len() as f64 * keys.wall_segments as f64;
+        Ok(PlannedRun { id: run_id(sweep.is_empty(), sp, level, r, crack), sweep: sp, level, realisation: r, crack, key, cost: bonds * (1.0 + crack) })
     }
 
     /// The study's sweep axes, checked.
@@ -247,6 +261,19 @@ impl Study {
         } else {
             LatticeKind::Square
         }
+    }
+}
+
+/// A run's identity: `L0.04-R3-C12`, `S2-L0.04-R3-C12` in a sweep.
+pub fn run_id(no_sweep: bool, sp: usize, level: f64, r: u32, crack: f64) -> String {
+    let prefix = if no_sweep { String::new() } else { format!("S{sp}-") };
+    format!("{prefix}L{level}-R{r}-C{crack}")
+}
+
+impl Plan {
+    /// The identity of realisation `r` of `level` at `crack`, sweep point `sp`.
+    pub fn run_id(&self, sp: usize, level: f64, r: u32, crack: f64) -> String {
+        run_id(self.sweep.is_empty(), sp, level, r, crack)
     }
 }
 

@@ -118,6 +118,20 @@ pub fn runs_frame(records: &[RunRecord], axes: &[String]) -> PolarsResult<DataFr
     with_front(head.iter().cloned().chain(sweep).collect(), tail.to_vec())
 }
 
+/// The summary with an adaptive study's decisions per cell appended: realisations used, the
+/// estimate the rule made precise (the mean, the difference from the reference level, or the
+/// propagated fraction), its reported 95 % half-width and why the cell stopped.
+pub fn adaptive_summary_frame(rows: &[SummaryRow], axes: &[String], cells: &[brittle_ensemble::adaptive::CellState]) -> PolarsResult<DataFrame> {
+    let mut df = summary_frame(rows, axes)?;
+    let find = |r: &SummaryRow| cells.iter().find(|c| c.sweep_index == r.sweep_index && c.level == r.level && c.crack == r.crack).map(|c| c.decision);
+    let d: Vec<Option<brittle_ensemble::adaptive::Decision>> = rows.iter().map(find).collect();
+    df.with_column(Column::new("adaptive_realisations".into(), d.iter().map(|d| d.map(|d| d.realisations)).collect::<Vec<Option<u32>>>()))?;
+    df.with_column(opt("adaptive_estimate", d.iter().map(|d| d.and_then(|d| d.estimate)).collect()))?;
+    df.with_column(opt("adaptive_half_width", d.iter().map(|d| d.and_then(|d| d.half_width)).collect()))?;
+    df.with_column(Column::new("adaptive_stopped".into(), d.iter().map(|d| d.and_then(|d| d.stopped).map(|s| s.name())).collect::<Vec<Option<&str>>>()))?;
+    Ok(df)
+}
+
 /// The summary rows as a frame, one column per sweep axis first.
 pub fn summary_frame(rows: &[SummaryRow], axes: &[String]) -> PolarsResult<DataFrame> {
     let u = |f: &dyn Fn(&SummaryRow) -> usize| rows.iter().map(|r| f(r) as u32).collect::<Vec<u32>>();
