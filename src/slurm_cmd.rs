@@ -40,29 +40,32 @@ fn header(job: &str, log: &Path, a: &SlurmArgs) -> String {
     h
 }
 
-/// Write (and with `--submit`, submit) the array and merge jobs.
-/// The study's output name and its number of runs (a strip study or a specimen study).
-fn planned(text: &str, p: &str, quick: bool) -> Result<(String, usize), Failure> {
+/// The study's output name, its number of runs (an adaptive study's: its pilot round's) and
+/// whether it is adaptive (a strip study or a specimen study).
+fn planned(text: &str, p: &str, quick: bool) -> Result<(String, usize, bool), Failure> {
     let input = |e: brittle_ensemble::EnsembleError| Failure::input(e.to_string());
     if crate::study_cmd::kind_is(text, "specimen") {
         let base = brittle_ensemble::specimen_file::SpecimenStudy::parse(text, p).map_err(input)?;
         let st = if quick { base.quick() } else { base };
         let (def, sp) = st.base(p, quick).map_err(input)?;
         let stem = Path::new(p).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "specimen".into());
-        return Ok((if quick { format!("{stem}-quick") } else { stem }, st.plan_of(&def, &sp, p).map_err(input)?.len()));
+        return Ok((if quick { format!("{stem}-quick") } else { stem }, st.plan_of(&def, &sp, p).map_err(input)?.len(), false));
     }
     let mut study = brittle_ensemble::study::Study::parse(text, p).map_err(input)?;
     if quick {
         study = study.quick();
     }
     let plan = study.plan(p).map_err(input)?;
-    Ok((study.name.clone(), plan.runs.len()))
+    Ok((study.name.clone(), plan.runs.len(), plan.adaptive.is_some()))
 }
 
+/// Write (and with `--submit`, submit) the array and merge jobs. An adaptive study runs one
+/// array per round: its merge job decides the next round and, while `adaptive.json` names open
+/// cells, submits the array again with itself chained after it.
 pub fn slurm(a: &SlurmArgs) -> Result<u8, Failure> {
     let (path, text) = crate::study_cmd::study_file(&a.name)?;
     let p = path.display().to_string();
-    let (name, runs) = planned(&text, &p, a.quick)?;
+    let (name, runs, adaptive) = planned(&text, &p, a.quick)?;
     if a.tasks > runs {
         return Err(Failure::input(format!("--tasks: {} tasks for {runs} runs would leave some tasks empty", a.tasks)));
     }
@@ -83,13 +86,26 @@ pub fn slurm(a: &SlurmArgs) -> Result<u8, Failure> {
         a.tasks
     ));
     let mut merge = header(&format!("brittle-{}-merge", name), &sdir.join("merge.out"), a);
-    merge.push_str(&format!("cd {}\nexec {} merge {}\n", q(&work), q(&exe), q(&out)));
     let (ap, mp) = (sdir.join("array.sbatch"), sdir.join("merge.sbatch"));
+    if adaptive {
+        merge.push_str(&format!(
+            "cd {}\n{} merge {} || exit $?\n# Another round while any cell is open: the array again, this merge after it.\nif ! grep -q '\"open_cells\": 0' {}; then\n  jid=$(sbatch --parsable {}) && sbatch --dependency=afterok:${{jid%%;*}} {}\nfi\n",
+            q(&work),
+            q(&exe),
+            q(&out),
+            q(&out.join("adaptive.json")),
+            q(&ap),
+            q(&mp)
+        ));
+    } else {
+        merge.push_str(&format!("cd {}\nexec {} merge {}\n", q(&work), q(&exe), q(&out)));
+    }
     let fail = |e: brittle_report::ReportError| Failure { code: 1, message: e.to_string() };
     brittle_report::write_atomic(&ap, array.as_bytes()).map_err(fail)?;
     brittle_report::write_atomic(&mp, merge.as_bytes()).map_err(fail)?;
     if !a.submit {
-        println!("{}: {} runs in {} tasks → {} and {}; submit with: jid=$(sbatch --parsable {}) && sbatch --dependency=afterok:$jid {}", name, runs, a.tasks, ap.display(), mp.display(), ap.display(), mp.display());
+        let rounds = if adaptive { " (adaptive: the first round; each merge decides and submits the next)" } else { "" };
+        println!("{}: {} runs in {} tasks{rounds} → {} and {}; submit with: jid=$(sbatch --parsable {}) && sbatch --dependency=afterok:$jid {}", name, runs, a.tasks, ap.display(), mp.display(), ap.display(), mp.display());
         return Ok(0);
     }
     let sbatch = |args: &[&str]| -> Result<String, Failure> {

@@ -109,9 +109,6 @@ pub fn study(a: StudyArgs) -> Result<u8, Failure> {
         study = study.quick();
     }
     let plan = study.plan(&p).map_err(|e| Failure::input(e.to_string()))?;
-    if plan.adaptive.is_some() && a.shard.is_some() {
-        return Err(Failure::input(format!("{p}: adaptive: a study with [adaptive] decides each round from the one before, so it runs on one machine; --shard is for fixed studies")));
-    }
     let dir = output_dir(a.out, &study.name)?;
     let _lock = crate::guard::lock_folder(&dir, a.shard)?;
     let jpath = journal_path(&dir, a.shard);
@@ -119,6 +116,9 @@ pub fn study(a: StudyArgs) -> Result<u8, Failure> {
         let _ = std::fs::remove_file(&jpath);
     }
     let started = unix_now();
+    if let (Some(_), Some(shard)) = (plan.adaptive, a.shard) {
+        return adaptive_shard(&plan, &p, a.quick, threads, &dir, shard, &study.name);
+    }
     let mine: Vec<PlannedRun> = match a.shard {
         Some((k, n)) => brittle_ensemble::shard::shard_runs(&plan, k, n),
         None => plan.runs.clone(),
@@ -177,6 +177,86 @@ fn adaptive_rounds(plan: &Plan, p: &str, threads: usize, journal: &mut Option<Jo
         records.extend(new);
     }
     Ok(())
+}
+
+/// The round an adaptive study's merged journal (`journal.jsonl`) asks for next, and shard
+/// `k` of `n`'s cost-balanced slice of it: the merge decides each round, and every machine
+/// computes the same slices from the same merged journal.
+fn adaptive_round_slice(plan: &Plan, dir: &Path, (k, n): (usize, usize)) -> Result<(Vec<PlannedRun>, Vec<PlannedRun>), Failure> {
+    let (merged, _) = Journal::read_at(&journal_path(dir, None), &plan.settings_hash).map_err(|e| Failure::input(e.to_string()))?;
+    let next = brittle_ensemble::adaptive::next_runs(plan, &merged).map_err(|e| Failure::input(e.to_string()))?;
+    let costs: Vec<f64> = next.iter().map(|r| r.cost).collect();
+    let mine = brittle_ensemble::shard::balanced(&costs, k, n).into_iter().map(|i| next[i].clone()).collect();
+    Ok((next, mine))
+}
+
+/// Shard `k` of `n` of an adaptive study: run its slice of the round the merged journal asks
+/// for (none when every cell is closed), then leave the next decision to `brittle merge`.
+fn adaptive_shard(plan: &Plan, p: &str, quick: bool, threads: usize, dir: &Path, (k, n): (usize, usize), name: &str) -> Result<u8, Failure> {
+    let (next, mine) = adaptive_round_slice(plan, dir, (k, n))?;
+    let jpath = journal_path(dir, Some((k, n)));
+    let (own, report) = Journal::read_at(&jpath, &plan.settings_hash).map_err(|e| Failure::input(e.to_string()))?;
+    let (journal, repaired) = Journal::open_at(&jpath).map_err(|e| Failure::input(e.to_string()))?;
+    if repaired || report.truncated_tail {
+        eprintln!("warning: {}: the last line was cut off (stopped while writing); dropped it, that run is redone", jpath.display());
+    }
+    let own_ids: std::collections::HashSet<&str> = own.iter().map(|r| r.id.as_str()).collect();
+    let todo: Vec<PlannedRun> = mine.iter().filter(|r| !own_ids.contains(r.id.as_str())).cloned().collect();
+    write_shard_manifest(dir, plan, p, quick, (k, n), &mine, false)?;
+    let label = format!("{name} shard {k}/{n}");
+    let new = crate::guard::run_guarded(plan, &todo, p, threads, journal, &label, mine.len(), mine.len() - todo.len(), dir)?;
+    write_shard_manifest(dir, plan, p, quick, (k, n), &mine, true)?;
+    if next.is_empty() {
+        println!("{label}: every cell is closed; nothing to run (merge with `brittle merge {}`)", dir.display());
+    } else {
+        println!("{label}: {} of this round's {} runs in {} → merge with `brittle merge {}` once every shard is done; it decides the next round", mine.len(), next.len(), jpath.display(), dir.display());
+    }
+    Ok(if new.iter().any(|r| r.status.is_failure()) { 1 } else { 0 })
+}
+
+/// `brittle merge` of an adaptive study's shards: this round's slices must all be done; their
+/// runs join the merged journal, the tables are written for every run so far, and
+/// `adaptive.json` says how many cells are open and how many runs the next round has (a Slurm
+/// merge job resubmits the array while it is not zero).
+fn adaptive_merge(out: &Path, plan: &Plan, p: &str, n: usize, manifests: &[(usize, usize, serde_json::Value)], started: f64) -> Result<u8, Failure> {
+    let o = out.display().to_string();
+    let (merged, _) = Journal::read_at(&journal_path(out, None), &plan.settings_hash).map_err(|e| Failure::input(e.to_string()))?;
+    let closed = brittle_ensemble::adaptive::next_runs(plan, &merged).map_err(|e| Failure::input(e.to_string()))?.is_empty();
+    let mut by_id: std::collections::BTreeMap<String, RunRecord> = merged.into_iter().map(|r| (r.id.clone(), r)).collect();
+    // Once the merged journal closes every cell there is no round left to check: merge again
+    // just rewrites the tables.
+    for k in (1..=n).filter(|_| !closed) {
+        let (_, mine) = adaptive_round_slice(plan, out, (k, n))?;
+        let listed: Vec<String> = manifests.iter().find(|m| m.0 == k).and_then(|m| serde_json::from_value(m.2["runs"].clone()).ok()).unwrap_or_default();
+        let ids: Vec<String> = mine.iter().map(|r| r.id.clone()).collect();
+        if listed != ids {
+            return Err(Failure::input(format!("{o}: shard {k} of {n} has not run this round ({} runs of it are due; its manifest lists {}): run it, then merge", ids.len(), listed.len())));
+        }
+        let jp = journal_path(out, Some((k, n)));
+        let (recs, rep) = Journal::read_at(&jp, &plan.settings_hash).map_err(|e| Failure::input(e.to_string()))?;
+        if rep.other_settings > 0 {
+            return Err(Failure::input(foreign_line(&jp, &plan.settings_hash)));
+        }
+        let have: std::collections::HashSet<&str> = recs.iter().map(|r| r.id.as_str()).collect();
+        if let Some(missing) = ids.iter().find(|i| !have.contains(i.as_str())) {
+            return Err(Failure::input(format!("{o}: shard {k} of {n} has not finished this round (run {missing} is not in {}): run it again, then merge", jp.display())));
+        }
+        for r in recs {
+            by_id.entry(r.id.clone()).or_insert(r);
+        }
+    }
+    let records: Vec<RunRecord> = by_id.into_values().collect();
+    write_merged_journal(out, &records)?;
+    let next = brittle_ensemble::adaptive::next_runs(plan, &records).map_err(|e| Failure::input(e.to_string()))?;
+    let cells = brittle_ensemble::adaptive::cells(plan, &records);
+    let open = cells.iter().filter(|c| c.open()).count();
+    let state = serde_json::json!({ "open_cells": open, "cells": cells.len(), "next_round_runs": next.len(), "runs": records.len() });
+    write_atomic(&out.join("adaptive.json"), serde_json::to_string_pretty(&state).unwrap_or_default().as_bytes()).map_err(|e| Failure { code: 1, message: e.to_string() })?;
+    let code = finish(out, plan, &records, p, started, records.len())?;
+    if !next.is_empty() {
+        println!("{}: adaptive: {open} of {} cells still open; the next round has {} runs: run every shard again (`brittle study {p} --shard K/{n} --out {o}`), then merge again", plan.study.name, cells.len(), next.len());
+    }
+    Ok(code)
 }
 
 /// Write tables, plots and manifest of a complete set of records and print the closing line.
@@ -273,6 +353,9 @@ pub fn merge(out: &Path) -> Result<u8, Failure> {
         return Err(Failure::input(format!("{o}: the shards were made by another code version than this brittle ({CODE_VERSION}); merge with the brittle that ran them")));
     }
     let _lock = crate::guard::lock_folder(out, None)?;
+    if plan.adaptive.is_some() {
+        return adaptive_merge(out, &plan, &p, n, &manifests, started);
+    }
     let mut parts = Vec::new();
     for k in 1..=n {
         let jp = journal_path(out, Some((k, n)));

@@ -133,3 +133,38 @@ fn bad_adaptive_tables_are_refused_with_one_line_naming_the_key() {
         assert!(!d.join(name).join("summary.csv").exists(), "{name}: wrote tables");
     }
 }
+
+/// In shards: each round, both shards run their slices of what the merged journal asks for and
+/// `brittle merge` decides the next (`adaptive.json`); repeated until no cell is open, the
+/// tables are the one machine's. A merge before a shard has run its round is refused.
+#[test]
+fn an_adaptive_study_in_shards_merges_round_by_round_to_the_one_machine_tables() {
+    let d = tmp("adaptive", "shards");
+    let s = write(&d, "adaptive.toml", ADAPTIVE);
+    let (one, sh) = (d.join("one"), d.join("sh"));
+    assert!(run_study(&s, &one, &[]).status.success());
+    let mut rounds = 0;
+    loop {
+        rounds += 1;
+        assert!(rounds < 20, "no end to the rounds");
+        let o = run_study(&s, &sh, &["--shard", "1/2"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        if rounds == 2 {
+            let o = brittle().arg("merge").arg(&sh).output().unwrap();
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{err}");
+            assert!(err.contains("shard 2 of 2 has not run this round"), "{err}");
+        }
+        assert!(run_study(&s, &sh, &["--shard", "2/2"]).status.success());
+        let o = brittle().arg("merge").arg(&sh).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let state: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(sh.join("adaptive.json")).unwrap()).unwrap();
+        if state["open_cells"] == 0 {
+            assert_eq!(state["next_round_runs"], 0);
+            break;
+        }
+    }
+    assert!(rounds >= 3, "{rounds} rounds");
+    assert_eq!(csv_without_wall(&one.join("runs.csv")), csv_without_wall(&sh.join("runs.csv")));
+    assert_eq!(std::fs::read(one.join("summary.csv")).unwrap(), std::fs::read(sh.join("summary.csv")).unwrap());
+}

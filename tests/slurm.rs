@@ -71,3 +71,33 @@ fn slurm_array_and_merge_of_a_specimen_study_match_a_local_run() {
         assert_eq!(csv_without_wall(&cluster.join(t)), csv_without_wall(&local.join(t)), "{t}");
     }
 }
+
+/// An adaptive study on Slurm: one array per round, each merge job deciding the next round and
+/// resubmitting the array with itself chained after it, until `adaptive.json` names no open
+/// cell; the tables then equal a one-machine run's.
+#[test]
+#[ignore = "needs a running Slurm: scripts/local-slurm.sh up DIR, export the SLURM_CONF it prints, then just test"]
+fn slurm_rounds_of_an_adaptive_study_match_a_local_run() {
+    assert!(std::env::var_os("SLURM_CONF").is_some(), "SLURM_CONF is unset: start a Slurm with scripts/local-slurm.sh up DIR and export the SLURM_CONF it prints");
+    let d = tmp("slurm", "adaptive");
+    let study = write(&d, "rounds.toml", "seed = 7\nlevels = [0.0, 0.02, 0.04]\ncracks = [3, 5]\n[adaptive]\ntarget = \"difference\"\nreference_level = 0.04\nhalf_width = 0.03\nbatch = 4\nmin_realisations = 6\nmax_realisations = 40\n[scene]\nlattice = \"honeycomb\"\nnx = 16\n");
+    let (cluster, local) = (d.join("cluster"), d.join("local"));
+    let started = Instant::now();
+    let o = brittle().arg("slurm").arg(&study).args(["--tasks", "2", "--submit", "--out"]).arg(&cluster).output().unwrap();
+    assert!(o.status.success(), "{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    let queued = || {
+        let o = Command::new("squeue").args(["-h", "-n", "brittle-rounds,brittle-rounds-merge", "-o", "%i"]).output().unwrap();
+        !String::from_utf8_lossy(&o.stdout).trim().is_empty()
+    };
+    let closed = || std::fs::read_to_string(cluster.join("adaptive.json")).is_ok_and(|t| t.contains("\"open_cells\": 0"));
+    while !(closed() && !queued()) {
+        assert!(started.elapsed() < Duration::from_secs(300), "the rounds did not finish in 5 minutes: {}", std::fs::read_to_string(cluster.join("slurm/merge.out")).unwrap_or_default());
+        std::thread::sleep(Duration::from_millis(500));
+    }
+    eprintln!("adaptive rounds on Slurm done in {:.1} s", started.elapsed().as_secs_f64());
+    let o = brittle().arg("study").arg(&study).arg("--out").arg(&local).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for t in ["runs.csv", "summary.csv", "level-tests.csv"] {
+        assert_eq!(csv_without_wall(&cluster.join(t)), csv_without_wall(&local.join(t)), "{t}");
+    }
+}
