@@ -577,3 +577,32 @@ fn a_specimen_study_run_replays_bit_for_bit_with_frames() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("P7-L0-R0: no such run"), "{err}");
 }
+
+/// A square plate whose lattice is turned by 45° (`lattice.angle_deg`), pulled along y with its
+/// sides free: the reaction is the turned lattice's own Young's modulus, E(45°), times B·W·u/H.
+/// The square grid is orthotropic with E1 = E2 = E, ν12 = 0 and G12 = E/5.2 (its periodic cell,
+/// `brittle properties`), so 1/E(45°) = ½/E + ¼/G12 and E(45°) = E/1.8 — 44 % softer than along
+/// its rows, which a plate at 0° (E·B·W·u/H to 1e-9, the test above) cannot show. A turned
+/// lattice's grips and sides are jagged, each within a spacing of its edge, so the plate's
+/// effective height and width are uncertain by about a spacing: the error falls as the spacing
+/// does (measured +8.8 %, +3.0 %, +0.97 % at 21, 41 and 81 across: the jagged grips pin a
+/// slightly shorter plate).
+#[test]
+fn a_plate_of_a_turned_square_lattice_is_as_stiff_as_the_turned_lattice() {
+    let mut errors = Vec::new();
+    for nx in [21, 41, 81] {
+        let text = PULLED_PLATE
+            .replace("nx = 21", &format!("nx = {nx}\nangle_deg = 45.0"))
+            .replace("dofs = [\"ux\", \"uy\", \"phi\"]", "dofs = [\"uy\"]")
+            .replace("[[supports]]\nregion = \"top\"\ndofs = [\"ux\", \"phi\"]\n", "")
+            .replace("[[loads]]", "[[regions]]\nname = \"anchor\"\ncircle = { centre_m = [0.01, 0.0], radius_m = 0.0012 }\n[[supports]]\nregion = \"anchor\"\ndofs = [\"ux\"]\n[[loads]]");
+        let b = specimen_file::load(&text, "turned.toml").unwrap();
+        let r = run_specimen(&b, false, &Serial, &NoMemo).unwrap();
+        let Measured::Reaction { series, .. } = &r.measurements[0] else { panic!("a reaction") };
+        let e45 = b.material.e_pa / 1.8;
+        let expected = e45 * 0.01 * 0.02 * 3e-6 / 0.03;
+        errors.push(series.force_n[0] / expected - 1.0);
+    }
+    assert!(errors.windows(2).all(|w| w[1].abs() < 0.5 * w[0].abs()), "the error does not fall with the spacing: {errors:?}");
+    assert!(errors[2].abs() < 0.015, "{errors:?}");
+}

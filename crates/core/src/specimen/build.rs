@@ -113,6 +113,9 @@ fn check_values(d: &SpecimenDef) -> Result<(Material, Alpha, TimeStep), CoreErro
         _ => return Err(CoreError::bad("lattice", "give exactly one of nx and spacing_m")),
     }
     positive("lattice.wall_width_over_l", l.wall_width_over_l)?;
+    if !(l.angle_deg.is_finite() && l.angle_deg.abs() <= 360.0) {
+        return Err(CoreError::bad("lattice.angle_deg", format!("{} must be a finite angle within ±360°", l.angle_deg)));
+    }
     if l.wall_segments < 1 || (l.kind == LatticeKind::Square && l.wall_segments != 1) {
         return Err(CoreError::bad("lattice.wall_segments", "must be 1 on square grids and at least 1 on honeycombs"));
     }
@@ -189,6 +192,47 @@ fn generate(l: &LatticeDef, [x0, y0, x1, y1]: [f64; 4]) -> Result<Grid, CoreErro
     Ok(g)
 }
 
+/// The lattice turned by `l.angle_deg` about the centre of `bbox`, covering every point of
+/// `outline` (the carving then keeps what lies inside): generated unturned over the outline's
+/// bounding box in the lattice's own frame, widened by two spacings on every side and to a
+/// whole number of spacings so the spacing is the unturned lattice's, then turned.
+fn generate_turned(l: &LatticeDef, bbox: [f64; 4], outline: &[Point]) -> Result<Grid, CoreError> {
+    let [x0, y0, x1, y1] = bbox;
+    let w = x1 - x0;
+    // The unturned lattice's spacing and the along-row pitch of its columns.
+    let (spacing, pitch) = match (l.kind, l.nx, l.spacing_m) {
+        (LatticeKind::Square, Some(n), _) => (w / (n.max(2) - 1) as f64, w / (n.max(2) - 1) as f64),
+        (LatticeKind::Square, None, Some(s)) => (w / ((w / s).round().max(1.0)), w / ((w / s).round().max(1.0))),
+        (LatticeKind::Honeycomb, Some(n), _) => (w / (3f64.sqrt() * n.max(1) as f64), w / n.max(1) as f64),
+        (LatticeKind::Honeycomb, None, Some(s)) => {
+            let n = (w / (3f64.sqrt() * s)).round().max(1.0);
+            (w / (3f64.sqrt() * n), w / n)
+        }
+        _ => unreachable!("checked: one of nx and spacing_m"),
+    };
+    let (c, s) = (l.angle_deg.to_radians().cos(), l.angle_deg.to_radians().sin());
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    // The outline in the lattice's frame (turned back by the angle about the centre).
+    let back: Vec<[f64; 2]> = outline.iter().map(|p| [c * (p[0] - cx) + s * (p[1] - cy), -s * (p[0] - cx) + c * (p[1] - cy)]).collect();
+    let fold = |k: usize, init: f64, m: fn(f64, f64) -> f64| back.iter().map(|p| p[k]).fold(init, m);
+    let margin = 2.0 * spacing.max(pitch);
+    let (bx0, by0) = (fold(0, f64::INFINITY, f64::min) - margin, fold(1, f64::INFINITY, f64::min) - margin);
+    let columns = ((fold(0, f64::NEG_INFINITY, f64::max) + margin - bx0) / pitch).ceil();
+    let height = fold(1, f64::NEG_INFINITY, f64::max) + margin - by0;
+    let nx = match l.kind {
+        LatticeKind::Square => columns as usize + 1,
+        LatticeKind::Honeycomb => columns as usize,
+    };
+    let wide = LatticeDef { nx: Some(nx), spacing_m: None, angle_deg: 0.0, ..l.clone() };
+    let mut g = generate(&wide, [bx0, by0, bx0 + columns * pitch, by0 + height])?;
+    for p in 0..g.len() {
+        let (u, v) = (g.x[p], g.y[p]);
+        g.x[p] = cx + c * u - s * v;
+        g.y[p] = cy + s * u + c * v;
+    }
+    Ok(g)
+}
+
 /// The holes and notches as shapes (holes first, in file order).
 fn cutouts(d: &DomainDef) -> Result<(Vec<Shape>, Vec<Shape>), CoreError> {
     let mut holes = Vec::new();
@@ -212,11 +256,23 @@ fn cutouts(d: &DomainDef) -> Result<(Vec<Shape>, Vec<Shape>), CoreError> {
     Ok((holes, notches))
 }
 
+/// How near an edge of the domain's bounding box a node must lie to be on it: a quarter
+/// spacing for a lattice whose rows run along the edges, whose edge nodes sit on them; a whole
+/// spacing for a turned one, whose edge nodes scatter up to a spacing inside.
+pub fn edge_tolerance_m(l: &LatticeDef, spacing_m: f64) -> f64 {
+    if l.angle_deg.rem_euclid(90.0) == 0.0 {
+        super::regions::EDGE_TOLERANCE_SPACINGS * spacing_m
+    } else {
+        super::regions::TURNED_EDGE_TOLERANCE_SPACINGS * spacing_m
+    }
+}
+
 /// Build the specimen of `def`.
 pub fn build(def: &SpecimenDef) -> Result<Built, CoreError> {
     let (material, alpha, time_step) = check_values(def)?;
     let (outline_pts, bbox, is_rect) = outline(&def.domain)?;
-    let regular = generate(&def.lattice, bbox)?;
+    let turned = def.lattice.angle_deg != 0.0;
+    let regular = if turned { generate_turned(&def.lattice, bbox, &outline_pts)? } else { generate(&def.lattice, bbox)? };
     let (holes, notches) = cutouts(&def.domain)?;
     let domain = Shape::Polygon(polygon(&outline_pts[..outline_pts.len() - 1]));
     let mut keep = vec![true; regular.len()];
@@ -224,7 +280,7 @@ pub fn build(def: &SpecimenDef) -> Result<Built, CoreError> {
         let q = node(&regular, p);
         // The generators fill the bounding box (a square grid's rows round to an odd count), so
         // a rectangle keeps every node; a polygon keeps those inside or on it.
-        *k = (is_rect || domain.holds(q)) && !holes.iter().chain(&notches).any(|s| s.holds_strictly(q));
+        *k = ((is_rect && !turned) || domain.holds(q)) && !holes.iter().chain(&notches).any(|s| s.holds_strictly(q));
     }
     for (k, s) in holes.iter().enumerate() {
         let inside = (0..regular.len()).filter(|&p| s.holds_strictly(node(&regular, p))).count();
@@ -240,7 +296,7 @@ pub fn build(def: &SpecimenDef) -> Result<Built, CoreError> {
     let (mut grid, _) = carve(&regular, &keep);
     let removed_nodes = regular.len() - grid.len();
     let precracks = cut_precracks(def, &mut grid, &domain)?;
-    let regions = resolve(&def.regions, &grid, &holes)?;
+    let regions = resolve(&def.regions, &grid, &holes, edge_tolerance_m(&def.lattice, grid.spacing_m))?;
     let lattice = Lattice::from_grid(&grid, def.lattice.wall_segments, def.material.thickness_m, material.rho_kg_m3, def.numerics.mass_rule, alpha)?;
     let opening = |key: &str, c: &CriticalOpeningDef| critical_opening_m(key, c, &precracks, &lattice, &material);
     let load_fns = def.loads.iter().enumerate().map(|(k, l)| time_fn(k, l, opening)).collect::<Result<Vec<_>, _>>()?;

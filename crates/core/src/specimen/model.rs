@@ -75,6 +75,15 @@ pub struct LatticeDef {
     /// Beams per honeycomb wall.
     #[serde(default = "one")]
     pub wall_segments: u32,
+    /// The lattice's orientation: its rows turned counterclockwise by this angle about the
+    /// domain's bounding-box centre, degrees (a wood's grain angle; 0 puts the rows along x).
+    /// The spacing stays what `nx` or `spacing_m` gives the unturned lattice.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub angle_deg: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 fn default_wall_width() -> f64 {

@@ -9,6 +9,8 @@ use crate::lattice::Grid;
 
 /// A node within this many spacings of a bounding-box edge is on it.
 pub const EDGE_TOLERANCE_SPACINGS: f64 = 0.25;
+/// ... on a turned lattice (`lattice.angle_deg`), whose edge nodes scatter up to a spacing in.
+pub const TURNED_EDGE_TOLERANCE_SPACINGS: f64 = 1.0;
 
 /// A resolved region.
 #[derive(Clone, Debug, PartialEq)]
@@ -34,11 +36,11 @@ fn positive(key: &str, v: f64) -> Result<f64, CoreError> {
 }
 
 /// Resolve every region in file order (a union may name only regions before it). `holes` are
-/// the domain's holes, for `near_hole`.
-pub fn resolve(defs: &[RegionDef], g: &Grid, holes: &[Shape]) -> Result<Vec<Region>, CoreError> {
+/// the domain's holes, for `near_hole`; `tol_m` how near an edge a node is on it.
+pub fn resolve(defs: &[RegionDef], g: &Grid, holes: &[Shape], tol_m: f64) -> Result<Vec<Region>, CoreError> {
     let mut out: Vec<Region> = Vec::new();
     let [x0, y0, x1, y1] = bounds(g);
-    let tol = EDGE_TOLERANCE_SPACINGS * g.spacing_m;
+    let tol = tol_m;
     for d in defs {
         let key = format!("regions.{}", d.name);
         if d.name.is_empty() {
