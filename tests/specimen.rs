@@ -204,6 +204,7 @@ fn bad_specimen_files_are_refused_with_one_line_naming_the_key() {
         ("measurement from a missing pre-crack", "name = \"pull\"\nkind = \"reaction\"", "name = \"crack\"\nkind = \"crack\"\nprecrack = \"nowhere\"\n[[measurements]]\nname = \"pull\"\nkind = \"reaction\""),
         ("pre-crack tip outside", "[[regions]]\nname = \"bottom\"", "[[precracks]]\nname = \"a\"\nfrom_m = [0.0, 0.015]\nto_m = [0.05, 0.015]\n[[regions]]\nname = \"bottom\""),
         ("a piece nothing holds", "[[regions]]\nname = \"bottom\"", "[[precracks]]\nname = \"low\"\nfrom_m = [-0.001, 0.0105]\nto_m = [0.02, 0.0105]\n[[precracks]]\nname = \"high\"\nfrom_m = [-0.001, 0.0205]\nto_m = [0.02, 0.0205]\n[[regions]]\nname = \"bottom\""),
+        ("infinite lattice angle", "nx = 21", "nx = 21\nangle_deg = inf"),
         ("striker contact empty", "[[supports]]\nregion = \"bottom\"", "[[regions]]\nname = \"none\"\ncircle = { centre_m = [0.5, 0.5], radius_m = 0.001 }\n[[strikers]]\nregion = \"none\"\naxis = \"y\"\nspeed_m_per_s = 1.0\n[[supports]]\nregion = \"bottom\""),
         ("non-finite rate", "value_m = 3e-6", "rate_m_per_s = nan"),
         ("negative striker mass", "[[supports]]\nregion = \"bottom\"", "[[strikers]]\nregion = \"top\"\naxis = \"y\"\nspeed_m_per_s = 1.0\nmass_kg = -3.0\n[[supports]]\nregion = \"bottom\""),
@@ -230,7 +231,7 @@ fn bad_specimen_files_are_refused_with_one_line_naming_the_key() {
         assert!(!out.exists(), "{what}: nothing written");
         seen.push(format!("{what}: {}", err.trim()));
     }
-    let keys = ["numerics.smoothing", "regions.top", "loads[0]", "material.thickness_m", "domain.holes[0]", "loads[0].t_s", "measurements.crack.precrack", "precracks.a.to_m", "domain", "regions.none", "loads[0].rate_m_per_s", "strikers[0].mass_kg", "loads[0].critical_opening.precrack", "loads[0]", "fracture.psi0_from", "measurements.c.window", "stop.crack_reaches.ligament_fraction", "fracture.static_load", "fracture.static_load.within_m", "fracture.load_zones[0].region"];
+    let keys = ["numerics.smoothing", "regions.top", "loads[0]", "material.thickness_m", "domain.holes[0]", "loads[0].t_s", "measurements.crack.precrack", "precracks.a.to_m", "domain", "lattice.angle_deg", "regions.none", "loads[0].rate_m_per_s", "strikers[0].mass_kg", "loads[0].critical_opening.precrack", "loads[0]", "fracture.psi0_from", "measurements.c.window", "stop.crack_reaches.ligament_fraction", "fracture.static_load", "fracture.static_load.within_m", "fracture.load_zones[0].region"];
     assert_eq!(seen.len(), keys.len());
     for (line, key) in seen.iter().zip(keys) {
         assert!(line.contains(key), "expected the key {key}: {line}");
