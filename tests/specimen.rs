@@ -607,3 +607,60 @@ fn a_plate_of_a_turned_square_lattice_is_as_stiff_as_the_turned_lattice() {
     assert!(errors.windows(2).all(|w| w[1].abs() < 0.5 * w[0].abs()), "the error does not fall with the spacing: {errors:?}");
     assert!(errors[2].abs() < 0.015, "{errors:?}");
 }
+
+/// `[[materials]]`: the upper half of the pulled square plate three times as stiff. The square
+/// grid's columns carry the pull alone (its ν is 0), as springs in series: the lower part's
+/// beams, the interface row's (one end in each part: the bulk's) and the upper part's, so the
+/// reaction is E·B·W·u/(H_lower + H_upper/3), to the static solve's precision as the uniform
+/// plate's E·B·W·u/H is (1e-9); the same plate with the override at the bulk's modulus gives the
+/// uniform plate's bits. A region the override names must exist.
+#[test]
+fn a_plate_of_two_materials_reacts_as_its_parts_in_series() {
+    let stiff = PULLED_PLATE.replacen("[[supports]]", "[[regions]]\nname = \"upper\"\nbox_m = [[-1.0, 0.0155], [1.0, 1.0]]\n[[materials]]\nregion = \"upper\"\nE_pa = 588e9\n[[supports]]", 1);
+    let b = specimen_file::load(&stiff, "two.toml").unwrap();
+    let r = run_specimen(&b, false, &Serial, &NoMemo).unwrap();
+    let Measured::Reaction { series, .. } = &r.measurements[0] else { panic!("a reaction") };
+    let (x0, x1) = b.lattice.x.iter().fold((f64::MAX, f64::MIN), |(a, c), &x| (a.min(x), c.max(x)));
+    let (y0, y1) = b.lattice.y.iter().fold((f64::MAX, f64::MIN), |(a, c), &y| (a.min(y), c.max(y)));
+    // The upper part starts at the first row above 15.5 mm: 16 mm on this 1 mm grid.
+    let interface = b.lattice.y.iter().copied().filter(|&y| y > 0.0155).fold(f64::MAX, f64::min);
+    assert!((interface - 0.016).abs() < 1e-12, "{interface}");
+    let e = b.material.e_pa;
+    let expected = e * 0.01 * (x1 - x0) * 3e-6 / ((interface - y0) + (y1 - interface) / 3.0);
+    let f = series.force_n[0];
+    assert!((f / expected - 1.0).abs() < 1e-9, "reaction {f} N against E·B·W·u/(H1 + H2/3) = {expected} N");
+    let uniform = run_specimen(&specimen_file::load(PULLED_PLATE, "one.toml").unwrap(), false, &Serial, &NoMemo).unwrap();
+    let same = run_specimen(&specimen_file::load(&stiff.replace("E_pa = 588e9", "E_pa = 196e9"), "same.toml").unwrap(), false, &Serial, &NoMemo).unwrap();
+    let force = |r: &brittle_core::specimen::SpecimenResult| match &r.measurements[0] {
+        Measured::Reaction { series, .. } => series.force_n.iter().map(|f| f.to_bits()).collect::<Vec<_>>(),
+        _ => panic!("a reaction"),
+    };
+    assert_eq!(force(&same), force(&uniform), "the bulk's own modulus as an override changes no bit");
+    assert!(f > 1.3 * uniform_force(&uniform), "the stiff half stiffens the plate");
+    let err = specimen_file::load(&stiff.replace("region = \"upper\"\nE_pa", "region = \"nowhere\"\nE_pa"), "bad.toml").unwrap_err().to_string();
+    assert!(err.contains("materials[0].region"), "{err}");
+}
+
+fn uniform_force(r: &brittle_core::specimen::SpecimenResult) -> f64 {
+    match &r.measurements[0] {
+        Measured::Reaction { series, .. } => series.force_n[0],
+        _ => panic!("a reaction"),
+    }
+}
+
+/// On a honeycomb of four beams a wall, `[[materials]]` takes every beam of each wall whose
+/// two ends are in the region (the wall's inner particles go with it) and no other.
+#[test]
+fn a_material_region_takes_whole_honeycomb_walls() {
+    let text = PULLED_PLATE
+        .replace("kind = \"square\"\nnx = 21", "kind = \"honeycomb\"\nnx = 8\nwall_segments = 4")
+        .replacen("[[supports]]", "[[regions]]\nname = \"upper\"\nbox_m = [[-1.0, 0.015], [1.0, 1.0]]\n[[materials]]\nregion = \"upper\"\nE_pa = 588e9\n[[supports]]", 1);
+    let b = specimen_file::load(&text, "walls.toml").unwrap();
+    let upper = &b.regions.iter().find(|r| r.name == "upper").unwrap().nodes;
+    let walls_in = b.grid.walls.iter().filter(|w| upper.contains(&w.i) && upper.contains(&w.j)).count();
+    assert!(walls_in > 10, "{walls_in}");
+    let s = brittle_core::system::System::new(&b.lattice, &b.material, 0.01);
+    let scales = b.stiffness_scales(&s);
+    assert_eq!(scales.len(), 4 * walls_in);
+    assert!(scales.iter().all(|&(_, f)| (f - 3.0).abs() < 1e-15));
+}

@@ -352,6 +352,7 @@ pub fn specimen_of(sc: &KalthoffScene) -> Result<SpecimenDef, CoreError> {
         loads: Vec::new(),
         initial_velocity: Vec::new(),
         strikers: vec![StrikerDef { region: "struck".into(), axis: AxisDef::X, speed_m_per_s: sc.impact_velocity_m_s, mass_kg: None }],
+        materials: Vec::new(),
         fracture: FractureDef { psi0_from: Psi0From::Strip, break_rule: sc.break_rule, ..FractureDef::default() },
         measurements: vec![crack("upper", 1.0), crack("lower", -1.0)],
         stop: StopDef { time_s: sc.max_time_s, crack_reaches: None, arrested_after_s: None, arrested_after: None },

@@ -169,6 +169,20 @@ impl System {
         s
     }
 
+    /// Make each beam `(slot, factor)` that many times stiffer — another material's Young's
+    /// modulus at the bulk's Poisson's ratio: EA and EI scale, G/E stays — and refresh the
+    /// kernel's copies of the beams.
+    pub fn scale_stiffness(&mut self, scaled: &[(usize, f64)]) {
+        if scaled.is_empty() {
+            return;
+        }
+        for &(k, f) in scaled {
+            self.bea[k] *= f;
+            self.bei[k] *= f;
+        }
+        self.run_bonds = crate::kernel::RunBonds::of(self);
+    }
+
     /// Number of particles.
     pub fn particles(&self) -> usize {
         self.ux.len()

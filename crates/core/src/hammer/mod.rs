@@ -121,6 +121,7 @@ fn specimen_of(sc: &HammerScene, beam: &Beam) -> Result<SpecimenDef, CoreError> 
         loads: Vec::new(),
         initial_velocity: Vec::new(),
         strikers: vec![StrikerDef { region: "contact".into(), axis: AxisDef::Y, speed_m_per_s: sc.impact_velocity_m_s, mass_kg: Some(sc.hammer_mass_kg) }],
+        materials: Vec::new(),
         fracture: FractureDef {
             psi0_from: Psi0From::StaticLoad,
             psi0_j_m3: None,

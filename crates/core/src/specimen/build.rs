@@ -67,9 +67,28 @@ pub struct Built {
     pub removed_nodes: usize,
     /// Each load's u(t), in file order.
     pub load_fns: Vec<TimeFn>,
+    /// Per lattice particle, which `[[materials]]` entry it belongs to (0: the bulk; k: entry
+    /// k − 1). A beam is of entry k when both its ends are: see [`Built::stiffness_scales`].
+    pub material_of: Vec<u16>,
 }
 
 impl Built {
+    /// The beams of `s` (a system of this specimen's lattice, or of the uncut one it is cut
+    /// from: the same particles) that `[[materials]]` makes stiffer or softer, with their
+    /// factor E_region/E.
+    pub fn stiffness_scales(&self, s: &crate::system::System) -> Vec<(usize, f64)> {
+        if self.def.materials.is_empty() {
+            return Vec::new();
+        }
+        (0..s.slots())
+            .filter_map(|k| {
+                let (i, j) = s.ends(k);
+                let m = self.material_of[i];
+                (m != 0 && self.material_of[j] == m).then(|| (k, self.def.materials[m as usize - 1].e_pa / self.material.e_pa))
+            })
+            .collect()
+    }
+
     /// The region named `name`.
     pub fn region(&self, name: &str) -> Option<&Region> {
         self.regions.iter().find(|r| r.name == name)
@@ -300,7 +319,9 @@ pub fn build(def: &SpecimenDef) -> Result<Built, CoreError> {
     let lattice = Lattice::from_grid(&grid, def.lattice.wall_segments, def.material.thickness_m, material.rho_kg_m3, def.numerics.mass_rule, alpha)?;
     let opening = |key: &str, c: &CriticalOpeningDef| critical_opening_m(key, c, &precracks, &lattice, &material);
     let load_fns = def.loads.iter().enumerate().map(|(k, l)| time_fn(k, l, opening)).collect::<Result<Vec<_>, _>>()?;
+    let material_of = materials_of(def, &grid, &regions, &lattice)?;
     let built = Built {
+        material_of,
         def: def.clone(),
         grid,
         lattice,
@@ -329,6 +350,37 @@ fn critical_opening_m(key: &str, c: &CriticalOpeningDef, precracks: &[BuiltPreCr
     }
     let a = pre_crack_length_m(lat.kind, pc.walls.len(), lat.spacing_m);
     Ok(c.factor * crate::strip::nilsson_opening_m(lat.height_m, a, m))
+}
+
+/// Each lattice particle's `[[materials]]` entry (0: the bulk): a grid node's from the regions
+/// it is in, a honeycomb wall's inner particle's from the entry both the wall's ends share.
+fn materials_of(def: &SpecimenDef, grid: &Grid, regions: &[Region], lat: &Lattice) -> Result<Vec<u16>, CoreError> {
+    let mut of = vec![0u16; lat.particles()];
+    for (k, m) in def.materials.iter().enumerate() {
+        let key = format!("materials[{k}]");
+        positive(&format!("{key}.E_pa"), m.e_pa)?;
+        let Some(r) = regions.iter().find(|r| r.name == m.region) else {
+            return Err(CoreError::bad(&format!("{key}.region"), format!("names no region (\"{}\")", m.region)));
+        };
+        if matches!(def.fracture.psi0_from, Psi0From::Preload | Psi0From::StaticLoad) {
+            return Err(CoreError::bad(&format!("{key}"), "cannot go with fracture.psi0_from = \"preload\" or \"static-load\", which read Ψ with the bulk modulus: give psi0_j_m3 or psi0_from = \"strip\""));
+        }
+        for &p in &r.nodes {
+            of[p as usize] = k as u16 + 1;
+        }
+    }
+    // Inner particles of a wall of `segments` beams: segments − 1 a wall, every wall's in order.
+    let inner = (def.lattice.wall_segments as usize).saturating_sub(1);
+    if inner > 0 {
+        for (w, wall) in grid.walls.iter().enumerate() {
+            let (a, b) = (of[wall.i as usize], of[wall.j as usize]);
+            let m = if a == b { a } else { 0 };
+            for s in 0..inner {
+                of[grid.len() + w * inner + s] = m;
+            }
+        }
+    }
+    Ok(of)
 }
 
 /// Cut every pre-crack into `grid` and find its tip and front.

@@ -47,6 +47,9 @@ pub struct SpecimenDef {
     /// How bonds break.
     #[serde(default)]
     pub fracture: FractureDef,
+    /// Regions whose beams are of another material.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub materials: Vec<MaterialRegionDef>,
     /// What the run reports, each under its name.
     #[serde(default)]
     pub measurements: Vec<MeasurementDef>,
@@ -91,6 +94,20 @@ fn default_wall_width() -> f64 {
 }
 fn one() -> u32 {
     1
+}
+
+/// `[[materials]]`: the beams of a region made of another material (a stiff loading pad). A
+/// beam is the region's when both its ends are (a honeycomb wall's inner particles are when
+/// both the wall's ends are); a later entry wins over an earlier one.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialRegionDef {
+    /// The region.
+    pub region: String,
+    /// Young's modulus of its beams, Pa; Poisson's ratio, density and toughness stay the
+    /// bulk's (`fracture.unbreakable` makes a region's beams never break).
+    #[serde(rename = "E_pa")]
+    pub e_pa: f64,
 }
 
 /// `[material]`: the bulk constants and the thickness.

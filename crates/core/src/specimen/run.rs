@@ -566,11 +566,14 @@ impl Experiment for SpecimenRun<'_> {
     }
 
     fn hold_for_stability(&self, s: &mut System) {
+        s.scale_stiffness(&self.b.stiffness_scales(s));
         self.hold(s);
     }
 
     fn prepare(&mut self, s: &mut System, dt_s: f64) -> Result<f64, CoreError> {
         self.dt_s = dt_s;
+        // `[[materials]]` before anything reads the beams' stiffness (the pre-load, the ledger).
+        s.scale_stiffness(&self.b.stiffness_scales(s));
         let mut psi0 = self.psi0()?;
         self.hold(s);
         self.place_held(s);
