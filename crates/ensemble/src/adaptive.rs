@@ -340,6 +340,30 @@ fn obs_of(r: &RunRecord) -> Obs {
     Obs { v, propagated: r.status == brittle_core::Status::Propagated }
 }
 
+/// The decision of the comparison of `level` with the reference level `rl` (`"difference"`)
+/// from their outcomes so far: realisation k beside k, or against the regular grid's one run
+/// (its value exact) on whichever side is level 0. The regular grid against a sampled
+/// reference decides on the reference's runs, and the difference's sign flips.
+fn comparison(a: &Adaptive, level: f64, rl: f64, obs: &[Obs], refs: &[Obs]) -> Decision {
+    let waiting = |n: u32| Decision { realisations: n, stopped: None, half_width: None, estimate: None, expected: a.min_realisations };
+    if level == 0.0 {
+        match obs.first() {
+            None => waiting(1),
+            Some(o) => {
+                let d = decide(a, refs, Reference::Exact(o.v));
+                Decision { estimate: d.estimate.map(|e| -e), ..d }
+            }
+        }
+    } else if rl == 0.0 {
+        match refs.first() {
+            None => waiting(a.min_realisations),
+            Some(o) => decide(a, obs, Reference::Exact(o.v)),
+        }
+    } else {
+        decide(a, obs, Reference::Sampled(refs))
+    }
+}
+
 /// Every cell's decision from the records so far.
 pub fn cells(plan: &Plan, records: &[RunRecord]) -> Vec<CellState> {
     let Some(a) = plan.adaptive else { return Vec::new() };
@@ -365,25 +389,7 @@ pub fn cells(plan: &Plan, records: &[RunRecord]) -> Vec<CellState> {
                 let decision = match (a.target, a.reference_level) {
                     (Target::Difference, Some(rl)) if level == rl => continue,
                     (Target::Difference, Some(rl)) => {
-                        let refs = prefix(sp, rl, crack);
-                        let d = if level == 0.0 {
-                            // The regular grid against a sampled reference: the sampled side is
-                            // the reference, and the difference's sign flips.
-                            match obs.first() {
-                                None => Decision { realisations: 1, stopped: None, half_width: None, estimate: None, expected: a.min_realisations },
-                                Some(o) => {
-                                    let d = decide(&a, &refs, Reference::Exact(o.v));
-                                    Decision { estimate: d.estimate.map(|e| -e), ..d }
-                                }
-                            }
-                        } else if rl == 0.0 {
-                            match refs.first() {
-                                None => Decision { realisations: a.min_realisations, stopped: None, half_width: None, estimate: None, expected: a.min_realisations },
-                                Some(o) => decide(&a, &obs, Reference::Exact(o.v)),
-                            }
-                        } else {
-                            decide(&a, &obs, Reference::Sampled(&refs))
-                        };
+                        let d = comparison(&a, level, rl, &obs, &prefix(sp, rl, crack));
                         if rl != 0.0 {
                             reference_needs = reference_needs.max(d.realisations);
                             reference_expected = reference_expected.max(d.expected);
