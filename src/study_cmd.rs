@@ -485,7 +485,7 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
     // when no run propagated, the first planned run of the most perturbed level.
     let (pick, rule) = representative(plan, records);
     if let Some(run) = pick {
-        let rec = run_one(plan, run, path, true, &brittle_ensemble::pool::RayonPool);
+        let rec = run_one(plan, &run, path, true, &brittle_ensemble::pool::RayonPool);
         if let Some(state) = rec.result.as_ref().and_then(|r| r.final_state.as_ref()) {
             let v = rec.result.as_ref().and_then(|r| r.v_over_c2).map(|v| format!(", v/c2 = {v:.4}")).unwrap_or_default();
             let t = format!("{} {}: r̃Δ/l0 = {}, realisation {}, crack {}, {}{v} ({rule})", study.name, run.id, run.level, run.realisation, run.crack, rec.status);
@@ -513,7 +513,7 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
 }
 
 /// The run `crack.svg` shows and the rule that picked it, in words.
-fn representative<'a>(plan: &'a brittle_ensemble::study::Plan, records: &[RunRecord]) -> (Option<&'a brittle_ensemble::study::PlannedRun>, String) {
+fn representative(plan: &brittle_ensemble::study::Plan, records: &[RunRecord]) -> (Option<PlannedRun>, String) {
     let mut levels: Vec<f64> = plan.runs.iter().map(|r| r.level).collect();
     levels.sort_by(f64::total_cmp);
     levels.dedup();
@@ -529,12 +529,17 @@ fn representative<'a>(plan: &'a brittle_ensemble::study::Plan, records: &[RunRec
         v.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(b.1)));
         let id = v[(v.len() - 1) / 2].1;
         let rule = format!("the median v/c2 of the {} propagated runs at this level", v.len());
-        return (plan.runs.iter().find(|r| r.id == id), rule);
+        // An adaptive study's later rounds are not in its first-round plan: rebuild the run.
+        let planned = plan.runs.iter().find(|r| r.id == id).cloned().or_else(|| {
+            let r = records.iter().find(|r| r.id == id)?;
+            plan.study.planned_run(&plan.sweep, plan.kind, r.sweep_index as usize, r.level, r.realisation, r.crack, &plan.path).ok()
+        });
+        return (planned, rule);
     }
     let top = levels.last().copied().unwrap_or(0.0);
     let mut runs: Vec<&brittle_ensemble::study::PlannedRun> = plan.runs.iter().filter(|r| r.level == top).collect();
     runs.sort_by(|a, b| a.realisation.cmp(&b.realisation).then(a.crack.total_cmp(&b.crack)));
-    (runs.first().copied(), "no run propagated: the first run of the most perturbed level".into())
+    (runs.first().map(|r| (*r).clone()), "no run propagated: the first run of the most perturbed level".into())
 }
 
 /// True for an accuracy-versus-cost study file (`kind = "accuracy"`).
