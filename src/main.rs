@@ -122,6 +122,12 @@ enum Command {
         #[arg(long, value_parser = at_least_one_u32)]
         realisations: Option<u32>,
     },
+    /// Write OUT/report.html: a study folder's plots, tables, study file and manifest as one
+    /// self-contained page (nothing rerun, nothing fetched when it is opened).
+    Report {
+        /// The study's output folder.
+        out: PathBuf,
+    },
     /// Validate a study or scene file and print the plan.
     Check {
         /// Study or scene file.
@@ -161,6 +167,7 @@ fn main() -> ExitCode {
         Command::Run { scene, json, out, frames, frame_every_s } => frame_plan(frames, frame_every_s).and_then(|f| run(&scene, json, out, f)),
         Command::Replay { out, run_id, frames } => frame_plan(frames, None).and_then(|f| run_cmd::replay(&out, &run_id, f)),
         Command::Check { file } => check(&file),
+        Command::Report { out } => report(&out),
         Command::Properties { file, json, cells, realisations } => properties_cmd::properties(&properties_cmd::PropertiesArgs { file: &file, json, cells, realisations }),
     };
     match result {
@@ -362,6 +369,15 @@ fn adaptive_check(study: &Study, plan: &brittle_ensemble::study::Plan, a: &britt
         let open = cells.iter().filter(|c| c.open()).count();
         println!("  expected from the {} runs in {}: {expected} runs, about {} on {threads} threads; {open} of {} cells still open", records.len(), journal.display(), human_seconds(expected as f64 * per_run), cells.len());
     }
+}
+
+/// `brittle report OUT`.
+fn report(out: &Path) -> Result<u8, Failure> {
+    let page = brittle_report::html::study_report(out).map_err(|e| Failure::input(e.to_string()))?;
+    let path = out.join("report.html");
+    brittle_report::write_atomic(&path, page.as_bytes()).map_err(|e| Failure { code: 1, message: e.to_string() })?;
+    println!("{}: {} kB, self-contained", path.display(), page.len() / 1024);
+    Ok(0)
 }
 
 fn check(path: &Path) -> Result<u8, Failure> {

@@ -7,6 +7,7 @@ pub mod atomic;
 pub mod breaks;
 pub mod crack_svg;
 pub mod hammer;
+pub mod html;
 pub mod kalthoff;
 pub mod plot;
 pub mod release;
