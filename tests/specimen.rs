@@ -217,6 +217,7 @@ fn bad_specimen_files_are_refused_with_one_line_naming_the_key() {
         ("static-load calibration without its table", "psi0_from = \"value\"\npsi0_j_m3 = 1e12", "psi0_from = \"static-load\""),
         ("static load near no beam", "psi0_from = \"value\"\npsi0_j_m3 = 1e12", "psi0_from = \"static-load\"\nstatic_load = { region = \"top\", dof = \"uy\", force_n = 1.0, near_m = [1.0, 1.0], within_m = 1e-3 }"),
         ("load zone of no region", "psi0_from = \"value\"", "load_zones = [{ region = \"tup\", radius_m = 1e-3 }]\npsi0_from = \"value\""),
+        ("far field without a pre-load", "name = \"pull\"\nkind = \"reaction\"\nregion = \"top\"\ndof = \"uy\"\n[stop]\ntime_s = 1e-7\n[numerics]\npreload = true", "name = \"c\"\nkind = \"crack\"\nfrom_m = [0.01, 0.015]\ndirection = [1.0, 0.0]\nfar_field = [0.2, 0.4]\n[[measurements]]\nname = \"pull\"\nkind = \"reaction\"\nregion = \"top\"\ndof = \"uy\"\n[stop]\ntime_s = 1e-7\n[numerics]\npreload = false"),
     ];
     let mut seen = Vec::new();
     for (what, from, to) in cases {
@@ -231,7 +232,7 @@ fn bad_specimen_files_are_refused_with_one_line_naming_the_key() {
         assert!(!out.exists(), "{what}: nothing written");
         seen.push(format!("{what}: {}", err.trim()));
     }
-    let keys = ["numerics.smoothing", "regions.top", "loads[0]", "material.thickness_m", "domain.holes[0]", "loads[0].t_s", "measurements.crack.precrack", "precracks.a.to_m", "domain", "lattice.angle_deg", "regions.none", "loads[0].rate_m_per_s", "strikers[0].mass_kg", "loads[0].critical_opening.precrack", "loads[0]", "fracture.psi0_from", "measurements.c.window", "stop.crack_reaches.ligament_fraction", "fracture.static_load", "fracture.static_load.within_m", "fracture.load_zones[0].region"];
+    let keys = ["numerics.smoothing", "regions.top", "loads[0]", "material.thickness_m", "domain.holes[0]", "loads[0].t_s", "measurements.crack.precrack", "precracks.a.to_m", "domain", "lattice.angle_deg", "regions.none", "loads[0].rate_m_per_s", "strikers[0].mass_kg", "loads[0].critical_opening.precrack", "loads[0]", "fracture.psi0_from", "measurements.c.window", "stop.crack_reaches.ligament_fraction", "fracture.static_load", "fracture.static_load.within_m", "fracture.load_zones[0].region", "measurements.c.far_field"];
     assert_eq!(seen.len(), keys.len());
     for (line, key) in seen.iter().zip(keys) {
         assert!(line.contains(key), "expected the key {key}: {line}");
@@ -664,3 +665,32 @@ fn a_material_region_takes_whole_honeycomb_walls() {
     assert_eq!(scales.len(), 4 * walls_in);
     assert!(scales.iter().all(|&(_, f)| (f - 3.0).abs() < 1e-15));
 }
+
+/// A crack's `far_field` on the strip as a specimen file: the uncut specimen at its static
+/// pre-load gives the built-in strip's Ψ_far and its lattice's own γf. The band is set to the
+/// built-in's (the middle third of the width, from the pre-crack tip's ligament fractions), so
+/// the same bonds count in the same order; the uncut states differ only by the pre-load's start
+/// (the affine field against the formula's stretch, a few ulps), hence 1e-13 (measured: Ψ_far
+/// the same bits, γf 6.6e-16 on this perturbed strip).
+#[test]
+fn a_strip_specimens_far_field_is_the_builtin_strips() {
+    use brittle_ensemble::perturb::RealisationKey;
+    let key = Some(RealisationKey { study_seed: 7, kind: brittle_core::LatticeKind::Square, level: 0.04, index: 1 });
+    let sc = strip_builtin("square", 80, 9, key);
+    let r = brittle_core::strip::run_strip(&sc).unwrap();
+    let lig = (r.window_to_m - r.window_from_m) / 0.4;
+    let tip = r.window_from_m - 0.3 * lig;
+    let b0 = strip_specimen("square", 80, 9, key);
+    let x0 = b0.lattice.x.iter().cloned().fold(f64::INFINITY, f64::min);
+    // The band is a fraction of the lattice's nominal width, as the built-in's is.
+    let width = b0.lattice.width_m;
+    let band = [(x0 + width / 3.0 - tip) / lig, (x0 + 2.0 * width / 3.0 - tip) / lig];
+    let mut b = b0.clone();
+    b.def.measurements.iter_mut().find(|m| m.name == "crack").unwrap().far_field = Some(band);
+    let s = run_specimen(&b, false, &Serial, &NoMemo).unwrap();
+    let f = s.crack("crack").unwrap().far_field.unwrap();
+    assert!((f.psi_far_j_m3 / r.psi_far - 1.0).abs() < 1e-13, "Ψ_far {} against {}", f.psi_far_j_m3, r.psi_far);
+    assert!((f.gamma_f_j_m2 / r.gamma_f_lattice_j_m2 - 1.0).abs() < 1e-13, "γf {} against {}", f.gamma_f_j_m2, r.gamma_f_lattice_j_m2);
+    assert_eq!(s.steps, r.steps, "measuring the far field changes nothing in the run");
+}
+

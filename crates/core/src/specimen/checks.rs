@@ -207,10 +207,15 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
                     }
                     _ => return Err(CoreError::bad(&key, "a crack measurement names the pre-crack it starts from, or gives from_m or from_hole (a circular hole) and a non-zero direction")),
                 }
-                if let Some([lo, hi]) = m.window {
-                    if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo < hi && hi <= 1.0) {
-                        return Err(CoreError::bad(&format!("{key}.window"), format!("[{lo}, {hi}] must be fractions of the ligament with 0 <= from < to <= 1")));
+                for (name, band) in [("window", m.window), ("far_field", m.far_field)] {
+                    if let Some([lo, hi]) = band {
+                        if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo < hi && hi <= 1.0) {
+                            return Err(CoreError::bad(&format!("{key}.{name}"), format!("[{lo}, {hi}] must be fractions of the ligament with 0 <= from < to <= 1")));
+                        }
                     }
+                }
+                if m.far_field.is_some() && !b.def.numerics.preload {
+                    return Err(CoreError::bad(&format!("{key}.far_field"), "is measured at the static pre-load: set numerics.preload = true"));
                 }
                 if let Some(s) = m.across_sign {
                     if s != 1.0 && s != -1.0 {

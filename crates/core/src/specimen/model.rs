@@ -515,6 +515,13 @@ pub struct MeasurementDef {
     /// lattice's farthest particle along the crack): the front's speed is fitted inside it,
     /// and the run has propagated only if the front crossed its end (the strip's rule).
     pub window: Option<[f64; 2]>,
+    /// Crack: the far field, measured on the uncut specimen at its static pre-load (so it needs
+    /// `numerics.preload`): the largest Ψ anywhere (Ψ_far) and the energy stored per unit
+    /// length of the crack's line across the specimen, per unit of new crack surface (two
+    /// surfaces, as γf counts them: the lattice's own γf), from the bonds whose midpoint lies
+    /// in this band, as fractions of the ligament like `window`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub far_field: Option<[f64; 2]>,
 }
 
 impl MeasurementDef {
@@ -533,6 +540,7 @@ impl MeasurementDef {
             dof: None,
             direction: None,
             front_from: None,
+            far_field: None,
             front_history: false,
             striker: None,
             every_steps: None,

@@ -69,6 +69,9 @@ pub struct CrackMeasure {
     /// The path's roughness from the front's start ([`crate::roughness`]), with the break log.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub roughness: Option<crate::roughness::Roughness>,
+    /// The far field, when the file asks (`far_field`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub far_field: Option<FarField>,
 }
 
 /// A crack front's advances.
@@ -311,6 +314,33 @@ struct Crack {
     history: bool,
     /// The ledger along this front, with the break log.
     release: Option<crate::release::ReleaseSampler>,
+    /// The far field, when asked for.
+    far_field: Option<FarField>,
+}
+
+/// A crack's far field ([`super::model::MeasurementDef::far_field`]).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FarField {
+    /// The largest Ψ of the uncut specimen at its static pre-load, J/m³.
+    pub psi_far_j_m3: f64,
+    /// The energy it stores per unit length of the crack's line, per unit of new crack surface
+    /// (two surfaces), in the band: the lattice's own γf, J/m².
+    pub gamma_f_j_m2: f64,
+    /// The band along the crack, m.
+    pub band_m: [f64; 2],
+}
+
+/// The far field of the uncut state `s` (of `lat`) over the band `(lo, hi)` along `frame`.
+fn far_field_of(s: &System, lat: &Lattice, frame: &CrackFrame, (lo, hi): (f64, f64), psi_far_j_m3: f64, thickness_m: f64) -> FarField {
+    let energy: f64 = s
+        .intact()
+        .filter(|&k| (lo..hi).contains(&frame.coords(lat.bond_midpoint(s.bid[k] as usize)).0))
+        .map(|k| {
+            let (i, j) = s.ends(k);
+            crate::bond::bond_energy(&s.frame(k), &s.section(k), &s.dof(i), &s.dof(j))
+        })
+        .sum();
+    FarField { psi_far_j_m3, gamma_f_j_m2: 0.5 * energy / ((hi - lo) * thickness_m), band_m: [lo, hi] }
 }
 
 /// A striker measurement in progress.
@@ -390,13 +420,14 @@ impl<'b> SpecimenRun<'b> {
         let is_full = |p: usize| fixed[p].iter().all(Option::is_some);
         let partial = d.supports.iter().flat_map(|s| nodes(&s.region).into_iter().filter(|&p| !is_full(p)).flat_map(|p| s.dofs.iter().map(move |&dof| (p, dof)))).collect();
         let struck = d.strikers.iter().flat_map(|s| nodes(&s.region)).collect();
-        let uncut = match d.numerics.stability_lattice {
-            StabilityLattice::AsRun => None,
-            StabilityLattice::Uncut => {
-                let mut g = b.grid.clone();
-                g.walls.iter_mut().for_each(|w| w.cut = false);
-                Some(Lattice::from_grid(&g, d.lattice.wall_segments, d.material.thickness_m, b.material.rho_kg_m3, d.numerics.mass_rule, b.alpha)?)
-            }
+        // The uncut specimen: the stability estimate's lattice when asked, the far field's.
+        let far = d.measurements.iter().any(|m| m.far_field.is_some());
+        let uncut = if d.numerics.stability_lattice == StabilityLattice::Uncut || far {
+            let mut g = b.grid.clone();
+            g.walls.iter_mut().for_each(|w| w.cut = false);
+            Some(Lattice::from_grid(&g, d.lattice.wall_segments, d.material.thickness_m, b.material.rho_kg_m3, d.numerics.mass_rule, b.alpha)?)
+        } else {
+            None
         };
         Ok(SpecimenRun { b, keep_final_state, uncut, full, partial, struck, cracks: Vec::new(), probes: Vec::new(), strikers: Vec::new(), strains: Vec::new(), dt_s: 0.0, arrest_s: f64::INFINITY, stopped_by: StopReason::Time })
     }
@@ -506,6 +537,18 @@ impl<'b> SpecimenRun<'b> {
         Ok(())
     }
 
+    /// The uncut specimen at its static pre-load, with Ψ_far: its largest Ψ.
+    fn far_state(&self) -> Result<(System, f64), CoreError> {
+        let lat = self.uncut.as_ref().expect("built when a far field is measured");
+        let mut s = System::new(lat, &self.b.material, self.b.def.material.thickness_m);
+        s.scale_stiffness(&self.b.stiffness_scales(&s));
+        self.hold(&mut s);
+        self.place_held(&mut s);
+        self.preload(&mut s)?;
+        let psi_far = crate::strip::max_psi(&s, lat, self.b.material.e_pa, self.b.material.g_pa());
+        Ok((s, psi_far))
+    }
+
     /// The axial strain of the beams of region `name` along `dir` in the state `s`.
     fn beam_strain(&self, s: &System, name: &str, dir: [f64; 2]) -> BeamStrain {
         let mut inside = vec![false; s.particles()];
@@ -562,7 +605,10 @@ impl Experiment for SpecimenRun<'_> {
     }
 
     fn stability_lattice(&self) -> &Lattice {
-        self.uncut.as_ref().unwrap_or(&self.b.lattice)
+        match (&self.uncut, self.b.def.numerics.stability_lattice) {
+            (Some(u), StabilityLattice::Uncut) => u,
+            _ => &self.b.lattice,
+        }
     }
 
     fn hold_for_stability(&self, s: &mut System) {
@@ -635,6 +681,7 @@ impl Experiment for SpecimenRun<'_> {
         self.arrest_s = arrest_s;
         let g = &self.b.grid;
         let wall_cells = g.wall_cells();
+        let far_state = if d.measurements.iter().any(|m| m.far_field.is_some()) { Some(self.far_state()?) } else { None };
         for m in d.measurements.iter().filter(|m| m.kind == MeasureKind::Crack) {
             let sign = m.across_sign.unwrap_or(1.0);
             let watch = ArrestWatch::new(arrest_s, ARREST_PACE_FACTOR);
@@ -663,7 +710,11 @@ impl Experiment for SpecimenRun<'_> {
             let window = m.window.map(|[lo, hi]| (front0 + lo * lig, front0 + hi * lig));
             let stop_at_m = d.stop.crack_reaches.as_ref().filter(|r| r.crack == m.name).and_then(|r| r.ligament_fraction).map(|f| front0 + f * lig);
             let release = d.numerics.log_breaks.then(|| crate::release::ReleaseSampler::new(front0, crate::release::SAMPLE_CELLS * cell_pitch_m(lat), window));
-            self.cracks.push(Crack { name: m.name.clone(), frame, tip: front0, cluster, watch, window, stop_at_m, history: m.front_history, release });
+            let far_field = match (m.far_field, &far_state) {
+                (Some([lo, hi]), Some((fs, psi_far))) => Some(far_field_of(fs, self.uncut.as_ref().expect("built with the far state"), &frame, (front0 + lo * lig, front0 + hi * lig), *psi_far, d.material.thickness_m)),
+                _ => None,
+            };
+            self.cracks.push(Crack { name: m.name.clone(), frame, tip: front0, cluster, watch, window, stop_at_m, history: m.front_history, release, far_field });
         }
         let steps = (d.stop.time_s / dt_s).ceil() as u64;
         for m in d.measurements.iter().filter(|m| m.kind == MeasureKind::Striker) {
@@ -780,6 +831,7 @@ impl Experiment for SpecimenRun<'_> {
                         g_window_j_m2: c.release.as_ref().and_then(|r| r.window_g_j_m2(thickness_m)),
                         g_running: c.release.as_ref().map(|r| r.running(crate::release::RUNNING_WINDOW_CELLS * pitch, thickness_m)),
                         roughness: c.release.is_some().then(|| crate::roughness::roughness(c.cluster.crack_breaks().map(|b| (b.along_m, b.across_m)), c.tip, c.cluster.front_m, pitch)),
+                        far_field: c.far_field,
                     };
                     measurements.push(Measured::Crack { name: c.name.clone(), crack });
                 }
