@@ -454,6 +454,8 @@ fn assert_same_strip(b: &Built, sc: &brittle_core::Scene) {
         assert!((x - y).abs() <= 1e-11 * e.initial_j, "ledger {name}: {x} against {y}");
     }
     assert!(r.broken_bonds > 3, "the comparison needs a run that cracks: {} broken", r.broken_bonds);
+    // The lattice's own c2: the same periodic cell of the same lattice, material and mass rule.
+    assert!((s.c2_lattice_m_s / r.c2_lattice_m_s - 1.0).abs() < 1e-15, "c2 of the lattice {} against {}", s.c2_lattice_m_s, r.c2_lattice_m_s);
 }
 
 #[test]

@@ -26,6 +26,7 @@ pub fn quantities(r: &SpecimenResult) -> Vec<(String, Option<f64>)> {
                 if let Some(w) = &crack.window {
                     out.push((format!("{n}.window_velocity_m_s"), w.velocity_m_s));
                     out.push((format!("{n}.window_v_over_c2"), w.velocity_m_s.map(|v| v / r.c2_m_s)));
+                    out.push((format!("{n}.window_v_over_c2_lattice"), w.velocity_m_s.map(|v| v / r.c2_lattice_m_s)));
                     out.push((format!("{n}.branches"), Some(w.branches as f64)));
                 }
             }

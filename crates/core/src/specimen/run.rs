@@ -248,6 +248,11 @@ pub struct SpecimenResult {
     /// The bulk material's shear wave speed c2 = √(G/ρ), m/s.
     #[serde(default)]
     pub c2_m_s: f64,
+    /// The regular lattice's own long-wave shear speed along its rows, rotations free (a
+    /// periodic cell of its kind, spacing, walls, beams per wall, material and mass rule; the
+    /// strip's `c2_lattice_m_s`), m/s.
+    #[serde(default)]
+    pub c2_lattice_m_s: f64,
     /// Ψ0, J/m³.
     pub psi0: f64,
     /// Time step, s.
@@ -889,6 +894,10 @@ impl Experiment for SpecimenRun<'_> {
             removed_nodes: self.b.removed_nodes,
             spacing_m: lat.spacing_m,
             c2_m_s: self.b.material.c2_m_s(),
+            c2_lattice_m_s: {
+                let l = &self.b.def.lattice;
+                crate::strip::regular_lattice_c2_m_s(l.kind, self.b.grid.spacing_m, l.wall_width_over_l, l.wall_segments, &self.b.material, self.b.def.material.thickness_m, self.b.def.numerics.mass_rule)
+            },
             psi0: run.psi0,
             dt_s: run.dt_s,
             dt_crit_s: run.dt_crit_s,

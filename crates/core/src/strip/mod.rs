@@ -20,6 +20,7 @@ use crate::system::System;
 mod calibration;
 mod result;
 pub use calibration::*;
+pub use result::regular_lattice_c2_m_s;
 use result::{record_breaks, strip_result};
 
 pub use crate::pipeline::LANCZOS_STEPS;

@@ -15,17 +15,22 @@ use crate::statics::StaticReport;
 /// a periodic cell of the strip's lattice (its spacing, walls, beams per wall, material and
 /// mass rule), exact for any whole number of repeat units, so the smallest is used.
 pub fn lattice_c2_m_s(sc: &Scene, lat: &Lattice) -> f64 {
+    let t = sc.grid.walls.first().map_or(0.1 * lat.spacing_m, |w| w.width_m);
+    regular_lattice_c2_m_s(lat.kind, lat.spacing_m, t / lat.spacing_m, sc.wall_segments, &sc.material, sc.thickness_m, sc.mass_rule)
+}
+
+/// The long-wave shear speed along the rows (x) of the regular lattice of `kind`, spacing (or
+/// wall length) `spacing_m`, wall width over L, beams per wall, material, thickness and mass
+/// rule, rotations free, m/s (NaN where its periodic cell cannot be built).
+pub fn regular_lattice_c2_m_s(kind: crate::LatticeKind, spacing_m: f64, wall_width_over_l: f64, segments: u32, material: &crate::material::Material, thickness_m: f64, mass_rule: crate::lattice::MassRule) -> f64 {
     use crate::properties::{gradient_stiffness, homogenize::effective_density, honeycomb_cell, square_cell, Rotations, WaveSpeeds};
-    let cell = match lat.kind {
-        crate::LatticeKind::Square => square_cell(2, 2, lat.spacing_m),
-        crate::LatticeKind::Honeycomb => {
-            let t = sc.grid.walls.first().map_or(0.1 * lat.spacing_m, |w| w.width_m);
-            honeycomb_cell(1, 2, lat.spacing_m, t / lat.spacing_m)
-        }
+    let cell = match kind {
+        crate::LatticeKind::Square => square_cell(2, 2, spacing_m),
+        crate::LatticeKind::Honeycomb => honeycomb_cell(1, 2, spacing_m, wall_width_over_l),
     };
-    let a = cell.and_then(|c| gradient_stiffness(&c, sc.wall_segments, &sc.material, sc.thickness_m, Rotations::Free).map(|a| (c, a)));
+    let a = cell.and_then(|c| gradient_stiffness(&c, segments, material, thickness_m, Rotations::Free).map(|a| (c, a)));
     match a {
-        Ok((c, a)) => WaveSpeeds::from_stiffness(&a, effective_density(&c, &sc.material, sc.mass_rule)).c2_x_m_s,
+        Ok((c, a)) => WaveSpeeds::from_stiffness(&a, effective_density(&c, material, mass_rule)).c2_x_m_s,
         Err(_) => f64::NAN,
     }
 }
