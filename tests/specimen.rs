@@ -454,6 +454,10 @@ fn assert_same_strip(b: &Built, sc: &brittle_core::Scene) {
         assert!((x - y).abs() <= 1e-11 * e.initial_j, "ledger {name}: {x} against {y}");
     }
     assert!(r.broken_bonds > 3, "the comparison needs a run that cracks: {} broken", r.broken_bonds);
+    // The straight-band tip (`band_rows = 3`, the strip's): the same advances, the same fit.
+    if r.status == brittle_core::Status::Propagated {
+        assert_eq!(w.band_velocity_m_s.map(f64::to_bits), r.band_v_m_s.map(f64::to_bits), "the band tip's velocity");
+    }
     // The lattice's own c2: the same periodic cell of the same lattice, material and mass rule.
     assert!((s.c2_lattice_m_s / r.c2_lattice_m_s - 1.0).abs() < 1e-15, "c2 of the lattice {} against {}", s.c2_lattice_m_s, r.c2_lattice_m_s);
 }

@@ -214,6 +214,11 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
                         }
                     }
                 }
+                if let Some(r) = m.band_rows {
+                    if !(r.is_finite() && r > 0.0) {
+                        return Err(CoreError::bad(&format!("{key}.band_rows"), format!("{r} must be a positive number of row pitches")));
+                    }
+                }
                 if m.far_field.is_some() && !b.def.numerics.preload {
                     return Err(CoreError::bad(&format!("{key}.far_field"), "is measured at the static pre-load: set numerics.preload = true"));
                 }

@@ -522,6 +522,11 @@ pub struct MeasurementDef {
     /// in this band, as fractions of the ligament like `window`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub far_field: Option<[f64; 2]>,
+    /// Crack: also follow the straight-band tip, the farthest break within this many row
+    /// pitches of the crack's line (the strip's comparison with the cluster's front; it jumps
+    /// at most as far), and report its speed over the window.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub band_rows: Option<f64>,
 }
 
 impl MeasurementDef {
@@ -541,6 +546,7 @@ impl MeasurementDef {
             direction: None,
             front_from: None,
             far_field: None,
+            band_rows: None,
             front_history: false,
             striker: None,
             every_steps: None,

@@ -125,6 +125,9 @@ pub struct WindowMeasure {
     pub branches: u32,
     /// Most paths across any line the front passed.
     pub max_branches: u32,
+    /// The straight-band tip's least-squares speed inside it, when it crossed it (`band_rows`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub band_velocity_m_s: Option<f64>,
 }
 
 /// A beam-strain measurement's result.
@@ -321,6 +324,8 @@ struct Crack {
     release: Option<crate::release::ReleaseSampler>,
     /// The far field, when asked for.
     far_field: Option<FarField>,
+    /// The straight-band tip, in the crack's frame, when asked for (`band_rows`).
+    band: Option<crate::crack::TipTracker>,
 }
 
 /// A crack's far field ([`super::model::MeasurementDef::far_field`]).
@@ -401,6 +406,7 @@ fn window_measure(c: &CrackCluster, tip: f64, (lo, hi): (f64, f64), lat: &Lattic
         velocity_m_s: if crossed { crate::crack::fit_velocity(&c.t_s, &c.front_series_m, lo, hi).map(|f| f.v_m_s) } else { None },
         branches: if crossed { c.paths_at(hi, 0.5 * pitch, gap) } else { 0 },
         max_branches: c.max_paths(tip, pitch, 0.5 * pitch, gap),
+        band_velocity_m_s: None,
     }
 }
 
@@ -719,7 +725,12 @@ impl Experiment for SpecimenRun<'_> {
                 (Some([lo, hi]), Some((fs, psi_far))) => Some(far_field_of(fs, self.uncut.as_ref().expect("built with the far state"), &frame, (front0 + lo * lig, front0 + hi * lig), *psi_far, d.material.thickness_m)),
                 _ => None,
             };
-            self.cracks.push(Crack { name: m.name.clone(), frame, tip: front0, cluster, watch, window, stop_at_m, history: m.front_history, release, far_field });
+            let band = m.band_rows.map(|rows| {
+                let mut t = crate::crack::TipTracker::new(0.0, rows * lat.row_pitch_m, front0);
+                t.max_jump_m = rows * lat.row_pitch_m;
+                t
+            });
+            self.cracks.push(Crack { name: m.name.clone(), frame, tip: front0, cluster, watch, window, stop_at_m, history: m.front_history, release, far_field, band });
         }
         let steps = (d.stop.time_s / dt_s).ceil() as u64;
         for m in d.measurements.iter().filter(|m| m.kind == MeasureKind::Striker) {
@@ -768,6 +779,10 @@ impl Experiment for SpecimenRun<'_> {
         for c in &mut self.cracks {
             if c.cluster.record(c.frame.break_of(&self.b.lattice, t_s, b)) {
                 c.watch.advanced(t_s);
+            }
+            if let Some(band) = c.band.as_mut() {
+                let (along, across) = c.frame.coords(self.b.lattice.bond_midpoint(b));
+                band.record(t_s, along, across);
             }
         }
     }
@@ -823,7 +838,10 @@ impl Experiment for SpecimenRun<'_> {
                 MeasureKind::Crack => {
                     let Some(c) = cracks.next() else { continue };
                     let fit = crate::crack::fit_velocity(&c.cluster.t_s, &c.cluster.front_series_m, f64::NEG_INFINITY, f64::INFINITY);
-                    let window = c.window.map(|w| window_measure(&c.cluster, c.tip, w, lat));
+                    let window = c.window.map(|w| WindowMeasure {
+                        band_velocity_m_s: c.band.as_ref().filter(|b| b.tip_x_m >= w.1).and_then(|b| crate::crack::fit_velocity(&b.t_s, &b.x_m, w.0, w.1)).map(|f| f.v_m_s),
+                        ..window_measure(&c.cluster, c.tip, w, lat)
+                    });
                     let front = c.history.then(|| FrontHistory { t_s: c.cluster.t_s.clone(), along_m: c.cluster.front_series_m.clone() });
                     let crack = CrackMeasure {
                         path: crack_path(&c.cluster, c.tip, lat.spacing_m),
