@@ -328,6 +328,32 @@ struct Crack {
     band: Option<crate::crack::TipTracker>,
 }
 
+impl Crack {
+    /// What this crack measured, on the run's lattice `lat` of `thickness_m`.
+    fn measure(&self, lat: &Lattice, thickness_m: f64) -> CrackMeasure {
+        let (c, pitch) = (self, cell_pitch_m(lat));
+        let fit = crate::crack::fit_velocity(&c.cluster.t_s, &c.cluster.front_series_m, f64::NEG_INFINITY, f64::INFINITY);
+        let window = c.window.map(|w| WindowMeasure {
+            band_velocity_m_s: c.band.as_ref().filter(|b| b.tip_x_m >= w.1).and_then(|b| crate::crack::fit_velocity(&b.t_s, &b.x_m, w.0, w.1)).map(|f| f.v_m_s),
+            ..window_measure(&c.cluster, c.tip, w, lat)
+        });
+        let front = c.history.then(|| FrontHistory { t_s: c.cluster.t_s.clone(), along_m: c.cluster.front_series_m.clone() });
+        CrackMeasure {
+            path: crack_path(&c.cluster, c.tip, lat.spacing_m),
+            front_past_tip_m: c.cluster.front_m - c.tip,
+            advances: c.cluster.t_s.len() as u32,
+            mean_velocity_m_s: fit.map(|f| f.v_m_s),
+            window,
+            across_extent_m: c.cluster.across_extent_m(),
+            front,
+            g_window_j_m2: c.release.as_ref().and_then(|r| r.window_g_j_m2(thickness_m)),
+            g_running: c.release.as_ref().map(|r| r.running(crate::release::RUNNING_WINDOW_CELLS * pitch, thickness_m)),
+            roughness: c.release.is_some().then(|| crate::roughness::roughness(c.cluster.crack_breaks().map(|b| (b.along_m, b.across_m)), c.tip, c.cluster.front_m, pitch)),
+            far_field: c.far_field,
+        }
+    }
+}
+
 /// A crack's far field ([`super::model::MeasurementDef::far_field`]).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FarField {
@@ -548,6 +574,92 @@ impl<'b> SpecimenRun<'b> {
         Ok(())
     }
 
+    /// Every crack measurement of the file, set up: its frame, the cells its cluster starts
+    /// from, its window and stop line along its ligament, and what it also follows (the break
+    /// log's ledger samples, the far field, the band tip).
+    fn crack_measures(&self, arrest_s: f64) -> Result<Vec<Crack>, CoreError> {
+        let (d, lat) = (&self.b.def, &self.b.lattice);
+        let mut out = Vec::new();
+        let g = &self.b.grid;
+        let wall_cells = g.wall_cells();
+        let far_state = if d.measurements.iter().any(|m| m.far_field.is_some()) { Some(self.far_state()?) } else { None };
+        for m in d.measurements.iter().filter(|m| m.kind == MeasureKind::Crack) {
+            let sign = m.across_sign.unwrap_or(1.0);
+            let watch = ArrestWatch::new(arrest_s, ARREST_PACE_FACTOR);
+            let (frame, cells, mids, front0) = if let Some(c) = self.b.precracks.iter().find(|c| Some(&c.name) == m.precrack.as_ref()) {
+                let cells: Vec<u32> = c.walls.iter().flat_map(|&w| wall_cells[w as usize]).collect();
+                let mids: Vec<(f64, f64)> = c.walls.iter().map(|&w| {
+                    let w = g.walls[w as usize];
+                    (0.5 * (g.x[w.i as usize] + g.x[w.j as usize]), 0.5 * (g.y[w.i as usize] + g.y[w.j as usize]))
+                }).collect();
+                let front0 = if m.front_from == Some(FrontFrom::Tip) { c.tip_along_m } else { c.front0_m };
+                (c.frame, cells, mids, front0)
+            } else {
+                let (Some(f), Some(dir)) = (crack_start(d, m), m.direction) else { continue };
+                let n = dir[0].hypot(dir[1]);
+                let along = (dir[0] / n, dir[1] / n);
+                let frame = CrackFrame { origin_m: (f[0], f[1]), along, across: (-along.1, along.0) };
+                let reach = start_reach(d, m, g.spacing_m);
+                let cells: Vec<u32> = (0..g.cells()).filter(|&c| g.cell(c).iter().any(|&p| (g.x[p as usize] - f[0]).hypot(g.y[p as usize] - f[1]) <= reach)).map(|c| c as u32).collect();
+                (frame, cells, Vec::new(), 0.0)
+            };
+            let frame = CrackFrame { across: (sign * frame.across.0, sign * frame.across.1), ..frame };
+            let cluster = frame.cluster(Join::Cells, self.b.lattice.cells, &cells, &mids, front0);
+            // The ligament: from the front's start to the farthest particle along the crack.
+            let far = (0..lat.particles()).map(|p| frame.coords((lat.x[p], lat.y[p])).0).fold(f64::NEG_INFINITY, f64::max);
+            let lig = far - front0;
+            let window = m.window.map(|[lo, hi]| (front0 + lo * lig, front0 + hi * lig));
+            let stop_at_m = d.stop.crack_reaches.as_ref().filter(|r| r.crack == m.name).and_then(|r| r.ligament_fraction).map(|f| front0 + f * lig);
+            let release = d.numerics.log_breaks.then(|| crate::release::ReleaseSampler::new(front0, crate::release::SAMPLE_CELLS * cell_pitch_m(lat), window));
+            let far_field = match (m.far_field, &far_state) {
+                (Some([lo, hi]), Some((fs, psi_far))) => Some(far_field_of(fs, self.uncut.as_ref().expect("built with the far state"), &frame, (front0 + lo * lig, front0 + hi * lig), *psi_far, d.material.thickness_m)),
+                _ => None,
+            };
+            let band = m.band_rows.map(|rows| {
+                let mut t = crate::crack::TipTracker::new(0.0, rows * lat.row_pitch_m, front0);
+                t.max_jump_m = rows * lat.row_pitch_m;
+                t
+            });
+            out.push(Crack { name: m.name.clone(), frame, tip: front0, cluster, watch, window, stop_at_m, history: m.front_history, release, far_field, band });
+        }
+        Ok(out)
+    }
+
+    /// Every measurement's result, in file order.
+    fn measured(&self) -> Vec<Measured> {
+        let (lat, thickness_m) = (&self.b.lattice, self.b.def.material.thickness_m);
+        let mut measurements: Vec<Measured> = Vec::new();
+        let mut cracks = self.cracks.iter();
+        let mut probes = self.probes.iter();
+        let mut strains = self.strains.iter();
+        let mut strikers = self.strikers.iter();
+        for m in &self.b.def.measurements {
+            match m.kind {
+                MeasureKind::Crack => {
+                    let Some(c) = cracks.next() else { continue };
+                    let crack = c.measure(lat, thickness_m);
+                    measurements.push(Measured::Crack { name: c.name.clone(), crack });
+                }
+                MeasureKind::BeamStrain => {
+                    let Some(strain) = strains.next() else { continue };
+                    measurements.push(Measured::BeamStrain { name: m.name.clone(), strain: strain.clone() });
+                }
+                MeasureKind::Striker => {
+                    let Some(w) = strikers.next() else { continue };
+                    let mut series = w.series.clone();
+                    series.momentum_change_n_s = w.mass_kg.map(|m| m * (series.final_velocity_m_s - w.v0));
+                    measurements.push(Measured::Striker { name: m.name.clone(), series });
+                }
+                MeasureKind::Reaction => {
+                    let Some((_, s)) = probes.next() else { continue };
+                    let series = s.lock().map(|s| s.clone()).unwrap_or_default();
+                    measurements.push(Measured::Reaction { name: m.name.clone(), series });
+                }
+            }
+        }
+        measurements
+    }
+
     /// The uncut specimen at its static pre-load, with Ψ_far: its largest Ψ.
     fn far_state(&self) -> Result<(System, f64), CoreError> {
         let lat = self.uncut.as_ref().expect("built when a far field is measured");
@@ -690,48 +802,7 @@ impl Experiment for SpecimenRun<'_> {
             (None, None) => f64::INFINITY,
         };
         self.arrest_s = arrest_s;
-        let g = &self.b.grid;
-        let wall_cells = g.wall_cells();
-        let far_state = if d.measurements.iter().any(|m| m.far_field.is_some()) { Some(self.far_state()?) } else { None };
-        for m in d.measurements.iter().filter(|m| m.kind == MeasureKind::Crack) {
-            let sign = m.across_sign.unwrap_or(1.0);
-            let watch = ArrestWatch::new(arrest_s, ARREST_PACE_FACTOR);
-            let (frame, cells, mids, front0) = if let Some(c) = self.b.precracks.iter().find(|c| Some(&c.name) == m.precrack.as_ref()) {
-                let cells: Vec<u32> = c.walls.iter().flat_map(|&w| wall_cells[w as usize]).collect();
-                let mids: Vec<(f64, f64)> = c.walls.iter().map(|&w| {
-                    let w = g.walls[w as usize];
-                    (0.5 * (g.x[w.i as usize] + g.x[w.j as usize]), 0.5 * (g.y[w.i as usize] + g.y[w.j as usize]))
-                }).collect();
-                let front0 = if m.front_from == Some(FrontFrom::Tip) { c.tip_along_m } else { c.front0_m };
-                (c.frame, cells, mids, front0)
-            } else {
-                let (Some(f), Some(dir)) = (crack_start(d, m), m.direction) else { continue };
-                let n = dir[0].hypot(dir[1]);
-                let along = (dir[0] / n, dir[1] / n);
-                let frame = CrackFrame { origin_m: (f[0], f[1]), along, across: (-along.1, along.0) };
-                let reach = start_reach(d, m, g.spacing_m);
-                let cells: Vec<u32> = (0..g.cells()).filter(|&c| g.cell(c).iter().any(|&p| (g.x[p as usize] - f[0]).hypot(g.y[p as usize] - f[1]) <= reach)).map(|c| c as u32).collect();
-                (frame, cells, Vec::new(), 0.0)
-            };
-            let frame = CrackFrame { across: (sign * frame.across.0, sign * frame.across.1), ..frame };
-            let cluster = frame.cluster(Join::Cells, self.b.lattice.cells, &cells, &mids, front0);
-            // The ligament: from the front's start to the farthest particle along the crack.
-            let far = (0..lat.particles()).map(|p| frame.coords((lat.x[p], lat.y[p])).0).fold(f64::NEG_INFINITY, f64::max);
-            let lig = far - front0;
-            let window = m.window.map(|[lo, hi]| (front0 + lo * lig, front0 + hi * lig));
-            let stop_at_m = d.stop.crack_reaches.as_ref().filter(|r| r.crack == m.name).and_then(|r| r.ligament_fraction).map(|f| front0 + f * lig);
-            let release = d.numerics.log_breaks.then(|| crate::release::ReleaseSampler::new(front0, crate::release::SAMPLE_CELLS * cell_pitch_m(lat), window));
-            let far_field = match (m.far_field, &far_state) {
-                (Some([lo, hi]), Some((fs, psi_far))) => Some(far_field_of(fs, self.uncut.as_ref().expect("built with the far state"), &frame, (front0 + lo * lig, front0 + hi * lig), *psi_far, d.material.thickness_m)),
-                _ => None,
-            };
-            let band = m.band_rows.map(|rows| {
-                let mut t = crate::crack::TipTracker::new(0.0, rows * lat.row_pitch_m, front0);
-                t.max_jump_m = rows * lat.row_pitch_m;
-                t
-            });
-            self.cracks.push(Crack { name: m.name.clone(), frame, tip: front0, cluster, watch, window, stop_at_m, history: m.front_history, release, far_field, band });
-        }
+        self.cracks = self.crack_measures(arrest_s)?;
         let steps = (d.stop.time_s / dt_s).ceil() as u64;
         for m in d.measurements.iter().filter(|m| m.kind == MeasureKind::Striker) {
             let Some(st) = m.striker.and_then(|k| d.strikers.get(k)) else { continue };
@@ -827,54 +898,7 @@ impl Experiment for SpecimenRun<'_> {
     fn finish(self, run: Run<'_>) -> SpecimenResult {
         let outcome = &run.outcome;
         let lat = &self.b.lattice;
-        let (pitch, thickness_m) = (cell_pitch_m(lat), self.b.def.material.thickness_m);
-        let mut measurements: Vec<Measured> = Vec::new();
-        let mut cracks = self.cracks.iter();
-        let mut probes = self.probes.iter();
-        let mut strains = self.strains.iter();
-        let mut strikers = self.strikers.iter();
-        for m in &self.b.def.measurements {
-            match m.kind {
-                MeasureKind::Crack => {
-                    let Some(c) = cracks.next() else { continue };
-                    let fit = crate::crack::fit_velocity(&c.cluster.t_s, &c.cluster.front_series_m, f64::NEG_INFINITY, f64::INFINITY);
-                    let window = c.window.map(|w| WindowMeasure {
-                        band_velocity_m_s: c.band.as_ref().filter(|b| b.tip_x_m >= w.1).and_then(|b| crate::crack::fit_velocity(&b.t_s, &b.x_m, w.0, w.1)).map(|f| f.v_m_s),
-                        ..window_measure(&c.cluster, c.tip, w, lat)
-                    });
-                    let front = c.history.then(|| FrontHistory { t_s: c.cluster.t_s.clone(), along_m: c.cluster.front_series_m.clone() });
-                    let crack = CrackMeasure {
-                        path: crack_path(&c.cluster, c.tip, lat.spacing_m),
-                        front_past_tip_m: c.cluster.front_m - c.tip,
-                        advances: c.cluster.t_s.len() as u32,
-                        mean_velocity_m_s: fit.map(|f| f.v_m_s),
-                        window,
-                        across_extent_m: c.cluster.across_extent_m(),
-                        front,
-                        g_window_j_m2: c.release.as_ref().and_then(|r| r.window_g_j_m2(thickness_m)),
-                        g_running: c.release.as_ref().map(|r| r.running(crate::release::RUNNING_WINDOW_CELLS * pitch, thickness_m)),
-                        roughness: c.release.is_some().then(|| crate::roughness::roughness(c.cluster.crack_breaks().map(|b| (b.along_m, b.across_m)), c.tip, c.cluster.front_m, pitch)),
-                        far_field: c.far_field,
-                    };
-                    measurements.push(Measured::Crack { name: c.name.clone(), crack });
-                }
-                MeasureKind::BeamStrain => {
-                    let Some(strain) = strains.next() else { continue };
-                    measurements.push(Measured::BeamStrain { name: m.name.clone(), strain: strain.clone() });
-                }
-                MeasureKind::Striker => {
-                    let Some(w) = strikers.next() else { continue };
-                    let mut series = w.series.clone();
-                    series.momentum_change_n_s = w.mass_kg.map(|m| m * (series.final_velocity_m_s - w.v0));
-                    measurements.push(Measured::Striker { name: m.name.clone(), series });
-                }
-                MeasureKind::Reaction => {
-                    let Some((_, s)) = probes.next() else { continue };
-                    let series = s.lock().map(|s| s.clone()).unwrap_or_default();
-                    measurements.push(Measured::Reaction { name: m.name.clone(), series });
-                }
-            }
-        }
+        let measurements = self.measured();
         let members: u32 = self.cracks.iter().map(|c| c.cluster.members).sum();
         let stopped_by = if outcome.unstable.is_some() { StopReason::Unstable } else { self.stopped_by };
         let broken = run.broken_pairs.len() as u32;
