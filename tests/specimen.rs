@@ -700,3 +700,40 @@ fn a_strip_specimens_far_field_is_the_builtin_strips() {
     assert_eq!(s.steps, r.steps, "measuring the far field changes nothing in the run");
 }
 
+
+/// `critical_opening.energy_from = "lattice"` on the honeycomb strip as a specimen file against
+/// the built-in strip's `energy_from = "lattice"`: the same rule (from the bulk opening,
+/// v ← v·√(target/held) on the uncut strip's far field until it holds the bulk formula's γf to
+/// 1e-4) over the same band (the built-in's middle third of the width), so the same opening —
+/// raised about fivefold on the one-beam honeycomb — to the pre-loads' few ulps (1e-13;
+/// measured 2.7e-15), the lattice's γf at it (2.8e-15), Ψ0 (2.4e-16), and the run's status
+/// and steps.
+#[test]
+fn a_strip_specimen_sets_its_opening_from_the_lattice_as_the_builtin_strip_does() {
+    let sc = brittle_core::Scene { energy_from: brittle_core::scene::EnergyFrom::Lattice, ..strip_builtin("honeycomb", 30, 6, None) };
+    let r = brittle_core::strip::run_strip(&sc).unwrap();
+    let mut t: toml::Table = shipped("strip-honeycomb-specimen.toml").parse().unwrap();
+    t["lattice"]["nx"] = toml::Value::Integer(30);
+    let w = 0.305;
+    t["precracks"][0]["to_m"][0] = toml::Value::Float((6.0 - 0.25) * w / 30.0);
+    for load in t["loads"].as_array_mut().unwrap() {
+        if let Some(c) = load.get_mut("critical_opening").and_then(|c| c.as_table_mut()) {
+            c.insert("energy_from".into(), toml::Value::String("lattice".into()));
+        }
+    }
+    let b0 = load(&t);
+    let lig = (r.window_to_m - r.window_from_m) / 0.4;
+    let tip = r.window_from_m - 0.3 * lig;
+    let x0 = b0.lattice.x.iter().cloned().fold(f64::INFINITY, f64::min);
+    let band = [(x0 + b0.lattice.width_m / 3.0 - tip) / lig, (x0 + 2.0 * b0.lattice.width_m / 3.0 - tip) / lig];
+    let mut b = b0.clone();
+    b.def.measurements.iter_mut().find(|m| m.name == "crack").unwrap().far_field = Some(band);
+    let s = run_specimen(&b, false, &Serial, &NoMemo).unwrap();
+    let v = s.critical_opening_m.unwrap();
+    assert!(v > 2.0 * brittle_core::strip::nilsson_opening_m(b.lattice.height_m, brittle_core::lattice::pre_crack_length_m(b.lattice.kind, 6, b.lattice.spacing_m), &b.material), "the opening was raised");
+    assert!((v / r.v_c_m - 1.0).abs() < 1e-13, "opening {v} against {}", r.v_c_m);
+    let f = s.crack("crack").unwrap().far_field.unwrap();
+    assert!((f.gamma_f_j_m2 / r.gamma_f_lattice_j_m2 - 1.0).abs() < 1e-13, "γf {} against {}", f.gamma_f_j_m2, r.gamma_f_lattice_j_m2);
+    assert!((s.psi0 / r.psi0 - 1.0).abs() < 1e-13, "Ψ0 {} against {}", s.psi0, r.psi0);
+    assert_eq!((s.status, s.steps), (r.status, r.steps));
+}

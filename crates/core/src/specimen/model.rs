@@ -327,6 +327,12 @@ pub struct CriticalOpeningDef {
     pub precrack: String,
     /// Multiple of v_c (signed: −1 for the lower edge).
     pub factor: f64,
+    /// `"bulk"`: v_c from the bulk (the paper's); `"lattice"`: v_c raised or lowered until
+    /// the lattice itself holds the bulk formula's γf = v_c²E/(h(1 − ν²)) at the bulk v_c, in
+    /// the far field of the crack measurement of this pre-crack (its `far_field` band), as
+    /// the strip's `energy_from = "lattice"` does. Constant loads only.
+    #[serde(default)]
+    pub energy_from: crate::scene::EnergyFrom,
 }
 
 /// A region's initial velocity.

@@ -251,6 +251,9 @@ pub struct SpecimenResult {
     /// The bulk material's shear wave speed c2 = √(G/ρ), m/s.
     #[serde(default)]
     pub c2_m_s: f64,
+    /// The critical opening the run set (`critical_opening.energy_from = "lattice"`), m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub critical_opening_m: Option<f64>,
     /// The regular lattice's own long-wave shear speed along its rows, rotations free (a
     /// periodic cell of its kind, spacing, walls, beams per wall, material and mass rule; the
     /// strip's `c2_lattice_m_s`), m/s.
@@ -400,6 +403,11 @@ pub struct SpecimenRun<'b> {
     full: Vec<(usize, [f64; 3])>,
     partial: Vec<(usize, Dof)>,
     struck: Vec<usize>,
+    /// Loads whose constant value the run sets itself (`critical_opening.energy_from =
+    /// "lattice"`), by load index.
+    load_values: Vec<Option<f64>>,
+    /// The critical opening the run settled on, when it set one, m.
+    opening_m: Option<f64>,
     cracks: Vec<Crack>,
     probes: Vec<(usize, Arc<Mutex<ReactionSeries>>)>,
     strikers: Vec<StrikerWatch>,
@@ -466,7 +474,8 @@ impl<'b> SpecimenRun<'b> {
         } else {
             None
         };
-        Ok(SpecimenRun { b, keep_final_state, uncut, full, partial, struck, cracks: Vec::new(), probes: Vec::new(), strikers: Vec::new(), strains: Vec::new(), dt_s: 0.0, arrest_s: f64::INFINITY, stopped_by: StopReason::Time })
+        let load_values = vec![None; d.loads.len()];
+        Ok(SpecimenRun { b, keep_final_state, uncut, full, partial, struck, load_values, opening_m: None, cracks: Vec::new(), probes: Vec::new(), strikers: Vec::new(), strains: Vec::new(), dt_s: 0.0, arrest_s: f64::INFINITY, stopped_by: StopReason::Time })
     }
 
     /// Fully held particles and strikers: prescribed; a striker's contact particles' mass is
@@ -541,8 +550,8 @@ impl<'b> SpecimenRun<'b> {
     fn preload(&self, s: &mut System) -> Result<(), CoreError> {
         let d = &self.b.def;
         let mut held: Vec<usize> = self.partial.iter().map(|&(p, dof)| 3 * p + dof.index()).collect();
-        for (l, f) in d.loads.iter().zip(&self.b.load_fns) {
-            let u0 = f.value(0.0);
+        for (k, (l, f)) in d.loads.iter().zip(&self.b.load_fns).enumerate() {
+            let u0 = self.load_values[k].unwrap_or_else(|| f.value(0.0));
             for p in self.region_particles(&l.region).into_iter().filter(|&p| !self.fully_held(p)) {
                 match l.dof {
                     Dof::Ux => s.ux[p] = u0,
@@ -574,40 +583,47 @@ impl<'b> SpecimenRun<'b> {
         Ok(())
     }
 
+    /// A crack measurement's frame (across turned by its `across_sign`), the cells and cut
+    /// walls' midpoints its cluster starts from, its front's start along it and its ligament
+    /// (from there to the farthest particle along the crack); `None` when it has no start.
+    #[allow(clippy::type_complexity)]
+    fn crack_geometry(&self, m: &super::model::MeasurementDef) -> Option<(CrackFrame, Vec<u32>, Vec<(f64, f64)>, f64, f64)> {
+        let (d, lat, g) = (&self.b.def, &self.b.lattice, &self.b.grid);
+        let sign = m.across_sign.unwrap_or(1.0);
+        let (frame, cells, mids, front0) = if let Some(c) = self.b.precracks.iter().find(|c| Some(&c.name) == m.precrack.as_ref()) {
+            let wall_cells = g.wall_cells();
+            let cells: Vec<u32> = c.walls.iter().flat_map(|&w| wall_cells[w as usize]).collect();
+            let mids: Vec<(f64, f64)> = c.walls.iter().map(|&w| {
+                let w = g.walls[w as usize];
+                (0.5 * (g.x[w.i as usize] + g.x[w.j as usize]), 0.5 * (g.y[w.i as usize] + g.y[w.j as usize]))
+            }).collect();
+            let front0 = if m.front_from == Some(FrontFrom::Tip) { c.tip_along_m } else { c.front0_m };
+            (c.frame, cells, mids, front0)
+        } else {
+            let (Some(f), Some(dir)) = (crack_start(d, m), m.direction) else { return None };
+            let n = dir[0].hypot(dir[1]);
+            let along = (dir[0] / n, dir[1] / n);
+            let frame = CrackFrame { origin_m: (f[0], f[1]), along, across: (-along.1, along.0) };
+            let reach = start_reach(d, m, g.spacing_m);
+            let cells: Vec<u32> = (0..g.cells()).filter(|&c| g.cell(c).iter().any(|&p| (g.x[p as usize] - f[0]).hypot(g.y[p as usize] - f[1]) <= reach)).map(|c| c as u32).collect();
+            (frame, cells, Vec::new(), 0.0)
+        };
+        let frame = CrackFrame { across: (sign * frame.across.0, sign * frame.across.1), ..frame };
+        let far = (0..lat.particles()).map(|p| frame.coords((lat.x[p], lat.y[p])).0).fold(f64::NEG_INFINITY, f64::max);
+        Some((frame, cells, mids, front0, far - front0))
+    }
+
     /// Every crack measurement of the file, set up: its frame, the cells its cluster starts
     /// from, its window and stop line along its ligament, and what it also follows (the break
     /// log's ledger samples, the far field, the band tip).
     fn crack_measures(&self, arrest_s: f64) -> Result<Vec<Crack>, CoreError> {
         let (d, lat) = (&self.b.def, &self.b.lattice);
         let mut out = Vec::new();
-        let g = &self.b.grid;
-        let wall_cells = g.wall_cells();
         let far_state = if d.measurements.iter().any(|m| m.far_field.is_some()) { Some(self.far_state()?) } else { None };
         for m in d.measurements.iter().filter(|m| m.kind == MeasureKind::Crack) {
-            let sign = m.across_sign.unwrap_or(1.0);
             let watch = ArrestWatch::new(arrest_s, ARREST_PACE_FACTOR);
-            let (frame, cells, mids, front0) = if let Some(c) = self.b.precracks.iter().find(|c| Some(&c.name) == m.precrack.as_ref()) {
-                let cells: Vec<u32> = c.walls.iter().flat_map(|&w| wall_cells[w as usize]).collect();
-                let mids: Vec<(f64, f64)> = c.walls.iter().map(|&w| {
-                    let w = g.walls[w as usize];
-                    (0.5 * (g.x[w.i as usize] + g.x[w.j as usize]), 0.5 * (g.y[w.i as usize] + g.y[w.j as usize]))
-                }).collect();
-                let front0 = if m.front_from == Some(FrontFrom::Tip) { c.tip_along_m } else { c.front0_m };
-                (c.frame, cells, mids, front0)
-            } else {
-                let (Some(f), Some(dir)) = (crack_start(d, m), m.direction) else { continue };
-                let n = dir[0].hypot(dir[1]);
-                let along = (dir[0] / n, dir[1] / n);
-                let frame = CrackFrame { origin_m: (f[0], f[1]), along, across: (-along.1, along.0) };
-                let reach = start_reach(d, m, g.spacing_m);
-                let cells: Vec<u32> = (0..g.cells()).filter(|&c| g.cell(c).iter().any(|&p| (g.x[p as usize] - f[0]).hypot(g.y[p as usize] - f[1]) <= reach)).map(|c| c as u32).collect();
-                (frame, cells, Vec::new(), 0.0)
-            };
-            let frame = CrackFrame { across: (sign * frame.across.0, sign * frame.across.1), ..frame };
+            let Some((frame, cells, mids, front0, lig)) = self.crack_geometry(m) else { continue };
             let cluster = frame.cluster(Join::Cells, self.b.lattice.cells, &cells, &mids, front0);
-            // The ligament: from the front's start to the farthest particle along the crack.
-            let far = (0..lat.particles()).map(|p| frame.coords((lat.x[p], lat.y[p])).0).fold(f64::NEG_INFINITY, f64::max);
-            let lig = far - front0;
             let window = m.window.map(|[lo, hi]| (front0 + lo * lig, front0 + hi * lig));
             let stop_at_m = d.stop.crack_reaches.as_ref().filter(|r| r.crack == m.name).and_then(|r| r.ligament_fraction).map(|f| front0 + f * lig);
             let release = d.numerics.log_breaks.then(|| crate::release::ReleaseSampler::new(front0, crate::release::SAMPLE_CELLS * cell_pitch_m(lat), window));
@@ -658,6 +674,59 @@ impl<'b> SpecimenRun<'b> {
             }
         }
         measurements
+    }
+
+    /// Set the opening of every `energy_from = "lattice"` load to `v_m` (times its factor),
+    /// where the run holds it: the pre-load's value and the fully held particles'.
+    fn set_opening(&mut self, v_m: f64) {
+        let d = &self.b.def;
+        for (k, l) in d.loads.iter().enumerate() {
+            let Some(c) = l.critical_opening.as_ref().filter(|c| c.energy_from == crate::scene::EnergyFrom::Lattice) else { continue };
+            let u = c.factor * v_m;
+            self.load_values[k] = Some(u);
+            let nodes: std::collections::HashSet<usize> = self.region_particles(&l.region).into_iter().collect();
+            for (p, vals) in self.full.iter_mut() {
+                if nodes.contains(p) {
+                    vals[l.dof.index()] = u;
+                }
+            }
+        }
+        self.opening_m = Some(v_m);
+    }
+
+    /// `critical_opening.energy_from = "lattice"`: the opening at which the uncut specimen's far
+    /// field (the `far_field` band of the crack measurement of that pre-crack) holds the bulk
+    /// formula's γf at the bulk opening, v²E/(h(1 − ν²)) — the strip's rule, the same steps: from
+    /// the bulk opening, v ← v·√(target/held) until within [`crate::strip::LATTICE_ENERGY_TOL`].
+    fn calibrate_opening(&mut self) -> Result<(), CoreError> {
+        let d = &self.b.def;
+        let Some((k, c)) = d.loads.iter().enumerate().find_map(|(k, l)| l.critical_opening.as_ref().filter(|c| c.energy_from == crate::scene::EnergyFrom::Lattice).map(|c| (k, c.clone()))) else { return Ok(()) };
+        let key = format!("loads[{k}].critical_opening.energy_from");
+        let m = d.measurements.iter().find(|m| m.kind == MeasureKind::Crack && m.precrack.as_deref() == Some(c.precrack.as_str()) && m.far_field.is_some()).ok_or_else(|| CoreError::bad(&key, format!("\"lattice\" needs a crack measurement of pre-crack {:?} with a far_field band", c.precrack)))?;
+        let (frame, _, _, front0, lig) = self.crack_geometry(m).ok_or_else(|| CoreError::bad(&key, "its crack measurement has no start"))?;
+        let [lo, hi] = m.far_field.expect("found with one");
+        let band = (front0 + lo * lig, front0 + hi * lig);
+        let (lat, mat) = (&self.b.lattice, &self.b.material);
+        let pc = self.b.precracks.iter().find(|p| p.name == c.precrack).ok_or_else(|| CoreError::bad(&key, "no such pre-crack"))?;
+        let v_bulk = crate::strip::nilsson_opening_m(lat.height_m, crate::lattice::pre_crack_length_m(lat.kind, pc.walls.len(), lat.spacing_m), mat);
+        let target = v_bulk * v_bulk * mat.e_pa / (lat.height_m * (1.0 - mat.nu * mat.nu));
+        let held_at = |run: &mut Self, v: f64| -> Result<f64, CoreError> {
+            run.set_opening(v);
+            let (fs, psi_far) = run.far_state()?;
+            Ok(far_field_of(&fs, run.uncut.as_ref().expect("built for the far field"), &frame, band, psi_far, run.b.def.material.thickness_m).gamma_f_j_m2)
+        };
+        let (mut v, mut held) = (v_bulk, held_at(self, v_bulk)?);
+        for _ in 0..crate::strip::LATTICE_ENERGY_ITERATIONS {
+            if (held / target - 1.0).abs() <= crate::strip::LATTICE_ENERGY_TOL {
+                break;
+            }
+            v *= (target / held).sqrt();
+            held = held_at(self, v)?;
+        }
+        if (held / target - 1.0).abs() > crate::strip::LATTICE_ENERGY_TOL {
+            return Err(CoreError::bad(&key, format!("the lattice holds {held:.4e} J/m² at the largest load tried, not the {target:.4e} J/m² asked for")));
+        }
+        Ok(())
     }
 
     /// The uncut specimen at its static pre-load, with Ψ_far: its largest Ψ.
@@ -743,6 +812,7 @@ impl Experiment for SpecimenRun<'_> {
         self.dt_s = dt_s;
         // `[[materials]]` before anything reads the beams' stiffness (the pre-load, the ledger).
         s.scale_stiffness(&self.b.stiffness_scales(s));
+        self.calibrate_opening()?;
         let mut psi0 = self.psi0()?;
         self.hold(s);
         self.place_held(s);
@@ -833,7 +903,8 @@ impl Experiment for SpecimenRun<'_> {
             .loads
             .iter()
             .zip(&self.b.load_fns)
-            .map(|(l, f)| Motion::new(self.region_particles(&l.region).into_iter().filter(|&p| !self.fully_held(p)).collect(), l.dof, f.clone()))
+            .zip(&self.load_values)
+            .map(|((l, f), v)| Motion::new(self.region_particles(&l.region).into_iter().filter(|&p| !self.fully_held(p)).collect(), l.dof, v.map_or_else(|| f.clone(), TimeFn::Constant)))
             .filter(|m| !m.particles.is_empty())
             .collect();
         if !motions.is_empty() {
@@ -936,6 +1007,7 @@ impl Experiment for SpecimenRun<'_> {
             removed_nodes: self.b.removed_nodes,
             spacing_m: lat.spacing_m,
             c2_m_s: self.b.material.c2_m_s(),
+            critical_opening_m: self.opening_m,
             c2_lattice_m_s: {
                 let l = &self.b.def.lattice;
                 crate::strip::regular_lattice_c2_m_s(l.kind, self.b.grid.spacing_m, l.wall_width_over_l, l.wall_segments, &self.b.material, self.b.def.material.thickness_m, self.b.def.numerics.mass_rule)
