@@ -5,7 +5,7 @@
 use crate::Failure;
 use brittle_core::specimen::run::{Measured, SpecimenRun};
 use crate::run_cmd::FramePlan;
-use brittle_core::specimen::{run_specimen, run_specimen_with, Built, SpecimenResult};
+use brittle_core::specimen::{run_specimen, run_specimen_pictured, Built, SpecimenResult};
 use brittle_report::crack_svg::{crack_svg, Mark};
 use brittle_report::kalthoff::thinned;
 use brittle_report::write_atomic;
@@ -101,13 +101,13 @@ pub(crate) fn run_with_outputs(b: &Built, dir: &std::path::Path, identity: &str,
     std::fs::create_dir_all(dir).map_err(|e| Failure::input(format!("{}: cannot create the folder: {e}", dir.display())))?;
     let pool = brittle_ensemble::pool::for_bonds(b.lattice.bonds());
     let memo = brittle_core::stability::NoMemo;
-    let first = run_specimen(b, true, pool, &memo).map_err(|e| Failure::input(format!("{identity}: {e}")))?;
+    let first = run_specimen_pictured(b, None, pool, &memo).map_err(|e| Failure::input(format!("{identity}: {e}")))?;
     let times = frames.times_s(first.steps, first.dt_s);
     let r = if times.is_empty() {
         first
     } else {
         let mut sink = brittle_report::vtk::VtpSink::new(dir, &b.lattice, b.material, times).map_err(|e| fail(e.to_string()))?;
-        let second = run_specimen_with(b, true, Some(&mut sink), pool, &memo).map_err(|e| fail(e.to_string()))?;
+        let second = run_specimen_pictured(b, Some(&mut sink), pool, &memo).map_err(|e| fail(e.to_string()))?;
         if let Some(e) = &second.frames_error {
             return Err(fail(format!("{}: frames: {e}", dir.display())));
         }
@@ -129,8 +129,13 @@ fn write_outputs(b: &Built, r: &SpecimenResult, p: &str, dir: &std::path::Path) 
         let pic = crack_svg(&thinned(state), &title, 900.0, &marks(b));
         write_atomic(&dir.join("crack.svg"), pic.as_bytes()).map_err(|e| fail(e.to_string()))?;
     }
+    if let Some(h) = &r.history {
+        let svg = brittle_report::run_plots::ledger_svg(h, r.ledger.initial_j, r.max_ledger_closure, &format!("{p}: energy ledger")).map_err(fail)?;
+        write_atomic(&dir.join("energy.svg"), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
+    }
     let mut lean = r.clone();
     lean.final_state = None;
+    lean.history = None;
     write_atomic(&dir.join("run.json"), serde_json::to_string_pretty(&lean).unwrap_or_default().as_bytes()).map_err(|e| fail(e.to_string()))
 }
 

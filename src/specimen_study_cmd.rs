@@ -305,7 +305,7 @@ pub fn replay(out: &Path, id: &str, frames: crate::run_cmd::FramePlan, manifest:
     let identity = format!("{} {id} (r̃Δ/l0 = {}, realisation {}, seed {:#x}{})", pr.name, run.key.level, run.key.index, run.key.seed(), if run.sweep.is_empty() { String::new() } else { format!(", {}", run.sweep.join(", ")) });
     let dir = out.join("runs").join(id);
     let r = crate::specimen_cmd::run_with_outputs(&b, &dir, &identity, frames)?;
-    let lean = |r: &SpecimenResult| SpecimenResult { wall_s: 0.0, final_state: None, frames_error: None, ..r.clone() };
+    let lean = |r: &SpecimenResult| SpecimenResult { wall_s: 0.0, final_state: None, frames_error: None, history: None, ..r.clone() };
     println!("{id}: replayed {}, {} steps, {} broken | journal {}, {} steps, {} broken → {}", r.status, r.steps, r.broken_bonds, want.result.status, want.result.steps, want.result.broken_bonds, dir.display());
     if lean(&r) != lean(&want.result) {
         return Err(Failure { code: 1, message: format!("{id}: the replay differs from the journal entry") });

@@ -580,6 +580,9 @@ fn a_specimen_study_run_replays_bit_for_bit_with_frames() {
     let frames = std::fs::read_dir(run.join("frames")).unwrap().count();
     assert_eq!(frames, 4, "four frames");
     assert!(run.join("run.pvd").is_file() && run.join("crack.svg").is_file() && run.join("run.json").is_file());
+    // The ledger against time for the energy picture: its terms and the initial energy line.
+    let energy = std::fs::read_to_string(run.join("energy.svg")).unwrap();
+    assert!(energy.contains("external work") && energy.contains("initial energy"), "the energy picture");
     let o = brittle().arg("replay").arg(&out).arg("P7-L0-R0").output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");

@@ -95,6 +95,12 @@ pub fn front_svg(r: &RunResult, title: &str) -> Result<String, String> {
 
 /// SVG text of the energy plot: the ledger's accounts against time.
 pub fn energy_svg(h: &History, r: &RunResult, title: &str) -> Result<String, String> {
+    ledger_svg(h, r.ledger.initial_j, r.max_ledger_closure, title)
+}
+
+/// The ledger against time of any run: its terms, the initial energy as a line, and the worst
+/// closure in the legend's title.
+pub fn ledger_svg(h: &History, initial_j: f64, max_closure: f64, title: &str) -> Result<String, String> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
@@ -103,7 +109,7 @@ pub fn energy_svg(h: &History, r: &RunResult, title: &str) -> Result<String, Str
         let t_end = h.t_s.last().copied().unwrap_or(0.0) * 1e6;
         let series: [(&str, &[f64]); 5] = [("strain", &h.strain_j), ("kinetic", &h.kinetic_j), ("damped", &h.damped_j), ("broken bonds", &h.broken_j), ("external work", &h.external_j)];
         let all = series.iter().flat_map(|s| s.1.iter()).cloned();
-        let (lo, hi) = all.fold((0.0f64, r.ledger.initial_j), |(a, b), v| (a.min(v), b.max(v)));
+        let (lo, hi) = all.fold((0.0f64, initial_j), |(a, b), v| (a.min(v), b.max(v)));
         let mut chart = ChartBuilder::on(&left)
             .caption(title, ("sans-serif", 16))
             .margin(12)
@@ -120,10 +126,10 @@ pub fn energy_svg(h: &History, r: &RunResult, title: &str) -> Result<String, Str
             legend.push(LegendEntry { text: name.to_string(), color, line: true });
         }
         chart
-            .draw_series(LineSeries::new(vec![(0.0, r.ledger.initial_j * 1e3), (t_end, r.ledger.initial_j * 1e3)], ShapeStyle::from(&BLACK).stroke_width(1)))
+            .draw_series(LineSeries::new(vec![(0.0, initial_j * 1e3), (t_end, initial_j * 1e3)], ShapeStyle::from(&BLACK).stroke_width(1)))
             .map_err(|e| e.to_string())?;
         legend.push(LegendEntry { text: "initial energy".into(), color: BLACK, line: true });
-        legend_panel(&right, &format!("ledger closure {:.1e}", r.max_ledger_closure), &legend)?;
+        legend_panel(&right, &format!("ledger closure {max_closure:.1e}"), &legend)?;
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(svg)

@@ -22,4 +22,4 @@ pub mod run;
 
 pub use build::{build, with_grid, Built};
 pub use model::SpecimenDef;
-pub use run::{run_specimen, run_specimen_with, SpecimenResult};
+pub use run::{run_specimen, run_specimen_pictured, run_specimen_with, SpecimenResult};

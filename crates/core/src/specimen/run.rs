@@ -254,6 +254,9 @@ pub struct SpecimenResult {
     /// The critical opening the run set (`critical_opening.energy_from = "lattice"`), m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub critical_opening_m: Option<f64>,
+    /// The ledger against time, when kept for the run's pictures.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub history: Option<crate::history::History>,
     /// The regular lattice's own long-wave shear speed along its rows, rotations free (a
     /// periodic cell of its kind, spacing, walls, beams per wall, material and mass rule; the
     /// strip's `c2_lattice_m_s`), m/s.
@@ -408,6 +411,8 @@ pub struct SpecimenRun<'b> {
     load_values: Vec<Option<f64>>,
     /// The critical opening the run settled on, when it set one, m.
     opening_m: Option<f64>,
+    /// Keep the ledger against time (the run's energy picture).
+    pub keep_history: bool,
     cracks: Vec<Crack>,
     probes: Vec<(usize, Arc<Mutex<ReactionSeries>>)>,
     strikers: Vec<StrikerWatch>,
@@ -425,6 +430,14 @@ pub fn run_specimen(b: &Built, keep_final_state: bool, pool: &dyn Pool, memo: &d
 /// [`run_specimen`] handing frames to `sink` at the times it asks for (the same bits).
 pub fn run_specimen_with(b: &Built, keep_final_state: bool, sink: Option<&mut dyn crate::history::FrameSink>, pool: &dyn Pool, memo: &dyn StabilityMemo) -> Result<SpecimenResult, CoreError> {
     pipeline::run_memo(SpecimenRun::new(b, keep_final_state)?, sink, pool, memo)
+}
+
+/// [`run_specimen_with`] for the run's pictures: the final state and the ledger against time
+/// (the energy plot) kept too.
+pub fn run_specimen_pictured(b: &Built, sink: Option<&mut dyn crate::history::FrameSink>, pool: &dyn Pool, memo: &dyn StabilityMemo) -> Result<SpecimenResult, CoreError> {
+    let mut exp = SpecimenRun::new(b, true)?;
+    exp.keep_history = true;
+    pipeline::run_memo(exp, sink, pool, memo)
 }
 
 /// The window measurement of a crack whose front started at `tip` (the strip's fit, status
@@ -475,7 +488,7 @@ impl<'b> SpecimenRun<'b> {
             None
         };
         let load_values = vec![None; d.loads.len()];
-        Ok(SpecimenRun { b, keep_final_state, uncut, full, partial, struck, load_values, opening_m: None, cracks: Vec::new(), probes: Vec::new(), strikers: Vec::new(), strains: Vec::new(), dt_s: 0.0, arrest_s: f64::INFINITY, stopped_by: StopReason::Time })
+        Ok(SpecimenRun { b, keep_final_state, uncut, full, partial, struck, load_values, opening_m: None, keep_history: false, cracks: Vec::new(), probes: Vec::new(), strikers: Vec::new(), strains: Vec::new(), dt_s: 0.0, arrest_s: f64::INFINITY, stopped_by: StopReason::Time })
     }
 
     /// Fully held particles and strikers: prescribed; a striker's contact particles' mass is
@@ -791,7 +804,7 @@ impl Experiment for SpecimenRun<'_> {
             damping_rate_per_s: d.numerics.damping_rate_per_s,
             ledger_bound: d.numerics.ledger_bound,
             keep_final_state: self.keep_final_state,
-            keep_history: false,
+            keep_history: self.keep_history,
             log_breaks: self.b.def.numerics.log_breaks,
         }
     }
@@ -1008,6 +1021,7 @@ impl Experiment for SpecimenRun<'_> {
             spacing_m: lat.spacing_m,
             c2_m_s: self.b.material.c2_m_s(),
             critical_opening_m: self.opening_m,
+            history: run.history.clone(),
             c2_lattice_m_s: {
                 let l = &self.b.def.lattice;
                 crate::strip::regular_lattice_c2_m_s(l.kind, self.b.grid.spacing_m, l.wall_width_over_l, l.wall_segments, &self.b.material, self.b.def.material.thickness_m, self.b.def.numerics.mass_rule)
