@@ -185,8 +185,7 @@ fn adaptive_rounds(plan: &Plan, p: &str, threads: usize, journal: &mut Option<Jo
 fn adaptive_round_slice(plan: &Plan, dir: &Path, (k, n): (usize, usize)) -> Result<(Vec<PlannedRun>, Vec<PlannedRun>), Failure> {
     let (merged, _) = Journal::read_at(&journal_path(dir, None), &plan.settings_hash).map_err(|e| Failure::input(e.to_string()))?;
     let next = brittle_ensemble::adaptive::next_runs(plan, &merged).map_err(|e| Failure::input(e.to_string()))?;
-    let costs: Vec<f64> = next.iter().map(|r| r.cost).collect();
-    let mine = brittle_ensemble::shard::balanced(&costs, k, n).into_iter().map(|i| next[i].clone()).collect();
+    let mine = brittle_ensemble::shard::slice(&next, k, n);
     Ok((next, mine))
 }
 

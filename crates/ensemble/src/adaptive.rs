@@ -15,7 +15,6 @@
 //! (the tests below: ten thousand synthetic studies per case).
 
 use crate::journal::RunRecord;
-use crate::scene_file::toml_error;
 use crate::study::{Plan, PlannedRun};
 use crate::EnsembleError;
 use std::collections::{HashMap, HashSet};
@@ -101,11 +100,6 @@ impl AdaptiveKeys {
         }
         Ok(Adaptive { target, half_width: self.half_width, batch: self.batch, min_realisations: self.min_realisations, max_realisations: self.max_realisations, reference_level: self.reference_level })
     }
-
-    /// Parse the table alone (for messages that quote the file).
-    pub fn parse(text: &str, path: &str) -> Result<AdaptiveKeys, EnsembleError> {
-        toml::from_str(text).map_err(|e| toml_error(path, text, e))
-    }
 }
 
 /// One realisation's outcome as the rule sees it.
@@ -177,25 +171,6 @@ pub enum Reference<'a> {
 /// Student-t 95 % quantile on `df` degrees of freedom.
 fn t975(df: f64) -> f64 {
     StudentsT::new(0.0, 1.0, df).map(|t| t.inverse_cdf(0.975)).unwrap_or(f64::INFINITY)
-}
-
-/// The 95 % half-width of the mean of `x` (Student t); `None` below two values.
-pub fn mean_half_width(x: &[f64]) -> Option<f64> {
-    (x.len() >= 2).then(|| t975((x.len() - 1) as f64) * crate::aggregate::mean_sd(x).1 / (x.len() as f64).sqrt())
-}
-
-/// The 95 % half-width of mean(a) − mean(b) (Welch–Satterthwaite); `None` unless both have two.
-pub fn difference_half_width(a: &[f64], b: &[f64]) -> Option<f64> {
-    if a.len() < 2 || b.len() < 2 {
-        return None;
-    }
-    let (va, vb) = (crate::aggregate::mean_sd(a).1.powi(2) / a.len() as f64, crate::aggregate::mean_sd(b).1.powi(2) / b.len() as f64);
-    let se2 = va + vb;
-    if !(se2 > 0.0) {
-        return Some(0.0);
-    }
-    let df = se2 * se2 / (va * va / (a.len() - 1) as f64 + vb * vb / (b.len() - 1) as f64);
-    Some(t975(df) * se2.sqrt())
 }
 
 /// Half the Wilson 95 % interval's width for `x` of `n`.

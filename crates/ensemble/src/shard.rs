@@ -11,8 +11,14 @@ use crate::study::{Plan, PlannedRun};
 /// The runs of shard `k` (1-based) of `n`.
 pub fn shard_runs(plan: &Plan, k: usize, n: usize) -> Vec<PlannedRun> {
     // plan.runs is sorted longest first (ties by id): a fixed order on every machine.
-    let costs: Vec<f64> = plan.runs.iter().map(|r| r.cost).collect();
-    balanced(&costs, k, n).into_iter().map(|i| plan.runs[i].clone()).collect()
+    slice(&plan.runs, k, n)
+}
+
+/// Shard `k` (1-based) of `n` of `runs` (in a fixed order, longest first), balanced by cost:
+/// a plan's, or an adaptive study's round.
+pub fn slice(runs: &[PlannedRun], k: usize, n: usize) -> Vec<PlannedRun> {
+    let costs: Vec<f64> = runs.iter().map(|r| r.cost).collect();
+    balanced(&costs, k, n).into_iter().map(|i| runs[i].clone()).collect()
 }
 
 /// The indices of shard `k` (1-based) of `n` of jobs costing `costs`, in their order: each

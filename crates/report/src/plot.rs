@@ -68,6 +68,13 @@ pub(crate) fn polyline(chart: &ChartContext<'_, SVGBackend<'_>, Cartesian2d<Rang
     out
 }
 
+/// Freund's A_I(v) against v/c2 up to the Rayleigh speed (0.9162·c2 at ν = 0.3), 2000 points,
+/// the finite ones.
+pub(crate) fn freund_curve(material: &Material) -> Vec<(f64, f64)> {
+    let c2 = material.c2_m_s();
+    (0..2000).map(|k| k as f64 / 2000.0 * 0.9162).map(|x| (x, freund_a_i(x * c2, material))).filter(|p| p.1.is_finite()).collect()
+}
+
 /// Insert `extra` SVG elements just before the closing tag.
 pub(crate) fn insert_before_end(svg: &mut String, extra: &str) {
     if let Some(k) = svg.rfind("</svg>") {
@@ -98,12 +105,7 @@ pub fn velocity_vs_energy_svg(rows: &[SummaryRow], material: &Material, title: &
             .y_desc("fracture surface energy γf/γ0")
             .draw()
             .map_err(|e| e.to_string())?;
-        let c2 = material.c2_m_s();
-        let freund: Vec<(f64, f64)> = (0..2000)
-            .map(|k| k as f64 / 2000.0 * 0.9162)
-            .map(|x| (x, freund_a_i(x * c2, material)))
-            .filter(|p| p.1.is_finite() && p.1 <= ymax)
-            .collect();
+        let freund: Vec<(f64, f64)> = freund_curve(material).into_iter().filter(|p| p.1 <= ymax).collect();
         extra = polyline(&chart, &freund, "black");
         let mut legend = vec![LegendEntry { text: "Freund A_I(v), undamped".into(), color: BLACK, line: true }];
         let label_font = ("sans-serif", 11).into_font();

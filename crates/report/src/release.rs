@@ -4,8 +4,8 @@
 //! against v/c2 per level, the set-up's γf/γ0 at the same velocities as open circles, and
 //! Freund's A_I(v) for reference, as the velocity-versus-energy plot draws it.
 
-use crate::plot::{insert_before_end, legend_panel, polyline, LegendEntry, COLORS, LEGEND_W, SIZE};
-use brittle_core::material::{freund_a_i, Material};
+use crate::plot::{freund_curve, insert_before_end, legend_panel, polyline, LegendEntry, COLORS, LEGEND_W, SIZE};
+use brittle_core::material::Material;
 use brittle_ensemble::journal::RunRecord;
 use brittle_ensemble::release::ReleaseRow;
 use plotters::prelude::*;
@@ -73,8 +73,7 @@ pub fn energy_release_svg(rows: &[ReleaseRow], material: &Material, title: &str)
             .y_label_formatter(&|y| format!("{:.3}", 10f64.powf(*y)).trim_end_matches('0').trim_end_matches('.').to_string())
             .draw()
             .map_err(|e| e.to_string())?;
-        let c2 = material.c2_m_s();
-        let freund: Vec<(f64, f64)> = (0..2000).map(|k| k as f64 / 2000.0 * 0.9162).map(|x| (x, freund_a_i(x * c2, material))).filter(|p| p.1.is_finite() && p.1.log10() <= yhi).map(|(x, a)| (x, a.log10())).collect();
+        let freund: Vec<(f64, f64)> = freund_curve(material).into_iter().filter(|p| p.1.log10() <= yhi).map(|(x, a)| (x, a.log10())).collect();
         extra = polyline(&chart, &freund, "black");
         let mut legend = vec![LegendEntry { text: "Freund A_I(v), undamped".into(), color: BLACK, line: true }];
         for (k, &level) in levels.iter().enumerate() {

@@ -374,15 +374,8 @@ pub struct FarField {
 
 /// The far field of the uncut state `s` (of `lat`) over the band `(lo, hi)` along `frame`.
 fn far_field_of(s: &System, lat: &Lattice, frame: &CrackFrame, (lo, hi): (f64, f64), psi_far_j_m3: f64, thickness_m: f64) -> FarField {
-    let energy: f64 = s
-        .intact()
-        .filter(|&k| (lo..hi).contains(&frame.coords(lat.bond_midpoint(s.bid[k] as usize)).0))
-        .map(|k| {
-            let (i, j) = s.ends(k);
-            crate::bond::bond_energy(&s.frame(k), &s.section(k), &s.dof(i), &s.dof(j))
-        })
-        .sum();
-    FarField { psi_far_j_m3, gamma_f_j_m2: 0.5 * energy / ((hi - lo) * thickness_m), band_m: [lo, hi] }
+    let gamma_f_j_m2 = crate::strip::band_gamma_j_m2(s, lat, |p| frame.coords(p).0, (lo, hi), thickness_m);
+    FarField { psi_far_j_m3, gamma_f_j_m2, band_m: [lo, hi] }
 }
 
 /// A striker measurement in progress.
@@ -629,10 +622,15 @@ impl<'b> SpecimenRun<'b> {
     /// Every crack measurement of the file, set up: its frame, the cells its cluster starts
     /// from, its window and stop line along its ligament, and what it also follows (the break
     /// log's ledger samples, the far field, the band tip).
-    fn crack_measures(&self, arrest_s: f64) -> Result<Vec<Crack>, CoreError> {
+    /// `far`: the uncut state at the pre-load, when the opening's calibration already solved it.
+    fn crack_measures(&self, arrest_s: f64, far: Option<(System, f64)>) -> Result<Vec<Crack>, CoreError> {
         let (d, lat) = (&self.b.def, &self.b.lattice);
         let mut out = Vec::new();
-        let far_state = if d.measurements.iter().any(|m| m.far_field.is_some()) { Some(self.far_state()?) } else { None };
+        let far_state = match far {
+            Some(f) => Some(f),
+            None if d.measurements.iter().any(|m| m.far_field.is_some()) => Some(self.far_state()?),
+            None => None,
+        };
         for m in d.measurements.iter().filter(|m| m.kind == MeasureKind::Crack) {
             let watch = ArrestWatch::new(arrest_s, ARREST_PACE_FACTOR);
             let Some((frame, cells, mids, front0, lig)) = self.crack_geometry(m) else { continue };
@@ -711,35 +709,32 @@ impl<'b> SpecimenRun<'b> {
     /// field (the `far_field` band of the crack measurement of that pre-crack) holds the bulk
     /// formula's γf at the bulk opening, v²E/(h(1 − ν²)) — the strip's rule, the same steps: from
     /// the bulk opening, v ← v·√(target/held) until within [`crate::strip::LATTICE_ENERGY_TOL`].
-    fn calibrate_opening(&mut self) -> Result<(), CoreError> {
+    fn calibrate_opening(&mut self) -> Result<Option<(System, f64)>, CoreError> {
         let d = &self.b.def;
-        let Some((k, c)) = d.loads.iter().enumerate().find_map(|(k, l)| l.critical_opening.as_ref().filter(|c| c.energy_from == crate::scene::EnergyFrom::Lattice).map(|c| (k, c.clone()))) else { return Ok(()) };
+        let Some((k, c)) = d.loads.iter().enumerate().find_map(|(k, l)| l.critical_opening.as_ref().filter(|c| c.energy_from == crate::scene::EnergyFrom::Lattice).map(|c| (k, c.clone()))) else { return Ok(None) };
         let key = format!("loads[{k}].critical_opening.energy_from");
         let m = d.measurements.iter().find(|m| m.kind == MeasureKind::Crack && m.precrack.as_deref() == Some(c.precrack.as_str()) && m.far_field.is_some()).ok_or_else(|| CoreError::bad(&key, format!("\"lattice\" needs a crack measurement of pre-crack {:?} with a far_field band", c.precrack)))?;
         let (frame, _, _, front0, lig) = self.crack_geometry(m).ok_or_else(|| CoreError::bad(&key, "its crack measurement has no start"))?;
         let [lo, hi] = m.far_field.expect("found with one");
         let band = (front0 + lo * lig, front0 + hi * lig);
-        let (lat, mat) = (&self.b.lattice, &self.b.material);
-        let pc = self.b.precracks.iter().find(|p| p.name == c.precrack).ok_or_else(|| CoreError::bad(&key, "no such pre-crack"))?;
+        let b = self.b;
+        let (lat, mat) = (&b.lattice, &b.material);
+        let pc = b.precracks.iter().find(|p| p.name == c.precrack).ok_or_else(|| CoreError::bad(&key, "no such pre-crack"))?;
         let v_bulk = crate::strip::nilsson_opening_m(lat.height_m, crate::lattice::pre_crack_length_m(lat.kind, pc.walls.len(), lat.spacing_m), mat);
-        let target = v_bulk * v_bulk * mat.e_pa / (lat.height_m * (1.0 - mat.nu * mat.nu));
-        let held_at = |run: &mut Self, v: f64| -> Result<f64, CoreError> {
-            run.set_opening(v);
-            let (fs, psi_far) = run.far_state()?;
-            Ok(far_field_of(&fs, run.uncut.as_ref().expect("built for the far field"), &frame, band, psi_far, run.b.def.material.thickness_m).gamma_f_j_m2)
+        let target = crate::strip::bulk_gamma_f_of(v_bulk, lat.height_m, mat);
+        // The uncut state at the opening tried last: the one the run settles on, kept for the
+        // far-field measurement rather than solved again.
+        let mut last: Option<(System, f64)> = None;
+        let mut held_at = |v: f64| -> Result<f64, CoreError> {
+            self.set_opening(v);
+            let (fs, psi_far) = self.far_state()?;
+            let held = far_field_of(&fs, self.uncut.as_ref().expect("built for the far field"), &frame, band, psi_far, b.def.material.thickness_m).gamma_f_j_m2;
+            last = Some((fs, psi_far));
+            Ok(held)
         };
-        let (mut v, mut held) = (v_bulk, held_at(self, v_bulk)?);
-        for _ in 0..crate::strip::LATTICE_ENERGY_ITERATIONS {
-            if (held / target - 1.0).abs() <= crate::strip::LATTICE_ENERGY_TOL {
-                break;
-            }
-            v *= (target / held).sqrt();
-            held = held_at(self, v)?;
-        }
-        if (held / target - 1.0).abs() > crate::strip::LATTICE_ENERGY_TOL {
-            return Err(CoreError::bad(&key, format!("the lattice holds {held:.4e} J/m² at the largest load tried, not the {target:.4e} J/m² asked for")));
-        }
-        Ok(())
+        let held_bulk = held_at(v_bulk)?;
+        crate::strip::lattice_opening(v_bulk, held_bulk, target, &key, held_at)?;
+        Ok(last)
     }
 
     /// The uncut specimen at its static pre-load, with Ψ_far: its largest Ψ.
@@ -825,7 +820,7 @@ impl Experiment for SpecimenRun<'_> {
         self.dt_s = dt_s;
         // `[[materials]]` before anything reads the beams' stiffness (the pre-load, the ledger).
         s.scale_stiffness(&self.b.stiffness_scales(s));
-        self.calibrate_opening()?;
+        let far = self.calibrate_opening()?;
         let mut psi0 = self.psi0()?;
         self.hold(s);
         self.place_held(s);
@@ -885,7 +880,7 @@ impl Experiment for SpecimenRun<'_> {
             (None, None) => f64::INFINITY,
         };
         self.arrest_s = arrest_s;
-        self.cracks = self.crack_measures(arrest_s)?;
+        self.cracks = self.crack_measures(arrest_s, far)?;
         let steps = (d.stop.time_s / dt_s).ceil() as u64;
         for m in d.measurements.iter().filter(|m| m.kind == MeasureKind::Striker) {
             let Some(st) = m.striker.and_then(|k| d.strikers.get(k)) else { continue };

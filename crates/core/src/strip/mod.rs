@@ -208,12 +208,16 @@ pub const FAR_FIELD_BAND: (f64, f64) = (1.0 / 3.0, 2.0 / 3.0);
 fn far_field_gamma_j_m2(s: &System, lat: &Lattice, thickness_m: f64) -> f64 {
     let x0 = lat.x.iter().cloned().fold(f64::INFINITY, f64::min);
     let (lo, hi) = (x0 + FAR_FIELD_BAND.0 * lat.width_m, x0 + FAR_FIELD_BAND.1 * lat.width_m);
+    band_gamma_j_m2(s, lat, |(x, _)| x, (lo, hi), thickness_m)
+}
+
+/// Half the strain energy of the intact bonds of `s` (of `lat`) whose reference midpoint's
+/// coordinate `along` lies in `[lo, hi)`, per unit of that length and of `thickness_m`: the
+/// energy a crack running through that band releases per unit of new surface, J/m².
+pub(crate) fn band_gamma_j_m2(s: &System, lat: &Lattice, along: impl Fn((f64, f64)) -> f64, (lo, hi): (f64, f64), thickness_m: f64) -> f64 {
     let energy: f64 = s
         .intact()
-        .filter(|&k| {
-            let (xm, _) = lat.bond_midpoint(s.bid[k] as usize);
-            (lo..hi).contains(&xm)
-        })
+        .filter(|&k| (lo..hi).contains(&along(lat.bond_midpoint(s.bid[k] as usize))))
         .map(|k| {
             let (i, j) = s.ends(k);
             bond_energy(&s.frame(k), &s.section(k), &s.dof(i), &s.dof(j))
@@ -222,10 +226,35 @@ fn far_field_gamma_j_m2(s: &System, lat: &Lattice, thickness_m: f64) -> f64 {
     0.5 * energy / ((hi - lo) * thickness_m)
 }
 
+/// `energy_from = "lattice"`: from the bulk opening `v_bulk_m`, where the lattice holds
+/// `held_bulk_j_m2`, v ← v·√(target/held) until it holds `target_j_m2` to
+/// [`LATTICE_ENERGY_TOL`]; `held_at(v)` solves the uncracked specimen at opening v and returns
+/// the γf it holds. The opening and the γf held there; a refusal naming `key` when no opening
+/// tried holds the target.
+pub(crate) fn lattice_opening(v_bulk_m: f64, held_bulk_j_m2: f64, target_j_m2: f64, key: &str, mut held_at: impl FnMut(f64) -> Result<f64, CoreError>) -> Result<(f64, f64), CoreError> {
+    let (mut v, mut held) = (v_bulk_m, held_bulk_j_m2);
+    for _ in 0..LATTICE_ENERGY_ITERATIONS {
+        if (held / target_j_m2 - 1.0).abs() <= LATTICE_ENERGY_TOL {
+            break;
+        }
+        v *= (target_j_m2 / held).sqrt();
+        held = held_at(v)?;
+    }
+    if (held / target_j_m2 - 1.0).abs() > LATTICE_ENERGY_TOL {
+        return Err(CoreError::bad(key, format!("the lattice holds {held:.4e} J/m² at the largest load tried, not the {target_j_m2:.4e} J/m² asked for")));
+    }
+    Ok((v, held))
+}
+
 /// γf of the bulk formula at clamp displacement `v_m`: v²E/(2h(1 − ν²)), J/m².
 pub fn bulk_gamma_f_j_m2(scene: &Scene, lat: &Lattice, v_m: f64) -> f64 {
-    let m = scene.material;
-    v_m * v_m * m.e_pa / (lat.height_m * (1.0 - m.nu * m.nu))
+    bulk_gamma_f_of(v_m, lat.height_m, &scene.material)
+}
+
+/// The bulk formula's γf of a strip `height_m` high (2h) of `m` opened by `v_m` at each edge,
+/// v²E/(2h(1 − ν²)), J/m².
+pub fn bulk_gamma_f_of(v_m: f64, height_m: f64, m: &crate::Material) -> f64 {
+    v_m * v_m * m.e_pa / (height_m * (1.0 - m.nu * m.nu))
 }
 
 impl<'s> Strip<'s> {
@@ -299,20 +328,11 @@ impl Experiment for Strip<'_> {
             // until it holds the target to LATTICE_ENERGY_TOL.
             crate::scene::EnergyFrom::Lattice => {
                 let target = bulk_gamma_f_j_m2(sc, lat, v_bulk);
-                let (mut v, mut held) = (v_bulk, gamma_lattice_bulk_v);
-                for _ in 0..LATTICE_ENERGY_ITERATIONS {
-                    if (held / target - 1.0).abs() <= LATTICE_ENERGY_TOL {
-                        break;
-                    }
-                    v *= (target / held).sqrt();
-                    load(&mut far, &lat_far, v);
+                lattice_opening(v_bulk, gamma_lattice_bulk_v, target, "energy_from", |v| {
+                    load(&mut far, lat_far, v);
                     solve_static(&mut far, STATIC_TOL, STATIC_MAX_ITERATIONS)?;
-                    held = far_field_gamma_j_m2(&far, &lat_far, sc.thickness_m);
-                }
-                if (held / target - 1.0).abs() > LATTICE_ENERGY_TOL {
-                    return Err(CoreError::bad("energy_from", format!("the lattice holds {held:.4e} J/m² at the largest load tried, not the {target:.4e} J/m² asked for")));
-                }
-                (v, held)
+                    Ok(far_field_gamma_j_m2(&far, lat_far, sc.thickness_m))
+                })?
             }
         };
         self.energy = StripEnergy { v_c_m: v_c, gamma_f_bulk_j_m2: bulk_gamma_f_j_m2(sc, lat, v_c), gamma_f_lattice_j_m2: gamma_lattice };
