@@ -103,6 +103,49 @@ fn test_hook(_finished_in_call: usize) {
     }
 }
 
+/// The environment variable `brittle serve` sets on the studies it runs: the first SIGTERM (or
+/// SIGINT) then lets the runs in flight finish and reach the journal and starts no more (the
+/// study ends resumable, exit 130); a second ends the process at once. Without it a signal ends
+/// the study at once, its journal intact (see [`run_guarded`]).
+pub const FINISH_IN_FLIGHT_ENV: &str = "BRITTLE_FINISH_IN_FLIGHT_ON_SIGNAL";
+
+/// Set while a journaled runner is running, so a signal in the finish-in-flight mode knows
+/// whether finishing the runs in flight keeps them (a study without a journal has nothing to
+/// keep and stops at once).
+static JOURNALED: AtomicBool = AtomicBool::new(false);
+
+/// Mark this process as running journaled runs (see [`FINISH_IN_FLIGHT_ENV`]).
+pub fn journaled() {
+    JOURNALED.store(true, Ordering::SeqCst);
+}
+
+/// In the finish-in-flight mode, the handler for the whole process (installed before any
+/// study's own, which then keeps it).
+pub fn install_finish_in_flight() {
+    if std::env::var_os(FINISH_IN_FLIGHT_ENV).is_none() {
+        return;
+    }
+    let asked = AtomicBool::new(false);
+    let _ = ctrlc::set_handler(move || {
+        if JOURNALED.load(Ordering::SeqCst) && !asked.swap(true, Ordering::SeqCst) {
+            eprintln!("stopping: the runs in flight finish and reach the journal, no more start (a second signal stops at once)");
+            brittle_ensemble::schedule::request_stop();
+        } else {
+            eprintln!("interrupted: stopped at once; rerun the same command to resume");
+            std::process::exit(130);
+        }
+    });
+}
+
+/// After a runner returned: a stop that was asked for ends the command here, resumable, before
+/// any table is written from a part of the plan.
+pub fn stopped(done: usize, total: usize) -> Result<(), Failure> {
+    if brittle_ensemble::schedule::stop_requested() {
+        return Err(Failure { code: 130, message: format!("stopped on request: {done} of {total} runs done and in the journal; rerun the same command to resume") });
+    }
+    Ok(())
+}
+
 /// Opens of the lock file tried before giving up (each retry follows a holder that finished).
 const LOCK_ATTEMPTS: usize = 8;
 
@@ -121,6 +164,7 @@ fn same_file(f: &std::fs::File, path: &Path) -> bool {
 /// to `progress.log` in the output folder.
 #[allow(clippy::too_many_arguments)]
 pub fn run_guarded(plan: &Plan, todo: &[PlannedRun], p: &str, threads: usize, journal: Journal, label: &str, total: usize, already: usize, dir: &Path) -> Result<Vec<RunRecord>, Failure> {
+    journaled();
     let journal = Arc::new(Mutex::new(journal));
     let done = Arc::new(AtomicUsize::new(already));
     {

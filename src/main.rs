@@ -7,6 +7,7 @@ mod hammer_cmd;
 mod kalthoff_cmd;
 mod properties_cmd;
 mod run_cmd;
+mod serve;
 mod slurm_cmd;
 mod specimen_cmd;
 mod specimen_study_cmd;
@@ -128,11 +129,37 @@ enum Command {
         /// The study's output folder.
         out: PathBuf,
     },
+    /// Serve the studies of a folder: a queue, live progress and every result in a browser.
+    Serve {
+        /// The project folder: its studies/ are offered, its results/ shown (default: here).
+        #[arg(long, default_value = ".")]
+        root: PathBuf,
+        /// Address and port to listen on (a non-loopback address needs --token-file).
+        #[arg(long, default_value = serve::DEFAULT_LISTEN)]
+        listen: String,
+        /// Argon2 hashes of the tokens that may submit, cancel and write (`brittle token F`); without it the service is read-only.
+        #[arg(long)]
+        token_file: Option<PathBuf>,
+        /// Where studies run: `local` (one at a time, on this machine) or `slurm` (array jobs).
+        #[arg(long, value_enum, default_value_t = ExecutorArg::Local)]
+        executor: ExecutorArg,
+    },
+    /// Make an access token for `brittle serve`: print it once, append its argon2 hash to FILE.
+    Token {
+        /// The token file (created readable by its owner only).
+        file: PathBuf,
+    },
     /// Validate a study or scene file and print the plan.
     Check {
         /// Study or scene file.
         file: PathBuf,
     },
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ExecutorArg {
+    Local,
+    Slurm,
 }
 
 /// A failure with its exit code; the message is one line naming file, key and reason.
@@ -158,6 +185,7 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    guard::install_finish_in_flight();
     let result = match cli.command {
         Command::Study { name, out, threads, fresh, quick, shard } => study_cmd::study(study_cmd::StudyArgs { name, out, threads, fresh, quick, shard }),
         Command::Merge { out } => study_cmd::merge(&out),
@@ -167,6 +195,16 @@ fn main() -> ExitCode {
         Command::Run { scene, json, out, frames, frame_every_s } => frame_plan(frames, frame_every_s).and_then(|f| run(&scene, json, out, f)),
         Command::Replay { out, run_id, frames } => frame_plan(frames, None).and_then(|f| run_cmd::replay(&out, &run_id, f)),
         Command::Check { file } => check(&file),
+        Command::Serve { root, listen, token_file, executor } => serve::serve(serve::ServeArgs {
+            root,
+            listen,
+            token_file,
+            executor: match executor {
+                ExecutorArg::Local => serve::ExecutorKind::Local,
+                ExecutorArg::Slurm => serve::ExecutorKind::Slurm,
+            },
+        }),
+        Command::Token { file } => serve::token(&file),
         Command::Report { out } => report(&out),
         Command::Properties { file, json, cells, realisations } => properties_cmd::properties(&properties_cmd::PropertiesArgs { file: &file, json, cells, realisations }),
     };

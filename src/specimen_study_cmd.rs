@@ -103,6 +103,7 @@ pub fn study(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: b
     };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Failure { code: 1, message: e.to_string() })?;
     let new = run_all(&pr, &mine, &done, journal, &pool, &dir, &label, shard.is_none())?;
+    crate::guard::stopped(done.len() + new.len(), mine.len())?;
     let from_journal = done.len();
     if let Some((k, n)) = shard {
         write_shard_manifest(&dir, &pr, (k, n), &mine, started, true)?;
@@ -120,6 +121,7 @@ pub fn study(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: b
 #[allow(clippy::too_many_arguments)]
 fn run_all(pr: &Prepared, mine: &[SpecimenRunKey], done: &[SpecimenRecord], journal: Journal, pool: &rayon::ThreadPool, dir: &Path, label: &str, pictures: bool) -> Result<Vec<Done>, Failure> {
     use rayon::prelude::*;
+    crate::guard::journaled();
     let done_ids: std::collections::HashSet<&str> = done.iter().map(|r| r.id.as_str()).collect();
     let todo: Vec<&SpecimenRunKey> = mine.iter().filter(|r| !done_ids.contains(r.id.as_str())).collect();
     let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
@@ -139,7 +141,11 @@ fn run_all(pr: &Prepared, mine: &[SpecimenRunKey], done: &[SpecimenRecord], jour
     let new: Vec<Result<Done, String>> = pool.install(|| {
         todo.par_iter()
             .with_max_len(1)
-            .map(|run| {
+            .filter_map(|run| {
+                if brittle_ensemble::schedule::stop_requested() {
+                    return None;
+                }
+                Some((|| {
                 // Pictures of each sweep point's regular grid.
                 let picture = pictures && run.key.level == 0.0;
                 let (rec, b, r) = pr.one(run, picture, inner)?;
@@ -153,6 +159,7 @@ fn run_all(pr: &Prepared, mine: &[SpecimenRunKey], done: &[SpecimenRecord], jour
                     say(format!("{label}: {n}/{} runs, {secs:.0} s elapsed; {} {}, {} broken", mine.len(), run.id, r.status, r.broken_bonds));
                 }
                 Ok((rec, picture.then_some((b, r))))
+                })())
             })
             .collect()
     });

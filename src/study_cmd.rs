@@ -149,6 +149,7 @@ pub fn study(a: StudyArgs) -> Result<u8, Failure> {
     }
     let new = crate::guard::run_guarded(&plan, &todo, &p, threads, journal, &label, mine.len(), records.len(), &dir)?;
     records.extend(new);
+    crate::guard::stopped(records.len(), mine.len())?;
     if let Some((k, n)) = a.shard {
         write_shard_manifest(&dir, &plan, &p, a.quick, (k, n), &mine, true)?;
         println!("{label}: {} runs in {} → {} (merge with `brittle merge {}` once every shard is done)", records.len(), jpath.display(), dir.display(), dir.display());
@@ -174,7 +175,9 @@ fn adaptive_rounds(plan: &Plan, p: &str, threads: usize, journal: &mut Option<Jo
             None => Journal::open_at(&journal_path(dir, None)).map_err(|e| Failure::input(e.to_string()))?.0,
         };
         let new = crate::guard::run_guarded(plan, &next, p, threads, j, &label, records.len() + next.len(), records.len(), dir)?;
+        let asked = records.len() + next.len();
         records.extend(new);
+        crate::guard::stopped(records.len(), asked)?;
     }
     Ok(())
 }
@@ -204,6 +207,7 @@ fn adaptive_shard(plan: &Plan, p: &str, quick: bool, threads: usize, dir: &Path,
     write_shard_manifest(dir, plan, p, quick, (k, n), &mine, false)?;
     let label = format!("{name} shard {k}/{n}");
     let new = crate::guard::run_guarded(plan, &todo, p, threads, journal, &label, mine.len(), mine.len() - todo.len(), dir)?;
+    crate::guard::stopped(mine.len() - todo.len() + new.len(), mine.len())?;
     write_shard_manifest(dir, plan, p, quick, (k, n), &mine, true)?;
     if next.is_empty() {
         println!("{label}: every cell is closed; nothing to run (merge with `brittle merge {}`)", dir.display());
@@ -604,4 +608,52 @@ fn accuracy(text: &str, p: &str, out: Option<PathBuf>, threads: usize, quick: bo
     let failed = rows.iter().filter(|r| r.status.is_some_and(Status::is_failure)).count();
     println!("{name}: {} rows, {failed} failed → {}", rows.len(), dir.display());
     Ok(if failed > 0 { 1 } else { 0 })
+}
+
+/// A study as `brittle study NAME [--quick]` would take it, checked without running anything:
+/// the file it reads, its text, the output folder it writes and its planned runs (none for a
+/// kind whose plan is not a list of runs known in advance). The checks and their messages are
+/// the CLI's own, so `brittle serve` refuses a submission with exactly the line `brittle
+/// study` would print.
+pub struct Validated {
+    pub path: PathBuf,
+    pub text: String,
+    pub out: PathBuf,
+    pub runs: Option<usize>,
+}
+
+pub fn validate(name: &str, quick: bool) -> Result<Validated, Failure> {
+    let (path, text) = study_file(name)?;
+    let p = path.display().to_string();
+    let input = |e: brittle_ensemble::EnsembleError| Failure::input(e.to_string());
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let stem_out = if quick { format!("{stem}-quick") } else { stem.clone() };
+    let (folder, runs) = if is_accuracy(&text) {
+        brittle_ensemble::accuracy::AccuracyStudy::parse(&text, &p).map_err(input)?;
+        (stem_out, None)
+    } else if kind_is(&text, "hammer") {
+        let k = brittle_ensemble::hammer_file::HammerKeys::parse(&text, &p).map_err(input)?;
+        let sweep = brittle_ensemble::sweep::Sweep::from_table(&k.sweep, &p).map_err(input)?;
+        for i in 0..sweep.len() {
+            k.at(i, &p).map_err(input)?;
+        }
+        (stem_out, Some(sweep.len().max(1)))
+    } else if kind_is(&text, "kalthoff-winkler") {
+        let s = brittle_ensemble::kalthoff_file::KalthoffStudy::parse(&text, &p).map_err(input)?;
+        let full = s.plan(&p).map_err(input)?;
+        let n = if quick { s.quick().plan(&p).map_err(input)?.len() } else { full.len() };
+        (stem_out, Some(n))
+    } else if kind_is(&text, "specimen") {
+        let s = brittle_ensemble::specimen_file::SpecimenStudy::parse(&text, &p).map_err(input)?;
+        let full = s.plan(&p, false).map_err(input)?;
+        let n = if quick { s.quick().plan(&p, true).map_err(input)?.len() } else { full.len() };
+        (stem_out, Some(n))
+    } else {
+        let study = Study::parse(&text, &p).map_err(input)?;
+        let study = if quick { study.quick() } else { study };
+        let plan = study.plan(&p).map_err(input)?;
+        // An adaptive study's total is decided as it runs: its pilot round is what is known.
+        (study.name.clone(), plan.adaptive.is_none().then_some(plan.runs.len()))
+    };
+    Ok(Validated { path, text, out: PathBuf::from("results").join(folder), runs })
 }

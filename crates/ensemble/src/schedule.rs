@@ -11,8 +11,24 @@ use brittle_core::pool::{Pool, Serial};
 use brittle_core::stability::{NoMemo, StabilityMemo};
 use brittle_core::Status;
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 use rayon::prelude::*;
+
+/// Set once a stop is asked for (a signal to a study run by `brittle serve`): the runners start
+/// no further run, the runs in flight finish and reach the journal, and the study ends
+/// resumable. Process-wide because a signal is.
+static STOP_REQUESTED: AtomicBool = AtomicBool::new(false);
+
+/// Ask every runner in this process to start no further run.
+pub fn request_stop() {
+    STOP_REQUESTED.store(true, Ordering::SeqCst);
+}
+
+/// Whether [`request_stop`] was called.
+pub fn stop_requested() -> bool {
+    STOP_REQUESTED.load(Ordering::SeqCst)
+}
 
 /// The code version recorded with every run and folded into the journal fingerprint: the
 /// crate version and a hash of the solver's and the ensemble's source (see `build.rs`).
@@ -82,7 +98,8 @@ pub fn run_one_memo(plan: &Plan, run: &PlannedRun, path: &str, keep_final_state:
 }
 
 /// Run `todo` on a pool of `threads` (0: all cores), calling `done` as each run finishes (from
-/// the worker thread; `done` must be cheap and thread-safe). Returns the records in plan order.
+/// the worker thread; `done` must be cheap and thread-safe). Returns the records in plan order;
+/// after [`request_stop`], the runs not yet started are left out.
 pub fn run_all(
     plan: &Plan,
     todo: &[PlannedRun],
@@ -97,10 +114,13 @@ pub fn run_all(
     Ok(pool.install(|| {
         todo.par_iter()
             .with_max_len(1)
-            .map(|run| {
+            .filter_map(|run| {
+                if stop_requested() {
+                    return None;
+                }
                 let rec = run_one_memo(plan, run, path, false, inner, &memo);
                 done(&rec);
-                rec
+                Some(rec)
             })
             .collect()
     }))

@@ -11,7 +11,7 @@
 use std::path::Path;
 
 /// Tables too large for a page: named, not shown.
-const LARGE_TABLES: [&str; 4] = ["runs.csv", "breaks.csv", "bursts.csv", "g-running.csv"];
+pub const LARGE_TABLES: [&str; 4] = ["runs.csv", "breaks.csv", "bursts.csv", "g-running.csv"];
 /// A table longer than this shows its first rows and says how many it has.
 const MAX_ROWS: usize = 400;
 
