@@ -34,3 +34,4 @@ pub fn csv_without_wall(path: &Path) -> Vec<String> {
     let keep = |l: &str| -> String { l.split(',').enumerate().filter(|(k, _)| Some(*k) != wall).map(|(_, v)| v).collect::<Vec<_>>().join(",") };
     std::iter::once(keep(&header.join(","))).chain(lines.map(keep)).collect()
 }
+pub mod server;
