@@ -12,16 +12,22 @@ run SCENE *ARGS:
 properties FILE *ARGS:
     cargo run --release --quiet -- properties {{FILE}} {{ARGS}}
 
-# The test suite (release: physics tests need optimised code); nextest when installed. The Slurm
-# test is ignored (counted as skipped) unless SLURM_CONF names a running Slurm.
+# The test suite (release: physics tests need optimised code); nextest when installed. Two kinds
+# of test are ignored (counted as skipped) unless what they need is here: the Slurm tests need
+# SLURM_CONF naming a running Slurm, the browser test needs chromedriver on the PATH.
 test:
     #!/usr/bin/env bash
     set -euo pipefail
+    slurm=${SLURM_CONF:+yes}
+    browser=$(command -v chromedriver >/dev/null 2>&1 && echo yes || true)
     if cargo nextest --version >/dev/null 2>&1; then
-        if [ -n "${SLURM_CONF:-}" ]; then extra=(--run-ignored all); else extra=(); fi
+        extra=()
+        if [ -n "$slurm" ] && [ -n "$browser" ]; then extra=(--run-ignored all)
+        elif [ -n "$slurm" ]; then extra=(--run-ignored all -E 'not test(/^browser_/)')
+        elif [ -n "$browser" ]; then extra=(--run-ignored all -E 'not test(/^slurm_/)'); fi
         cargo nextest run --workspace --release "${extra[@]}"
     else
-        if [ -n "${SLURM_CONF:-}" ]; then extra=(-- --include-ignored); else extra=(); fi
+        if [ -n "$slurm" ] || [ -n "$browser" ]; then extra=(-- --include-ignored); else extra=(); fi
         cargo test --workspace --release "${extra[@]}"
     fi
 
@@ -44,3 +50,8 @@ profile STUDY *RUNS:
 # Generated and mutated input for every parser, each target for SECONDS (120 by default).
 fuzz SECONDS="120":
     BRITTLE_FUZZ_SECONDS={{SECONDS}} cargo nextest run --release --test fuzz --no-capture
+
+# The service under load: a study alone and with 50 readers on its pages and event stream, alternated ROUNDS times.
+serve-load ROUNDS="2" *ARGS:
+    cargo build --release --quiet
+    cargo run --release --quiet --example serve_load -- {{ROUNDS}} {{ARGS}}

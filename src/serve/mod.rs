@@ -32,6 +32,18 @@ pub const DEFAULT_LISTEN: &str = "127.0.0.1:8321";
 /// The service's own files under the root: the database, the job logs, the uploads, the
 /// request log.
 pub const STATE_DIR: &str = ".brittle-serve";
+/// The nice value of the threads that answer requests: above the studies' own (0), so that a
+/// crowd of readers takes CPU from the server's answers before it takes any from a study.
+pub const SERVER_NICE: i32 = 10;
+
+/// Lower this thread's priority to [`SERVER_NICE`] (Linux: a nice value is per thread).
+fn lower_priority() {
+    // SAFETY: setpriority on this thread's own id changes only its scheduling weight.
+    unsafe {
+        libc::setpriority(libc::PRIO_PROCESS, libc::gettid() as libc::id_t, SERVER_NICE);
+    }
+}
+
 /// The largest request body taken (a study file is a few kB).
 pub const MAX_BODY_BYTES: usize = 256 * 1024;
 
@@ -52,6 +64,11 @@ pub struct App {
     pub access_log: Mutex<std::fs::File>,
     /// The live-progress snapshot, shared by every event stream for a moment.
     pub progress_cache: Mutex<Option<(std::time::Instant, String)>>,
+    /// The queue's progress, made once a second for every open event stream together.
+    pub progress: tokio::sync::watch::Receiver<String>,
+    /// Pages and API answers to readers without a session, by URL, for a moment (see
+    /// `web::micro_cache`).
+    pub page_cache: Mutex<std::collections::HashMap<String, web::Cached>>,
 }
 
 fn state_dirs(root: &Path) -> Result<PathBuf, Failure> {
@@ -97,6 +114,7 @@ pub fn serve(a: ServeArgs) -> Result<u8, Failure> {
     let exe = std::env::current_exe().map_err(|e| Failure { code: 1, message: format!("cannot find this program's path: {e}") })?;
     let ex = executor::Executor { store: store.clone(), kind: a.executor, shutdown: shutdown.clone(), logs: state.join("logs"), exe };
     let access = std::fs::OpenOptions::new().create(true).append(true).open(state.join("access.log")).map_err(|e| Failure::input(format!("{}: {e}", state.join("access.log").display())))?;
+    let (progress_tx, progress_rx) = tokio::sync::watch::channel(String::from("[]"));
     let app = Arc::new(App {
         root: root.clone(),
         store,
@@ -105,13 +123,18 @@ pub fn serve(a: ServeArgs) -> Result<u8, Failure> {
         shutdown: shutdown.clone(),
         access_log: Mutex::new(access),
         progress_cache: Mutex::new(None),
+        page_cache: Mutex::new(std::collections::HashMap::new()),
+        progress: progress_rx,
     });
-    let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build().map_err(|e| Failure { code: 1, message: format!("cannot start the runtime: {e}") })?;
+    let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(2).on_thread_start(lower_priority).enable_all().build().map_err(|e| Failure { code: 1, message: format!("cannot start the runtime: {e}") })?;
     let listener = rt.block_on(tokio::net::TcpListener::bind(addr)).map_err(|e| Failure::input(format!("--listen {addr}: cannot listen there: {e}")))?;
     let local = listener.local_addr().map_err(|e| Failure { code: 1, message: e.to_string() })?;
     // The executor's thread spawns the studies: a child's parent-death signal follows the
     // thread that spawned it, so that thread lives as long as the server.
     let worker = std::thread::Builder::new().name("executor".into()).spawn(move || ex.run()).map_err(|e| Failure { code: 1, message: e.to_string() })?;
+    // After the executor's thread is made (it keeps the studies' priority): this thread accepts
+    // the connections.
+    lower_priority();
     println!(
         "brittle serve: http://{local}/ — root {}, {} executor, {}; {folders} study folders indexed{}",
         root.display(),
@@ -121,6 +144,7 @@ pub fn serve(a: ServeArgs) -> Result<u8, Failure> {
     );
     use std::io::Write;
     let _ = std::io::stdout().flush();
+    rt.spawn(web::publish_progress(app.clone(), progress_tx));
     let router = web::router(app.clone());
     let stop = shutdown.clone();
     let served = rt.block_on(async move {

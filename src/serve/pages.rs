@@ -30,7 +30,7 @@ const SCRIPT: &str = "const es=new EventSource('/events');es.addEventListener('j
 const r=document.getElementById('job-'+j.id);if(!r)continue;const set=(k,v)=>{const c=r.querySelector('.'+k);if(c)c.textContent=v};\
 set('state',j.state);set('done',j.total?j.done+'/'+j.total:j.done);set('rate',j.rate_per_min==null?'—':j.rate_per_min.toFixed(1));\
 set('eta',j.eta_s==null?'—':Math.round(j.eta_s)+' s');set('failed',j.failed);set('message',j.message);\
-const p=r.querySelector('progress');if(p&&j.total){p.max=j.total;p.value=j.done}r.querySelector('.state').className='state l state-'+j.state}});";
+if(j.state!=='queued'&&j.state!=='running'){const f=r.querySelector('form[action$=\"/cancel\"]');if(f)f.remove()}const p=r.querySelector('progress');if(p&&j.total){p.max=j.total;p.value=j.done}r.querySelector('.state').className='state l state-'+j.state}});";
 
 fn session(app: &App, headers: &HeaderMap) -> Option<Session> {
     let id = super::auth::cookie_of(headers.get(axum::http::header::COOKIE).and_then(|v| v.to_str().ok()))?;

@@ -47,6 +47,7 @@ pub fn router(app: Arc<App>) -> Router {
         .route("/api/studies/{out}/report", post(api_report))
         .route("/api/studies/{out}/runs/{id}/replay", post(api_replay))
         .layer(DefaultBodyLimit::max(super::MAX_BODY_BYTES))
+        .layer(axum::middleware::from_fn_with_state(app.clone(), micro_cache))
         .layer(axum::middleware::from_fn_with_state(app.clone(), log_request))
         .with_state(app)
 }
@@ -63,6 +64,53 @@ async fn log_request(State(app): St, req: Request, next: Next) -> Response {
         let _ = f.write_all(line.as_bytes());
     }
     resp
+}
+
+/// How long a page or API answer serves other readers without a session: fifty open pages
+/// polling cost one render a second, not fifty, and a reader sees at most a second's lag
+/// (live progress comes from `/events` anyway).
+const PAGE_FRESH: std::time::Duration = std::time::Duration::from_secs(1);
+/// Answers kept at most (the oldest go first).
+const PAGE_CACHE_ENTRIES: usize = 256;
+
+/// A cached answer: when it was made, its content type and body.
+#[derive(Clone)]
+pub struct Cached {
+    at: std::time::Instant,
+    content_type: HeaderValue,
+    body: axum::body::Bytes,
+}
+
+/// Serve a GET of a page or of the API's reads from the cache when a reader without a session
+/// asked for the same URL less than [`PAGE_FRESH`] ago. A logged-in page (it carries its
+/// session's CSRF value), a file, the event stream and every write pass through.
+async fn micro_cache(State(app): St, req: Request, next: Next) -> Response {
+    let path = req.uri().path();
+    let cacheable = req.method() == axum::http::Method::GET && !path.starts_with("/files/") && path != "/events" && !req.headers().contains_key(header::COOKIE) && !req.headers().contains_key(header::AUTHORIZATION);
+    if !cacheable {
+        return next.run(req).await;
+    }
+    let key = req.uri().to_string();
+    if let Some(c) = app.page_cache.lock().unwrap_or_else(|e| e.into_inner()).get(&key).filter(|c| c.at.elapsed() < PAGE_FRESH).cloned() {
+        return ([(header::CONTENT_TYPE, c.content_type)], c.body).into_response();
+    }
+    let resp = next.run(req).await;
+    if resp.status() != StatusCode::OK {
+        return resp;
+    }
+    let (parts, body) = resp.into_parts();
+    let Ok(bytes) = axum::body::to_bytes(body, usize::MAX).await else { return StatusCode::INTERNAL_SERVER_ERROR.into_response() };
+    let content_type = parts.headers.get(header::CONTENT_TYPE).cloned().unwrap_or(HeaderValue::from_static("application/octet-stream"));
+    {
+        let mut cache = app.page_cache.lock().unwrap_or_else(|e| e.into_inner());
+        if cache.len() >= PAGE_CACHE_ENTRIES {
+            cache.retain(|_, c| c.at.elapsed() < PAGE_FRESH);
+        }
+        if cache.len() < PAGE_CACHE_ENTRIES {
+            cache.insert(key, Cached { at: std::time::Instant::now(), content_type, body: bytes.clone() });
+        }
+    }
+    Response::from_parts(parts, axum::body::Body::from(bytes))
 }
 
 /// The API's writer: a bearer token.
@@ -333,18 +381,27 @@ pub fn progress_snapshot(app: &App) -> String {
     s
 }
 
-/// Server-sent events: `jobs`, the queue's progress, once a second, until the server stops.
+/// Make the queue's progress once a second for every open stream; when the server stops, the
+/// sender goes and every stream ends.
+pub async fn publish_progress(app: Arc<App>, tx: tokio::sync::watch::Sender<String>) {
+    let mut tick = tokio::time::interval(std::time::Duration::from_secs(1));
+    while !app.shutdown.load(std::sync::atomic::Ordering::SeqCst) {
+        tick.tick().await;
+        let a = app.clone();
+        if let Ok(s) = tokio::task::spawn_blocking(move || progress_snapshot(&a)).await {
+            tx.send_replace(s);
+        }
+    }
+}
+
+/// Server-sent events: `jobs`, the queue's progress, each time it is made (once a second),
+/// until the server stops.
 async fn events(State(app): St) -> impl IntoResponse {
     use axum::response::sse::{Event, KeepAlive, Sse};
     use tokio_stream::StreamExt;
-    let tick = tokio_stream::wrappers::IntervalStream::new(tokio::time::interval(std::time::Duration::from_secs(1)));
     let stop = app.shutdown.clone();
-    let stream = tick.take_while(move |_| !stop.load(std::sync::atomic::Ordering::SeqCst)).then(move |_| {
-        let app = app.clone();
-        async move {
-            let data = tokio::task::spawn_blocking(move || progress_snapshot(&app)).await.unwrap_or_else(|_| "[]".into());
-            Ok::<Event, std::convert::Infallible>(Event::default().event("jobs").data(data))
-        }
-    });
+    let stream = tokio_stream::wrappers::WatchStream::new(app.progress.clone())
+        .take_while(move |_| !stop.load(std::sync::atomic::Ordering::SeqCst))
+        .map(|data| Ok::<Event, std::convert::Infallible>(Event::default().event("jobs").data(data)));
     Sse::new(stream).keep_alive(KeepAlive::default())
 }
