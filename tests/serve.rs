@@ -218,3 +218,34 @@ fn cancel_stops_a_running_study_and_a_changed_study_file_is_refused() {
     let j = wait_job(&s.base, c, 120, |j| !matches!(state(j), "queued" | "running"));
     assert_eq!((state(&j), j["done_at_start"].as_i64()), ("done", Some(2)), "{j}");
 }
+
+#[test]
+fn retry_reruns_exactly_the_failed_runs_and_keeps_the_others() {
+    let (root, token) = root("serve", "retry", &[("small", SMALL)]);
+    let s = start(&root, &["--token-file", root.join("tokens").to_str().unwrap()], &[]);
+    let id_of = |b: &str| serde_json::from_str::<serde_json::Value>(b).unwrap()["id"].as_i64().unwrap();
+    let a = id_of(&post_json(&s.base, "/api/jobs", Some(&token), json!({ "study": "small" })).1);
+    wait_job(&s.base, a, 120, |j| state(j) == "done");
+    cli_run(&root, "studies/small.toml", &root.join("cli"));
+    // Two runs marked failed, as a run that met a full disk or a non-finite state would be.
+    let jp = root.join("results/small/journal.jsonl");
+    let text = std::fs::read_to_string(&jp).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let marked: Vec<String> = [3usize, 8].iter().map(|&k| {
+        let mut v: serde_json::Value = serde_json::from_str(&lines[k]).unwrap();
+        v["status"] = json!("failed");
+        lines[k] = serde_json::to_string(&v).unwrap();
+        v["id"].as_str().unwrap().to_string()
+    }).collect();
+    std::fs::write(&jp, lines.join("\n") + "\n").unwrap();
+    let (c, body) = post_json(&s.base, &format!("/api/jobs/{a}/retry"), Some(&token), json!({}));
+    assert_eq!(c, 200, "{body}");
+    let b = id_of(&body);
+    let j = wait_job(&s.base, b, 120, |j| !matches!(state(j), "queued" | "running"));
+    assert_eq!((state(&j), j["done_at_start"].as_i64()), ("done", Some(10)), "{j}");
+    let ids = journal_ids(&root.join("results/small"));
+    assert_eq!(&ids[10..], &marked[..], "the two failed runs, run again, last");
+    assert_same_tables(&root.join("results/small"), &root.join("cli"));
+    // Nothing failed is left to retry.
+    assert_eq!(post_json(&s.base, &format!("/api/jobs/{b}/retry"), Some(&token), json!({})).0, 409);
+}

@@ -101,3 +101,27 @@ fn slurm_rounds_of_an_adaptive_study_match_a_local_run() {
         assert_eq!(csv_without_wall(&cluster.join(t)), csv_without_wall(&local.join(t)), "{t}");
     }
 }
+
+#[test]
+#[ignore = "needs a running Slurm: scripts/local-slurm.sh up DIR, export the SLURM_CONF it prints, then just test"]
+fn slurm_executor_of_the_service_follows_the_array_to_the_merged_tables() {
+    use common::server::*;
+    assert!(std::env::var_os("SLURM_CONF").is_some(), "SLURM_CONF is unset: start a Slurm with scripts/local-slurm.sh up DIR and export the SLURM_CONF it prints");
+    let (root, token) = root("slurm", "serve", &[("small", SMALL)]);
+    let s = start(&root, &["--executor", "slurm", "--token-file", root.join("tokens").to_str().unwrap()], &[]);
+    let (c, body) = post_json(&s.base, "/api/jobs", Some(&token), serde_json::json!({ "study": "small", "tasks": 3 }));
+    assert_eq!(c, 201, "{body}");
+    let id = serde_json::from_str::<serde_json::Value>(&body).unwrap()["id"].as_i64().unwrap();
+    let j = wait_job(&s.base, id, 300, |j| !matches!(state(j), "queued" | "running"));
+    assert_eq!(state(&j), "done", "{j}");
+    assert_eq!(j["progress"]["done"], 12, "{j}");
+    for k in 1..=3 {
+        assert!(root.join(format!("results/small/journal-shard-{k}-of-3.jsonl")).is_file(), "shard {k} did not run");
+    }
+    let local = root.join("local");
+    let o = brittle().current_dir(&root).args(["study", "studies/small.toml", "--out"]).arg(&local).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for t in ["runs.csv", "summary.csv", "level-tests.csv"] {
+        assert_eq!(csv_without_wall(&root.join("results/small").join(t)), csv_without_wall(&local.join(t)), "{t}");
+    }
+}

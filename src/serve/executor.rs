@@ -11,7 +11,7 @@
 //! flight finish (see `guard::FINISH_IN_FLIGHT_ENV`) and puts the job back in the queue.
 
 use super::index;
-use super::store::{now, ExecutorKind, Job, JobState, Store};
+use super::store::{ExecutorKind, Job, JobState, Store};
 use std::os::unix::process::CommandExt;
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
@@ -221,13 +221,14 @@ impl Executor {
             }
             std::thread::sleep(POLL);
         }
+        let started = self.store.job(job.id).ok().flatten().and_then(|j| j.started).unwrap_or(0.0);
         let manifest = std::path::Path::new("results").join(&job.out).join("manifest.json");
-        let fresh = std::fs::metadata(&manifest).and_then(|m| m.modified()).ok().and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok()).is_some_and(|t| t.as_secs_f64() + 1.0 >= job.started.unwrap_or_else(now));
+        let fresh = std::fs::metadata(&manifest).and_then(|m| m.modified()).ok().and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok()).is_some_and(|t| t.as_secs_f64() + 1.0 >= started);
         let failed = self.store.study(&job.out).ok().flatten().map(|s| s.failed).unwrap_or(0);
         match asked {
             Some(Stop::Shutdown) => self.end(job, JobState::Queued, "stopped with the server (its Slurm jobs cancelled); it resumes from its shard journals when the server starts again", None),
             Some(Stop::Cancel) => self.end(job, JobState::Cancelled, "cancelled: its Slurm jobs were cancelled; the shard journals keep what finished", None),
-            None if fresh && failed == 0 => self.end(job, JobState::Done, &format!("{said} — merged"), Some(0)),
+            None if fresh && failed == 0 => self.end(job, JobState::Done, &format!("{} — merged", said.trim()), Some(0)),
             None if fresh => self.end(job, JobState::Failures, &format!("merged, with {failed} failed or unstable runs"), Some(1)),
             None => self.end(job, JobState::Error, &format!("the Slurm jobs ended without the merged tables (see results/{}/slurm/*.out)", job.out), None),
         }

@@ -99,7 +99,8 @@ pub fn run_of_record(v: &serde_json::Value) -> Option<RunRow> {
     let status = v.get("status").and_then(|s| s.as_str()).or_else(|| v.pointer("/result/status").and_then(|s| s.as_str())).unwrap_or("unknown").to_string();
     let num = |p: &str| v.pointer(p).and_then(|x| x.as_f64());
     let error = v.get("error").and_then(|e| e.as_str()).or_else(|| v.pointer("/result/diagnostic").and_then(|e| e.as_str())).map(str::to_string);
-    Some(RunRow { id, status, level: num("/level"), crack: num("/crack"), v_over_c2: num("/result/v_over_c2"), error })
+    let hash = v.get("settings_hash").and_then(|h| h.as_str()).unwrap_or_default().to_string();
+    Some(RunRow { id, status, level: num("/level"), crack: num("/crack"), v_over_c2: num("/result/v_over_c2"), error, hash })
 }
 
 /// A folder shipped without its journal: its runs from `runs.csv` (once per version of it).
@@ -132,7 +133,7 @@ pub fn runs_of_csv(text: &str) -> Vec<RunRow> {
                 Some(s) => s.to_string(),
                 None => format!("L{}-R{}-C{}", get(level)?, get(real)?, get(crack)?),
             };
-            Some(RunRow { id, status: get(status).unwrap_or("unknown").to_string(), level: num(level), crack: num(crack), v_over_c2: num(v), error: None })
+            Some(RunRow { id, status: get(status).unwrap_or("unknown").to_string(), level: num(level), crack: num(crack), v_over_c2: num(v), error: None, hash: String::new() })
         })
         .collect()
 }

@@ -187,12 +187,12 @@ fn files(dir: &Path) -> Vec<String> {
 }
 
 fn runs_table(out: &str, q: &RunQuery, total: i64, rows: &[super::store::RunRow]) -> Markup {
-    let page = q.page.unwrap_or(0).max(0);
     let pages = (total + RUNS_PER_PAGE - 1) / RUNS_PER_PAGE;
+    let page = q.page.unwrap_or(0).clamp(0, (pages - 1).max(0));
     let link = |p: i64| format!("/studies/{out}?status={}&q={}&page={p}#runs", q.status.clone().unwrap_or_default(), q.q.clone().unwrap_or_default());
     html! {
         h2 id="runs" { "Runs" }
-        form method="get" action=(format!("/studies/{out}")) {
+        form method="get" action=(format!("/studies/{out}#runs")) {
             label { "status " select name="status" {
                 option value="" { "any" }
                 @for st in ["propagated", "arrested", "timeout", "unstable", "failed", "no-initiation"] { option value=(st) selected[q.status.as_deref() == Some(st)] { (st) } }
@@ -217,6 +217,11 @@ fn runs_table(out: &str, q: &RunQuery, total: i64, rows: &[super::store::RunRow]
     }
 }
 
+/// Runs of folder `out` in the index.
+fn st_runs(app: &App, out: &str) -> i64 {
+    app.store.study(out).ok().flatten().map(|s| s.runs).unwrap_or(0)
+}
+
 /// The study file a manifest names, when it is inside the root.
 fn study_file_text(manifest: &serde_json::Value) -> Option<(String, String)> {
     let p = manifest.get("study_file")?.as_str()?;
@@ -231,17 +236,31 @@ pub async fn study(State(app): St, headers: HeaderMap, UrlPath(out): UrlPath<Str
         let dir = actions::folder(&app, &out)?;
         super::index::refresh(&app.store, &out).map_err(|e| Refusal::new(500, e))?;
         let s = session(&app, &headers);
-        let page = q.page.unwrap_or(0);
-        let (total, rows) = app.store.runs(&out, q.status.as_deref().filter(|x| !x.is_empty()), q.q.as_deref().filter(|x| !x.is_empty()), page, RUNS_PER_PAGE).map_err(|e| Refusal::new(500, e.to_string()))?;
+        let (status, like) = (q.status.as_deref().filter(|x| !x.is_empty()), q.q.as_deref().filter(|x| !x.is_empty()));
+        let page = q.page.unwrap_or(0).max(0);
+        let (total, mut rows) = app.store.runs(&out, status, like, page, RUNS_PER_PAGE).map_err(|e| Refusal::new(500, e.to_string()))?;
+        // A page past the last shows the last (as the table's numbering does).
+        let last = ((total - 1) / RUNS_PER_PAGE).max(0);
+        if page > last {
+            rows = app.store.runs(&out, status, like, last, RUNS_PER_PAGE).map_err(|e| Refusal::new(500, e.to_string()))?.1;
+        }
         let (_, failed) = app.store.runs(&out, Some("failed"), None, 0, 20).map_err(|e| Refusal::new(500, e.to_string()))?;
         let names = files(&dir);
         let manifest_text = std::fs::read_to_string(dir.join("manifest.json")).ok();
         let manifest: serde_json::Value = manifest_text.as_deref().and_then(|t| serde_json::from_str(t).ok()).unwrap_or_default();
+        let latest = app.store.latest_job_on(&out).map_err(|e| Refusal::new(500, e.to_string()))?;
         let small: Vec<&String> = names.iter().filter(|n| n.ends_with(".csv") && !brittle_report::html::LARGE_TABLES.contains(&n.as_str())).collect();
         let body = html! {
             p {
                 @if names.iter().any(|n| n == "report.html") { a href=(format!("/files/{out}/report.html")) { "report.html" } " " }
                 @if let Some(s) = &s { @if manifest_text.is_some() { (button(s, &format!("/studies/{out}/report"), "write report.html")) } }
+            }
+            @if let Some(j) = &latest {
+                p {
+                    "Plan: " (j.total.map(|t| format!("{t} runs")).unwrap_or_else(|| "decided as it runs (adaptive)".into()))
+                    " from " code { (j.source) } @if j.quick { " (--quick)" }
+                    ", " (st_runs(&app, &out)) " in the journal; last job " a href=(format!("/jobs/{}", j.id)) { (j.id) } " " span class=(format!("state-{}", j.state.as_str())) { (j.state.as_str()) }
+                }
             }
             @if manifest_text.is_none() { p.muted { "No manifest yet: the study has not written its tables (running, stopped, or sharded and not merged)." } }
             @for n in names.iter().filter(|n| n.ends_with(".svg")) {

@@ -141,6 +141,10 @@ pub struct RunRow {
     pub crack: Option<f64>,
     pub v_over_c2: Option<f64>,
     pub error: Option<String>,
+    /// The settings fingerprint it was made with (a journal keeps the runs of earlier code
+    /// versions too; only the newest settings' count).
+    #[serde(skip)]
+    pub hash: String,
 }
 
 /// The database file.
@@ -156,8 +160,8 @@ CREATE TABLE IF NOT EXISTS jobs(
     state TEXT NOT NULL, message TEXT NOT NULL DEFAULT '', total INTEGER,
     done_at_start INTEGER NOT NULL DEFAULT 0, cancel INTEGER NOT NULL DEFAULT 0,
     created REAL NOT NULL, started REAL, finished REAL, exit_code INTEGER);
-CREATE TABLE IF NOT EXISTS studies(out TEXT PRIMARY KEY, finished INTEGER NOT NULL, runs INTEGER NOT NULL, failed INTEGER NOT NULL);
-CREATE TABLE IF NOT EXISTS runs(out TEXT NOT NULL, id TEXT NOT NULL, status TEXT NOT NULL, level REAL, crack REAL, v REAL, error TEXT, PRIMARY KEY(out, id));
+CREATE TABLE IF NOT EXISTS studies(out TEXT PRIMARY KEY, finished INTEGER NOT NULL, runs INTEGER NOT NULL, failed INTEGER NOT NULL, hash TEXT NOT NULL DEFAULT '');
+CREATE TABLE IF NOT EXISTS runs(out TEXT NOT NULL, id TEXT NOT NULL, status TEXT NOT NULL, level REAL, crack REAL, v REAL, error TEXT, hash TEXT NOT NULL DEFAULT '', PRIMARY KEY(out, id));
 CREATE INDEX IF NOT EXISTS runs_status ON runs(out, status);
 CREATE TABLE IF NOT EXISTS ingested(path TEXT PRIMARY KEY, offset INTEGER NOT NULL, stamp TEXT NOT NULL);
 ";
@@ -241,6 +245,11 @@ impl Store {
         self.conn()?.query_row("SELECT id FROM jobs WHERE out = ?1 AND state IN ('queued', 'running') LIMIT 1", [out], |r| r.get(0)).optional()
     }
 
+    /// The newest job into folder `out`.
+    pub fn latest_job_on(&self, out: &str) -> rusqlite::Result<Option<Job>> {
+        self.conn()?.query_row(&format!("SELECT {JOB_COLUMNS} FROM jobs WHERE out = ?1 ORDER BY id DESC LIMIT 1"), [out], job_of).optional()
+    }
+
     pub fn start(&self, id: i64, done_at_start: i64) -> rusqlite::Result<()> {
         self.conn()?.execute("UPDATE jobs SET state = 'running', started = ?2, done_at_start = ?3, message = '' WHERE id = ?1", params![id, now(), done_at_start])?;
         Ok(())
@@ -302,11 +311,11 @@ impl Store {
     pub fn runs(&self, out: &str, status: Option<&str>, id_like: Option<&str>, page: i64, per_page: i64) -> rusqlite::Result<(i64, Vec<RunRow>)> {
         let c = self.conn()?;
         let like = id_like.map(|s| format!("%{}%", s.replace('\\', "\\\\").replace('%', "\\%").replace('_', "\\_")));
-        let filter = "out = ?1 AND (?2 IS NULL OR status = ?2) AND (?3 IS NULL OR id LIKE ?3 ESCAPE '\\')";
+        let filter = "out = ?1 AND hash = (SELECT hash FROM studies WHERE out = ?1) AND (?2 IS NULL OR status = ?2) AND (?3 IS NULL OR id LIKE ?3 ESCAPE '\\')";
         let total: i64 = c.query_row(&format!("SELECT COUNT(*) FROM runs WHERE {filter}"), params![out, status, like], |r| r.get(0))?;
         let mut st = c.prepare(&format!("SELECT id, status, level, crack, v, error FROM runs WHERE {filter} ORDER BY id LIMIT ?4 OFFSET ?5"))?;
         let rows = st
-            .query_map(params![out, status, like, per_page, page.max(0) * per_page], |r| Ok(RunRow { id: r.get(0)?, status: r.get(1)?, level: r.get(2)?, crack: r.get(3)?, v_over_c2: r.get(4)?, error: r.get(5)? }))?
+            .query_map(params![out, status, like, per_page, page.max(0) * per_page], |r| Ok(RunRow { id: r.get(0)?, status: r.get(1)?, level: r.get(2)?, crack: r.get(3)?, v_over_c2: r.get(4)?, error: r.get(5)?, hash: String::new() }))?
             .collect::<rusqlite::Result<Vec<_>>>()?;
         Ok((total, rows))
     }
@@ -314,7 +323,7 @@ impl Store {
     pub fn run(&self, out: &str, id: &str) -> rusqlite::Result<Option<RunRow>> {
         self.conn()?
             .query_row("SELECT id, status, level, crack, v, error FROM runs WHERE out = ?1 AND id = ?2", params![out, id], |r| {
-                Ok(RunRow { id: r.get(0)?, status: r.get(1)?, level: r.get(2)?, crack: r.get(3)?, v_over_c2: r.get(4)?, error: r.get(5)? })
+                Ok(RunRow { id: r.get(0)?, status: r.get(1)?, level: r.get(2)?, crack: r.get(3)?, v_over_c2: r.get(4)?, error: r.get(5)?, hash: String::new() })
             })
             .optional()
     }
@@ -331,13 +340,19 @@ impl Store {
         let mut c = self.conn()?;
         let tx = c.transaction()?;
         {
-            let mut ins = tx.prepare_cached("INSERT OR REPLACE INTO runs(out, id, status, level, crack, v, error) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)")?;
+            let mut ins = tx.prepare_cached("INSERT OR REPLACE INTO runs(out, id, status, level, crack, v, error, hash) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)")?;
             for r in rows {
-                ins.execute(params![out, r.id, r.status, r.level, r.crack, r.v_over_c2, r.error])?;
+                ins.execute(params![out, r.id, r.status, r.level, r.crack, r.v_over_c2, r.error, r.hash])?;
             }
         }
         tx.execute("INSERT OR REPLACE INTO ingested(path, offset, stamp) VALUES (?1, ?2, ?3)", params![path, offset, stamp])?;
-        refresh_counts(&tx, out, finished)?;
+        // The newest line's settings are the study's now (a rerun after a code change appends
+        // under a new fingerprint).
+        let hash = match rows.last() {
+            Some(r) => r.hash.clone(),
+            None => tx.query_row("SELECT hash FROM studies WHERE out = ?1", [out], |r| r.get(0)).optional()?.unwrap_or_default(),
+        };
+        refresh_counts(&tx, out, finished, &hash)?;
         tx.commit()
     }
 
@@ -352,16 +367,17 @@ impl Store {
     /// Mark a folder as finished or not (its manifest appeared or went).
     pub fn set_finished(&self, out: &str, finished: bool) -> rusqlite::Result<()> {
         let c = self.conn()?;
-        refresh_counts(&c, out, finished)
+        let hash: String = c.query_row("SELECT hash FROM studies WHERE out = ?1", [out], |r| r.get(0)).optional()?.unwrap_or_default();
+        refresh_counts(&c, out, finished, &hash)
     }
 }
 
-fn refresh_counts(c: &Connection, out: &str, finished: bool) -> rusqlite::Result<()> {
+fn refresh_counts(c: &Connection, out: &str, finished: bool, hash: &str) -> rusqlite::Result<()> {
     let (runs, failed): (i64, i64) = c.query_row(
-        "SELECT COUNT(*), COALESCE(SUM(status IN ('failed', 'unstable')), 0) FROM runs WHERE out = ?1",
-        [out],
+        "SELECT COUNT(*), COALESCE(SUM(status IN ('failed', 'unstable')), 0) FROM runs WHERE out = ?1 AND hash = ?2",
+        params![out, hash],
         |r| Ok((r.get(0)?, r.get(1)?)),
     )?;
-    c.execute("INSERT OR REPLACE INTO studies(out, finished, runs, failed) VALUES (?1, ?2, ?3, ?4)", params![out, finished as i64, runs, failed])?;
+    c.execute("INSERT OR REPLACE INTO studies(out, finished, runs, failed, hash) VALUES (?1, ?2, ?3, ?4, ?5)", params![out, finished as i64, runs, failed, hash])?;
     Ok(())
 }
