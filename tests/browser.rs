@@ -59,10 +59,11 @@ async fn browser_submit_watch_progress_open_plots_runs_and_downloads() {
     c.goto(&s.base).await.unwrap();
     c.find(Locator::Css("input[name=token]")).await.unwrap().send_keys(&token).await.unwrap();
     c.find(Locator::Css("nav button")).await.unwrap().click().await.unwrap();
-    c.find(Locator::Css("select[name=study]")).await.unwrap().select_by_value("small").await.unwrap();
+    c.wait().at_most(Duration::from_secs(10)).for_element(Locator::Css("select[name=study]")).await.unwrap().select_by_value("small").await.unwrap();
     c.find(Locator::Css("input[name=quick]")).await.unwrap().click().await.unwrap();
     c.find(Locator::Css("#submit button[type=submit]")).await.unwrap().click().await.unwrap();
-    let first = c.find(Locator::Css("#job-1 td.state")).await.unwrap().text().await.unwrap();
+    // (A click does not wait for the page it leads to: each step waits for what it looks for.)
+    let first = c.wait().at_most(Duration::from_secs(10)).for_element(Locator::Css("#job-1 td.state")).await.unwrap().text().await.unwrap();
     assert!(first == "queued" || first == "running", "the page was drawn with the study {first}");
     // The stream turns the row to done, with every run counted.
     c.wait().at_most(Duration::from_secs(90)).for_element(Locator::Css("#job-1 td.state-done")).await.unwrap();
@@ -72,12 +73,22 @@ async fn browser_submit_watch_progress_open_plots_runs_and_downloads() {
     // The study page: every plot drawn.
     c.find(Locator::Css("#job-1 a[href='/studies/small']")).await.unwrap().click().await.unwrap();
     c.wait().at_most(Duration::from_secs(10)).for_element(Locator::Css("img.plot")).await.unwrap();
-    let drawn = c.execute("return Array.from(document.images).filter(i => i.complete && i.naturalWidth > 0).length + '/' + document.images.length", vec![]).await.unwrap();
+    // The plots load lazily: each is scrolled into view until all are drawn (10 s at most).
+    let mut drawn = serde_json::Value::Null;
+    for _ in 0..100 {
+        drawn = c.execute("for (const i of document.images) i.scrollIntoView(); return Array.from(document.images).filter(i => i.complete && i.naturalWidth > 0).length + '/' + document.images.length", vec![]).await.unwrap();
+        if drawn.as_str() == Some("3/3") {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
     assert_eq!(drawn.as_str(), Some("3/3"), "plots drawn / plots");
+    c.execute("window.scrollTo(0, 0)", vec![]).await.unwrap();
     shot("study", c.screenshot().await.unwrap());
 
     // A run's page from the run table.
     c.find(Locator::Css("a[href='/studies/small/runs/L0-R0-C3']")).await.unwrap().click().await.unwrap();
+    c.wait().at_most(Duration::from_secs(10)).for_element(Locator::Css("form[action$='/replay']")).await.unwrap();
     assert_eq!(c.find(Locator::Css("h1")).await.unwrap().text().await.unwrap(), "small · L0-R0-C3");
     shot("run", c.screenshot().await.unwrap());
 

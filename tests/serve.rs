@@ -156,10 +156,16 @@ fn kill_9_of_the_server_mid_study_then_a_restart_loses_no_run_and_repeats_none()
     }
     let before = journal_ids(&root.join("results/small"));
     assert!((5..12).contains(&before.len()), "{before:?}");
-    // Restarted: nothing is shown running; the job is queued again and resumes.
+    // Restarted: nothing is shown running that is not — the job is queued again, or already
+    // running again under this server (started after the restart).
+    let restarted = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap().as_secs_f64();
     let s = start(&root, &["--token-file", tokens.to_str().unwrap()], &[]);
     let j = job(&s.base, id);
-    assert_ne!(state(&j), "running", "{j}");
+    match state(&j) {
+        "queued" => assert!(j["message"].as_str().unwrap().starts_with("resumed"), "{j}"),
+        "running" => assert!(j["started"].as_f64().unwrap() >= restarted, "{j}"),
+        other => assert_eq!(other, "done", "{j}"),
+    }
     let j = wait_job(&s.base, id, 120, |j| !matches!(state(j), "queued" | "running"));
     assert_eq!(state(&j), "done", "{j}");
     let ids = journal_ids(&root.join("results/small"));
