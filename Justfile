@@ -55,3 +55,8 @@ fuzz SECONDS="120":
 serve-load ROUNDS="2" *ARGS:
     cargo build --release --quiet
     cargo run --release --quiet --example serve_load -- {{ROUNDS}} {{ARGS}}
+
+# The service's pages over a study of N runs (10⁵ by default): indexing time and each page's median.
+serve-pages N="100000":
+    cargo build --release --quiet
+    cargo run --release --quiet --example serve_pages -- {{N}}

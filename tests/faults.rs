@@ -186,6 +186,9 @@ fn a_file_system_gone_read_only_mid_study_keeps_the_journal() {
         assert!(t0.elapsed().as_secs() < 60, "the study did not get two runs in");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
+    // A line is readable once written and kept once synced: the failure lands in the pause
+    // that follows the second run's sync (three seconds), not between its write and its sync.
+    std::thread::sleep(std::time::Duration::from_millis(500));
     std::fs::write(&trigger, "test: read-only mid-study\n").unwrap();
     let o = child.wait_with_output().unwrap();
     error_line(&o, 1, out.to_str().unwrap(), "Read-only file system");

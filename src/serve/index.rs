@@ -10,17 +10,23 @@ use std::io::{Read, Seek, SeekFrom};
 use std::os::unix::fs::MetadataExt;
 use std::path::Path;
 
-/// Rebuild the whole index from the folders under `results/` (relative to the root, the
-/// server's working folder).
-pub fn rebuild(store: &Store) -> Result<usize, String> {
+/// Forget the index and list the folders under `results/` (relative to the root, the
+/// server's working folder) to read again: the index is rebuilt from them on every start.
+pub fn clear(store: &Store) -> Result<Vec<String>, String> {
     store.clear_index().map_err(|e| e.to_string())?;
-    let Ok(entries) = std::fs::read_dir("results") else { return Ok(0) };
+    let Ok(entries) = std::fs::read_dir("results") else { return Ok(Vec::new()) };
     let mut names: Vec<String> = entries.filter_map(|e| e.ok()).filter(|e| e.path().is_dir()).map(|e| e.file_name().to_string_lossy().into_owned()).collect();
     names.sort();
-    for n in &names {
+    Ok(names)
+}
+
+/// Read `names` into the index (the server does it on a thread of its own, pages showing
+/// what is read so far).
+pub fn fill(store: &Store, names: &[String]) -> Result<(), String> {
+    for n in names {
         refresh(store, n)?;
     }
-    Ok(names.len())
+    Ok(())
 }
 
 /// The journals of a folder: `journal.jsonl` and the shards'.
@@ -88,8 +94,55 @@ fn read_lines(path: &Path, from: u64) -> Result<(Vec<RunRow>, u64), String> {
     let mut buf = Vec::with_capacity((len - from) as usize);
     f.read_to_end(&mut buf).map_err(|e| e.to_string())?;
     let Some(last) = buf.iter().rposition(|&b| b == b'\n') else { return Ok((Vec::new(), from)) };
-    let rows = buf[..last].split(|&b| b == b'\n').filter_map(|l| serde_json::from_slice::<serde_json::Value>(l).ok()).filter_map(|v| run_of_record(&v)).collect();
+    let rows = buf[..last].split(|&b| b == b'\n').filter_map(|l| serde_json::from_slice::<Line>(l).ok()).map(Line::into_row).collect();
     Ok((rows, from + last as u64 + 1))
+}
+
+/// The fields of a journal line the index keeps; the rest (a run's whole result, its break
+/// log) is skipped unparsed, which is what makes a 10⁵-run journal quick to read.
+#[derive(serde::Deserialize)]
+struct Line {
+    id: String,
+    #[serde(default)]
+    status: Option<String>,
+    #[serde(default)]
+    settings_hash: Option<String>,
+    #[serde(default)]
+    level: Option<f64>,
+    #[serde(default)]
+    crack: Option<f64>,
+    #[serde(default)]
+    error: Option<String>,
+    #[serde(default)]
+    result: Option<LineResult>,
+}
+
+#[derive(serde::Deserialize)]
+struct LineResult {
+    #[serde(default)]
+    status: Option<String>,
+    #[serde(default)]
+    v_over_c2: Option<f64>,
+    #[serde(default)]
+    diagnostic: Option<String>,
+}
+
+impl Line {
+    fn into_row(self) -> RunRow {
+        let (rs, v, diag) = match self.result {
+            Some(r) => (r.status, r.v_over_c2, r.diagnostic),
+            None => (None, None, None),
+        };
+        RunRow {
+            id: self.id,
+            status: self.status.or(rs).unwrap_or_else(|| "unknown".into()),
+            level: self.level,
+            crack: self.crack,
+            v_over_c2: v,
+            error: self.error.or(diag),
+            hash: self.settings_hash.unwrap_or_default(),
+        }
+    }
 }
 
 /// A journal record as a run: its id, status, level, crack and v/c2, whatever its kind (the

@@ -109,7 +109,19 @@ pub fn serve(a: ServeArgs) -> Result<u8, Failure> {
     let db = state.join("queue.sqlite");
     let store = store::Store::open(&db).map_err(|e| Failure::input(format!("{}: {e}", db.display())))?;
     let resumed = store.requeue_running().map_err(|e| Failure::input(format!("{}: {e}", db.display())))?;
-    let folders = index::rebuild(&store).map_err(Failure::input)?;
+    let folders = index::clear(&store).map_err(Failure::input)?;
+    let n_folders = folders.len();
+    {
+        let store = store.clone();
+        let started = std::time::Instant::now();
+        std::thread::Builder::new()
+            .name("index".into())
+            .spawn(move || match index::fill(&store, &folders) {
+                Ok(()) => eprintln!("brittle serve: {} study folders indexed in {:.1} s", folders.len(), started.elapsed().as_secs_f64()),
+                Err(e) => eprintln!("brittle serve: the index stopped: {e}"),
+            })
+            .map_err(|e| Failure { code: 1, message: e.to_string() })?;
+    }
     let shutdown = Arc::new(AtomicBool::new(false));
     let exe = std::env::current_exe().map_err(|e| Failure { code: 1, message: format!("cannot find this program's path: {e}") })?;
     let ex = executor::Executor { store: store.clone(), kind: a.executor, shutdown: shutdown.clone(), logs: state.join("logs"), exe };
@@ -136,7 +148,7 @@ pub fn serve(a: ServeArgs) -> Result<u8, Failure> {
     // the connections.
     lower_priority();
     println!(
-        "brittle serve: http://{local}/ — root {}, {} executor, {}; {folders} study folders indexed{}",
+        "brittle serve: http://{local}/ — root {}, {} executor, {}; indexing {n_folders} study folders{}",
         root.display(),
         a.executor.as_str(),
         if app.auth.writable() { "changes need a token" } else { "read-only (no --token-file)" },
