@@ -21,7 +21,7 @@ const RUNS_PER_PAGE: i64 = 50;
 
 const STYLE: &str = "body{font:14px/1.45 system-ui,sans-serif;margin:1.5em auto;max-width:1200px;padding:0 1em;color:#222}\
 table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}th{background:#f3f3f3}\
-td.l,th.l{text-align:left}.scroll{overflow-x:auto;max-height:32em}img.plot{max-width:100%;border:1px solid #ddd;margin:.4em 0}\
+td.l,th.l{text-align:left}.scroll{overflow-x:auto;max-height:32em}img.plot{max-width:100%;max-height:40em;border:1px solid #ddd;margin:.4em 0}\
 form.inline{display:inline}pre{background:#f7f7f7;padding:.6em;overflow-x:auto;max-height:24em}progress{width:9em}\
 .state-error,.state-done-with-failures{color:#a00}.state-done{color:#070}.muted{color:#777}nav a{margin-right:1em}";
 
@@ -31,6 +31,10 @@ const r=document.getElementById('job-'+j.id);if(!r)continue;const set=(k,v)=>{co
 set('state',j.state);set('done',j.total?j.done+'/'+j.total:j.done);set('rate',j.rate_per_min==null?'—':j.rate_per_min.toFixed(1));\
 set('eta',j.eta_s==null?'—':Math.round(j.eta_s)+' s');set('failed',j.failed);set('message',j.message);\
 if(j.state!=='queued'&&j.state!=='running'){const f=r.querySelector('form[action$=\"/cancel\"]');if(f)f.remove()}const p=r.querySelector('progress');if(p&&j.total){p.max=j.total;p.value=j.done}r.querySelector('.state').className='state l state-'+j.state}});";
+
+fn internal(e: impl std::fmt::Display) -> Refusal {
+    Refusal::new(500, e.to_string())
+}
 
 fn session(app: &App, headers: &HeaderMap) -> Option<Session> {
     let id = super::auth::cookie_of(headers.get(axum::http::header::COOKIE).and_then(|v| v.to_str().ok()))?;
@@ -85,7 +89,7 @@ pub fn progress(app: &App, j: &Job) -> serde_json::Value {
 
 /// A job with its progress, for the API.
 pub fn job_json(app: &App, id: i64) -> Result<serde_json::Value, Refusal> {
-    let j = app.store.job(id).map_err(|e| Refusal::new(500, e.to_string()))?.ok_or_else(|| Refusal::new(404, format!("job {id}: no such job")))?;
+    let j = app.store.job(id).map_err(internal)?.ok_or_else(|| Refusal::new(404, format!("job {id}: no such job")))?;
     let mut v = serde_json::to_value(&j).unwrap_or_default();
     v["progress"] = progress(app, &j);
     Ok(v)
@@ -151,8 +155,8 @@ fn submit_form(app: &App, s: &Session) -> Markup {
 pub async fn home(State(app): St, headers: HeaderMap) -> Result<Markup, Refusal> {
     tokio::task::spawn_blocking(move || {
         let s = session(&app, &headers);
-        let jobs = app.store.jobs(100).map_err(|e| Refusal::new(500, e.to_string()))?;
-        let studies = app.store.studies().map_err(|e| Refusal::new(500, e.to_string()))?;
+        let jobs = app.store.jobs(100).map_err(internal)?;
+        let studies = app.store.studies().map_err(internal)?;
         let body = html! {
             @if let Some(s) = &s { (submit_form(&app, s)) }
             h2 { "Queue" }
@@ -176,7 +180,7 @@ pub async fn home(State(app): St, headers: HeaderMap) -> Result<Markup, Refusal>
         Ok(layout("Studies", &app, &s, body))
     })
     .await
-    .map_err(|e| Refusal::new(500, e.to_string()))?
+    .map_err(internal)?
 }
 
 /// The files of a folder (not its sub-folders), sorted.
@@ -238,17 +242,17 @@ pub async fn study(State(app): St, headers: HeaderMap, UrlPath(out): UrlPath<Str
         let s = session(&app, &headers);
         let (status, like) = (q.status.as_deref().filter(|x| !x.is_empty()), q.q.as_deref().filter(|x| !x.is_empty()));
         let page = q.page.unwrap_or(0).max(0);
-        let (total, mut rows) = app.store.runs(&out, status, like, page, RUNS_PER_PAGE).map_err(|e| Refusal::new(500, e.to_string()))?;
+        let (total, mut rows) = app.store.runs(&out, status, like, page, RUNS_PER_PAGE).map_err(internal)?;
         // A page past the last shows the last (as the table's numbering does).
         let last = ((total - 1) / RUNS_PER_PAGE).max(0);
         if page > last {
-            rows = app.store.runs(&out, status, like, last, RUNS_PER_PAGE).map_err(|e| Refusal::new(500, e.to_string()))?.1;
+            rows = app.store.runs(&out, status, like, last, RUNS_PER_PAGE).map_err(internal)?.1;
         }
-        let (_, failed) = app.store.runs(&out, Some("failed"), None, 0, 20).map_err(|e| Refusal::new(500, e.to_string()))?;
+        let (_, failed) = app.store.runs(&out, Some("failed"), None, 0, 20).map_err(internal)?;
         let names = files(&dir);
         let manifest_text = std::fs::read_to_string(dir.join("manifest.json")).ok();
         let manifest: serde_json::Value = manifest_text.as_deref().and_then(|t| serde_json::from_str(t).ok()).unwrap_or_default();
-        let latest = app.store.latest_job_on(&out).map_err(|e| Refusal::new(500, e.to_string()))?;
+        let latest = app.store.latest_job_on(&out).map_err(internal)?;
         let small: Vec<&String> = names.iter().filter(|n| n.ends_with(".csv") && !brittle_report::html::LARGE_TABLES.contains(&n.as_str())).collect();
         let body = html! {
             p {
@@ -262,34 +266,37 @@ pub async fn study(State(app): St, headers: HeaderMap, UrlPath(out): UrlPath<Str
                     ", " (st_runs(&app, &out)) " in the journal; last job " a href=(format!("/jobs/{}", j.id)) { (j.id) } " " span class=(format!("state-{}", j.state.as_str())) { (j.state.as_str()) }
                 }
             }
+            p { "On this page: " a href="#tables" { "tables" } " · " a href="#plots" { "plots" } " · " a href="#runs" { "runs" } " · " a href="#downloads" { "downloads" } " · " a href="#study-file" { "study file" } }
             @if manifest_text.is_none() { p.muted { "No manifest yet: the study has not written its tables (running, stopped, or sharded and not merged)." } }
-            @for n in names.iter().filter(|n| n.ends_with(".svg")) {
-                figure { img.plot src=(format!("/files/{out}/{n}")) alt=(n) loading="lazy"; figcaption { (n) } }
-            }
+            h2 id="tables" { "Tables" }
             @for n in &small {
                 h3 { (n) }
                 (PreEscaped(brittle_report::html::csv_table(&std::fs::read_to_string(dir.join(n.as_str())).unwrap_or_default())))
+            }
+            h2 id="plots" { "Plots" }
+            @for n in names.iter().filter(|n| n.ends_with(".svg")) {
+                figure { img.plot src=(format!("/files/{out}/{n}")) alt=(n) loading="lazy"; figcaption { (n) } }
             }
             @if !failed.is_empty() {
                 h2 { "Failed runs" }
                 table { tr { th.l { "run" } th.l { "error" } } @for r in &failed { tr { td.l { a href=(format!("/studies/{out}/runs/{}", r.id)) { (r.id) } } td.l { (r.error.clone().unwrap_or_default()) } } } }
             }
             (runs_table(&out, &q, total, &rows))
-            h2 { "Downloads" }
+            h2 id="downloads" { "Downloads" }
             ul { @for n in names.iter().filter(|n| !n.ends_with(".svg")) { li { a href=(format!("/files/{out}/{n}")) { (n) } } } }
-            @if let Some((p, text)) = study_file_text(&manifest) { h2 { "Study file " code { (p) } } pre { (text) } }
+            @if let Some((p, text)) = study_file_text(&manifest) { h2 id="study-file" { "Study file " code { (p) } } pre { (text) } }
             @if let Some(t) = &manifest_text { details { summary { "manifest.json" } pre { (t) } } }
         };
         Ok(layout(&out, &app, &s, body))
     })
     .await
-    .map_err(|e| Refusal::new(500, e.to_string()))?
+    .map_err(internal)?
 }
 
 pub async fn run(State(app): St, headers: HeaderMap, UrlPath((out, id)): UrlPath<(String, String)>) -> Result<Markup, Refusal> {
     tokio::task::spawn_blocking(move || {
         let dir = actions::folder(&app, &out)?;
-        let r = app.store.run(&out, &id).map_err(|e| Refusal::new(500, e.to_string()))?.ok_or_else(|| Refusal::new(404, format!("results/{out}: no run {id}")))?;
+        let r = app.store.run(&out, &id).map_err(internal)?.ok_or_else(|| Refusal::new(404, format!("results/{out}: no run {id}")))?;
         let s = session(&app, &headers);
         let rdir = dir.join("runs").join(&id);
         let names = files(&rdir);
@@ -316,12 +323,12 @@ pub async fn run(State(app): St, headers: HeaderMap, UrlPath((out, id)): UrlPath
         Ok(layout(&format!("{out} · {id}"), &app, &s, body))
     })
     .await
-    .map_err(|e| Refusal::new(500, e.to_string()))?
+    .map_err(internal)?
 }
 
 pub async fn job(State(app): St, headers: HeaderMap, UrlPath(id): UrlPath<i64>) -> Result<Markup, Refusal> {
     tokio::task::spawn_blocking(move || {
-        let j = app.store.job(id).map_err(|e| Refusal::new(500, e.to_string()))?.ok_or_else(|| Refusal::new(404, format!("job {id}: no such job")))?;
+        let j = app.store.job(id).map_err(internal)?.ok_or_else(|| Refusal::new(404, format!("job {id}: no such job")))?;
         let s = session(&app, &headers);
         let log = std::fs::read_to_string(Path::new(super::STATE_DIR).join("logs").join(format!("job-{id}.log"))).unwrap_or_default();
         let tail: Vec<&str> = log.lines().rev().take(80).collect::<Vec<_>>().into_iter().rev().collect();
@@ -335,7 +342,7 @@ pub async fn job(State(app): St, headers: HeaderMap, UrlPath(id): UrlPath<i64>) 
         Ok(layout(&format!("Job {id}"), &app, &s, body))
     })
     .await
-    .map_err(|e| Refusal::new(500, e.to_string()))?
+    .map_err(internal)?
 }
 
 #[derive(serde::Deserialize)]
@@ -411,5 +418,5 @@ pub async fn compare(State(app): St, headers: HeaderMap, Query(q): Query<Compare
         Ok(layout(&format!("{} against {}", q.a, q.b), &app, &s, body))
     })
     .await
-    .map_err(|e| Refusal::new(500, e.to_string()))?
+    .map_err(internal)?
 }

@@ -192,6 +192,15 @@ fn job_of(r: &rusqlite::Row) -> rusqlite::Result<Job> {
     })
 }
 
+fn study_of(r: &rusqlite::Row) -> rusqlite::Result<StudyRow> {
+    Ok(StudyRow { out: r.get(0)?, finished: r.get::<_, i64>(1)? != 0, runs: r.get(2)?, failed: r.get(3)? })
+}
+
+/// A run from `SELECT id, status, level, crack, v, error`.
+fn run_of(r: &rusqlite::Row) -> rusqlite::Result<RunRow> {
+    Ok(RunRow { id: r.get(0)?, status: r.get(1)?, level: r.get(2)?, crack: r.get(3)?, v_over_c2: r.get(4)?, error: r.get(5)?, hash: String::new() })
+}
+
 const JOB_COLUMNS: &str = "id, source, out, quick, threads, tasks, executor, text_hash, state, message, total, done_at_start, cancel, created, started, finished, exit_code";
 
 pub fn now() -> f64 {
@@ -297,14 +306,12 @@ impl Store {
     pub fn studies(&self) -> rusqlite::Result<Vec<StudyRow>> {
         let c = self.conn()?;
         let mut st = c.prepare("SELECT out, finished, runs, failed FROM studies ORDER BY out")?;
-        let rows = st.query_map([], |r| Ok(StudyRow { out: r.get(0)?, finished: r.get::<_, i64>(1)? != 0, runs: r.get(2)?, failed: r.get(3)? }))?.collect();
+        let rows = st.query_map([], study_of)?.collect();
         rows
     }
 
     pub fn study(&self, out: &str) -> rusqlite::Result<Option<StudyRow>> {
-        self.conn()?
-            .query_row("SELECT out, finished, runs, failed FROM studies WHERE out = ?1", [out], |r| Ok(StudyRow { out: r.get(0)?, finished: r.get::<_, i64>(1)? != 0, runs: r.get(2)?, failed: r.get(3)? }))
-            .optional()
+        self.conn()?.query_row("SELECT out, finished, runs, failed FROM studies WHERE out = ?1", [out], study_of).optional()
     }
 
     /// One page of a study's runs (`status` exact, `id_like` a substring of the id), and how
@@ -337,17 +344,13 @@ impl Store {
         args.push(&offset);
         let mut st = c.prepare(&format!("SELECT id, status, level, crack, v, error FROM runs WHERE {filter} ORDER BY id LIMIT ?{} OFFSET ?{}", n + 1, n + 2))?;
         let rows = st
-            .query_map(args.as_slice(), |r| Ok(RunRow { id: r.get(0)?, status: r.get(1)?, level: r.get(2)?, crack: r.get(3)?, v_over_c2: r.get(4)?, error: r.get(5)?, hash: String::new() }))?
+            .query_map(args.as_slice(), run_of)?
             .collect::<rusqlite::Result<Vec<_>>>()?;
         Ok((total, rows))
     }
 
     pub fn run(&self, out: &str, id: &str) -> rusqlite::Result<Option<RunRow>> {
-        self.conn()?
-            .query_row("SELECT id, status, level, crack, v, error FROM runs WHERE out = ?1 AND id = ?2", params![out, id], |r| {
-                Ok(RunRow { id: r.get(0)?, status: r.get(1)?, level: r.get(2)?, crack: r.get(3)?, v_over_c2: r.get(4)?, error: r.get(5)?, hash: String::new() })
-            })
-            .optional()
+        self.conn()?.query_row("SELECT id, status, level, crack, v, error FROM runs WHERE out = ?1 AND id = ?2", params![out, id], run_of).optional()
     }
 
     /// Where the last read of `path` stopped, and the stamp (size and time of change of the
