@@ -365,7 +365,7 @@ fn summary_cells(dir: &Path) -> Cells {
     let cols: Vec<&str> = head.split(',').collect();
     let at = |n: &str| cols.iter().position(|c| *c == n);
     let (Some(l), Some(c)) = (at("level"), at("crack")) else { return Vec::new() };
-    let (n, pf, v) = (at("n"), at("propagated_fraction"), at("mean_v_over_c2"));
+    let (n, pf, v) = (at("runs"), at("propagated_fraction"), at("mean_v_over_c2"));
     lines
         .filter_map(|line| {
             let f: Vec<&str> = line.split(',').collect();
@@ -403,7 +403,7 @@ pub async fn compare(State(app): St, headers: HeaderMap, Query(q): Query<Compare
             @if pairs.is_empty() { p { "No common crack lengths" @if la.is_some() || lb.is_some() { " at these levels" } " (or a folder without a strip summary)." } }
             @else {
                 table {
-                    tr { th { "level " (q.a) } th { "level " (q.b) } th { "crack" } th { "n" } th { "propagated" } th { "mean v/c2" } th { "n" } th { "propagated" } th { "mean v/c2" } th { "difference" } }
+                    tr { th { "level " (q.a) } th { "level " (q.b) } th { "crack" } th { "runs " (q.a) } th { "propagated" } th { "mean v/c2" } th { "runs " (q.b) } th { "propagated" } th { "mean v/c2" } th { "difference" } }
                     @for (lva, lvb, c, a, b) in &pairs {
                         tr {
                             td { (lva) } td { (lvb) } td { (c) }
