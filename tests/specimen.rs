@@ -218,6 +218,7 @@ fn bad_specimen_files_are_refused_with_one_line_naming_the_key() {
         ("static load near no beam", "psi0_from = \"value\"\npsi0_j_m3 = 1e12", "psi0_from = \"static-load\"\nstatic_load = { region = \"top\", dof = \"uy\", force_n = 1.0, near_m = [1.0, 1.0], within_m = 1e-3 }"),
         ("load zone of no region", "psi0_from = \"value\"", "load_zones = [{ region = \"tup\", radius_m = 1e-3 }]\npsi0_from = \"value\""),
         ("far field without a pre-load", "name = \"pull\"\nkind = \"reaction\"\nregion = \"top\"\ndof = \"uy\"\n[stop]\ntime_s = 1e-7\n[numerics]\npreload = true", "name = \"c\"\nkind = \"crack\"\nfrom_m = [0.01, 0.015]\ndirection = [1.0, 0.0]\nfar_field = [0.2, 0.4]\n[[measurements]]\nname = \"pull\"\nkind = \"reaction\"\nregion = \"top\"\ndof = \"uy\"\n[stop]\ntime_s = 1e-7\n[numerics]\npreload = false"),
+        ("negative join distance", "dof = \"uy\"\n[stop]", "dof = \"uy\"\n[[measurements]]\nname = \"c\"\nkind = \"crack\"\nfrom_m = [0.01, 0.015]\ndirection = [1.0, 0.0]\njoin_distance_m = -1e-3\n[stop]"),
     ];
     let mut seen = Vec::new();
     for (what, from, to) in cases {
@@ -232,7 +233,7 @@ fn bad_specimen_files_are_refused_with_one_line_naming_the_key() {
         assert!(!out.exists(), "{what}: nothing written");
         seen.push(format!("{what}: {}", err.trim()));
     }
-    let keys = ["numerics.smoothing", "regions.top", "loads[0]", "material.thickness_m", "domain.holes[0]", "loads[0].t_s", "measurements.crack.precrack", "precracks.a.to_m", "domain", "lattice.angle_deg", "regions.none", "loads[0].rate_m_per_s", "strikers[0].mass_kg", "loads[0].critical_opening.precrack", "loads[0]", "fracture.psi0_from", "measurements.c.window", "stop.crack_reaches.ligament_fraction", "fracture.static_load", "fracture.static_load.within_m", "fracture.load_zones[0].region", "measurements.c.far_field"];
+    let keys = ["numerics.smoothing", "regions.top", "loads[0]", "material.thickness_m", "domain.holes[0]", "loads[0].t_s", "measurements.crack.precrack", "precracks.a.to_m", "domain", "lattice.angle_deg", "regions.none", "loads[0].rate_m_per_s", "strikers[0].mass_kg", "loads[0].critical_opening.precrack", "loads[0]", "fracture.psi0_from", "measurements.c.window", "stop.crack_reaches.ligament_fraction", "fracture.static_load", "fracture.static_load.within_m", "fracture.load_zones[0].region", "measurements.c.far_field", "measurements.c.join_distance_m"];
     assert_eq!(seen.len(), keys.len());
     for (line, key) in seen.iter().zip(keys) {
         assert!(line.contains(key), "expected the key {key}: {line}");
@@ -739,4 +740,27 @@ fn a_strip_specimen_sets_its_opening_from_the_lattice_as_the_builtin_strip_does(
     assert!((f.gamma_f_j_m2 / r.gamma_f_lattice_j_m2 - 1.0).abs() < 1e-13, "γf {} against {}", f.gamma_f_j_m2, r.gamma_f_lattice_j_m2);
     assert!((s.psi0 / r.psi0 - 1.0).abs() < 1e-13, "Ψ0 {} against {}", s.psi0, r.psi0);
     assert_eq!((s.status, s.steps), (r.status, r.steps));
+}
+
+/// A crack joined by distance (`join_distance_m`, the strip's `stop.join_distance_m`): a break
+/// joins when its midpoint lies within the distance of the cut walls' midpoints or of a joined
+/// break. On perturbed honeycombs, where joining by shared cells and by distance differ, the
+/// specimen's crack is the built-in strip's: the same status, steps, breaks and window.
+/// Regression (found making this test): at 1.5 spacings the first realisation's crack never
+/// grows (no break joins), which the strip calls arrested once its window passes and a
+/// specimen called "no initiation" after running to its time limit (90 296 steps against
+/// 9 812); the strip specimen files now ask for the strip's rule (`arrest_before_growth`).
+#[test]
+fn a_crack_joined_by_distance_is_the_strips() {
+    use brittle_ensemble::perturb::RealisationKey;
+    let hc = brittle_core::LatticeKind::Honeycomb;
+    for (index, cells) in [(0, 1.5), (1, 1.0)] {
+        let key = Some(RealisationKey { study_seed: 7, kind: hc, level: 0.16, index });
+        let mut b = strip_specimen("honeycomb", 30, 8, key);
+        let l = b.grid.spacing_m;
+        b.def.measurements.iter_mut().find(|m| m.name == "crack").unwrap().join_distance_m = Some(cells * l);
+        let mut sc = strip_builtin("honeycomb", 30, 8, key);
+        sc.stop.join_distance_m = Some(cells * l);
+        assert_same_strip(&b, &sc);
+    }
 }

@@ -214,6 +214,11 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
                         }
                     }
                 }
+                if let Some(d) = m.join_distance_m {
+                    if !(d.is_finite() && d > 0.0) {
+                        return Err(CoreError::bad(&format!("{key}.join_distance_m"), format!("{d} must be a positive distance in metres")));
+                    }
+                }
                 if let Some(r) = m.band_rows {
                     if !(r.is_finite() && r > 0.0) {
                         return Err(CoreError::bad(&format!("{key}.band_rows"), format!("{r} must be a positive number of row pitches")));

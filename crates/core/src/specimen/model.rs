@@ -533,6 +533,15 @@ pub struct MeasurementDef {
     /// at most as far), and report its speed over the window.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub band_rows: Option<f64>,
+    /// Crack: join a break to the crack when its midpoint lies within this distance of the
+    /// pre-crack's cut walls or of a break already joined (the strip's `join_distance_m`),
+    /// instead of by shared cells; m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub join_distance_m: Option<f64>,
+    /// Crack: a crack that never grows from its pre-crack counts as arrested there once its
+    /// arrest window passes (the strip's rule), instead of "no initiation" at the time limit.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub arrest_before_growth: bool,
 }
 
 impl MeasurementDef {
@@ -553,6 +562,8 @@ impl MeasurementDef {
             front_from: None,
             far_field: None,
             band_rows: None,
+            join_distance_m: None,
+            arrest_before_growth: false,
             front_history: false,
             striker: None,
             every_steps: None,

@@ -332,6 +332,15 @@ struct Crack {
     far_field: Option<FarField>,
     /// The straight-band tip, in the crack's frame, when asked for (`band_rows`).
     band: Option<crate::crack::TipTracker>,
+    /// Arrested once its window passes even if it never grew (`arrest_before_growth`).
+    arrest_before_growth: bool,
+}
+
+impl Crack {
+    /// Whether the arrest rule may stop this crack: it grew, or it may arrest at its pre-crack.
+    fn may_arrest(&self) -> bool {
+        self.cluster.members > 0 || self.arrest_before_growth
+    }
 }
 
 impl Crack {
@@ -634,7 +643,8 @@ impl<'b> SpecimenRun<'b> {
         for m in d.measurements.iter().filter(|m| m.kind == MeasureKind::Crack) {
             let watch = ArrestWatch::new(arrest_s, ARREST_PACE_FACTOR);
             let Some((frame, cells, mids, front0, lig)) = self.crack_geometry(m) else { continue };
-            let cluster = frame.cluster(Join::Cells, self.b.lattice.cells, &cells, &mids, front0);
+            let join = m.join_distance_m.map_or(Join::Cells, Join::Distance);
+            let cluster = frame.cluster(join, self.b.lattice.cells, &cells, &mids, front0);
             let window = m.window.map(|[lo, hi]| (front0 + lo * lig, front0 + hi * lig));
             let stop_at_m = d.stop.crack_reaches.as_ref().filter(|r| r.crack == m.name).and_then(|r| r.ligament_fraction).map(|f| front0 + f * lig);
             let release = d.numerics.log_breaks.then(|| crate::release::ReleaseSampler::new(front0, crate::release::SAMPLE_CELLS * cell_pitch_m(lat), window));
@@ -647,7 +657,7 @@ impl<'b> SpecimenRun<'b> {
                 t.max_jump_m = rows * lat.row_pitch_m;
                 t
             });
-            out.push(Crack { name: m.name.clone(), frame, tip: front0, cluster, watch, window, stop_at_m, history: m.front_history, release, far_field, band });
+            out.push(Crack { name: m.name.clone(), frame, tip: front0, cluster, watch, window, stop_at_m, history: m.front_history, release, far_field, band, arrest_before_growth: m.arrest_before_growth });
         }
         Ok(out)
     }
@@ -967,7 +977,7 @@ impl Experiment for SpecimenRun<'_> {
                 return Control::Stop;
             }
         }
-        if (stop.arrested_after_s.is_some() || stop.arrested_after.is_some()) && !self.cracks.is_empty() && self.cracks.iter().all(|c| c.cluster.members > 0 && c.watch.arrested(info.t_s)) {
+        if (stop.arrested_after_s.is_some() || stop.arrested_after.is_some()) && !self.cracks.is_empty() && self.cracks.iter().all(|c| c.may_arrest() && c.watch.arrested(info.t_s)) {
             self.stopped_by = StopReason::Arrested;
             return Control::Stop;
         }
@@ -984,7 +994,7 @@ impl Experiment for SpecimenRun<'_> {
         let windowed: Vec<&Crack> = self.cracks.iter().filter(|c| c.window.is_some()).collect();
         let status = if outcome.unstable.is_some() {
             Status::Unstable
-        } else if (self.cracks.is_empty() && broken == 0) || (!self.cracks.is_empty() && members == 0) {
+        } else if (self.cracks.is_empty() && broken == 0) || (!self.cracks.is_empty() && members == 0 && !self.cracks.iter().all(|c| c.arrest_before_growth)) {
             Status::NoInitiation
         } else if !windowed.is_empty() {
             // The strip's rule: propagated once every windowed front crossed its window.
