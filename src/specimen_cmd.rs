@@ -129,6 +129,27 @@ fn write_outputs(b: &Built, r: &SpecimenResult, p: &str, dir: &std::path::Path) 
         let pic = crack_svg(&thinned(state), &title, 900.0, &marks(b));
         write_atomic(&dir.join("crack.svg"), pic.as_bytes()).map_err(|e| fail(e.to_string()))?;
     }
+    let cracks: Vec<(&str, &brittle_core::specimen::run::CrackMeasure)> = r.measurements.iter().filter_map(|m| match m {
+        brittle_core::specimen::run::Measured::Crack { name, crack } => Some((name.as_str(), crack)),
+        _ => None,
+    }).collect();
+    for (name, c) in &cracks {
+        let Some(front) = &c.front else { continue };
+        let end = front.along_m.last().copied();
+        let f = brittle_report::run_plots::CrackFront {
+            t_s: &front.t_s,
+            along_m: &front.along_m,
+            // The start, from the front's last position and how far it ran past it.
+            start_m: end.map_or(0.0, |e| e - c.front_past_tip_m),
+            t_end_s: r.steps as f64 * r.dt_s,
+            window_m: c.window.as_ref().map(|w| (w.from_m, w.to_m)),
+            window_velocity_m_s: c.window.as_ref().and_then(|w| w.velocity_m_s),
+        };
+        let heading = format!("{}: {} bonds", r.status, c.path.bonds);
+        let svg = brittle_report::run_plots::crack_front_svg(&f, &heading, &format!("{p}: crack {name}")).map_err(fail)?;
+        let file = if cracks.len() == 1 { "front.svg".to_string() } else { format!("front-{name}.svg") };
+        write_atomic(&dir.join(file), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
+    }
     if let Some(h) = &r.history {
         let svg = brittle_report::run_plots::ledger_svg(h, r.ledger.initial_j, r.max_ledger_closure, &format!("{p}: energy ledger")).map_err(fail)?;
         write_atomic(&dir.join("energy.svg"), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;

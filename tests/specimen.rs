@@ -12,7 +12,11 @@ use brittle_ensemble::specimen_file;
 use common::*;
 
 fn shipped(name: &str) -> String {
-    std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/scenes").join(name)).unwrap()
+    std::fs::read_to_string(shipped_path(name)).unwrap()
+}
+
+fn shipped_path(name: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/scenes").join(name)
 }
 
 /// The shipped Kalthoff–Winkler specimen file as a TOML table.
@@ -763,4 +767,26 @@ fn a_crack_joined_by_distance_is_the_strips() {
         sc.stop.join_distance_m = Some(cells * l);
         assert_same_strip(&b, &sc);
     }
+}
+
+/// `brittle run` of the shipped strip specimen file with `--out` draws the crack's front against
+/// time (`front.svg`), as the built-in strip's run does: the same advances (the specimen's
+/// front history and the strip's recorded front, the same count), the window and its fit.
+#[test]
+fn a_strip_specimen_run_draws_the_front_the_strip_records() {
+    let d = tmp("specimen", "front");
+    let out = d.join("out");
+    let o = brittle().arg("run").arg(shipped_path("strip-honeycomb-specimen.toml")).arg("--out").arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let crack = r["measurements"].as_array().unwrap().iter().find(|m| m["name"] == "crack").unwrap();
+    let advances = crack["front"]["t_s"].as_array().unwrap().len();
+    assert_eq!(Some(advances as u64), crack["advances"].as_u64());
+    let o = brittle().arg("run").arg(shipped_path("strip-honeycomb.toml")).arg("--json").output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let strip: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(advances, strip["tip_t_s"].as_array().unwrap().len(), "the front's advances");
+    assert!(advances > 10, "{advances} advances");
+    let svg = std::fs::read_to_string(out.join("front.svg")).unwrap();
+    assert!(svg.contains(&format!("cluster front ({advances} advances)")) && svg.contains("velocity window") && svg.contains("fit: "), "front.svg");
 }

@@ -134,3 +134,64 @@ pub fn ledger_svg(h: &History, initial_j: f64, max_closure: f64, title: &str) ->
     }
     Ok(svg)
 }
+
+/// One crack's front as a specimen run measured it (`front_history`): what a crack plot needs.
+pub struct CrackFront<'a> {
+    /// Times of the front's advances, s.
+    pub t_s: &'a [f64],
+    /// The front after each, along the crack from its frame's origin, m.
+    pub along_m: &'a [f64],
+    /// Where the front started, along, m.
+    pub start_m: f64,
+    /// The run's end, s.
+    pub t_end_s: f64,
+    /// The velocity window, along, m.
+    pub window_m: Option<(f64, f64)>,
+    /// The front's least-squares speed inside the window, m/s.
+    pub window_velocity_m_s: Option<f64>,
+}
+
+/// SVG text of a specimen crack's front against time: its staircase from the start, the
+/// velocity window, and the window's least-squares line (through the advances inside it).
+pub fn crack_front_svg(f: &CrackFront, heading: &str, title: &str) -> Result<String, String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let (left, right) = root.split_horizontally(SIZE.0 - LEGEND_W);
+        let t_end = f.t_end_s * 1e6;
+        let top = f.along_m.iter().cloned().fold(f.start_m, f64::max).max(f.window_m.map_or(f.start_m, |w| w.1));
+        let mut chart = ChartBuilder::on(&left)
+            .caption(title, ("sans-serif", 16))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..t_end.max(1e-3), 0.0..(top * 1e3 * 1.05).max(1e-6))
+            .map_err(|e| e.to_string())?;
+        chart.configure_mesh().light_line_style(WHITE).x_desc("time, µs").y_desc("crack front along the crack, mm").draw().map_err(|e| e.to_string())?;
+        let mut legend = Vec::new();
+        if let Some((lo, hi)) = f.window_m {
+            for x in [lo, hi] {
+                chart.draw_series(LineSeries::new(vec![(0.0, x * 1e3), (t_end, x * 1e3)], ShapeStyle::from(&RGBColor(170, 170, 170)).stroke_width(1))).map_err(|e| e.to_string())?;
+            }
+            legend.push(LegendEntry { text: "velocity window".into(), color: RGBColor(170, 170, 170), line: true });
+        }
+        let pts: Vec<(f64, f64)> = staircase(f.t_s, f.along_m, f.start_m, f.t_end_s).into_iter().map(|(a, b)| (a * 1e6, b * 1e3)).collect();
+        chart.draw_series(LineSeries::new(pts, ShapeStyle::from(&COLORS[2]).stroke_width(2))).map_err(|e| e.to_string())?;
+        legend.push(LegendEntry { text: format!("cluster front ({} advances)", f.t_s.len()), color: COLORS[2], line: true });
+        if let (Some((lo, hi)), Some(v)) = (f.window_m, f.window_velocity_m_s) {
+            let inside: Vec<(f64, f64)> = f.t_s.iter().zip(f.along_m).filter(|(_, &x)| x >= lo && x <= hi).map(|(&t, &x)| (t, x)).collect();
+            if !inside.is_empty() {
+                let n = inside.len() as f64;
+                let (mt, mx) = (inside.iter().map(|p| p.0).sum::<f64>() / n, inside.iter().map(|p| p.1).sum::<f64>() / n);
+                let b = mx - v * mt;
+                let line = vec![((lo - b) / v * 1e6, lo * 1e3), ((hi - b) / v * 1e6, hi * 1e3)];
+                chart.draw_series(LineSeries::new(line, ShapeStyle::from(&BLACK).stroke_width(1))).map_err(|e| e.to_string())?;
+                legend.push(LegendEntry { text: format!("fit: {v:.0} m/s"), color: BLACK, line: true });
+            }
+        }
+        legend_panel(&right, heading, &legend)?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(svg)
+}
