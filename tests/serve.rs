@@ -122,6 +122,10 @@ fn changes_need_a_token_and_downloads_stay_inside_results() {
     let o = brittle().args(["serve", "--root"]).arg(&root).args(["--listen", "0.0.0.0:0"]).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("needs --token-file"), "{}", String::from_utf8_lossy(&o.stderr));
+    // One server per folder: a second is refused with the first's pid.
+    let o = brittle().args(["serve", "--root"]).arg(&root).args(["--listen", "127.0.0.1:0"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains(&format!("another brittle serve (pid {}) serves this folder", ro.child.id())), "{}", String::from_utf8_lossy(&o.stderr));
     std::fs::write(root.join("junk-tokens"), "letmein\n").unwrap();
     let o = brittle().args(["serve", "--root"]).arg(&root).arg("--token-file").arg(root.join("junk-tokens")).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
@@ -250,7 +254,11 @@ fn retry_reruns_exactly_the_failed_runs_and_keeps_the_others() {
     let j = wait_job(&s.base, b, 120, |j| !matches!(state(j), "queued" | "running"));
     assert_eq!((state(&j), j["done_at_start"].as_i64()), ("done", Some(10)), "{j}");
     let ids = journal_ids(&root.join("results/small"));
-    assert_eq!(&ids[10..], &marked[..], "the two failed runs, run again, last");
+    // The two failed runs, run again, last (in the order they finished on two threads).
+    let (mut again, mut want) = (ids[10..].to_vec(), marked.clone());
+    again.sort();
+    want.sort();
+    assert_eq!((ids.len(), again), (12, want));
     assert_same_tables(&root.join("results/small"), &root.join("cli"));
     // Nothing failed is left to retry.
     assert_eq!(post_json(&s.base, &format!("/api/jobs/{b}/retry"), Some(&token), json!({})).0, 409);

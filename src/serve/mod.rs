@@ -106,6 +106,7 @@ pub fn serve(a: ServeArgs) -> Result<u8, Failure> {
     let (root, addr, hashes) = checked(&a)?;
     std::env::set_current_dir(&root).map_err(|e| Failure::input(format!("--root {}: {e}", root.display())))?;
     let state = state_dirs(&root)?;
+    let _lock = lock_root(&state, &a.root)?;
     let db = state.join("queue.sqlite");
     let store = store::Store::open(&db).map_err(|e| Failure::input(format!("{}: {e}", db.display())))?;
     let resumed = store.requeue_running().map_err(|e| Failure::input(format!("{}: {e}", db.display())))?;
@@ -172,6 +173,25 @@ pub fn serve(a: ServeArgs) -> Result<u8, Failure> {
     served.map_err(|e| Failure { code: 1, message: format!("the server stopped: {e}") })?;
     eprintln!("brittle serve: stopped");
     Ok(0)
+}
+
+/// One server per root: two would run the same queued job twice. The lock is held for the
+/// server's life and released by the kernel however it ends (a `kill -9` included).
+fn lock_root(state: &Path, root: &Path) -> Result<std::fs::File, Failure> {
+    use std::io::Write;
+    let path = state.join("serve.lock");
+    let mut f = std::fs::OpenOptions::new().create(true).truncate(false).read(true).write(true).open(&path).map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
+    match f.try_lock() {
+        Ok(()) => {
+            let _ = f.set_len(0).and_then(|_| writeln!(f, "{}", std::process::id()));
+            Ok(f)
+        }
+        Err(std::fs::TryLockError::WouldBlock) => {
+            let pid = std::fs::read_to_string(&path).unwrap_or_default();
+            Err(Failure::input(format!("--root {}: another brittle serve (pid {}) serves this folder", root.display(), pid.trim())))
+        }
+        Err(std::fs::TryLockError::Error(e)) => Err(Failure::input(format!("{}: cannot lock: {e}", path.display()))),
+    }
 }
 
 async fn wait_for_signal() {
