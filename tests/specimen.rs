@@ -790,3 +790,24 @@ fn a_strip_specimen_run_draws_the_front_the_strip_records() {
     let svg = std::fs::read_to_string(out.join("front.svg")).unwrap();
     assert!(svg.contains(&format!("cluster front ({advances} advances)")) && svg.contains("velocity window") && svg.contains("fit: "), "front.svg");
 }
+
+/// The shipped results agree: `strip-specimen` (the regular square strip as a specimen file,
+/// its pre-crack swept over a0/l0 = 1 … 10) gives `regular-square`'s window velocity and
+/// straight-band tip velocity at every crack length, to the last digit written.
+#[test]
+fn the_committed_strip_specimen_tables_are_regular_squares() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("results");
+    let rows = |p: &str| -> Vec<std::collections::HashMap<String, String>> {
+        let text = std::fs::read_to_string(root.join(p)).unwrap();
+        let mut lines = text.lines();
+        let head: Vec<String> = lines.next().unwrap().split(',').map(str::to_string).collect();
+        lines.map(|l| head.iter().cloned().zip(l.split(',').map(str::to_string)).collect()).collect()
+    };
+    let mut strip = rows("regular-square/runs.csv");
+    strip.sort_by(|a, b| a["crack"].parse::<f64>().unwrap().total_cmp(&b["crack"].parse().unwrap()));
+    let specimen = rows("strip-specimen/runs.csv");
+    assert_eq!(strip.len(), specimen.len());
+    for (a, b) in strip.iter().zip(&specimen) {
+        assert_eq!((&a["v_over_c2"], &a["band_v_over_c2"]), (&b["crack.window_v_over_c2"], &b["crack.window_band_v_over_c2"]), "a0/l0 = {}", a["crack"]);
+    }
+}

@@ -28,6 +28,15 @@ pub fn quantities(r: &SpecimenResult) -> Vec<(String, Option<f64>)> {
                     out.push((format!("{n}.window_v_over_c2"), w.velocity_m_s.map(|v| v / r.c2_m_s)));
                     out.push((format!("{n}.window_v_over_c2_lattice"), w.velocity_m_s.map(|v| v / r.c2_lattice_m_s)));
                     out.push((format!("{n}.branches"), Some(w.branches as f64)));
+                    if let Some(bv) = w.band_velocity_m_s {
+                        // The straight-band tip's speed over the window (`band_rows`), as the strip compares.
+                        out.push((format!("{n}.window_band_v_over_c2"), Some(bv / r.c2_m_s)));
+                    }
+                }
+                if let Some(f) = &crack.far_field {
+                    // The uncut specimen at its pre-load (`far_field`): Ψ0/Ψ_far and the lattice's own γf.
+                    out.push((format!("{n}.psi0_over_psi_far"), Some(r.psi0 / f.psi_far_j_m3)));
+                    out.push((format!("{n}.gamma_f_lattice_j_m2"), Some(f.gamma_f_j_m2)));
                 }
             }
             Measured::Reaction { series, .. } => {
