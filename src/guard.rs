@@ -61,12 +61,6 @@ pub fn lock_folder(dir: &Path, shard: Option<(usize, usize)>) -> Result<FolderLo
     Err(Failure::input(format!("{}: the lock file kept being replaced by another brittle", path.display())))
 }
 
-/// The test suite's stand-in for a kill or a Ctrl-C at a known point, instead of racing the
-/// study with a poll: `BRITTLE_TEST_HALT_AFTER_RUNS=N` ends the process abruptly (no cleanup,
-/// exit 137, as SIGKILL would), `BRITTLE_TEST_SIGINT_AFTER_RUNS=N` sends it SIGINT and
-/// `BRITTLE_TEST_PAUSE_AFTER_RUNS=N` sleeps three seconds, each right after the N-th run of
-/// this invocation is in the journal. Unset, it costs one lookup
-/// per run.
 /// The test suite's stand-in for a kill or a slow merge at a known point of `brittle merge`:
 /// `BRITTLE_TEST_HALT_IN_MERGE=POINT` ends the process abruptly there (exit 137, as SIGKILL
 /// would), `BRITTLE_TEST_PAUSE_IN_MERGE=POINT` sleeps two seconds there (holding the folder's
@@ -84,6 +78,11 @@ pub fn merge_hook(point: &str) {
 /// one a round).
 static FINISHED_IN_PROCESS: AtomicUsize = AtomicUsize::new(0);
 
+/// The test suite's stand-in for a kill or a Ctrl-C at a known point, instead of racing the
+/// study with a poll: `BRITTLE_TEST_HALT_AFTER_RUNS=N` ends the process abruptly (no cleanup,
+/// exit 137, as SIGKILL would), `BRITTLE_TEST_SIGINT_AFTER_RUNS=N` sends it SIGINT and
+/// `BRITTLE_TEST_PAUSE_AFTER_RUNS=N` sleeps three seconds, each right after the N-th run of
+/// this invocation is in the journal. Unset, it costs one lookup per run.
 fn test_hook(_finished_in_call: usize) {
     let finished = FINISHED_IN_PROCESS.fetch_add(1, Ordering::SeqCst) + 1;
     let at = |var: &str| std::env::var(var).ok().and_then(|v| v.parse::<usize>().ok());

@@ -125,3 +125,35 @@ fn slurm_executor_of_the_service_follows_the_array_to_the_merged_tables() {
         assert_eq!(csv_without_wall(&root.join("results/small").join(t)), csv_without_wall(&local.join(t)), "{t}");
     }
 }
+
+#[test]
+#[ignore = "needs a running Slurm: scripts/local-slurm.sh up DIR, export the SLURM_CONF it prints, then just test"]
+fn slurm_executor_follows_its_jobs_again_after_the_server_is_killed() {
+    use common::server::*;
+    assert!(std::env::var_os("SLURM_CONF").is_some(), "SLURM_CONF is unset: start a Slurm with scripts/local-slurm.sh up DIR and export the SLURM_CONF it prints");
+    let (root, token) = root("slurm", "serve-restart", &[("small", SMALL)]);
+    let tokens = root.join("tokens");
+    // Each task pauses three seconds after its second run (the variable reaches the tasks through
+    // sbatch), so the array is still running when the server dies.
+    let s = start(&root, &["--executor", "slurm", "--token-file", tokens.to_str().unwrap()], &[("BRITTLE_TEST_PAUSE_AFTER_RUNS", "2")]);
+    let (c, body) = post_json(&s.base, "/api/jobs", Some(&token), serde_json::json!({ "study": "small", "tasks": 2 }));
+    assert_eq!(c, 201, "{body}");
+    let id = serde_json::from_str::<serde_json::Value>(&body).unwrap()["id"].as_i64().unwrap();
+    wait_job(&s.base, id, 120, |j| j["message"].as_str().is_some_and(|m| m.contains("array job")));
+    let mut s = s;
+    s.child.kill().unwrap();
+    s.child.wait().unwrap();
+    let s = start(&root, &["--executor", "slurm", "--token-file", tokens.to_str().unwrap()], &[]);
+    let j = wait_job(&s.base, id, 300, |j| !matches!(state(j), "queued" | "running"));
+    assert_eq!(state(&j), "done", "{j}");
+    assert_eq!(j["progress"]["done"], 12, "{j}");
+    // One array: the restarted server found the first server's jobs in squeue and followed them
+    // rather than submitting another.
+    assert!(j["message"].as_str().unwrap().ends_with("(its jobs followed again after a server restart)"), "{j}");
+    let local = root.join("local");
+    let o = brittle().current_dir(&root).args(["study", "studies/small.toml", "--out"]).arg(&local).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for t in ["runs.csv", "summary.csv", "level-tests.csv"] {
+        assert_eq!(csv_without_wall(&root.join("results/small").join(t)), csv_without_wall(&local.join(t)), "{t}");
+    }
+}

@@ -186,37 +186,71 @@ impl Executor {
         LastLines { error, summary }
     }
 
-    fn slurm(&self, job: &Job) {
+    /// Whether Slurm still has jobs of these names queued or running.
+    fn in_slurm(names: &str) -> Result<bool, String> {
+        let o = Command::new("squeue").args(["-h", "-o", "%i", &format!("--name={names}")]).output().map_err(|e| format!("squeue: cannot run it ({e})"))?;
+        Ok(o.status.success() && !String::from_utf8_lossy(&o.stdout).trim().is_empty())
+    }
+
+    /// Submit the study's array and merge jobs (the CLI's `brittle slurm --submit`); the names
+    /// they go by.
+    fn submit_to_slurm(&self, job: &Job) -> Result<String, (String, Option<i64>)> {
         let mut args = Self::study_args(job, "slurm");
         args.extend(["--tasks".into(), job.tasks.unwrap_or(1).to_string(), "--submit".into()]);
-        let out = match self.command(job, &args).and_then(|mut c| c.stdout(Stdio::piped()).output().map_err(|e| e.to_string())) {
-            Ok(o) => o,
-            Err(e) => return self.end(job, JobState::Error, &format!("cannot run brittle slurm: {e}"), None),
-        };
+        let out = self.command(job, &args).and_then(|mut c| c.stdout(Stdio::piped()).output().map_err(|e| e.to_string())).map_err(|e| (format!("cannot run brittle slurm: {e}"), None))?;
         let said = String::from_utf8_lossy(&out.stdout).to_string();
         if !out.status.success() {
-            let last = self.last_lines(job);
-            return self.end(job, JobState::Error, &last.error.unwrap_or(said), out.status.code().map(i64::from));
+            return Err((self.last_lines(job).error.unwrap_or(said), out.status.code().map(i64::from)));
         }
         // "NAME: array job A (N tasks), merge job M after it → OUT"
         let name = said.split(": array job").next().unwrap_or_default().trim().to_string();
         let names = format!("brittle-{name},brittle-{name}-merge");
+        let _ = self.store.set_slurm_names(job.id, &names);
         let _ = self.store.finish(job.id, JobState::Running, said.trim(), None);
+        Ok(names)
+    }
+
+    /// A job on Slurm: its jobs submitted — or, after a restart of the server, the ones it
+    /// submitted before, when Slurm still has them — and followed until none is left.
+    fn slurm(&self, job: &Job) {
+        let following = match &job.slurm_names {
+            Some(n) => match Self::in_slurm(n) {
+                Ok(live) => live.then(|| n.clone()),
+                Err(e) => return self.end(job, JobState::Error, &e, None),
+            },
+            None => None,
+        };
+        let followed_again = following.is_some();
+        let names = match following {
+            Some(n) => {
+                let _ = self.store.finish(job.id, JobState::Running, "following its Slurm jobs again (submitted before the server restarted)", None);
+                n
+            }
+            None => match self.submit_to_slurm(job) {
+                Ok(n) => n,
+                Err((msg, code)) => return self.end(job, JobState::Error, &msg, code),
+            },
+        };
         let (mut asked, mut polled) = (None, Instant::now() - SQUEUE_EVERY);
         loop {
-            if asked.is_none() {
-                if let Some(why) = self.stop_asked(job) {
-                    let _ = Command::new("scancel").arg(format!("--name={names}")).status();
-                    asked = Some(why);
+            match self.stop_asked(job) {
+                // The server stops: its Slurm jobs go on, and the next start follows them.
+                Some(Stop::Shutdown) => {
+                    return self.end(job, JobState::Queued, "the server stopped; its Slurm jobs go on and are followed again when it starts", None);
                 }
+                Some(Stop::Cancel) if asked.is_none() => {
+                    let _ = Command::new("scancel").arg(format!("--name={names}")).status();
+                    asked = Some(Stop::Cancel);
+                }
+                _ => {}
             }
             if polled.elapsed() >= SQUEUE_EVERY {
                 polled = Instant::now();
                 let _ = index::refresh(&self.store, &job.out);
-                match Command::new("squeue").args(["-h", "-o", "%i", &format!("--name={names}")]).output() {
-                    Ok(o) if o.status.success() && String::from_utf8_lossy(&o.stdout).trim().is_empty() => break,
-                    Ok(_) => {}
-                    Err(e) => return self.end(job, JobState::Error, &format!("squeue: cannot run it ({e})"), None),
+                match Self::in_slurm(&names) {
+                    Ok(false) => break,
+                    Ok(true) => {}
+                    Err(e) => return self.end(job, JobState::Error, &e, None),
                 }
             }
             std::thread::sleep(POLL);
@@ -224,11 +258,14 @@ impl Executor {
         let started = self.store.job(job.id).ok().flatten().and_then(|j| j.started).unwrap_or(0.0);
         let manifest = std::path::Path::new("results").join(&job.out).join("manifest.json");
         let fresh = std::fs::metadata(&manifest).and_then(|m| m.modified()).ok().and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok()).is_some_and(|t| t.as_secs_f64() + 1.0 >= started);
-        let failed = self.store.study(&job.out).ok().flatten().map(|s| s.failed).unwrap_or(0);
+        let row = self.store.study(&job.out).ok().flatten();
+        let (runs, failed) = row.map(|s| (s.runs, s.failed)).unwrap_or((0, 0));
         match asked {
-            Some(Stop::Shutdown) => self.end(job, JobState::Queued, "stopped with the server (its Slurm jobs cancelled); it resumes from its shard journals when the server starts again", None),
-            Some(Stop::Cancel) => self.end(job, JobState::Cancelled, "cancelled: its Slurm jobs were cancelled; the shard journals keep what finished", None),
-            None if fresh && failed == 0 => self.end(job, JobState::Done, &format!("{} — merged", said.trim()), Some(0)),
+            Some(_) => self.end(job, JobState::Cancelled, "cancelled: its Slurm jobs were cancelled; the shard journals keep what finished", None),
+            None if fresh && failed == 0 => {
+                let again = if followed_again { " (its jobs followed again after a server restart)" } else { "" };
+                self.end(job, JobState::Done, &format!("{runs} runs on Slurm, merged into results/{}{again}", job.out), Some(0))
+            }
             None if fresh => self.end(job, JobState::Failures, &format!("merged, with {failed} failed or unstable runs"), Some(1)),
             None => self.end(job, JobState::Error, &format!("the Slurm jobs ended without the merged tables (see results/{}/slurm/*.out)", job.out), None),
         }

@@ -104,6 +104,9 @@ pub struct Job {
     pub started: Option<f64>,
     pub finished: Option<f64>,
     pub exit_code: Option<i64>,
+    /// The Slurm jobs' names (`--name` of `squeue`), once submitted: a restarted server
+    /// follows them again instead of submitting anew.
+    pub slurm_names: Option<String>,
 }
 
 fn state_name<S: serde::Serializer>(s: &JobState, ser: S) -> Result<S::Ok, S::Error> {
@@ -159,7 +162,7 @@ CREATE TABLE IF NOT EXISTS jobs(
     threads INTEGER, tasks INTEGER, executor TEXT NOT NULL, text_hash TEXT NOT NULL,
     state TEXT NOT NULL, message TEXT NOT NULL DEFAULT '', total INTEGER,
     done_at_start INTEGER NOT NULL DEFAULT 0, cancel INTEGER NOT NULL DEFAULT 0,
-    created REAL NOT NULL, started REAL, finished REAL, exit_code INTEGER);
+    created REAL NOT NULL, started REAL, finished REAL, exit_code INTEGER, slurm_names TEXT);
 CREATE TABLE IF NOT EXISTS studies(out TEXT PRIMARY KEY, finished INTEGER NOT NULL, runs INTEGER NOT NULL, failed INTEGER NOT NULL, hash TEXT NOT NULL DEFAULT '');
 CREATE TABLE IF NOT EXISTS runs(out TEXT NOT NULL, id TEXT NOT NULL, status TEXT NOT NULL, level REAL, crack REAL, v REAL, error TEXT, hash TEXT NOT NULL DEFAULT '', PRIMARY KEY(out, id));
 CREATE INDEX IF NOT EXISTS runs_hash_id ON runs(out, hash, id);
@@ -189,6 +192,7 @@ fn job_of(r: &rusqlite::Row) -> rusqlite::Result<Job> {
         started: r.get(14)?,
         finished: r.get(15)?,
         exit_code: r.get(16)?,
+        slurm_names: r.get(17)?,
     })
 }
 
@@ -201,7 +205,7 @@ fn run_of(r: &rusqlite::Row) -> rusqlite::Result<RunRow> {
     Ok(RunRow { id: r.get(0)?, status: r.get(1)?, level: r.get(2)?, crack: r.get(3)?, v_over_c2: r.get(4)?, error: r.get(5)?, hash: String::new() })
 }
 
-const JOB_COLUMNS: &str = "id, source, out, quick, threads, tasks, executor, text_hash, state, message, total, done_at_start, cancel, created, started, finished, exit_code";
+const JOB_COLUMNS: &str = "id, source, out, quick, threads, tasks, executor, text_hash, state, message, total, done_at_start, cancel, created, started, finished, exit_code, slurm_names";
 
 pub fn now() -> f64 {
     std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs_f64()).unwrap_or(0.0)
@@ -214,6 +218,12 @@ impl Store {
         let c = s.conn()?;
         c.pragma_update(None, "journal_mode", "WAL")?;
         c.execute_batch(SCHEMA)?;
+        // A database written before jobs kept their Slurm names gains the column (NULL: no
+        // Slurm jobs to follow).
+        let has_names: i64 = c.query_row("SELECT COUNT(*) FROM pragma_table_info('jobs') WHERE name = 'slurm_names'", [], |r| r.get(0))?;
+        if has_names == 0 {
+            c.execute_batch("ALTER TABLE jobs ADD COLUMN slurm_names TEXT")?;
+        }
         Ok(s)
     }
 
@@ -253,6 +263,12 @@ impl Store {
     /// A job whose folder another live job writes (one study per folder at a time).
     pub fn live_job_on(&self, out: &str) -> rusqlite::Result<Option<i64>> {
         self.conn()?.query_row("SELECT id FROM jobs WHERE out = ?1 AND state IN ('queued', 'running') LIMIT 1", [out], |r| r.get(0)).optional()
+    }
+
+    /// Record the names a job's Slurm jobs go by.
+    pub fn set_slurm_names(&self, id: i64, names: &str) -> rusqlite::Result<()> {
+        self.conn()?.execute("UPDATE jobs SET slurm_names = ?2 WHERE id = ?1", params![id, names])?;
+        Ok(())
     }
 
     /// The newest job into folder `out`.

@@ -175,7 +175,7 @@ pub fn solve_static_held(s: &mut System, f_ext: &[f64], held: &[usize], tol: f64
             }
             let (g2, f2) = gradient(s);
             let r2 = residual_norm(&g2, &map, arm);
-            if r2 < res || step < 1e-3 || !r2.is_finite() && step < 1e-3 {
+            if r2 < res || step < 1e-3 {
                 g = g2;
                 fmax = f2;
                 res = r2;

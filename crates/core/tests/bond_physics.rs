@@ -1,6 +1,9 @@
 //! The beam of eq. (1): forces are the exact gradient of the energy, the tangent is the exact
 //! Hessian, rigid motion costs nothing, and forces balance.
 
+// The random rotations are drawn from ±3.14 rad, a round range, not π itself.
+#![allow(clippy::approx_constant)]
+
 mod common;
 use brittle_core::bond::*;
 use common::*;
