@@ -83,7 +83,7 @@ fn print_block(p: &str, req: &Request, labels: &[String], rows: &[Row], forms: &
     let m = &req.material;
     let walls = match req.kind {
         brittle_core::LatticeKind::Square => String::new(),
-        brittle_core::LatticeKind::Honeycomb => format!(", walls {} L wide, {} beam{} per wall", req.wall_width_over_l, req.wall_segments, if req.wall_segments == 1 { "" } else { "s" }),
+        brittle_core::LatticeKind::Honeycomb | brittle_core::LatticeKind::Voronoi => format!(", walls {} L wide, {} beam{} per wall", req.wall_width_over_l, req.wall_segments, if req.wall_segments == 1 { "" } else { "s" }),
     };
     println!("{p}: {} lattice, spacing {:.4} mm{walls}; periodic cells, constants per unit thickness", req.kind.name(), req.spacing_m * 1e3);
     if labels.iter().any(|l| !l.is_empty()) {

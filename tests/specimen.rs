@@ -223,6 +223,11 @@ fn bad_specimen_files_are_refused_with_one_line_naming_the_key() {
         ("load zone of no region", "psi0_from = \"value\"", "load_zones = [{ region = \"tup\", radius_m = 1e-3 }]\npsi0_from = \"value\""),
         ("far field without a pre-load", "name = \"pull\"\nkind = \"reaction\"\nregion = \"top\"\ndof = \"uy\"\n[stop]\ntime_s = 1e-7\n[numerics]\npreload = true", "name = \"c\"\nkind = \"crack\"\nfrom_m = [0.01, 0.015]\ndirection = [1.0, 0.0]\nfar_field = [0.2, 0.4]\n[[measurements]]\nname = \"pull\"\nkind = \"reaction\"\nregion = \"top\"\ndof = \"uy\"\n[stop]\ntime_s = 1e-7\n[numerics]\npreload = false"),
         ("negative join distance", "dof = \"uy\"\n[stop]", "dof = \"uy\"\n[[measurements]]\nname = \"c\"\nkind = \"crack\"\nfrom_m = [0.01, 0.015]\ndirection = [1.0, 0.0]\njoin_distance_m = -1e-3\n[stop]"),
+        ("a Voronoi table on a square grid", "nx = 21", "nx = 21\n[lattice.voronoi]\nregularity = 0.5\nseed = 1"),
+        ("a foam without its table", "kind = \"square\"", "kind = \"voronoi\""),
+        ("regularity above 1", "kind = \"square\"\nnx = 21", "kind = \"voronoi\"\nnx = 4\n[lattice.voronoi]\nregularity = 1.5\nseed = 1"),
+        ("a regularity beside jittered seeds", "kind = \"square\"\nnx = 21", "kind = \"voronoi\"\nnx = 4\n[lattice.voronoi]\nseeds = \"jittered\"\nregularity = 0.5\njitter = 0.2\nseed = 1"),
+        ("a misspelt Voronoi key", "kind = \"square\"\nnx = 21", "kind = \"voronoi\"\nnx = 4\n[lattice.voronoi]\nregularty = 0.5\nseed = 1"),
     ];
     let mut seen = Vec::new();
     for (what, from, to) in cases {
@@ -237,7 +242,7 @@ fn bad_specimen_files_are_refused_with_one_line_naming_the_key() {
         assert!(!out.exists(), "{what}: nothing written");
         seen.push(format!("{what}: {}", err.trim()));
     }
-    let keys = ["numerics.smoothing", "regions.top", "loads[0]", "material.thickness_m", "domain.holes[0]", "loads[0].t_s", "measurements.crack.precrack", "precracks.a.to_m", "domain", "lattice.angle_deg", "regions.none", "loads[0].rate_m_per_s", "strikers[0].mass_kg", "loads[0].critical_opening.precrack", "loads[0]", "fracture.psi0_from", "measurements.c.window", "stop.crack_reaches.ligament_fraction", "fracture.static_load", "fracture.static_load.within_m", "fracture.load_zones[0].region", "measurements.c.far_field", "measurements.c.join_distance_m"];
+    let keys = ["numerics.smoothing", "regions.top", "loads[0]", "material.thickness_m", "domain.holes[0]", "loads[0].t_s", "measurements.crack.precrack", "precracks.a.to_m", "domain", "lattice.angle_deg", "regions.none", "loads[0].rate_m_per_s", "strikers[0].mass_kg", "loads[0].critical_opening.precrack", "loads[0]", "fracture.psi0_from", "measurements.c.window", "stop.crack_reaches.ligament_fraction", "fracture.static_load", "fracture.static_load.within_m", "fracture.load_zones[0].region", "measurements.c.far_field", "measurements.c.join_distance_m", "lattice.voronoi", "lattice.voronoi", "lattice.voronoi.regularity", "lattice.voronoi", "regularty"];
     assert_eq!(seen.len(), keys.len());
     for (line, key) in seen.iter().zip(keys) {
         assert!(line.contains(key), "expected the key {key}: {line}");

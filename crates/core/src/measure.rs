@@ -27,7 +27,7 @@ pub const BRANCH_GAP_ROWS: f64 = 2.0;
 pub fn cell_pitch_m(lat: &Lattice) -> f64 {
     match lat.kind {
         LatticeKind::Square => lat.spacing_m,
-        LatticeKind::Honeycomb => 3f64.sqrt() * lat.spacing_m,
+        LatticeKind::Honeycomb | LatticeKind::Voronoi => 3f64.sqrt() * lat.spacing_m,
     }
 }
 

@@ -41,6 +41,8 @@ fn estimated_dt_s(g: &brittle_core::Grid, segments: u32, m: &brittle_core::Mater
     let dt_crit = match g.kind {
         LatticeKind::Square => g.spacing_m / c_long,
         LatticeKind::Honeycomb => 2f64.sqrt() * g.spacing_m / c_long / segments as f64,
+        // A foam's shortest walls are the merge floor's.
+        LatticeKind::Voronoi => 2f64.sqrt() * brittle_core::lattice::voronoi::DEFAULT_MERGE_BELOW * g.spacing_m / c_long / segments as f64,
     };
     match policy {
         brittle_core::TimeStep::FractionOfCritical(f) => f * dt_crit,

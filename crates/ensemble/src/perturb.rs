@@ -36,6 +36,7 @@ impl RealisationKey {
         let kind = match self.kind {
             LatticeKind::Square => 1u64,
             LatticeKind::Honeycomb => 2u64,
+            LatticeKind::Voronoi => 3u64,
         };
         let mut h = mix(self.study_seed);
         h = mix(h ^ kind);

@@ -104,6 +104,7 @@ impl Request {
                 let rows = ((n as f64 * 3f64.sqrt() / 1.5 / 2.0).round() as usize).max(1) * 2;
                 honeycomb_cell(n, rows, self.spacing_m, self.wall_width_over_l)
             }
+            LatticeKind::Voronoi => Err(brittle_core::CoreError::bad("lattice", "a Voronoi foam has no periodic cell: its moduli are measured on a specimen (brittle properties SPECIMEN)")),
         }
     }
 }
@@ -255,6 +256,7 @@ pub fn closed_forms(req: &Request) -> Vec<ClosedForm> {
     let m = &req.material;
     let f = |name, c: Isotropic| ClosedForm { name, e_pa: c.e_pa, nu: c.nu, g_pa: c.g_pa };
     match req.kind {
+        LatticeKind::Voronoi => vec![],
         LatticeKind::Square => vec![ClosedForm { name: "square grid by construction", e_pa: m.e_pa, nu: 0.0, g_pa: m.g_pa() / 2.0 }],
         LatticeKind::Honeycomb => {
             let t = req.wall_width_over_l;

@@ -9,7 +9,11 @@ use brittle_core::CoreError;
 
 /// Parse a specimen file's text; `path` names it in errors.
 pub fn parse(text: &str, path: &str) -> Result<SpecimenDef, EnsembleError> {
-    toml::from_str(text).map_err(|e| toml_error(path, text, e))
+    let mut def: SpecimenDef = toml::from_str(text).map_err(|e| toml_error(path, text, e))?;
+    // The beams per wall as run, the lattice's default when the file is silent: the manifest
+    // and the settings' fingerprint name the number, not its absence.
+    def.lattice.wall_segments = Some(def.lattice.segments());
+    Ok(def)
 }
 
 /// A core refusal as the file's error.

@@ -7,6 +7,7 @@
 
 pub mod honeycomb;
 pub mod square;
+pub mod voronoi;
 
 use crate::error::CoreError;
 
@@ -18,6 +19,9 @@ pub enum LatticeKind {
     Square,
     /// Pointy-top regular hexagons, vertical walls.
     Honeycomb,
+    /// Voronoi cells of seeded points ([`voronoi`]): an irregular cellular network of
+    /// three-wall junctions, walls that bend like a honeycomb's.
+    Voronoi,
 }
 
 impl LatticeKind {
@@ -26,6 +30,7 @@ impl LatticeKind {
         match self {
             LatticeKind::Square => "square",
             LatticeKind::Honeycomb => "honeycomb",
+            LatticeKind::Voronoi => "voronoi",
         }
     }
 }
@@ -158,7 +163,13 @@ impl Grid {
             }
         }
         for c in 0..self.cells() {
-            if self.cell_area(c) <= 0.0 || !is_simple_convexish(self.cell(c), &self.x, &self.y) {
+            // A foam's cells may have a slightly reflex corner where a short wall was merged into
+            // one junction; what must not happen there is a wall crossing another of its cell.
+            let shape_ok = match self.kind {
+                LatticeKind::Voronoi => is_simple_loop(self.cell(c), &self.x, &self.y),
+                _ => is_simple_convexish(self.cell(c), &self.x, &self.y),
+            };
+            if self.cell_area(c) <= 0.0 || !shape_ok {
                 return Err(CoreError::Topology(format!("cell {c} is inverted")));
             }
         }
@@ -176,6 +187,13 @@ pub fn polygon_area(nodes: &[u32], x: &[f64], y: &[f64]) -> f64 {
         a += x[p] * y[q] - x[q] * y[p];
     }
     0.5 * a
+}
+
+/// The loop does not cross itself (`geo`'s polygon validation).
+fn is_simple_loop(nodes: &[u32], x: &[f64], y: &[f64]) -> bool {
+    use geo::Validation;
+    let ring: Vec<(f64, f64)> = nodes.iter().map(|&p| (x[p as usize], y[p as usize])).collect();
+    geo::Polygon::new(geo::LineString::from(ring), vec![]).is_valid()
 }
 
 /// Every corner of the loop turns the same way (counter-clockwise): no inverted corner.
@@ -348,14 +366,15 @@ impl Lattice {
                 let seg = grid.spacing_m / segments as f64;
                 let a = match grid.kind {
                     LatticeKind::Square => seg * seg / 6.0,
-                    LatticeKind::Honeycomb => seg * seg / 12.0,
+                    LatticeKind::Honeycomb | LatticeKind::Voronoi => seg * seg / 12.0,
                 };
                 vec![a; n]
             }
         };
+        // A Voronoi foam's rows are its honeycomb's of the same cell density.
         let row_pitch_m = match grid.kind {
             LatticeKind::Square => grid.spacing_m,
-            LatticeKind::Honeycomb => 1.5 * grid.spacing_m,
+            LatticeKind::Honeycomb | LatticeKind::Voronoi => 1.5 * grid.spacing_m,
         };
         Ok(Lattice {
             kind: grid.kind,
@@ -422,7 +441,7 @@ pub fn nearest_wall_line_on(g: &Grid, axis: usize, target: f64) -> f64 {
 pub fn pre_crack_length_m(kind: LatticeKind, walls: usize, spacing_m: f64) -> f64 {
     match kind {
         LatticeKind::Square => walls as f64 * spacing_m,
-        LatticeKind::Honeycomb => walls as f64 * 3f64.sqrt() * spacing_m,
+        LatticeKind::Honeycomb | LatticeKind::Voronoi => walls as f64 * 3f64.sqrt() * spacing_m,
     }
 }
 

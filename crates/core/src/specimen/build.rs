@@ -12,6 +12,7 @@ use super::model::*;
 use super::regions::{bounds, checked_corners, circle, resolve, Region};
 use crate::cluster::CrackFrame;
 use crate::error::CoreError;
+use crate::lattice::voronoi::{voronoi_grid, SeedRule, VoronoiSpec};
 use crate::lattice::{honeycomb::honeycomb_grid, pre_crack_length_m, square::square_grid, Alpha, Grid, Lattice, LatticeKind};
 use crate::material::Material;
 use crate::scene::{check_step_and_alpha, TimeStep};
@@ -135,8 +136,16 @@ fn check_values(d: &SpecimenDef) -> Result<(Material, Alpha, TimeStep), CoreErro
     if !(l.angle_deg.is_finite() && l.angle_deg.abs() <= 360.0) {
         return Err(CoreError::bad("lattice.angle_deg", format!("{} must be a finite angle within ±360°", l.angle_deg)));
     }
-    if l.wall_segments < 1 || (l.kind == LatticeKind::Square && l.wall_segments != 1) {
-        return Err(CoreError::bad("lattice.wall_segments", "must be 1 on square grids and at least 1 on honeycombs"));
+    if l.segments() < 1 || (l.kind == LatticeKind::Square && l.segments() != 1) {
+        return Err(CoreError::bad("lattice.wall_segments", "must be 1 on square grids and at least 1 on honeycombs and foams"));
+    }
+    match (l.kind, &l.voronoi) {
+        (LatticeKind::Voronoi, None) => return Err(CoreError::bad("lattice.voronoi", "a Voronoi lattice needs its [lattice.voronoi] table (at least its seed and regularity)")),
+        (LatticeKind::Voronoi, Some(v)) => {
+            voronoi_spec(v)?;
+        }
+        (_, Some(_)) => return Err(CoreError::bad("lattice.voronoi", format!("applies to kind = \"voronoi\" only, not {:?}", l.kind.name()))),
+        (_, None) => {}
     }
     let n = &d.numerics;
     positive("numerics.ledger_bound", n.ledger_bound)?;
@@ -179,18 +188,61 @@ fn outline(d: &DomainDef) -> Result<(Vec<Point>, [f64; 4], bool), CoreError> {
     }
 }
 
+/// A Voronoi table's spec, checked key by key.
+fn voronoi_spec(v: &VoronoiDef) -> Result<VoronoiSpec, CoreError> {
+    let unit = |key: &str, x: Option<f64>| match x {
+        Some(a) if (0.0..=1.0).contains(&a) => Ok(Some(a)),
+        Some(a) => Err(CoreError::bad(&format!("lattice.voronoi.{key}"), format!("{a} must lie in [0, 1]"))),
+        None => Ok(None),
+    };
+    let (regularity, jitter) = (unit("regularity", v.regularity)?, unit("jitter", v.jitter)?);
+    let seeds = match (v.seeds.as_deref().unwrap_or("hard-core"), regularity, jitter) {
+        ("hard-core", Some(d), None) => SeedRule::HardCore { regularity: d },
+        ("hard-core", None, _) => return Err(CoreError::bad("lattice.voronoi.regularity", "hard-core seeds need a regularity δ in [0, 1]")),
+        ("jittered", None, Some(a)) => SeedRule::Jittered { amplitude: a },
+        ("jittered", _, None) => return Err(CoreError::bad("lattice.voronoi.jitter", "jittered seeds need a jitter α in [0, 1]")),
+        ("poisson", None, None) => SeedRule::Poisson,
+        ("hard-core" | "jittered" | "poisson", _, _) => return Err(CoreError::bad("lattice.voronoi", "give regularity with hard-core seeds, jitter with jittered ones, neither with poisson")),
+        (other, _, _) => return Err(CoreError::bad("lattice.voronoi.seeds", format!("{other:?} is none of \"hard-core\", \"poisson\", \"jittered\""))),
+    };
+    let stretch_y = v.stretch_y.unwrap_or(1.0);
+    positive("lattice.voronoi.stretch_y", stretch_y)?;
+    let merge_below = v.merge_below.unwrap_or(crate::lattice::voronoi::DEFAULT_MERGE_BELOW);
+    if !(merge_below >= crate::lattice::voronoi::DEFAULT_MERGE_BELOW && merge_below < 1.0) {
+        return Err(CoreError::bad("lattice.voronoi.merge_below", format!("{merge_below} must lie in [0.25, 1): shorter walls than a quarter of L fail the topology check")));
+    }
+    if let Some(r) = v.relative_density {
+        if !(r > 0.0 && r < 0.5) {
+            return Err(CoreError::bad("lattice.voronoi.relative_density", format!("{r} must lie in (0, 0.5): walls as beams need slender walls")));
+        }
+    }
+    Ok(VoronoiSpec { seeds, seed: v.seed, lloyd_steps: v.lloyd_steps.unwrap_or(0), stretch_y, merge_below, skin: v.skin.unwrap_or(false) })
+}
+
+/// The foam over a `w` × `h` box of honeycomb wall length `l`, walls of the file's width (or of
+/// the width that gives its relative density over the box).
+fn voronoi_over(l: &LatticeDef, v: &VoronoiDef, w: f64, h: f64, wall_length_m: f64) -> Result<Grid, CoreError> {
+    let mut g = voronoi_grid(&voronoi_spec(v)?, w, h, wall_length_m, l.wall_width_over_l * wall_length_m)?;
+    if let Some(rho) = v.relative_density {
+        let total: f64 = g.walls.iter().map(|wl| (g.x[wl.j as usize] - g.x[wl.i as usize]).hypot(g.y[wl.j as usize] - g.y[wl.i as usize])).sum();
+        let width = rho * w * h / total;
+        g.walls.iter_mut().for_each(|wl| wl.width_m = width);
+    }
+    Ok(g)
+}
+
 /// The regular grid over the bounding box, by the built-in generators.
 fn generate(l: &LatticeDef, [x0, y0, x1, y1]: [f64; 4]) -> Result<Grid, CoreError> {
     let (w, h) = (x1 - x0, y1 - y0);
     let nx = match (l.nx, l.spacing_m, l.kind) {
         (Some(n), _, _) => n,
         (None, Some(s), LatticeKind::Square) => (w / s).round() as usize + 1,
-        (None, Some(s), LatticeKind::Honeycomb) => (w / (3f64.sqrt() * s)).round() as usize,
+        (None, Some(s), LatticeKind::Honeycomb | LatticeKind::Voronoi) => (w / (3f64.sqrt() * s)).round() as usize,
         _ => unreachable!("checked: one of nx and spacing_m"),
     };
     let (least, most) = match l.kind {
         LatticeKind::Square => (3, MAX_NX_SQUARE),
-        LatticeKind::Honeycomb => (2, MAX_NX_HONEYCOMB),
+        LatticeKind::Honeycomb | LatticeKind::Voronoi => (2, MAX_NX_HONEYCOMB),
     };
     if !(least..=most).contains(&nx) {
         return Err(CoreError::bad("lattice", format!("{nx} {} across the domain: must lie in {least}..={most}", if l.kind == LatticeKind::Square { "particles" } else { "cells" })));
@@ -198,6 +250,7 @@ fn generate(l: &LatticeDef, [x0, y0, x1, y1]: [f64; 4]) -> Result<Grid, CoreErro
     let mut g = match l.kind {
         LatticeKind::Square => square_grid(nx, w, h, 0, true)?,
         LatticeKind::Honeycomb => honeycomb_grid(nx, w, h, 0, l.wall_width_over_l)?,
+        LatticeKind::Voronoi => voronoi_over(l, l.voronoi.as_ref().expect("checked: a Voronoi lattice has its table"), w, h, w / (3f64.sqrt() * nx as f64))?,
     };
     // Shift only when the box does not start at the origin (adding 0 would still be exact).
     if x0 != 0.0 || y0 != 0.0 {
@@ -222,8 +275,8 @@ fn generate_turned(l: &LatticeDef, bbox: [f64; 4], outline: &[Point]) -> Result<
     let (spacing, pitch) = match (l.kind, l.nx, l.spacing_m) {
         (LatticeKind::Square, Some(n), _) => (w / (n.max(2) - 1) as f64, w / (n.max(2) - 1) as f64),
         (LatticeKind::Square, None, Some(s)) => (w / ((w / s).round().max(1.0)), w / ((w / s).round().max(1.0))),
-        (LatticeKind::Honeycomb, Some(n), _) => (w / (3f64.sqrt() * n.max(1) as f64), w / n.max(1) as f64),
-        (LatticeKind::Honeycomb, None, Some(s)) => {
+        (LatticeKind::Honeycomb | LatticeKind::Voronoi, Some(n), _) => (w / (3f64.sqrt() * n.max(1) as f64), w / n.max(1) as f64),
+        (LatticeKind::Honeycomb | LatticeKind::Voronoi, None, Some(s)) => {
             let n = (w / (3f64.sqrt() * s)).round().max(1.0);
             (w / (3f64.sqrt() * n), w / n)
         }
@@ -240,7 +293,7 @@ fn generate_turned(l: &LatticeDef, bbox: [f64; 4], outline: &[Point]) -> Result<
     let height = fold(1, f64::NEG_INFINITY, f64::max) + margin - by0;
     let nx = match l.kind {
         LatticeKind::Square => columns as usize + 1,
-        LatticeKind::Honeycomb => columns as usize,
+        LatticeKind::Honeycomb | LatticeKind::Voronoi => columns as usize,
     };
     let wide = LatticeDef { nx: Some(nx), spacing_m: None, angle_deg: 0.0, ..l.clone() };
     let mut g = generate(&wide, [bx0, by0, bx0 + columns * pitch, by0 + height])?;
@@ -316,7 +369,7 @@ pub fn build(def: &SpecimenDef) -> Result<Built, CoreError> {
     let removed_nodes = regular.len() - grid.len();
     let precracks = cut_precracks(def, &mut grid, &domain)?;
     let regions = resolve(&def.regions, &grid, &holes, edge_tolerance_m(&def.lattice, grid.spacing_m))?;
-    let lattice = Lattice::from_grid(&grid, def.lattice.wall_segments, def.material.thickness_m, material.rho_kg_m3, def.numerics.mass_rule, alpha)?;
+    let lattice = Lattice::from_grid(&grid, def.lattice.segments(), def.material.thickness_m, material.rho_kg_m3, def.numerics.mass_rule, alpha)?;
     let opening = |key: &str, c: &CriticalOpeningDef| critical_opening_m(key, c, &precracks, &lattice, &material);
     let load_fns = def.loads.iter().enumerate().map(|(k, l)| time_fn(k, l, opening)).collect::<Result<Vec<_>, _>>()?;
     let material_of = materials_of(def, &grid, &regions, &lattice)?;
@@ -370,7 +423,7 @@ fn materials_of(def: &SpecimenDef, grid: &Grid, regions: &[Region], lat: &Lattic
         }
     }
     // Inner particles of a wall of `segments` beams: segments − 1 a wall, every wall's in order.
-    let inner = (def.lattice.wall_segments as usize).saturating_sub(1);
+    let inner = (def.lattice.segments() as usize).saturating_sub(1);
     if inner > 0 {
         for (w, wall) in grid.walls.iter().enumerate() {
             let (a, b) = (of[wall.i as usize], of[wall.j as usize]);
@@ -449,6 +502,6 @@ pub fn with_grid(b: &Built, grid: Grid) -> Result<Built, CoreError> {
         return Err(CoreError::Topology("a moved grid must keep the specimen's nodes and walls".into()));
     }
     let d = &b.def;
-    let lattice = Lattice::from_grid(&grid, d.lattice.wall_segments, d.material.thickness_m, b.material.rho_kg_m3, d.numerics.mass_rule, b.alpha)?;
+    let lattice = Lattice::from_grid(&grid, d.lattice.segments(), d.material.thickness_m, b.material.rho_kg_m3, d.numerics.mass_rule, b.alpha)?;
     Ok(Built { grid, lattice, ..b.clone() })
 }

@@ -64,25 +64,84 @@ pub struct SpecimenDef {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LatticeDef {
-    /// "square" or "honeycomb".
+    /// "square", "honeycomb" or "voronoi".
     pub kind: LatticeKind,
-    /// Particles (square) or cells (honeycomb) across the domain's bounding box: the built-in
-    /// generators' `nx`. Give this or `spacing_m`.
+    /// Particles (square) or cells (honeycomb; a Voronoi foam's honeycomb of the same cell
+    /// density) across the domain's bounding box: the built-in generators' `nx`. Give this or
+    /// `spacing_m`.
     pub nx: Option<usize>,
-    /// Grid spacing l0 (square) or wall length L (honeycomb), m; `nx` is the nearest whole
-    /// number that fits the bounding box's width.
+    /// Grid spacing l0 (square) or wall length L (honeycomb; a Voronoi foam's cells have the
+    /// mean area (3√3/2)·L² of that honeycomb's), m; `nx` is the nearest whole number that
+    /// fits the bounding box's width.
     pub spacing_m: Option<f64>,
+    /// `[lattice.voronoi]`: a Voronoi foam's seeds, regularity, jitter, stream, relaxation,
+    /// stretch, merge rule and density (required with `kind = "voronoi"`, refused otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub voronoi: Option<VoronoiDef>,
     /// Honeycomb wall width over L.
     #[serde(default = "default_wall_width")]
     pub wall_width_over_l: f64,
-    /// Beams per honeycomb wall.
-    #[serde(default = "one")]
-    pub wall_segments: u32,
+    /// Beams per wall (1 on square grids): default [`LatticeDef::segments`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_segments: Option<u32>,
     /// The lattice's orientation: its rows turned counterclockwise by this angle about the
     /// domain's bounding-box centre, degrees (a wood's grain angle; 0 puts the rows along x).
     /// The spacing stays what `nx` or `spacing_m` gives the unturned lattice.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub angle_deg: f64,
+}
+
+/// `[lattice.voronoi]`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VoronoiDef {
+    /// "hard-core" (default: regularity δ), "poisson" or "jittered" (the hexagonal seed lattice
+    /// moved by `jitter`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seeds: Option<String>,
+    /// δ ∈ [0, 1]: the closest two seeds at least δ times the hexagonal packing's distance
+    /// (0 Poisson, 1 the regular honeycomb).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub regularity: Option<f64>,
+    /// α ∈ [0, 1]: each seed of the hexagonal seed lattice moved uniformly within α times the
+    /// seed distance.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub jitter: Option<f64>,
+    /// The seeds' stream (a study sweeps `lattice.voronoi.seed` for realisations).
+    pub seed: u64,
+    /// Lloyd relaxation steps (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lloyd_steps: Option<usize>,
+    /// Cells elongated along y by this factor (default 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stretch_y: Option<f64>,
+    /// Walls shorter than this fraction of L merged into one junction (default 0.25).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub merge_below: Option<f64>,
+    /// The cells' edges on the bounding box are walls too (default false: open cells at the
+    /// sides, a block cut from a larger foam).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub skin: Option<bool>,
+    /// The foam's relative density (wall area over the bounding box's area): sets the wall
+    /// width in place of `wall_width_over_l`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relative_density: Option<f64>,
+}
+
+/// Beams per wall of a Voronoi foam unless the file says: its walls bend, and a wall of n beams
+/// is (1 − 1/n²) as compliant in bending as a continuous one, so the foam's moduli are within
+/// 3 % of the continuous walls' at six (2.8 %; the honeycomb's measured 4: 6.4 %, 8: 1.6 %).
+pub const VORONOI_WALL_SEGMENTS: u32 = 6;
+
+impl LatticeDef {
+    /// Beams per wall: the file's, or 1 on the square grid and the honeycomb (the paper's one
+    /// beam per wall) and [`VORONOI_WALL_SEGMENTS`] on a foam.
+    pub fn segments(&self) -> u32 {
+        self.wall_segments.unwrap_or(match self.kind {
+            LatticeKind::Square | LatticeKind::Honeycomb => 1,
+            LatticeKind::Voronoi => VORONOI_WALL_SEGMENTS,
+        })
+    }
 }
 
 fn is_zero(v: &f64) -> bool {
@@ -91,9 +150,6 @@ fn is_zero(v: &f64) -> bool {
 
 fn default_wall_width() -> f64 {
     0.1
-}
-fn one() -> u32 {
-    1
 }
 
 /// `[[materials]]`: the beams of a region made of another material (a stiff loading pad). A

@@ -485,7 +485,7 @@ impl<'b> SpecimenRun<'b> {
         let uncut = if d.numerics.stability_lattice == StabilityLattice::Uncut || far {
             let mut g = b.grid.clone();
             g.walls.iter_mut().for_each(|w| w.cut = false);
-            Some(Lattice::from_grid(&g, d.lattice.wall_segments, d.material.thickness_m, b.material.rho_kg_m3, d.numerics.mass_rule, b.alpha)?)
+            Some(Lattice::from_grid(&g, d.lattice.segments(), d.material.thickness_m, b.material.rho_kg_m3, d.numerics.mass_rule, b.alpha)?)
         } else {
             None
         };
@@ -529,7 +529,7 @@ impl<'b> SpecimenRun<'b> {
                 let g = &b.grid;
                 let width_over_l = g.walls.first().map(|w| w.width_m / g.spacing_m).unwrap_or(d.lattice.wall_width_over_l);
                 let n = &d.numerics;
-                let strip = crate::strip::calibration_strip_of(g.kind, g.spacing_m, width_over_l, d.lattice.wall_segments, b.material, d.material.thickness_m, n.mass_rule, b.alpha, b.time_step, n.damping_rate_per_s, n.ledger_bound)?;
+                let strip = crate::strip::calibration_strip_of(g.kind, g.spacing_m, width_over_l, d.lattice.segments(), b.material, d.material.thickness_m, n.mass_rule, b.alpha, b.time_step, n.damping_rate_per_s, n.ledger_bound)?;
                 crate::strip::calibrate_psi0(&strip)
             }
         }
@@ -1029,7 +1029,7 @@ impl Experiment for SpecimenRun<'_> {
             history: run.history.clone(),
             c2_lattice_m_s: {
                 let l = &self.b.def.lattice;
-                crate::strip::regular_lattice_c2_m_s(l.kind, self.b.grid.spacing_m, l.wall_width_over_l, l.wall_segments, &self.b.material, self.b.def.material.thickness_m, self.b.def.numerics.mass_rule)
+                crate::strip::regular_lattice_c2_m_s(l.kind, self.b.grid.spacing_m, l.wall_width_over_l, l.segments(), &self.b.material, self.b.def.material.thickness_m, self.b.def.numerics.mass_rule)
             },
             psi0: run.psi0,
             dt_s: run.dt_s,

@@ -1,0 +1,115 @@
+//! Voronoi foams: the cells tile their rectangle, the network is a planar graph of (mostly)
+//! three-wall junctions, the same seed gives the same network, regularity 1 gives back the
+//! regular honeycomb, and Poisson seeds give Poisson–Voronoi cells (area CV 0.529).
+
+use brittle_core::lattice::voronoi::{voronoi_grid, SeedRule, VoronoiSpec};
+use brittle_core::lattice::Grid;
+
+fn spec(seeds: SeedRule, seed: u64, skin: bool) -> VoronoiSpec {
+    VoronoiSpec { seeds, seed, lloyd_steps: 0, stretch_y: 1.0, merge_below: 0.25, skin }
+}
+
+/// The strip's rectangle, 46 honeycomb cells across.
+const W: f64 = 0.305;
+const H: f64 = 0.23;
+fn wall_length() -> f64 {
+    W / (46.0 * 3f64.sqrt())
+}
+
+fn degrees(g: &Grid) -> Vec<usize> {
+    let mut d = vec![0; g.len()];
+    for w in &g.walls {
+        d[w.i as usize] += 1;
+        d[w.j as usize] += 1;
+    }
+    d
+}
+
+fn on_box(g: &Grid, p: usize) -> bool {
+    let tol = 1e-9 * g.spacing_m;
+    g.x[p] <= tol || g.y[p] <= tol || g.x[p] >= g.width_m - tol || g.y[p] >= g.height_m - tol
+}
+
+#[test]
+fn a_skinned_foam_tiles_its_rectangle_as_a_planar_graph() {
+    for (rule, seed) in [(SeedRule::HardCore { regularity: 0.3 }, 1), (SeedRule::HardCore { regularity: 0.9 }, 2), (SeedRule::Jittered { amplitude: 0.4 }, 3), (SeedRule::Poisson, 4)] {
+        let l = wall_length();
+        let g = voronoi_grid(&spec(rule, seed, true), W, H, l, 0.1 * l).unwrap();
+        // The cells cover the rectangle: their areas sum to w·h up to rounding of ~10⁴ terms.
+        let area: f64 = (0..g.cells()).map(|c| g.cell_area(c)).sum();
+        assert!((area / (W * H) - 1.0).abs() < 1e-12, "{rule:?}: cells cover {area} of {}", W * H);
+        // Euler for a connected planar graph: V − E + F = 1 with F the bounded faces.
+        let euler = g.len() as i64 - g.walls.len() as i64 + g.cells() as i64;
+        assert_eq!(euler, 1, "{rule:?}: V {} E {} F {}", g.len(), g.walls.len(), g.cells());
+        // Inside, three walls meet at a junction; a merged short wall makes a four-wall one (two
+        // in a chain a five-wall one).
+        let d = degrees(&g);
+        let inner: Vec<usize> = (0..g.len()).filter(|&p| !on_box(&g, p)).map(|p| d[p]).collect();
+        let share = |k: usize| inner.iter().filter(|&&d| d == k).count() as f64 / inner.len() as f64;
+        assert!(inner.iter().all(|&k| k >= 3), "{rule:?}: a junction of fewer than three walls");
+        // Merging the walls under L/4 leaves most junctions three-wall: measured 0.83 (δ = 0.3),
+        // 0.82 (Poisson, whose cells have the most short walls), 0.89 (jitter 0.4) and 0.99 at
+        // δ = 0.9, near the honeycomb, where hardly a wall is short.
+        let floor = if matches!(rule, SeedRule::HardCore { regularity } if regularity > 0.8) { 0.98 } else { 0.8 };
+        assert!(share(3) > floor, "{rule:?}: {} of the junctions three-wall", share(3));
+    }
+}
+
+#[test]
+fn the_same_seed_gives_the_same_foam_and_another_seed_another() {
+    let l = wall_length();
+    let a = voronoi_grid(&spec(SeedRule::HardCore { regularity: 0.6 }, 11, false), W, H, l, 0.1 * l).unwrap();
+    let b = voronoi_grid(&spec(SeedRule::HardCore { regularity: 0.6 }, 11, false), W, H, l, 0.1 * l).unwrap();
+    let c = voronoi_grid(&spec(SeedRule::HardCore { regularity: 0.6 }, 12, false), W, H, l, 0.1 * l).unwrap();
+    assert_eq!(a.x.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.x.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+    assert_eq!(a.y.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.y.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+    assert_eq!(a.walls, b.walls);
+    assert_ne!(a.x, c.x);
+}
+
+#[test]
+fn regularity_one_is_the_regular_honeycomb() {
+    // A rectangle of whole cells (√3·L across, 1.5·L a row): the hexagonal seed lattice's
+    // Voronoi cells are regular hexagons of side L, and at δ = 1 no seed can move.
+    let l = 1e-3;
+    let (w, h) = (20.0 * 3f64.sqrt() * l, 14.0 * 1.5 * l);
+    let g = voronoi_grid(&spec(SeedRule::HardCore { regularity: 1.0 }, 5, false), w, h, l, 0.1 * l).unwrap();
+    // The seeds of the outer rows can still move towards the rectangle's sides (nothing is
+    // beyond them), so the walls within three cells of a side are left out.
+    let far = |p: u32| {
+        let (px, py) = (g.x[p as usize], g.y[p as usize]);
+        px.min(w - px).min(py).min(h - py) > 3.0 * 3f64.sqrt() * l
+    };
+    let inner_walls: Vec<f64> = g
+        .walls
+        .iter()
+        .filter(|wl| far(wl.i) && far(wl.j))
+        .map(|wl| (g.x[wl.j as usize] - g.x[wl.i as usize]).hypot(g.y[wl.j as usize] - g.y[wl.i as usize]))
+        .collect();
+    assert!(inner_walls.len() > 200, "{} inner walls", inner_walls.len());
+    let worst = inner_walls.iter().map(|&len| (len / l - 1.0).abs()).fold(0.0, f64::max);
+    // The circumcentres of unit triangles, computed in floating point: 1e-12 of L.
+    assert!(worst < 1e-12, "inner walls differ from L by up to {worst} L");
+}
+
+#[test]
+fn poisson_seeds_give_poisson_voronoi_cells() {
+    // The Poisson–Voronoi cell's area has a coefficient of variation of 0.529 (variance 0.280
+    // of the mean area squared). Cells touching the rectangle are clipped and left out. Over
+    // four foams of ~2000 inner cells the CV's standard error is about 0.529/√(2·8000) ≈ 0.004
+    // (plus the spread of the fourth moment): 0.02 is five of them.
+    let l = wall_length();
+    let mut areas = Vec::new();
+    for seed in 0..4 {
+        let g = voronoi_grid(&spec(SeedRule::Poisson, seed, false), W, H, l, 0.1 * l).unwrap();
+        for c in 0..g.cells() {
+            if g.cell(c).iter().all(|&p| !on_box(&g, p as usize)) {
+                areas.push(g.cell_area(c));
+            }
+        }
+    }
+    let n = areas.len() as f64;
+    let mean = areas.iter().sum::<f64>() / n;
+    let cv = (areas.iter().map(|a| (a - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt() / mean;
+    assert!((cv - 0.529).abs() < 0.02, "area CV {cv} over {n} cells");
+}
