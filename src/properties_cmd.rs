@@ -38,12 +38,20 @@ pub fn properties(a: &PropertiesArgs) -> Result<u8, Failure> {
             }
         }
         Some(file_kind::FileKind::Scene) | None => {
-            if brittle_ensemble::kalthoff_file::scene_kind(&text, &p).map_err(bad)? != brittle_ensemble::kalthoff_file::SceneKind::Strip {
-                return Err(Failure::input(format!("{p}: scene: properties reads a strip scene's or study's lattice (lattice, nx, wall_* and [material] keys); this file's lattice is built by its experiment")));
+            let kind = brittle_ensemble::kalthoff_file::scene_kind(&text, &p).map_err(bad)?;
+            if kind == brittle_ensemble::kalthoff_file::SceneKind::Specimen {
+                // A specimen's lattice: periodic cells of its kind, spacing and walls (a foam's
+                // drawn with its own [lattice.voronoi] keys, one seed a realisation).
+                let built = brittle_ensemble::specimen_file::load(&text, &p).map_err(bad)?;
+                let req = Request::from_specimen(&built, &p, a.realisations, a.cells.clone()).map_err(bad)?;
+                lattices.push((req, vec![String::new()]));
+            } else if kind != brittle_ensemble::kalthoff_file::SceneKind::Strip {
+                return Err(Failure::input(format!("{p}: scene: properties reads a strip scene's, a specimen's or a study's lattice; this file's lattice is built by its experiment")));
+            } else {
+                let keys = SceneKeys::parse(&text, &p).map_err(bad)?;
+                let req = Request::from_scene(&keys, &p, Vec::new(), a.realisations.unwrap_or(if keys.perturbation > 0.0 { 20 } else { 1 }), keys.seed, a.cells.clone()).map_err(bad)?;
+                lattices.push((req, vec![String::new()]));
             }
-            let keys = SceneKeys::parse(&text, &p).map_err(bad)?;
-            let req = Request::from_scene(&keys, &p, Vec::new(), a.realisations.unwrap_or(if keys.perturbation > 0.0 { 20 } else { 1 }), keys.seed, a.cells.clone()).map_err(bad)?;
-            lattices.push((req, vec![String::new()]));
         }
         Some(_) => {
             return Err(Failure::input(format!("{p}: kind: properties reads a strip scene's or study's lattice; this file has no lattice keys of its own")));

@@ -113,3 +113,80 @@ fn poisson_seeds_give_poisson_voronoi_cells() {
     let cv = (areas.iter().map(|a| (a - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt() / mean;
     assert!((cv - 0.529).abs() < 0.02, "area CV {cv} over {n} cells");
 }
+
+mod periodic {
+    use super::*;
+    use brittle_core::lattice::voronoi::voronoi_cell;
+    use brittle_core::properties::{gradient_stiffness, honeycomb_cell, Constants, Rotations};
+    use brittle_core::Material;
+
+    #[test]
+    fn a_periodic_foam_is_a_graph_on_the_torus() {
+        // On a torus V − E + F = 0, and the cells' areas sum to the period's.
+        for (rule, seed) in [(SeedRule::HardCore { regularity: 0.3 }, 1), (SeedRule::HardCore { regularity: 0.9 }, 2), (SeedRule::Poisson, 3)] {
+            let l = 1e-3;
+            let c = voronoi_cell(&spec(rule, seed, false), 8, 10, l, 0.1 * l).unwrap();
+            assert_eq!(c.len() as i64 - c.walls.len() as i64 + c.cells.len() as i64, 0, "{rule:?}: V {} E {} F {}", c.len(), c.walls.len(), c.cells.len());
+            let area: f64 = c
+                .cells
+                .iter()
+                .map(|lp| {
+                    let p: Vec<(f64, f64)> = lp.iter().map(|&(n, s)| c.image(n, s)).collect();
+                    0.5 * (0..p.len()).map(|k| p[k].0 * p[(k + 1) % p.len()].1 - p[(k + 1) % p.len()].0 * p[k].1).sum::<f64>()
+                })
+                .sum();
+            assert!((area / c.area_m2() - 1.0).abs() < 1e-12, "{rule:?}: cells cover {area} of {}", c.area_m2());
+        }
+    }
+
+    #[test]
+    fn a_periodic_foam_of_regularity_one_has_the_honeycombs_moduli() {
+        // At δ = 1 no seed of the periodic hexagonal seed lattice can move: the foam is the
+        // periodic honeycomb, and its homogenised constants are the honeycomb cell's to
+        // round-off, for walls that bend (6 beams) and for the paper's one beam.
+        let (l, t) = (1e-3, 0.1);
+        for segments in [1u32, 6] {
+            let foam = voronoi_cell(&spec(SeedRule::HardCore { regularity: 1.0 }, 9, false), 4, 6, l, t * l).unwrap();
+            let hc = honeycomb_cell(4, 6, l, t).unwrap();
+            let k = |c| Constants::from_stiffness(&gradient_stiffness(c, segments, &Material::NILSSON_STEEL, 1e-3, Rotations::Free).unwrap()).unwrap();
+            let (a, b) = (k(&foam), k(&hc));
+            for (name, x, y) in [("E1", a.e1_pa, b.e1_pa), ("E2", a.e2_pa, b.e2_pa), ("nu12", a.nu12, b.nu12), ("G12", a.g12_pa, b.g12_pa)] {
+                assert!((x / y - 1.0).abs() < 1e-9, "{segments} beams: {name} {x} against the honeycomb's {y}");
+            }
+        }
+    }
+}
+
+mod irregularity {
+    use super::*;
+    use brittle_core::lattice::voronoi::voronoi_cell;
+    use brittle_core::properties::{gradient_stiffness, Constants, Rotations};
+    use brittle_core::Material;
+
+    /// Young's modulus over E_s·(ρ*/ρ)³ (the bending-dominated scaling) of ten periodic foams.
+    fn scaled_moduli(regularity: f64) -> Vec<f64> {
+        let (l, t) = (1e-3, 0.1);
+        (0..10)
+            .map(|seed| {
+                let c = voronoi_cell(&spec(SeedRule::HardCore { regularity }, seed, false), 16, 18, l, t * l).unwrap();
+                let k = Constants::from_stiffness(&gradient_stiffness(&c, 6, &Material::NILSSON_STEEL, 1e-3, Rotations::Free).unwrap()).unwrap();
+                0.5 * (k.e1_pa + k.e2_pa) / Material::NILSSON_STEEL.e_pa / c.wall_area_fraction().powi(3)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn irregular_foams_are_stiffer_than_the_honeycomb_at_the_same_density() {
+        // The 2D Voronoi literature (Zhu, Hobdell & Windle 2001): at a given relative density
+        // the more irregular foam has the larger Young's modulus. The regular honeycomb of walls
+        // of six beams holds E*/(E_s ρ*³) = 1.459; δ = 0.3 foams, ten of 16 × 18 cells, must lie
+        // above it by more than three standard errors of their mean.
+        let regular = scaled_moduli(1.0)[0];
+        assert!((regular - 1.459).abs() < 1e-3, "regular {regular}");
+        let foams = scaled_moduli(0.3);
+        let n = foams.len() as f64;
+        let mean = foams.iter().sum::<f64>() / n;
+        let se = (foams.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt();
+        assert!(mean - regular > 3.0 * se, "δ = 0.3: {mean} ± {se} against the honeycomb's {regular}");
+    }
+}

@@ -50,7 +50,13 @@ pub struct Request {
     pub seed: u64,
     /// Cell sizes, repeat units across.
     pub cells: Vec<usize>,
+    /// A foam's seeds: realisation k is the foam of seed `seed + k` (the levels are then its
+    /// regularity or jitter, for the table).
+    pub voronoi: Option<brittle_core::lattice::voronoi::VoronoiSpec>,
 }
+
+/// Realisations of a foam measured when none are asked for.
+pub const DEFAULT_FOAM_REALISATIONS: u32 = 10;
 
 impl Request {
     /// The lattice of a strip scene file's keys, at `levels` (the scene's own perturbation when
@@ -77,6 +83,42 @@ impl Request {
             realisations: realisations.max(1),
             seed,
             cells: if cells.is_empty() { DEFAULT_CELLS.to_vec() } else { cells },
+            voronoi: None,
+        })
+    }
+
+    /// The lattice of a specimen file: its kind, spacing, walls, material and mass rule; a
+    /// foam's periodic cells are drawn with its `[lattice.voronoi]` keys.
+    pub fn from_specimen(built: &brittle_core::specimen::Built, path: &str, realisations: Option<u32>, cells: Vec<usize>) -> Result<Request, EnsembleError> {
+        let d = &built.def;
+        for &c in &cells {
+            if c < MIN_PERTURBED_CELLS {
+                return Err(EnsembleError::bad(path, "--cells", format!("{c} repeat units across is too small to measure (at least {MIN_PERTURBED_CELLS})")));
+            }
+        }
+        let voronoi = match &d.lattice.voronoi {
+            Some(v) => Some(brittle_core::specimen::voronoi_spec(v).map_err(|e| EnsembleError::bad(path, "lattice.voronoi", e.to_string()))?),
+            None => None,
+        };
+        let level = match voronoi.map(|v| v.seeds) {
+            Some(brittle_core::lattice::voronoi::SeedRule::HardCore { regularity }) => regularity,
+            Some(brittle_core::lattice::voronoi::SeedRule::Jittered { amplitude }) => amplitude,
+            _ => 0.0,
+        };
+        let seed = voronoi.map(|v| v.seed).unwrap_or(0);
+        Ok(Request {
+            kind: d.lattice.kind,
+            spacing_m: built.grid.spacing_m,
+            wall_width_over_l: built.grid.walls.first().map(|w| w.width_m / built.grid.spacing_m).unwrap_or(d.lattice.wall_width_over_l),
+            wall_segments: d.lattice.segments(),
+            material: built.material,
+            thickness_m: d.material.thickness_m,
+            mass_rule: d.numerics.mass_rule,
+            levels: vec![level],
+            realisations: if voronoi.is_some() { realisations.unwrap_or(DEFAULT_FOAM_REALISATIONS).max(1) } else { 1 },
+            seed,
+            cells: if cells.is_empty() { DEFAULT_CELLS.to_vec() } else { cells },
+            voronoi,
         })
     }
 
@@ -197,6 +239,9 @@ pub struct Row {
 /// Measure every level at every cell size. Realisation k of a level is keyed by (seed, lattice,
 /// level, k): the same draws for any thread count.
 pub fn measure(req: &Request, path: &str) -> Result<Vec<Row>, EnsembleError> {
+    if let Some(spec) = req.voronoi {
+        return measure_foam(req, &spec, path);
+    }
     let mut rows = Vec::new();
     for &level in &req.levels {
         for &n in &req.cells {
@@ -224,6 +269,36 @@ pub fn measure(req: &Request, path: &str) -> Result<Vec<Row>, EnsembleError> {
                 sd: Measured::from_array(sd),
             });
         }
+    }
+    Ok(rows)
+}
+
+/// A foam at every cell size: realisation k the periodic foam of seed `spec.seed + k`.
+fn measure_foam(req: &Request, spec: &brittle_core::lattice::voronoi::VoronoiSpec, path: &str) -> Result<Vec<Row>, EnsembleError> {
+    let mut rows = Vec::new();
+    for &n in &req.cells {
+        let rows_n = ((n as f64 * 3f64.sqrt() / 1.5 / 2.0).round() as usize).max(1) * 2;
+        let each: Vec<Result<(Measured, usize), EnsembleError>> = (0..req.realisations)
+            .into_par_iter()
+            .map(|k| {
+                let s = brittle_core::lattice::voronoi::VoronoiSpec { seed: spec.seed.wrapping_add(k as u64), ..*spec };
+                let width = req.wall_width_over_l * req.spacing_m;
+                let cell = brittle_core::lattice::voronoi::voronoi_cell(&s, n, rows_n, req.spacing_m, width).map_err(|e| EnsembleError::bad(path, "lattice.voronoi", e.to_string()))?;
+                Ok((measure_cell(req, &cell).map_err(|e| EnsembleError::bad(path, "lattice", e.to_string()))?, cell.len()))
+            })
+            .collect();
+        let each: Vec<(Measured, usize)> = each.into_iter().collect::<Result<_, _>>()?;
+        let arrays: Vec<[f64; Measured::FIELDS]> = each.iter().map(|(m, _)| m.to_array()).collect();
+        let (mean, sd) = mean_sd(&arrays);
+        rows.push(Row {
+            level: req.levels[0],
+            cells_across: n,
+            nodes: each.iter().map(|e| e.1).sum::<usize>() / each.len(),
+            realisations: req.realisations,
+            level_realised: req.levels[0],
+            mean: Measured::from_array(mean),
+            sd: Measured::from_array(sd),
+        });
     }
     Ok(rows)
 }

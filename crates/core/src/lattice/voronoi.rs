@@ -85,7 +85,7 @@ pub fn voronoi_grid(spec: &VoronoiSpec, width_m: f64, height_m: f64, wall_length
         return Err(CoreError::bad("lattice", format!("{} cells: at most {MAX_CELLS}", cols * rows)));
     }
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(spec.seed);
-    let sites = draw_sites(spec.seeds, &mut rng, cols, rows, width_m, h0)?;
+    let sites = draw_sites(spec.seeds, &mut rng, cols, rows, width_m, h0, false)?;
     let v = VoronoiBuilder::default()
         .set_sites(sites)
         .set_bounding_box(BoundingBox::new(Point { x: 0.5 * width_m, y: 0.5 * h0 }, width_m, h0))
@@ -118,7 +118,9 @@ fn hexagonal_sites(cols: usize, rows: usize, w: f64, h: f64) -> Vec<Point> {
     s
 }
 
-fn draw_sites(rule: SeedRule, rng: &mut Xoshiro256PlusPlus, cols: usize, rows: usize, w: f64, h: f64) -> Result<Vec<Point>, CoreError> {
+/// The seeds of `cols` × `rows` cells in `w` × `h`; `periodic`: the box repeats (a seed moved
+/// out of it comes back on the other side, distances are to the nearest image).
+pub(crate) fn draw_sites(rule: SeedRule, rng: &mut Xoshiro256PlusPlus, cols: usize, rows: usize, w: f64, h: f64, periodic: bool) -> Result<Vec<Point>, CoreError> {
     let n = cols * rows;
     if n < 3 {
         return Err(CoreError::bad("lattice", format!("{n} cells: a Voronoi foam needs at least 3 seeds")));
@@ -136,8 +138,8 @@ fn draw_sites(rule: SeedRule, rng: &mut Xoshiro256PlusPlus, cols: usize, rows: u
                 loop {
                     let (dx, dy) = (2.0 * rng.random::<f64>() - 1.0, 2.0 * rng.random::<f64>() - 1.0);
                     let (x, y) = (p.x + amplitude * d0 * dx, p.y + amplitude * d0 * dy);
-                    if dx * dx + dy * dy <= 1.0 && (0.0..=w).contains(&x) && (0.0..=h).contains(&y) {
-                        (p.x, p.y) = (x, y);
+                    if dx * dx + dy * dy <= 1.0 && (periodic || ((0.0..=w).contains(&x) && (0.0..=h).contains(&y))) {
+                        (p.x, p.y) = if periodic { (x.rem_euclid(w), y.rem_euclid(h)) } else { (x, y) };
                         break;
                     }
                 }
@@ -148,17 +150,29 @@ fn draw_sites(rule: SeedRule, rng: &mut Xoshiro256PlusPlus, cols: usize, rows: u
             if !(0.0..=1.0).contains(&regularity) {
                 return Err(CoreError::bad("lattice.regularity", format!("{regularity} must lie in [0, 1]")));
             }
-            Ok(hard_core(rng, hexagonal_sites(cols, rows, w, h), regularity * d0, HARD_CORE_STEP * d0, w, h))
+            Ok(hard_core(rng, hexagonal_sites(cols, rows, w, h), regularity * d0, HARD_CORE_STEP * d0, w, h, periodic))
         }
     }
 }
 
 /// Random moves of hard disks of diameter `core_m`, seeds kept inside the box; a bucket grid
 /// of `core_m`-or-more-sized cells finds the neighbours.
-fn hard_core(rng: &mut Xoshiro256PlusPlus, mut s: Vec<Point>, core_m: f64, step_m: f64, w: f64, h: f64) -> Vec<Point> {
+fn hard_core(rng: &mut Xoshiro256PlusPlus, mut s: Vec<Point>, core_m: f64, step_m: f64, w: f64, h: f64, periodic: bool) -> Vec<Point> {
+    // Buckets at least a core wide (whole buckets across a periodic box, so the wrap-around
+    // neighbours are the next bucket over).
     let cell = core_m.max(step_m);
-    let (nx, ny) = ((w / cell).ceil().max(1.0) as usize, (h / cell).ceil().max(1.0) as usize);
-    let bucket = |p: &Point| ((p.x / cell).floor().clamp(0.0, (nx - 1) as f64) as usize, (p.y / cell).floor().clamp(0.0, (ny - 1) as f64) as usize);
+    let (nx, ny) = if periodic { ((w / cell).floor().max(1.0) as usize, (h / cell).floor().max(1.0) as usize) } else { ((w / cell).ceil().max(1.0) as usize, (h / cell).ceil().max(1.0) as usize) };
+    let (cw, ch) = if periodic { (w / nx as f64, h / ny as f64) } else { (cell, cell) };
+    let bucket = |p: &Point| ((p.x / cw).floor().clamp(0.0, (nx - 1) as f64) as usize, (p.y / ch).floor().clamp(0.0, (ny - 1) as f64) as usize);
+    // The separation along one axis, to the nearest image when the box repeats.
+    let sep = |d: f64, period: f64| if periodic { d - period * (d / period).round() } else { d };
+    // The buckets around one: its neighbours, wrapped when periodic (each once).
+    let around = |b: usize, n: usize| -> Vec<usize> {
+        let mut v: Vec<usize> = if periodic { [b + n - 1, b, b + 1].iter().map(|&k| k % n).collect() } else { (b.saturating_sub(1)..=(b + 1).min(n - 1)).collect() };
+        v.sort_unstable();
+        v.dedup();
+        v
+    };
     let mut grid: Vec<Vec<u32>> = vec![Vec::new(); nx * ny];
     for (k, p) in s.iter().enumerate() {
         let (bx, by) = bucket(p);
@@ -168,14 +182,16 @@ fn hard_core(rng: &mut Xoshiro256PlusPlus, mut s: Vec<Point>, core_m: f64, step_
     for _ in 0..HARD_CORE_SWEEPS {
         for k in 0..s.len() {
             let (dx, dy) = ((2.0 * rng.random::<f64>() - 1.0) * step_m, (2.0 * rng.random::<f64>() - 1.0) * step_m);
-            let q = Point { x: s[k].x + dx, y: s[k].y + dy };
-            if !((0.0..=w).contains(&q.x) && (0.0..=h).contains(&q.y)) {
+            let mut q = Point { x: s[k].x + dx, y: s[k].y + dy };
+            if periodic {
+                (q.x, q.y) = (q.x.rem_euclid(w), q.y.rem_euclid(h));
+            } else if !((0.0..=w).contains(&q.x) && (0.0..=h).contains(&q.y)) {
                 continue;
             }
             let (bx, by) = bucket(&q);
-            let clear = (by.saturating_sub(1)..=(by + 1).min(ny - 1)).all(|gy| {
-                (bx.saturating_sub(1)..=(bx + 1).min(nx - 1)).all(|gx| {
-                    grid[gy * nx + gx].iter().all(|&o| o as usize == k || (s[o as usize].x - q.x).powi(2) + (s[o as usize].y - q.y).powi(2) >= core2)
+            let clear = around(by, ny).into_iter().all(|gy| {
+                around(bx, nx).into_iter().all(|gx| {
+                    grid[gy * nx + gx].iter().all(|&o| o as usize == k || sep(s[o as usize].x - q.x, w).powi(2) + sep(s[o as usize].y - q.y, h).powi(2) >= core2)
                 })
             });
             if clear {
@@ -233,6 +249,10 @@ fn network(loops: &[Vec<(f64, f64)>], w: f64, h: f64, l: f64, wall_width_m: f64,
             }
         }
     }
+    // Keep the foam: the largest connected piece of walls. Clipping can leave a corner's wall
+    // joining two sides on its own (a junction merged onto the box), which is not part of it.
+    let piece = largest_piece(x.len(), &pairs);
+    pairs.retain(|&(a, _)| piece[a as usize]);
     // Keep the nodes that carry a wall, numbered band by band (a band is a honeycomb row).
     let mut used = vec![false; x.len()];
     for &(a, b) in &pairs {
@@ -288,6 +308,38 @@ fn network(loops: &[Vec<(f64, f64)>], w: f64, h: f64, l: f64, wall_width_m: f64,
     };
     grid.check_topology()?;
     Ok(grid)
+}
+
+/// Per node: whether it lies in the connected piece of most walls' nodes.
+fn largest_piece(n: usize, pairs: &[(u32, u32)]) -> Vec<bool> {
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(parent: &mut [usize], mut p: usize) -> usize {
+        while parent[p] != p {
+            parent[p] = parent[parent[p]];
+            p = parent[p];
+        }
+        p
+    }
+    for &(a, b) in pairs {
+        let (ra, rb) = (root(&mut parent, a as usize), root(&mut parent, b as usize));
+        if ra != rb {
+            parent[ra.max(rb)] = ra.min(rb);
+        }
+    }
+    let mut size = vec![0usize; n];
+    let mut touched = vec![false; n];
+    for &(a, b) in pairs {
+        touched[a as usize] = true;
+        touched[b as usize] = true;
+    }
+    for p in 0..n {
+        if touched[p] {
+            let r = root(&mut parent, p);
+            size[r] += 1;
+        }
+    }
+    let best = (0..n).max_by_key(|&r| (size[r], std::cmp::Reverse(r))).unwrap_or(0);
+    (0..n).map(|p| touched[p] && root(&mut parent, p) == best).collect()
 }
 
 /// Merge every wall shorter than `min_m` into one junction (union–find over the short walls,
@@ -366,3 +418,74 @@ fn merge_short_walls(
     }
 }
 
+
+/// A periodic foam of about `cells_x` × `rows` cells (`rows` even) of the honeycomb of wall
+/// length `l_m`, for `brittle properties`: the seeds drawn in the repeating box (hard-core moves
+/// wrap around, distances to the nearest image), tessellated with their eight neighbouring
+/// copies, and the cells of the middle copy kept, their corners folded into the box. Every wall
+/// is kept (the literature's networks; a specimen merges the walls under `merge_below`·L).
+pub fn voronoi_cell(spec: &VoronoiSpec, cells_x: usize, rows: usize, l_m: f64, wall_width_m: f64) -> Result<crate::properties::PeriodicCell, CoreError> {
+    use crate::properties::{PeriodicCell, PeriodicWall};
+    if cells_x < 2 || rows < 2 || rows % 2 != 0 {
+        return Err(CoreError::Invalid(format!("a periodic foam needs at least 2 cells across and an even number of rows, not {cells_x} × {rows}")));
+    }
+    let (w, h) = (cells_x as f64 * 3f64.sqrt() * l_m, rows as f64 * 1.5 * l_m);
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(spec.seed);
+    let sites = draw_sites(spec.seeds, &mut rng, cells_x, rows, w, h, true)?;
+    let n = sites.len();
+    let mut all = sites.clone();
+    for (ox, oy) in [(-1.0, -1.0), (0.0, -1.0), (1.0, -1.0), (-1.0, 0.0), (1.0, 0.0), (-1.0, 1.0), (0.0, 1.0), (1.0, 1.0)] {
+        all.extend(sites.iter().map(|p| Point { x: p.x + ox * w, y: p.y + oy * h }));
+    }
+    let v = VoronoiBuilder::default()
+        .set_sites(all)
+        .set_bounding_box(BoundingBox::new(Point { x: 0.5 * w, y: 0.5 * h }, 3.0 * w + 2.0 * l_m, 3.0 * h + 2.0 * l_m))
+        .set_clip_behavior(ClipBehavior::Clip)
+        .build()
+        .ok_or_else(|| CoreError::Invalid("the periodic seeds could not be tessellated".into()))?;
+    // A corner folded into the box: its node (by its folded position) and the periods it lies
+    // away from the box.
+    let tol = 1e-7 * l_m;
+    let mut index: HashMap<(i64, i64), u32> = HashMap::new();
+    let (mut x, mut y) = (Vec::new(), Vec::new());
+    let mut fold = |px: f64, py: f64| -> (u32, [i32; 2]) {
+        let (sx, sy) = ((px / w).floor(), (py / h).floor());
+        let (mut fx, mut fy) = (px - sx * w, py - sy * h);
+        let (mut sx, mut sy) = (sx as i32, sy as i32);
+        // A corner within rounding of the box's far side is the near side's.
+        if fx > w - tol {
+            fx -= w;
+            sx += 1;
+        }
+        if fy > h - tol {
+            fy -= h;
+            sy += 1;
+        }
+        let key = ((fx / tol).round() as i64, (fy / tol).round() as i64);
+        let id = *index.entry(key).or_insert_with(|| {
+            x.push(fx);
+            y.push(fy);
+            (x.len() - 1) as u32
+        });
+        (id, [sx, sy])
+    };
+    let mut cells = Vec::with_capacity(n);
+    for site in 0..n {
+        let mut lp: Vec<(u32, [i32; 2])> = v.cell(site).iter_vertices().map(|p| fold(p.x, p.y)).collect();
+        lp.reverse();
+        cells.push(lp);
+    }
+    let mut seen: HashMap<(u32, u32, [i32; 2]), ()> = HashMap::new();
+    let mut walls = Vec::new();
+    for lp in &cells {
+        for a in 0..lp.len() {
+            let ((i, si), (j, sj)) = (lp[a], lp[(a + 1) % lp.len()]);
+            let shift = [sj[0] - si[0], sj[1] - si[1]];
+            let (i, j, shift) = if (i, shift) <= (j, [-shift[0], -shift[1]]) && i <= j { (i, j, shift) } else { (j, i, [-shift[0], -shift[1]]) };
+            if (i, shift) != (j, [0, 0]) && seen.insert((i, j, shift), ()).is_none() {
+                walls.push(PeriodicWall { i, j, shift, width_m: wall_width_m });
+            }
+        }
+    }
+    Ok(PeriodicCell { kind: LatticeKind::Voronoi, x, y, walls, cells, period_m: [w, h], spacing_m: l_m })
+}

@@ -189,7 +189,7 @@ fn outline(d: &DomainDef) -> Result<(Vec<Point>, [f64; 4], bool), CoreError> {
 }
 
 /// A Voronoi table's spec, checked key by key.
-fn voronoi_spec(v: &VoronoiDef) -> Result<VoronoiSpec, CoreError> {
+pub fn voronoi_spec(v: &VoronoiDef) -> Result<VoronoiSpec, CoreError> {
     let unit = |key: &str, x: Option<f64>| match x {
         Some(a) if (0.0..=1.0).contains(&a) => Ok(Some(a)),
         Some(a) => Err(CoreError::bad(&format!("lattice.voronoi.{key}"), format!("{a} must lie in [0, 1]"))),
