@@ -185,6 +185,15 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    if !matches!(cli.command, Command::Serve { .. }) {
+        // A table piped into `head` ends the command quietly, as a Unix tool does, instead of a
+        // panic on the closed pipe; the server keeps Rust's ignored SIGPIPE, so a reader that
+        // goes away costs it a failed write, not the process.
+        // SAFETY: resetting a signal's disposition before any other thread exists.
+        unsafe {
+            libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+        }
+    }
     guard::install_finish_in_flight();
     let result = match cli.command {
         Command::Study { name, out, threads, fresh, quick, shard } => study_cmd::study(study_cmd::StudyArgs { name, out, threads, fresh, quick, shard }),

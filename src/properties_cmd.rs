@@ -93,7 +93,8 @@ fn print_block(p: &str, req: &Request, labels: &[String], rows: &[Row], forms: &
         brittle_core::LatticeKind::Square => String::new(),
         brittle_core::LatticeKind::Honeycomb | brittle_core::LatticeKind::Voronoi => format!(", walls {} L wide, {} beam{} per wall", req.wall_width_over_l, req.wall_segments, if req.wall_segments == 1 { "" } else { "s" }),
     };
-    println!("{p}: {} lattice, spacing {:.4} mm{walls}; periodic cells, constants per unit thickness", req.kind.name(), req.spacing_m * 1e3);
+    let foam = if req.voronoi.is_some() { format!("periodic foams of seeds {}…{} (one a realisation)", req.seed, req.seed + req.realisations as u64 - 1) } else { "periodic cells".to_string() };
+    println!("{p}: {} lattice, spacing {:.4} mm{walls}; {foam}, constants per unit thickness", req.kind.name(), req.spacing_m * 1e3);
     if labels.iter().any(|l| !l.is_empty()) {
         println!("sweep points: {}", labels.join(" | "));
     }
@@ -102,7 +103,9 @@ fn print_block(p: &str, req: &Request, labels: &[String], rows: &[Row], forms: &
     for r in rows {
         print_row(r);
     }
-    println!("closed forms of the regular lattice:");
+    if !forms.is_empty() {
+        println!("closed forms of the regular lattice:");
+    }
     for f in forms {
         println!("  {:<32} E = {:.4} GPa, ν = {:.4}, G = {:.4} GPa", f.name, f.e_pa / 1e9, f.nu, f.g_pa / 1e9);
     }

@@ -295,3 +295,24 @@ fn convention_studies_run_quick() {
     assert_eq!(csv.lines().count(), 1 + 12);
     assert!(m.join("crack-growth-S11.svg").is_file() && m.join("crack-S0.svg").is_file());
 }
+
+/// A table piped into a reader that stops early (`brittle properties … | head -1`) ends the
+/// command quietly: it used to panic with "failed printing to stdout: Broken pipe".
+#[test]
+fn a_closed_pipe_ends_a_command_without_a_panic() {
+    let mut child = brittle()
+        .args(["properties", "studies/scenes/strip-honeycomb.toml", "--cells", "4", "--cells", "8"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The reader goes away before the table is printed (the measurement takes milliseconds
+    // more than this), so the first line meets a closed pipe.
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    use std::os::unix::process::ExitStatusExt;
+    assert_eq!(out.status.signal(), Some(libc::SIGPIPE), "ended by the closed pipe: {:?}", out.status);
+}

@@ -370,6 +370,7 @@ pub fn specimen_of(sc: &KalthoffScene) -> Result<SpecimenDef, CoreError> {
             stability_lattice: StabilityLattice::AsRun,
             log_breaks: false,
         },
+        disorder: None,
     })
 }
 

@@ -150,6 +150,7 @@ fn specimen_of(sc: &HammerScene, beam: &Beam) -> Result<SpecimenDef, CoreError> 
             stability_lattice: StabilityLattice::AsRun,
             log_breaks: true,
         },
+        disorder: None,
     })
 }
 

@@ -71,6 +71,8 @@ pub struct Built {
     /// Per lattice particle, which `[[materials]]` entry it belongs to (0: the bulk; k: entry
     /// k − 1). A beam is of entry k when both its ends are: see [`Built::stiffness_scales`].
     pub material_of: Vec<u16>,
+    /// Per lattice bond, the factor on Ψ0 of `[disorder] weibull_modulus` (1 without).
+    pub psi0_factor: Vec<f64>,
 }
 
 impl Built {
@@ -146,6 +148,9 @@ fn check_values(d: &SpecimenDef) -> Result<(Material, Alpha, TimeStep), CoreErro
         }
         (_, Some(_)) => return Err(CoreError::bad("lattice.voronoi", format!("applies to kind = \"voronoi\" only, not {:?}", l.kind.name()))),
         (_, None) => {}
+    }
+    if let Some(dis) = &d.disorder {
+        super::disorder::check(dis)?;
     }
     let n = &d.numerics;
     positive("numerics.ledger_bound", n.ledger_bound)?;
@@ -367,13 +372,18 @@ pub fn build(def: &SpecimenDef) -> Result<Built, CoreError> {
     }
     let (mut grid, _) = carve(&regular, &keep);
     let removed_nodes = regular.len() - grid.len();
+    if let Some(dis) = &def.disorder {
+        super::disorder::apply_to_grid(dis, &mut grid)?;
+    }
     let precracks = cut_precracks(def, &mut grid, &domain)?;
     let regions = resolve(&def.regions, &grid, &holes, edge_tolerance_m(&def.lattice, grid.spacing_m))?;
     let lattice = Lattice::from_grid(&grid, def.lattice.segments(), def.material.thickness_m, material.rho_kg_m3, def.numerics.mass_rule, alpha)?;
     let opening = |key: &str, c: &CriticalOpeningDef| critical_opening_m(key, c, &precracks, &lattice, &material);
     let load_fns = def.loads.iter().enumerate().map(|(k, l)| time_fn(k, l, opening)).collect::<Result<Vec<_>, _>>()?;
     let material_of = materials_of(def, &grid, &regions, &lattice)?;
+    let psi0_factor = psi0_factors(def, &lattice)?;
     let built = Built {
+        psi0_factor,
         material_of,
         def: def.clone(),
         grid,
@@ -503,5 +513,18 @@ pub fn with_grid(b: &Built, grid: Grid) -> Result<Built, CoreError> {
     }
     let d = &b.def;
     let lattice = Lattice::from_grid(&grid, d.lattice.segments(), d.material.thickness_m, b.material.rho_kg_m3, d.numerics.mass_rule, b.alpha)?;
-    Ok(Built { grid, lattice, ..b.clone() })
+    let psi0_factor = psi0_factors(d, &lattice)?;
+    Ok(Built { grid, lattice, psi0_factor, ..b.clone() })
+}
+
+/// The bonds' Ψ0 factors of the file's `[disorder]` (the same draw for bond k on every
+/// realisation of one seed; the length scaling follows the moved beams).
+fn psi0_factors(d: &SpecimenDef, lat: &Lattice) -> Result<Vec<f64>, CoreError> {
+    match &d.disorder {
+        Some(dis) => {
+            let lengths: Vec<f64> = (0..lat.bonds()).map(|k| (lat.x[lat.bj[k] as usize] - lat.x[lat.bi[k] as usize]).hypot(lat.y[lat.bj[k] as usize] - lat.y[lat.bi[k] as usize])).collect();
+            super::disorder::strength_factors(dis, &lengths)
+        }
+        None => Ok(vec![1.0; lat.bonds()]),
+    }
 }

@@ -14,6 +14,7 @@
 pub mod boundary;
 pub mod build;
 pub mod checks;
+pub mod disorder;
 pub mod geometry;
 pub mod guess;
 pub mod model;

@@ -58,6 +58,33 @@ pub struct SpecimenDef {
     /// Time step, damping, inertia, masses, the static pre-load.
     #[serde(default)]
     pub numerics: NumericsDef,
+    /// `[disorder]`: scatter drawn on the lattice after its topology (wall thickness, missing
+    /// walls, strength), each from its own stream of the table's seed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub disorder: Option<DisorderDef>,
+}
+
+/// `[disorder]`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DisorderDef {
+    /// The streams' seed (each kind of scatter draws from its own jump of it).
+    pub seed: u64,
+    /// Every wall's width × a log-normal factor of mean 1 and this coefficient of variation
+    /// (the beams' area, second moment, mass and breaking energy follow the width).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thickness_cv: Option<f64>,
+    /// This fraction of the walls removed at random, never one of a random spanning tree of the
+    /// network (so the specimen stays one piece: at most the walls beyond a tree can go).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub missing_walls: Option<f64>,
+    /// Each beam's Ψ0 × a Weibull factor of this modulus m and mean 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weibull_modulus: Option<f64>,
+    /// With `weibull_modulus`: the factor's scale × (l/l̄)^(−1/m), l̄ the mean beam length (the
+    /// weakest-link size effect: a longer beam is weaker).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weibull_length_scaling: Option<bool>,
 }
 
 /// `[lattice]`.

@@ -858,7 +858,7 @@ impl Experiment for SpecimenRun<'_> {
             .collect();
         s.break_rule = d.fracture.break_rule;
         for k in 0..s.slots() {
-            s.bphi_crit[k] = psi0 * s.barea[k] * s.bl[k];
+            s.bphi_crit[k] = psi0 * self.b.psi0_factor[s.bid[k] as usize] * s.barea[k] * s.bl[k];
         }
         let mut unbreakable = vec![false; s.particles()];
         for r in &d.fracture.unbreakable {
