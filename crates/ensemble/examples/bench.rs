@@ -74,6 +74,38 @@ fn step_loop(name: &str, kind: LatticeKind, nx: usize, steps: u64, reps: usize) 
     println!("{name} ({} particles, {} bonds) bond-steps/s = {r:.3e} (median of {reps} runs of {steps} steps)", s.particles(), s.slots());
 }
 
+/// A Voronoi foam strip of the strip's rectangle, `nx` honeycomb cells' density across
+/// (hard-core δ = 0.6, walls of `segments` beams), strained and clamped as [`loaded`]; with
+/// `foam` false the specimen honeycomb of the same cells and walls.
+fn voronoi_loaded(nx: usize, segments: u32, foam: bool) -> (System, f64) {
+    let lattice = if foam { "voronoi" } else { "honeycomb" };
+    let seeds = if foam { "[lattice.voronoi]\nregularity = 0.6\nseed = 1\n" } else { "" };
+    let text = format!(
+        "scene = \"specimen\"\n[lattice]\nkind = \"{lattice}\"\nnx = {nx}\nwall_segments = {segments}\n{seeds}[domain]\nrectangle_m = [[0.0, 0.0], [0.305, 0.23]]\n[[regions]]\nname = \"bottom\"\nedge = \"bottom\"\n[[supports]]\nregion = \"bottom\"\ndofs = [\"ux\", \"uy\", \"phi\"]\n[stop]\ntime_s = 1e-6\n"
+    );
+    let b = brittle_ensemble::specimen_file::load(&text, "bench-voronoi.toml").unwrap();
+    let lat = &b.lattice;
+    let mut s = System::new(lat, &b.material, b.def.material.thickness_m);
+    let h = 0.5 * lat.height_m;
+    for p in 0..s.particles() {
+        s.uy[p] = 1e-4 * (lat.y[p] - h) / h;
+        if lat.top_edge[p] || lat.bottom_edge[p] {
+            s.prescribe(p);
+        }
+    }
+    let dt = 0.5 * brittle_core::stability::stability_limit(&s, 60).dt_crit_s;
+    for k in 0..s.slots() {
+        s.bphi_crit[k] = 1e9;
+    }
+    (s, dt)
+}
+
+fn voronoi_step_loop(name: &str, nx: usize, segments: u32, foam: bool, steps: u64, reps: usize) {
+    let (s, dt) = voronoi_loaded(nx, segments, foam);
+    let (r, _) = rate(&s, dt, steps, reps, &Serial);
+    println!("{name} ({} particles, {} bonds) bond-steps/s = {r:.3e} (median of {reps} runs of {steps} steps, one thread)", s.particles(), s.slots());
+}
+
 fn big(steps: u64, reps: usize) {
     // The 200-spacing strip's step scaled by the spacing (Δt_crit ∝ l0 at fixed material).
     let (_, dt200) = loaded(LatticeKind::Square, 200, None);
@@ -147,12 +179,16 @@ fn log_off_against_on(name: &str, kind: LatticeKind, nx: usize, crack: usize, re
 /// filter that names no line is refused with the names.
 fn main() {
     type Line = (&'static str, fn());
-    let lines: [Line; 10] = [
+    let lines: [Line; 13] = [
         ("strip-square-200x152", || step_loop("strip-square-200x152", LatticeKind::Square, 200, 2000, 5)),
         // The same strip on a grid whose whole state stays in the L2 cache: the step's compute
         // alone, against the 200-spacing grid's compute and memory traffic.
         ("strip-square-50x38", || step_loop("strip-square-50x38", LatticeKind::Square, 50, 20000, 5)),
         ("strip-honeycomb-46", || step_loop("strip-honeycomb-46", LatticeKind::Honeycomb, 46, 20000, 5)),
+        // About 5,200 cells (the density of the 76-cell honeycomb), one and six beams per wall.
+        ("strip-voronoi-5000cells-1beam", || voronoi_step_loop("strip-voronoi-5000cells-1beam", 76, 1, true, 10000, 5)),
+        ("strip-voronoi-5000cells-6beams", || voronoi_step_loop("strip-voronoi-5000cells-6beams", 76, 6, true, 2000, 5)),
+        ("specimen-honeycomb-76-6beams", || voronoi_step_loop("specimen-honeycomb-76-6beams", 76, 6, false, 2000, 5)),
         ("big-square-1000x760", || big(40, 3)),
         ("run-square-a0=2", || runs_per_minute("run-square-a0=2", LatticeKind::Square, 200, 2, 3)),
         ("run-honeycomb-5cells", || runs_per_minute("run-honeycomb-5cells", LatticeKind::Honeycomb, 46, 5, 5)),
