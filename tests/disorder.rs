@@ -111,3 +111,66 @@ fn bad_disorder_is_refused_naming_the_key() {
         assert!(err.contains("plate.toml") && err.contains(key), "{text}: {err}");
     }
 }
+
+#[test]
+fn the_correlated_field_has_unit_variance_and_the_gaussian_covariance() {
+    use brittle_core::specimen::disorder::GaussianField;
+    // On grid points ℓ/4 apart over 40ℓ × 40ℓ, four fields: the correlation at lag ℓ along x is
+    // exp(−1/2) = 0.607 and at 2ℓ exp(−2) = 0.135. Each field has ~(40·40)/(2π) ≈ 250
+    // independent patches, so over four the estimate's standard error is about
+    // (1 − ρ²)/√1000 ≤ 0.03: 0.06 is two of them.
+    let ell = 1e-3;
+    let (mut var, mut c1, mut c2, mut n) = (0.0, 0.0, 0.0, 0.0);
+    for seed in 0..4u64 {
+        let f = GaussianField::of_seed([0.0, 0.0, 40.0 * ell, 40.0 * ell], ell, seed).unwrap();
+        let at = |a: usize, b: usize| f.at(a as f64 * 0.25 * ell, b as f64 * 0.25 * ell);
+        for b in 0..160 {
+            for a in 0..152 {
+                let g = at(a, b);
+                var += g * g;
+                c1 += g * at(a + 4, b);
+                c2 += g * at(a + 8, b);
+                n += 1.0;
+            }
+        }
+    }
+    let (var, r1, r2) = (var / n, c1 / n, c2 / n);
+    assert!((var - 1.0).abs() < 0.1, "variance {var}");
+    assert!((r1 / var - (-0.5f64).exp()).abs() < 0.06, "ρ(ℓ) = {}", r1 / var);
+    assert!((r2 / var - (-2.0f64).exp()).abs() < 0.06, "ρ(2ℓ) = {}", r2 / var);
+}
+
+#[test]
+fn a_field_onto_thickness_makes_neighbouring_walls_alike() {
+    // ℓ = 4 L: walls sharing a node are about L apart, so their log widths correlate as
+    // exp(−1/32) ≈ 0.97 (less the grid's bilinear smoothing); without a field, not at all.
+    let l = 0.1 / (30.0 * 3f64.sqrt());
+    let pairs = |b: &brittle_core::specimen::Built| {
+        let g = &b.grid;
+        let mut at: Vec<Vec<f64>> = vec![Vec::new(); g.len()];
+        for w in &g.walls {
+            at[w.i as usize].push(w.width_m.ln());
+            at[w.j as usize].push(w.width_m.ln());
+        }
+        let (xs, ys): (Vec<f64>, Vec<f64>) = at.iter().filter(|v| v.len() >= 2).map(|v| (v[0], v[1])).unzip();
+        let (mx, my) = (xs.iter().sum::<f64>() / xs.len() as f64, ys.iter().sum::<f64>() / ys.len() as f64);
+        let cov: f64 = xs.iter().zip(&ys).map(|(a, b)| (a - mx) * (b - my)).sum();
+        let vx: f64 = xs.iter().map(|a| (a - mx).powi(2)).sum();
+        let vy: f64 = ys.iter().map(|b| (b - my).powi(2)).sum();
+        cov / (vx * vy).sqrt()
+    };
+    let field = with(&format!("seed = 3\n[disorder.field]\ncorrelation_length_m = {}\ncv = 0.3\nonto = \"thickness\"", 4.0 * l));
+    let white = with("seed = 3\nthickness_cv = 0.3");
+    let (rf, rw) = (pairs(&field), pairs(&white));
+    assert!(rf > 0.9, "correlated: {rf}");
+    // ~2000 pairs of independent draws: |ρ| below four standard errors, 4/√2000 = 0.09.
+    assert!(rw.abs() < 0.09, "white: {rw}");
+}
+
+#[test]
+fn a_field_longer_than_the_specimen_is_refused() {
+    for (text, key) in [("correlation_length_m = 0.5\ncv = 0.2\nonto = \"strength\"", "larger than the specimen"), ("correlation_length_m = -1.0\ncv = 0.2\nonto = \"strength\"", "disorder.field.correlation_length_m"), ("correlation_length_m = 0.01\ncv = 3.0\nonto = \"thickness\"", "disorder.field.cv")] {
+        let err = specimen_file::load(&format!("{PLATE}[disorder]\nseed = 1\n[disorder.field]\n{text}\n"), "plate.toml").unwrap_err().to_string();
+        assert!(err.contains("plate.toml") && err.contains(key), "{text}: {err}");
+    }
+}

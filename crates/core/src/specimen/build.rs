@@ -523,7 +523,8 @@ fn psi0_factors(d: &SpecimenDef, lat: &Lattice) -> Result<Vec<f64>, CoreError> {
     match &d.disorder {
         Some(dis) => {
             let lengths: Vec<f64> = (0..lat.bonds()).map(|k| (lat.x[lat.bj[k] as usize] - lat.x[lat.bi[k] as usize]).hypot(lat.y[lat.bj[k] as usize] - lat.y[lat.bi[k] as usize])).collect();
-            super::disorder::strength_factors(dis, &lengths)
+            let mids: Vec<(f64, f64)> = (0..lat.bonds()).map(|k| lat.bond_midpoint(k)).collect();
+            super::disorder::strength_factors(dis, &lengths, &mids)
         }
         None => Ok(vec![1.0; lat.bonds()]),
     }

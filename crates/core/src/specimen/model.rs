@@ -84,7 +84,34 @@ pub struct DisorderDef {
     /// With `weibull_modulus`: the factor's scale × (l/l̄)^(−1/m), l̄ the mean beam length (the
     /// weakest-link size effect: a longer beam is weaker).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub weibull_length_scaling: Option<bool>,
+    pub weibull_length_scaling: Option<bool>,    /// `[disorder.field]`: a spatially correlated Gaussian field mapped onto the walls'
+    /// thickness or the beams' strength.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub field: Option<FieldDef>,
+}
+
+/// `[disorder.field]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FieldDef {
+    /// ℓ of the Gaussian covariance exp(−r²/(2ℓ²)), m: more than a spacing, less than the
+    /// specimen.
+    pub correlation_length_m: f64,
+    /// The coefficient of variation of the log-normal factor exp(σg − σ²/2) it gives.
+    pub cv: f64,
+    /// `"thickness"` (each wall's width × the factor at its midpoint) or `"strength"` (each
+    /// beam's Ψ0 × the factor at its midpoint).
+    pub onto: FieldTarget,
+}
+
+/// What a correlated field scales.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FieldTarget {
+    /// The walls' width.
+    Thickness,
+    /// The beams' Ψ0.
+    Strength,
 }
 
 /// `[lattice]`.
