@@ -174,3 +174,27 @@ fn a_field_longer_than_the_specimen_is_refused() {
         assert!(err.contains("plate.toml") && err.contains(key), "{text}: {err}");
     }
 }
+
+#[test]
+fn a_study_draws_another_foam_for_every_realisation_and_the_same_again() {
+    // Level 0 of a foam is random: each of its realisations is the foam of a seed drawn from
+    // the study's seed (the file's own seed is `brittle run`'s), the same on every plan.
+    let dir = std::env::temp_dir().join(format!("brittle-disorder-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let foam = PLATE.replace("kind = \"honeycomb\"\nnx = 30", "kind = \"voronoi\"\nnx = 8\nwall_segments = 1\n[lattice.voronoi]\nregularity = 0.5\nseed = 1");
+    std::fs::write(dir.join("foam.toml"), &foam).unwrap();
+    let study = "kind = \"specimen\"\nspecimen = \"foam.toml\"\nseed = 7\nlevels = [0.0]\nrealisations = 3\n";
+    std::fs::write(dir.join("study.toml"), study).unwrap();
+    let path = dir.join("study.toml").display().to_string();
+    let st = specimen_file::SpecimenStudy::parse(study, &path).unwrap();
+    let (def, sp) = st.base(&path, false).unwrap();
+    let plan = st.plan_of(&def, &sp, &path).unwrap();
+    assert_eq!(plan.len(), 3, "three realisations of level 0");
+    let xs = |r: &specimen_file::SpecimenRunKey| st.build_run(&def, &sp, &path, r).unwrap().built.grid.x;
+    let (a, b, c) = (xs(&plan[0]), xs(&plan[1]), xs(&plan[2]));
+    assert!(a != b && b != c && a != c, "three different foams");
+    assert_eq!(a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), xs(&plan[0]).iter().map(|v| v.to_bits()).collect::<Vec<_>>(), "the same foam again");
+    let own = specimen_file::load(&foam, "foam.toml").unwrap().grid.x;
+    assert!(own != a && own != b && own != c, "not the file's own seed");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -176,7 +176,9 @@ impl SpecimenStudy {
             let d = sweep.apply(def, k, path)?;
             build(&d).map_err(|e| core_error(sp, e)).map_err(|e| if sweep.is_empty() { e } else { EnsembleError::bad(path, &format!("sweep ({})", sweep.label(k)), e.to_string()) })?;
             for &level in &self.levels {
-                let n = if level == 0.0 { 1 } else { self.realisations };
+                // A foam or a disordered specimen is random at level 0 too: every level has its
+                // realisations.
+                let n = if level == 0.0 && !is_random(&d) { 1 } else { self.realisations };
                 for index in 0..n {
                     let key = crate::perturb::RealisationKey { study_seed: self.seed, kind: d.lattice.kind, level, index };
                     out.push(SpecimenRunKey { id: format!("P{k}-L{level}-R{index}"), sweep_index: k, sweep: sweep.shown(k), key });
@@ -189,7 +191,16 @@ impl SpecimenStudy {
     /// Build run `r` of the specimen `def` (read once, from `sp`, for the whole study): the
     /// sweep point applied, the grid perturbed by its realisation's stream.
     pub fn build_run(&self, def: &SpecimenDef, sp: &str, path: &str, r: &SpecimenRunKey) -> Result<BuiltRun, EnsembleError> {
-        let d = self.axes(path)?.apply(def, r.sweep_index, path)?;
+        let mut d = self.axes(path)?.apply(def, r.sweep_index, path)?;
+        if is_random(&d) {
+            let s = microstructure_seed(&r.key);
+            if let Some(v) = d.lattice.voronoi.as_mut() {
+                v.seed = s;
+            }
+            if let Some(dis) = d.disorder.as_mut() {
+                dis.seed = s;
+            }
+        }
         let regular = build(&d).map_err(|e| core_error(sp, e))?;
         if r.key.level == 0.0 {
             return Ok(BuiltRun { built: regular, level_realised: 0.0 });
@@ -198,6 +209,21 @@ impl SpecimenStudy {
         let built = brittle_core::specimen::with_grid(&regular, drawn.grid).map_err(|e| core_error(sp, e))?;
         Ok(BuiltRun { built, level_realised: drawn.mean_displacement })
     }
+}
+
+/// Whether the specimen draws its own microstructure (a Voronoi foam, a `[disorder]` table).
+pub fn is_random(d: &SpecimenDef) -> bool {
+    d.lattice.voronoi.is_some() || d.disorder.is_some()
+}
+
+/// Tag of the microstructure's stream, apart from the perturbation's of the same key.
+const MICROSTRUCTURE_STREAM: u64 = 0x6d69_6372_6f73_7472;
+
+/// In a study, realisation `key`'s foam and disorder are drawn from this seed (of the study's
+/// seed, the lattice, the level and the index), not the specimen file's own (which `brittle
+/// run` uses): every realisation is another foam, reproducibly.
+pub fn microstructure_seed(key: &crate::perturb::RealisationKey) -> u64 {
+    crate::perturb::RealisationKey { study_seed: key.study_seed ^ MICROSTRUCTURE_STREAM, ..*key }.seed()
 }
 
 fn retag(e: EnsembleError, what: &str) -> EnsembleError {
