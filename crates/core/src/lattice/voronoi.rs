@@ -21,6 +21,7 @@ use super::{Grid, LatticeKind, Wall};
 use crate::error::CoreError;
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
+use petgraph::unionfind::UnionFind;
 use std::collections::HashMap;
 use voronoice::{BoundingBox, ClipBehavior, Point, VoronoiBuilder};
 
@@ -312,19 +313,9 @@ fn network(loops: &[Vec<(f64, f64)>], w: f64, h: f64, l: f64, wall_width_m: f64,
 
 /// Per node: whether it lies in the connected piece of most walls' nodes.
 fn largest_piece(n: usize, pairs: &[(u32, u32)]) -> Vec<bool> {
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn root(parent: &mut [usize], mut p: usize) -> usize {
-        while parent[p] != p {
-            parent[p] = parent[parent[p]];
-            p = parent[p];
-        }
-        p
-    }
+    let mut sets = UnionFind::<usize>::new(n);
     for &(a, b) in pairs {
-        let (ra, rb) = (root(&mut parent, a as usize), root(&mut parent, b as usize));
-        if ra != rb {
-            parent[ra.max(rb)] = ra.min(rb);
-        }
+        sets.union(a as usize, b as usize);
     }
     let mut size = vec![0usize; n];
     let mut touched = vec![false; n];
@@ -334,12 +325,11 @@ fn largest_piece(n: usize, pairs: &[(u32, u32)]) -> Vec<bool> {
     }
     for p in 0..n {
         if touched[p] {
-            let r = root(&mut parent, p);
-            size[r] += 1;
+            size[sets.find_mut(p)] += 1;
         }
     }
     let best = (0..n).max_by_key(|&r| (size[r], std::cmp::Reverse(r))).unwrap_or(0);
-    (0..n).map(|p| touched[p] && root(&mut parent, p) == best).collect()
+    (0..n).map(|p| touched[p] && sets.find_mut(p) == best).collect()
 }
 
 /// Merge every wall shorter than `min_m` into one junction (union–find over the short walls,
@@ -354,25 +344,14 @@ fn merge_short_walls(
     is_wall: &dyn Fn(&[f64], &[f64], u32, u32) -> bool,
 ) {
     for _ in 0..8 {
-        let mut parent: Vec<u32> = (0..x.len() as u32).collect();
-        fn root(parent: &mut [u32], mut p: u32) -> u32 {
-            while parent[p as usize] != p {
-                parent[p as usize] = parent[parent[p as usize] as usize];
-                p = parent[p as usize];
-            }
-            p
-        }
+        let mut sets = UnionFind::<u32>::new(x.len());
         let mut any = false;
         for c in cells.iter() {
             for k in 0..c.len() {
                 let (a, b) = (c[k], c[(k + 1) % c.len()]);
                 let len = (x[a as usize] - x[b as usize]).hypot(y[a as usize] - y[b as usize]);
-                if len < min_m && is_wall(x, y, a, b) {
-                    let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
-                    if ra != rb {
-                        parent[ra.max(rb) as usize] = ra.min(rb);
-                        any = true;
-                    }
+                if len < min_m && is_wall(x, y, a, b) && sets.union(a, b) {
+                    any = true;
                 }
             }
         }
@@ -381,12 +360,7 @@ fn merge_short_walls(
         }
         let mut groups: HashMap<u32, Vec<u32>> = HashMap::new();
         for p in 0..x.len() as u32 {
-            let r = root(&mut parent, p);
-            if r != p || groups.contains_key(&r) {
-                groups.entry(r).or_default().push(p);
-            } else {
-                groups.insert(r, vec![p]);
-            }
+            groups.entry(sets.find_mut(p)).or_default().push(p);
         }
         for (r, members) in &groups {
             if members.len() < 2 {
@@ -405,7 +379,7 @@ fn merge_short_walls(
         for c in cells.iter_mut() {
             let mut merged: Vec<u32> = Vec::with_capacity(c.len());
             for &p in c.iter() {
-                let r = root(&mut parent, p);
+                let r = sets.find_mut(p);
                 if merged.last() != Some(&r) {
                     merged.push(r);
                 }

@@ -107,21 +107,11 @@ fn remove_walls(grid: &mut Grid, fraction: f64, r: &mut Xoshiro256PlusPlus) -> R
     let n = grid.len();
     let mut order: Vec<usize> = (0..grid.walls.len()).collect();
     order.shuffle(r);
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn root(parent: &mut [usize], mut p: usize) -> usize {
-        while parent[p] != p {
-            parent[p] = parent[parent[p]];
-            p = parent[p];
-        }
-        p
-    }
+    let mut sets = petgraph::unionfind::UnionFind::<usize>::new(n);
     let mut tree = vec![false; grid.walls.len()];
     for &k in &order {
-        let (a, b) = (root(&mut parent, grid.walls[k].i as usize), root(&mut parent, grid.walls[k].j as usize));
-        if a != b {
-            parent[a.max(b)] = a.min(b);
-            tree[k] = true;
-        }
+        // Kruskal's: a wall joining two pieces so far is the tree's.
+        tree[k] = sets.union(grid.walls[k].i as usize, grid.walls[k].j as usize);
     }
     let want = (fraction * grid.walls.len() as f64).round() as usize;
     let spare: Vec<usize> = order.iter().copied().filter(|&k| !tree[k]).collect();
