@@ -91,6 +91,7 @@ fn print_block(p: &str, req: &Request, labels: &[String], rows: &[Row], forms: &
     let m = &req.material;
     let walls = match req.kind {
         brittle_core::LatticeKind::Square => String::new(),
+        brittle_core::LatticeKind::Triangular => ", beams (√3/2)·l0 wide".to_string(),
         brittle_core::LatticeKind::Honeycomb | brittle_core::LatticeKind::Voronoi => format!(", walls {} L wide, {} beam{} per wall", req.wall_width_over_l, req.wall_segments, if req.wall_segments == 1 { "" } else { "s" }),
     };
     let foam = if req.voronoi.is_some() { format!("periodic foams of seeds {}…{} (one a realisation)", req.seed, req.seed + req.realisations as u64 - 1) } else { "periodic cells".to_string() };

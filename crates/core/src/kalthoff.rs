@@ -69,7 +69,7 @@ pub fn kalthoff_grid(kind: LatticeKind, nx: usize, width_m: f64, height_m: f64, 
     let mut grid = match kind {
         LatticeKind::Square => square_grid(nx, width_m, height_m, 0, true)?,
         LatticeKind::Honeycomb => honeycomb_grid(nx, width_m, height_m, 0, wall_width_over_l)?,
-        LatticeKind::Voronoi => return Err(CoreError::bad("lattice", "the built-in Kalthoff–Winkler plate is square or honeycomb; a Voronoi plate is a specimen file")),
+        LatticeKind::Voronoi | LatticeKind::Triangular => return Err(CoreError::bad("lattice", "the built-in Kalthoff–Winkler plate is square or honeycomb; a Voronoi or triangular plate is a specimen file")),
     };
     let d = grid.spacing_m;
     if !(notch_length_m > d && notch_length_m < grid.width_m - 2.0 * d) {

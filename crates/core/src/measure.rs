@@ -26,7 +26,7 @@ pub const BRANCH_GAP_ROWS: f64 = 2.0;
 /// The pitch of cells along the crack line: l0 on the square grid, √3·L on the honeycomb, m.
 pub fn cell_pitch_m(lat: &Lattice) -> f64 {
     match lat.kind {
-        LatticeKind::Square => lat.spacing_m,
+        LatticeKind::Square | LatticeKind::Triangular => lat.spacing_m,
         LatticeKind::Honeycomb | LatticeKind::Voronoi => 3f64.sqrt() * lat.spacing_m,
     }
 }

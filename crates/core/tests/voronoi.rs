@@ -190,3 +190,24 @@ mod irregularity {
         assert!(mean - regular > 3.0 * se, "δ = 0.3: {mean} ± {se} against the honeycomb's {regular}");
     }
 }
+
+mod triangular {
+    use brittle_core::properties::{gradient_stiffness, triangular_cell, Constants, Rotations};
+    use brittle_core::Material;
+
+    #[test]
+    fn the_triangular_lattice_is_isotropic() {
+        // Six-fold symmetry makes a 2D lattice's stiffness isotropic: E1 = E2 and
+        // G12 = E/(2(1 + ν)), to round-off, on cells of several sizes; its beams' shear and
+        // bending lower ν below the central-force lattice's 1/3 (the square grid has ν = 0 and
+        // G12 = E/5.2, far from isotropic).
+        for (nx, ny) in [(2, 2), (4, 4), (6, 8)] {
+            let c = triangular_cell(nx, ny, 1e-3).unwrap();
+            let k = Constants::from_stiffness(&gradient_stiffness(&c, 1, &Material::NILSSON_STEEL, 1e-3, Rotations::Free).unwrap()).unwrap();
+            assert!((k.e1_pa / k.e2_pa - 1.0).abs() < 1e-9, "{nx}×{ny}: E1 {} E2 {}", k.e1_pa, k.e2_pa);
+            let iso = k.e1_pa / (2.0 * (1.0 + k.nu12));
+            assert!((k.g12_pa / iso - 1.0).abs() < 1e-9, "{nx}×{ny}: G12 {} against E/(2(1 + ν)) {iso}", k.g12_pa);
+            assert!(k.nu12 > 0.0 && k.nu12 < 1.0 / 3.0, "ν {}", k.nu12);
+        }
+    }
+}

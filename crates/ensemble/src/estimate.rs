@@ -39,7 +39,7 @@ pub fn plan_seconds(plan: &Plan, path: &str, threads: usize) -> Result<f64, Ense
 fn estimated_dt_s(g: &brittle_core::Grid, segments: u32, m: &brittle_core::Material, policy: brittle_core::TimeStep) -> f64 {
     let c_long = ((m.e_pa + m.g_pa()) / m.rho_kg_m3).sqrt();
     let dt_crit = match g.kind {
-        LatticeKind::Square => g.spacing_m / c_long,
+        LatticeKind::Square | LatticeKind::Triangular => g.spacing_m / c_long,
         LatticeKind::Honeycomb => 2f64.sqrt() * g.spacing_m / c_long / segments as f64,
         // A foam's shortest walls are the merge floor's.
         LatticeKind::Voronoi => 2f64.sqrt() * brittle_core::lattice::voronoi::DEFAULT_MERGE_BELOW * g.spacing_m / c_long / segments as f64,

@@ -61,7 +61,7 @@ impl Default for KwMaterialKeys {
 /// impact direction, both about 0.5 mm.
 pub fn default_nx(kind: LatticeKind) -> usize {
     match kind {
-        LatticeKind::Square => 201,
+        LatticeKind::Square | LatticeKind::Triangular => 201,
         LatticeKind::Honeycomb | LatticeKind::Voronoi => 115,
     }
 }
@@ -202,7 +202,7 @@ impl KalthoffKeys {
         let (least, most) = match self.lattice {
             LatticeKind::Square => (21, 2001),
             LatticeKind::Honeycomb => (12, 1200),
-            LatticeKind::Voronoi => return Err(EnsembleError::bad(path, "lattice", "the built-in plate is square or honeycomb; a Voronoi plate is a specimen file")),
+            LatticeKind::Voronoi | LatticeKind::Triangular => return Err(EnsembleError::bad(path, "lattice", "the built-in plate is square or honeycomb; a Voronoi or triangular plate is a specimen file")),
         };
         if !(least..=most).contains(&nx) {
             return Err(EnsembleError::bad(path, "nx", format!("{nx} must lie in {least}..={most} for a {} grid", self.lattice.name())));
@@ -349,7 +349,7 @@ impl KalthoffStudy {
         let mut runs = Vec::new();
         for &kind in &self.lattices {
             let nx = match kind {
-                LatticeKind::Square => self.nx_square,
+                LatticeKind::Square | LatticeKind::Triangular => self.nx_square,
                 LatticeKind::Honeycomb | LatticeKind::Voronoi => self.nx_honeycomb,
             };
             for &level in &self.levels {

@@ -37,6 +37,7 @@ impl RealisationKey {
             LatticeKind::Square => 1u64,
             LatticeKind::Honeycomb => 2u64,
             LatticeKind::Voronoi => 3u64,
+            LatticeKind::Triangular => 4u64,
         };
         let mut h = mix(self.study_seed);
         h = mix(h ^ kind);

@@ -146,6 +146,11 @@ impl Request {
                 let rows = ((n as f64 * 3f64.sqrt() / 1.5 / 2.0).round() as usize).max(1) * 2;
                 honeycomb_cell(n, rows, self.spacing_m, self.wall_width_over_l)
             }
+            LatticeKind::Triangular => {
+                // Rows of pitch (√3/2)·l0: the even row count nearest a square.
+                let rows = ((n as f64 / brittle_core::lattice::triangular::ROW_PITCH_OVER_L0 / 2.0).round() as usize).max(1) * 2;
+                brittle_core::properties::triangular_cell(n, rows, self.spacing_m)
+            }
             LatticeKind::Voronoi => Err(brittle_core::CoreError::bad("lattice", "a Voronoi foam has no periodic cell: its moduli are measured on a specimen (brittle properties SPECIMEN)")),
         }
     }
@@ -332,6 +337,9 @@ pub fn closed_forms(req: &Request) -> Vec<ClosedForm> {
     let f = |name, c: Isotropic| ClosedForm { name, e_pa: c.e_pa, nu: c.nu, g_pa: c.g_pa };
     match req.kind {
         LatticeKind::Voronoi => vec![],
+        // The reference of axial springs alone at this beam width (the beams' shear and bending
+        // stiffen it and lower ν).
+        LatticeKind::Triangular => vec![ClosedForm { name: "central forces only (axial springs)", e_pa: m.e_pa, nu: 1.0 / 3.0, g_pa: m.e_pa / (2.0 * (1.0 + 1.0 / 3.0)) }],
         LatticeKind::Square => vec![ClosedForm { name: "square grid by construction", e_pa: m.e_pa, nu: 0.0, g_pa: m.g_pa() / 2.0 }],
         LatticeKind::Honeycomb => {
             let t = req.wall_width_over_l;

@@ -200,7 +200,7 @@ pub const PAPER_RATE_PER_S: f64 = 3e5;
 pub fn default_dt_fraction(kind: LatticeKind) -> f64 {
     match kind {
         LatticeKind::Square => 0.1,
-        LatticeKind::Honeycomb | LatticeKind::Voronoi => 0.1,
+        LatticeKind::Honeycomb | LatticeKind::Voronoi | LatticeKind::Triangular => 0.1,
     }
 }
 
@@ -222,7 +222,7 @@ impl SceneKeys {
     /// Pre-crack length in spacings (square) or cells (honeycomb).
     pub fn crack_count(&self, path: &str) -> Result<usize, EnsembleError> {
         match self.kind(path)? {
-            LatticeKind::Square => {
+            LatticeKind::Square | LatticeKind::Triangular => {
                 if self.crack_cells.is_some() {
                     return Err(EnsembleError::bad(path, "crack_cells", "applies to honeycombs; use a0_over_l0 for square grids"));
                 }
@@ -322,7 +322,7 @@ impl SceneKeys {
                 }
                 square_grid(nx, m.w_m, m.height_m, n, self.edge_half_width)
             }
-            LatticeKind::Voronoi => return Err(EnsembleError::bad(path, "lattice", "the built-in strip is square or honeycomb; a Voronoi strip is a specimen file")),
+            LatticeKind::Voronoi | LatticeKind::Triangular => return Err(EnsembleError::bad(path, "lattice", "the built-in strip is square or honeycomb; a Voronoi or triangular strip is a specimen file")),
             LatticeKind::Honeycomb => {
                 let nx = self.nx.unwrap_or(46);
                 if nx < 2 {
@@ -419,7 +419,7 @@ pub const BYTES_PER_PARTICLE: f64 = 4096.0;
 /// Refuse a grid whose arrays would not fit in the memory this machine has available.
 fn check_memory(path: &str, kind: LatticeKind, nx: usize, w_m: f64, h_m: f64, segments: u32) -> Result<(), EnsembleError> {
     let particles = match kind {
-        LatticeKind::Square => nx as f64 * (h_m * (nx.max(2) - 1) as f64 / w_m + 2.0),
+        LatticeKind::Square | LatticeKind::Triangular => nx as f64 * (h_m * (nx.max(2) - 1) as f64 / w_m + 2.0),
         // Two vertices per cell and row, plus the wall-segment nodes.
         LatticeKind::Honeycomb | LatticeKind::Voronoi => {
             let l = w_m / (nx as f64 * 3f64.sqrt());

@@ -7,6 +7,7 @@
 
 pub mod honeycomb;
 pub mod square;
+pub mod triangular;
 pub mod voronoi;
 
 use crate::error::CoreError;
@@ -19,6 +20,9 @@ pub enum LatticeKind {
     Square,
     /// Pointy-top regular hexagons, vertical walls.
     Honeycomb,
+    /// Particles in rows of equilateral triangles, six neighbours each: the isotropic
+    /// continuum lattice ([`triangular`]).
+    Triangular,
     /// Voronoi cells of seeded points ([`voronoi`]): an irregular cellular network of
     /// three-wall junctions, walls that bend like a honeycomb's.
     Voronoi,
@@ -31,6 +35,7 @@ impl LatticeKind {
             LatticeKind::Square => "square",
             LatticeKind::Honeycomb => "honeycomb",
             LatticeKind::Voronoi => "voronoi",
+            LatticeKind::Triangular => "triangular",
         }
     }
 }
@@ -338,6 +343,15 @@ impl Lattice {
         let n = x.len();
         let mut mass = vec![0.0; n];
         match (grid.kind, mass_rule) {
+            (LatticeKind::Triangular, MassRule::Cell) => {
+                // A third of each triangle's area to each corner (the specimen's mass exactly).
+                for c in 0..grid.cells() {
+                    let third = grid.cell_area(c) * thickness_m * rho_kg_m3 / 3.0;
+                    for &p in grid.cell(c) {
+                        mass[p as usize] += third;
+                    }
+                }
+            }
             (LatticeKind::Square, MassRule::Cell) => {
                 for c in 0..grid.cells() {
                     let quarter = 0.25 * grid.cell_area(c) * thickness_m * rho_kg_m3;
@@ -365,7 +379,7 @@ impl Lattice {
             Alpha::Physical => {
                 let seg = grid.spacing_m / segments as f64;
                 let a = match grid.kind {
-                    LatticeKind::Square => seg * seg / 6.0,
+                    LatticeKind::Square | LatticeKind::Triangular => seg * seg / 6.0,
                     LatticeKind::Honeycomb | LatticeKind::Voronoi => seg * seg / 12.0,
                 };
                 vec![a; n]
@@ -374,6 +388,7 @@ impl Lattice {
         // A Voronoi foam's rows are its honeycomb's of the same cell density.
         let row_pitch_m = match grid.kind {
             LatticeKind::Square => grid.spacing_m,
+            LatticeKind::Triangular => triangular::ROW_PITCH_OVER_L0 * grid.spacing_m,
             LatticeKind::Honeycomb | LatticeKind::Voronoi => 1.5 * grid.spacing_m,
         };
         Ok(Lattice {
@@ -441,6 +456,8 @@ pub fn nearest_wall_line_on(g: &Grid, axis: usize, target: f64) -> f64 {
 pub fn pre_crack_length_m(kind: LatticeKind, walls: usize, spacing_m: f64) -> f64 {
     match kind {
         LatticeKind::Square => walls as f64 * spacing_m,
+        // Two diagonals cross a line between two rows in every spacing.
+        LatticeKind::Triangular => 0.5 * walls as f64 * spacing_m,
         LatticeKind::Honeycomb | LatticeKind::Voronoi => walls as f64 * 3f64.sqrt() * spacing_m,
     }
 }

@@ -130,6 +130,46 @@ pub fn square_cell(nx: usize, ny: usize, l0_m: f64) -> Result<PeriodicCell, Core
     Ok(PeriodicCell { kind: LatticeKind::Square, x, y, walls, cells, period_m: [nx as f64 * l0_m, ny as f64 * l0_m], spacing_m: l0_m })
 }
 
+/// A periodic triangular grid of `nx` × `ny` nodes (`ny` even, so the odd rows' half-spacing
+/// shift repeats) at spacing `l0_m`, every beam (√3/2)·l0 wide (no edges).
+pub fn triangular_cell(nx: usize, ny: usize, l0_m: f64) -> Result<PeriodicCell, CoreError> {
+    if nx < 2 || ny < 2 || ny % 2 != 0 {
+        return Err(CoreError::Invalid(format!("a periodic triangular cell needs at least 2 nodes across and an even number of rows, not {nx} × {ny}")));
+    }
+    let pitch = crate::lattice::triangular::ROW_PITCH_OVER_L0 * l0_m;
+    let width = crate::lattice::triangular::TRIANGULAR_WIDTH_OVER_L0 * l0_m;
+    let id = |a: usize, b: usize| (b * nx + a) as u32;
+    let (mut x, mut y) = (Vec::new(), Vec::new());
+    for b in 0..ny {
+        for a in 0..nx {
+            x.push((a as f64 + if b % 2 == 1 { 0.5 } else { 0.0 }) * l0_m);
+            y.push(b as f64 * pitch);
+        }
+    }
+    // Node (a, b) and its neighbour `da` along the row, `db` rows up: the node and its shift.
+    let at = |a: usize, b: usize, da: i64, db: i64| {
+        let (ra, rb) = (a as i64 + da, b as i64 + db);
+        (id(ra.rem_euclid(nx as i64) as usize, rb.rem_euclid(ny as i64) as usize), [ra.div_euclid(nx as i64) as i32, rb.div_euclid(ny as i64) as i32])
+    };
+    let (mut walls, mut cells) = (Vec::new(), Vec::new());
+    for b in 0..ny {
+        for a in 0..nx {
+            // The row above: an even row's node a sits below its a − 1 and a, an odd row's below
+            // its a and a + 1.
+            let (ul, ur) = if b % 2 == 0 { (-1, 0) } else { (0, 1) };
+            let here = (id(a, b), [0, 0]);
+            let right = at(a, b, 1, 0);
+            let (upl, upr) = (at(a, b, ul, 1), at(a, b, ur, 1));
+            for (j, shift) in [right, upl, upr] {
+                walls.push(PeriodicWall { i: id(a, b), j, shift, width_m: width });
+            }
+            cells.push(vec![here, right, upr]);
+            cells.push(vec![here, upr, upl]);
+        }
+    }
+    Ok(PeriodicCell { kind: LatticeKind::Triangular, x, y, walls, cells, period_m: [nx as f64 * l0_m, ny as f64 * pitch], spacing_m: l0_m })
+}
+
 /// A periodic honeycomb of `cells_x` × `rows` hexagons (rows even, so the half-cell shift of
 /// odd rows repeats) of wall length `l_m`, oriented as the strip's ([`crate::honeycomb_grid`]:
 /// pointy-top, vertical walls, rows along x), walls `wall_width_over_l`·L wide.

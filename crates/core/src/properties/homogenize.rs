@@ -225,7 +225,7 @@ impl WaveSpeeds {
 /// ends (ρ × the wall area fraction).
 pub fn effective_density(cell: &PeriodicCell, material: &Material, mass_rule: MassRule) -> f64 {
     match (cell.kind, mass_rule) {
-        (crate::LatticeKind::Square, MassRule::Cell) => material.rho_kg_m3,
+        (crate::LatticeKind::Square | crate::LatticeKind::Triangular, MassRule::Cell) => material.rho_kg_m3,
         _ => material.rho_kg_m3 * cell.wall_area_fraction(),
     }
 }

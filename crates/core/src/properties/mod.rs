@@ -18,5 +18,5 @@ pub mod cell;
 pub mod closed_form;
 pub mod homogenize;
 
-pub use cell::{honeycomb_cell, square_cell, PeriodicCell, PeriodicWall};
+pub use cell::{honeycomb_cell, square_cell, triangular_cell, PeriodicCell, PeriodicWall};
 pub use homogenize::{gradient_stiffness, Constants, Rotations, WaveSpeeds};

@@ -241,19 +241,20 @@ fn generate(l: &LatticeDef, [x0, y0, x1, y1]: [f64; 4]) -> Result<Grid, CoreErro
     let (w, h) = (x1 - x0, y1 - y0);
     let nx = match (l.nx, l.spacing_m, l.kind) {
         (Some(n), _, _) => n,
-        (None, Some(s), LatticeKind::Square) => (w / s).round() as usize + 1,
+        (None, Some(s), LatticeKind::Square | LatticeKind::Triangular) => (w / s).round() as usize + 1,
         (None, Some(s), LatticeKind::Honeycomb | LatticeKind::Voronoi) => (w / (3f64.sqrt() * s)).round() as usize,
         _ => unreachable!("checked: one of nx and spacing_m"),
     };
     let (least, most) = match l.kind {
-        LatticeKind::Square => (3, MAX_NX_SQUARE),
+        LatticeKind::Square | LatticeKind::Triangular => (3, MAX_NX_SQUARE),
         LatticeKind::Honeycomb | LatticeKind::Voronoi => (2, MAX_NX_HONEYCOMB),
     };
     if !(least..=most).contains(&nx) {
-        return Err(CoreError::bad("lattice", format!("{nx} {} across the domain: must lie in {least}..={most}", if l.kind == LatticeKind::Square { "particles" } else { "cells" })));
+        return Err(CoreError::bad("lattice", format!("{nx} {} across the domain: must lie in {least}..={most}", if matches!(l.kind, LatticeKind::Square | LatticeKind::Triangular) { "particles" } else { "cells" })));
     }
     let mut g = match l.kind {
         LatticeKind::Square => square_grid(nx, w, h, 0, true)?,
+        LatticeKind::Triangular => crate::lattice::triangular::triangular_grid(nx, w, h)?,
         LatticeKind::Honeycomb => honeycomb_grid(nx, w, h, 0, l.wall_width_over_l)?,
         LatticeKind::Voronoi => voronoi_over(l, l.voronoi.as_ref().expect("checked: a Voronoi lattice has its table"), w, h, w / (3f64.sqrt() * nx as f64))?,
     };
@@ -278,8 +279,8 @@ fn generate_turned(l: &LatticeDef, bbox: [f64; 4], outline: &[Point]) -> Result<
     let w = x1 - x0;
     // The unturned lattice's spacing and the along-row pitch of its columns.
     let (spacing, pitch) = match (l.kind, l.nx, l.spacing_m) {
-        (LatticeKind::Square, Some(n), _) => (w / (n.max(2) - 1) as f64, w / (n.max(2) - 1) as f64),
-        (LatticeKind::Square, None, Some(s)) => (w / ((w / s).round().max(1.0)), w / ((w / s).round().max(1.0))),
+        (LatticeKind::Square | LatticeKind::Triangular, Some(n), _) => (w / (n.max(2) - 1) as f64, w / (n.max(2) - 1) as f64),
+        (LatticeKind::Square | LatticeKind::Triangular, None, Some(s)) => (w / ((w / s).round().max(1.0)), w / ((w / s).round().max(1.0))),
         (LatticeKind::Honeycomb | LatticeKind::Voronoi, Some(n), _) => (w / (3f64.sqrt() * n.max(1) as f64), w / n.max(1) as f64),
         (LatticeKind::Honeycomb | LatticeKind::Voronoi, None, Some(s)) => {
             let n = (w / (3f64.sqrt() * s)).round().max(1.0);
@@ -297,7 +298,7 @@ fn generate_turned(l: &LatticeDef, bbox: [f64; 4], outline: &[Point]) -> Result<
     let columns = ((fold(0, f64::NEG_INFINITY, f64::max) + margin - bx0) / pitch).ceil();
     let height = fold(1, f64::NEG_INFINITY, f64::max) + margin - by0;
     let nx = match l.kind {
-        LatticeKind::Square => columns as usize + 1,
+        LatticeKind::Square | LatticeKind::Triangular => columns as usize + 1,
         LatticeKind::Honeycomb | LatticeKind::Voronoi => columns as usize,
     };
     let wide = LatticeDef { nx: Some(nx), spacing_m: None, angle_deg: 0.0, ..l.clone() };

@@ -192,7 +192,7 @@ impl LatticeDef {
     /// beam per wall) and [`VORONOI_WALL_SEGMENTS`] on a foam.
     pub fn segments(&self) -> u32 {
         self.wall_segments.unwrap_or(match self.kind {
-            LatticeKind::Square | LatticeKind::Honeycomb => 1,
+            LatticeKind::Square | LatticeKind::Honeycomb | LatticeKind::Triangular => 1,
             LatticeKind::Voronoi => VORONOI_WALL_SEGMENTS,
         })
     }

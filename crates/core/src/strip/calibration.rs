@@ -27,6 +27,12 @@ pub fn calibration_strip_of(kind: LatticeKind, d: f64, width_over_l: f64, wall_s
             let w = (CALIBRATION_NX_SQUARE - 1) as f64 * d;
             square_grid(CALIBRATION_NX_SQUARE, w, CALIBRATION_ASPECT * w, CALIBRATION_CRACK_SQUARE, true)?
         }
+        // The triangular strip of the square's size, its pre-crack as long (two diagonals a
+        // spacing).
+        LatticeKind::Triangular => {
+            let w = (CALIBRATION_NX_SQUARE - 1) as f64 * d;
+            crate::lattice::triangular::triangular_strip(CALIBRATION_NX_SQUARE, w, CALIBRATION_ASPECT * w, 2 * CALIBRATION_CRACK_SQUARE)?
+        }
         // A Voronoi foam calibrates on the regular honeycomb of its cell density and walls.
         LatticeKind::Honeycomb | LatticeKind::Voronoi => {
             let w = CALIBRATION_NX_HONEYCOMB as f64 * 3f64.sqrt() * d;
