@@ -198,3 +198,70 @@ fn a_study_draws_another_foam_for_every_realisation_and_the_same_again() {
     assert!(own != a && own != b && own != c, "not the file's own seed");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_foam_runs_to_the_same_bits_on_one_and_two_threads() {
+    // A disordered foam plate pulled apart until beams break: the whole result (status, steps,
+    // breaks, ledger, every measurement) is the same on one thread and on a pool of two, as the
+    // regular lattices' are; only the clock differs. ~11 000 beams: three of the kernel's tiles
+    // of 4096, so the pool splits the step.
+    let text = r#"
+scene = "specimen"
+name = "foam-threads"
+[lattice]
+kind = "voronoi"
+nx = 40
+wall_segments = 3
+[lattice.voronoi]
+regularity = 0.4
+seed = 5
+skin = true
+[material]
+thickness_m = 0.001
+[domain]
+rectangle_m = [[0.0, 0.0], [0.05, 0.04]]
+[[regions]]
+name = "bottom"
+edge = "bottom"
+[[regions]]
+name = "top"
+edge = "top"
+[[supports]]
+region = "bottom"
+dofs = ["ux", "uy", "phi"]
+[[supports]]
+region = "top"
+dofs = ["ux", "phi"]
+[[loads]]
+region = "top"
+dof = "uy"
+rate_m_per_s = 20.0
+[fracture]
+psi0_j_m3 = 2e5
+psi0_from = "value"
+[disorder]
+seed = 3
+thickness_cv = 0.3
+weibull_modulus = 4.0
+[[measurements]]
+name = "pull"
+kind = "reaction"
+region = "top"
+dof = "uy"
+[stop]
+time_s = 4e-5
+"#;
+    let b = specimen_file::load(text, "foam-threads.toml").unwrap();
+    let bits = |r: brittle_core::specimen::SpecimenResult| {
+        let mut v = serde_json::to_value(&r).unwrap();
+        v.as_object_mut().unwrap().remove("wall_s");
+        v.as_object_mut().unwrap().remove("phase_s");
+        v.to_string()
+    };
+    let one = brittle_core::specimen::run_specimen(&b, false, &brittle_core::pool::Serial, &brittle_core::stability::NoMemo).unwrap();
+    assert!(one.broken_bonds > 10, "{} broken", one.broken_bonds);
+    assert!(b.lattice.bonds() > 2 * 4096, "{} beams", b.lattice.bonds());
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let two = pool.install(|| brittle_core::specimen::run_specimen(&b, false, &brittle_ensemble::pool::RayonPool, &brittle_core::stability::NoMemo)).unwrap();
+    assert_eq!(bits(one), bits(two));
+}
