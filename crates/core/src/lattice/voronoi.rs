@@ -211,8 +211,41 @@ fn hard_core(rng: &mut Xoshiro256PlusPlus, mut s: Vec<Point>, core_m: f64, step_
 /// frame) on `[0, w] × [0, h]`.
 fn network(loops: &[Vec<(f64, f64)>], w: f64, h: f64, l: f64, wall_width_m: f64, merge_below: f64, skin: bool) -> Result<Grid, CoreError> {
     let tol = 1e-9 * l;
-    // Corners shared by neighbouring cells are one node (the clipped ones are repeated by the
-    // tessellation, so positions, not its indices, decide).
+    let (mut x, mut y, mut cells) = shared_corners(loops, w, h, tol);
+    let on_side = |px: f64, py: f64| [px <= tol, px >= w - tol, py <= tol, py >= h - tol];
+    let edge_on_box = |x: &[f64], y: &[f64], a: u32, b: u32| {
+        let (sa, sb) = (on_side(x[a as usize], y[a as usize]), on_side(x[b as usize], y[b as usize]));
+        (0..4).any(|k| sa[k] && sb[k])
+    };
+    // With a skin the edges on the box are walls and merge like the others.
+    let is_wall = |x: &[f64], y: &[f64], a: u32, b: u32| skin || !edge_on_box(x, y, a, b);
+    merge_short_walls(&mut x, &mut y, &mut cells, merge_below * l, &on_side, &is_wall);
+    // Walls: every cell edge, once; those on the box only with a skin.
+    let mut seen: HashMap<(u32, u32), ()> = HashMap::new();
+    let mut pairs = Vec::new();
+    for c in &cells {
+        for k in 0..c.len() {
+            let (a, b) = (c[k], c[(k + 1) % c.len()]);
+            if a != b && is_wall(&x, &y, a, b) && seen.insert((a.min(b), a.max(b)), ()).is_none() {
+                pairs.push((a.min(b), a.max(b)));
+            }
+        }
+    }
+    // Keep the foam: the largest connected piece of walls. Clipping can leave a corner's wall
+    // joining two sides on its own (a junction merged onto the box), which is not part of it.
+    let piece = largest_piece(x.len(), &pairs);
+    pairs.retain(|&(a, _)| piece[a as usize]);
+    let new_id = band_order(&x, &y, &pairs, 1.5 * l);
+    let grid = renumbered(&x, &y, &pairs, &cells, &new_id, [w, h, l, wall_width_m, tol]);
+    grid.check_topology()?;
+    Ok(grid)
+}
+
+/// The cells' corners as nodes: corners shared by neighbouring cells are one node (the clipped
+/// ones are repeated by the tessellation, so positions, not its indices, decide), clamped to the
+/// box; each cell a loop of them.
+type Corners = (Vec<f64>, Vec<f64>, Vec<Vec<u32>>);
+fn shared_corners(loops: &[Vec<(f64, f64)>], w: f64, h: f64, tol: f64) -> Corners {
     let mut index: HashMap<(i64, i64), u32> = HashMap::new();
     let (mut x, mut y) = (Vec::new(), Vec::new());
     let mut cells: Vec<Vec<u32>> = Vec::with_capacity(loops.len());
@@ -231,47 +264,40 @@ fn network(loops: &[Vec<(f64, f64)>], w: f64, h: f64, l: f64, wall_width_m: f64,
         }
         cells.push(c);
     }
-    let on_side = |px: f64, py: f64| [px <= tol, px >= w - tol, py <= tol, py >= h - tol];
-    let edge_on_box = |x: &[f64], y: &[f64], a: u32, b: u32| {
-        let (sa, sb) = (on_side(x[a as usize], y[a as usize]), on_side(x[b as usize], y[b as usize]));
-        (0..4).any(|k| sa[k] && sb[k])
-    };
-    // With a skin the edges on the box are walls and merge like the others.
-    let is_wall = |x: &[f64], y: &[f64], a: u32, b: u32| skin || !edge_on_box(x, y, a, b);
-    merge_short_walls(&mut x, &mut y, &mut cells, merge_below * l, &on_side, &is_wall);
-    // Walls: every cell edge, once; those on the box only with a skin.
-    let mut seen: HashMap<(u32, u32), ()> = HashMap::new();
-    let mut pairs = Vec::new();
-    for c in &cells {
-        for k in 0..c.len() {
-            let (a, b) = (c[k], c[(k + 1) % c.len()]);
-            if a != b && (skin || !edge_on_box(&x, &y, a, b)) && seen.insert((a.min(b), a.max(b)), ()).is_none() {
-                pairs.push((a.min(b), a.max(b)));
-            }
-        }
-    }
-    // Keep the foam: the largest connected piece of walls. Clipping can leave a corner's wall
-    // joining two sides on its own (a junction merged onto the box), which is not part of it.
-    let piece = largest_piece(x.len(), &pairs);
-    pairs.retain(|&(a, _)| piece[a as usize]);
-    // Keep the nodes that carry a wall, numbered band by band (a band is a honeycomb row).
+    (x, y, cells)
+}
+
+/// Each node's new number (`u32::MAX` for a node with no wall): the nodes that carry a wall,
+/// band by band (a band of height `band_m`, a honeycomb row), x within a band.
+fn band_order(x: &[f64], y: &[f64], pairs: &[(u32, u32)], band_m: f64) -> Vec<u32> {
     let mut used = vec![false; x.len()];
-    for &(a, b) in &pairs {
+    for &(a, b) in pairs {
         used[a as usize] = true;
         used[b as usize] = true;
     }
-    let band = 1.5 * l;
     let mut order: Vec<u32> = (0..x.len() as u32).filter(|&p| used[p as usize]).collect();
     order.sort_by(|&p, &q| {
-        let (bp, bq) = ((y[p as usize] / band).floor(), (y[q as usize] / band).floor());
+        let (bp, bq) = ((y[p as usize] / band_m).floor(), (y[q as usize] / band_m).floor());
         bp.total_cmp(&bq).then(x[p as usize].total_cmp(&x[q as usize])).then(y[p as usize].total_cmp(&y[q as usize]))
     });
     let mut new_id = vec![u32::MAX; x.len()];
     for (n, &p) in order.iter().enumerate() {
         new_id[p as usize] = n as u32;
     }
-    let nx: Vec<f64> = order.iter().map(|&p| x[p as usize]).collect();
-    let ny: Vec<f64> = order.iter().map(|&p| y[p as usize]).collect();
+    new_id
+}
+
+/// The foam's grid in the new numbering: walls sorted by their ends, cells of three or more kept
+/// nodes, the crack line at mid-height.
+fn renumbered(x: &[f64], y: &[f64], pairs: &[(u32, u32)], cells: &[Vec<u32>], new_id: &[u32], [w, h, l, wall_width_m, tol]: [f64; 5]) -> Grid {
+    let n = new_id.iter().filter(|&&k| k != u32::MAX).count();
+    let (mut nx, mut ny) = (vec![0.0; n], vec![0.0; n]);
+    for (p, &k) in new_id.iter().enumerate() {
+        if k != u32::MAX {
+            nx[k as usize] = x[p];
+            ny[k as usize] = y[p];
+        }
+    }
     let crack_y = 0.5 * h;
     let mut walls: Vec<Wall> = pairs
         .iter()
@@ -283,14 +309,14 @@ fn network(loops: &[Vec<(f64, f64)>], w: f64, h: f64, l: f64, wall_width_m: f64,
         .collect();
     walls.sort_by_key(|w| (w.i, w.j));
     let (mut cell_start, mut cell_nodes) = (vec![0u32], Vec::new());
-    for c in &cells {
+    for c in cells {
         let kept: Vec<u32> = c.iter().map(|&p| new_id[p as usize]).filter(|&p| p != u32::MAX).collect();
         if kept.len() >= 3 {
             cell_nodes.extend(kept);
             cell_start.push(cell_nodes.len() as u32);
         }
     }
-    let grid = Grid {
+    Grid {
         kind: LatticeKind::Voronoi,
         bottom_edge: ny.iter().map(|&v| v <= tol).collect(),
         top_edge: ny.iter().map(|&v| v >= h - tol).collect(),
@@ -306,10 +332,11 @@ fn network(loops: &[Vec<(f64, f64)>], w: f64, h: f64, l: f64, wall_width_m: f64,
         tip0_x_m: 0.0,
         a0_m: 0.0,
         cut_walls: 0,
-    };
-    grid.check_topology()?;
-    Ok(grid)
+    }
 }
+
+/// Whether the edge between two nodes (positions given) is a wall.
+type WallTest<'a> = dyn Fn(&[f64], &[f64], u32, u32) -> bool + 'a;
 
 /// Per node: whether it lies in the connected piece of most walls' nodes.
 fn largest_piece(n: usize, pairs: &[(u32, u32)]) -> Vec<bool> {
@@ -341,7 +368,7 @@ fn merge_short_walls(
     cells: &mut [Vec<u32>],
     min_m: f64,
     on_side: &dyn Fn(f64, f64) -> [bool; 4],
-    is_wall: &dyn Fn(&[f64], &[f64], u32, u32) -> bool,
+    is_wall: &WallTest<'_>,
 ) {
     for _ in 0..8 {
         let mut sets = UnionFind::<u32>::new(x.len());
