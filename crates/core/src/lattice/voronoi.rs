@@ -426,7 +426,7 @@ fn merge_short_walls(
 /// copies, and the cells of the middle copy kept, their corners folded into the box. Every wall
 /// is kept (the literature's networks; a specimen merges the walls under `merge_below`·L).
 pub fn voronoi_cell(spec: &VoronoiSpec, cells_x: usize, rows: usize, l_m: f64, wall_width_m: f64) -> Result<crate::properties::PeriodicCell, CoreError> {
-    use crate::properties::{PeriodicCell, PeriodicWall};
+    use crate::properties::PeriodicCell;
     if cells_x < 2 || rows < 2 || rows % 2 != 0 {
         return Err(CoreError::Invalid(format!("a periodic foam needs at least 2 cells across and an even number of rows, not {cells_x} × {rows}")));
     }
@@ -476,17 +476,6 @@ pub fn voronoi_cell(spec: &VoronoiSpec, cells_x: usize, rows: usize, l_m: f64, w
         lp.reverse();
         cells.push(lp);
     }
-    let mut seen: HashMap<(u32, u32, [i32; 2]), ()> = HashMap::new();
-    let mut walls = Vec::new();
-    for lp in &cells {
-        for a in 0..lp.len() {
-            let ((i, si), (j, sj)) = (lp[a], lp[(a + 1) % lp.len()]);
-            let shift = [sj[0] - si[0], sj[1] - si[1]];
-            let (i, j, shift) = if (i, shift) <= (j, [-shift[0], -shift[1]]) && i <= j { (i, j, shift) } else { (j, i, [-shift[0], -shift[1]]) };
-            if (i, shift) != (j, [0, 0]) && seen.insert((i, j, shift), ()).is_none() {
-                walls.push(PeriodicWall { i, j, shift, width_m: wall_width_m });
-            }
-        }
-    }
+    let walls = crate::properties::cell::walls_of_loops(&cells, wall_width_m);
     Ok(PeriodicCell { kind: LatticeKind::Voronoi, x, y, walls, cells, period_m: [w, h], spacing_m: l_m })
 }

@@ -130,6 +130,26 @@ pub fn square_cell(nx: usize, ny: usize, l0_m: f64) -> Result<PeriodicCell, Core
     Ok(PeriodicCell { kind: LatticeKind::Square, x, y, walls, cells, period_m: [nx as f64 * l0_m, ny as f64 * l0_m], spacing_m: l0_m })
 }
 
+/// The walls of periodic cell loops, each once in the order first met: an edge from node i to
+/// node j's image is kept as (i, j, shift) with i < j (or, between a node and its own image, the
+/// smaller of the two shifts), so the edge's twin in the neighbouring loop is the same wall.
+pub fn walls_of_loops(cells: &[Vec<(u32, [i32; 2])>], width_m: f64) -> Vec<PeriodicWall> {
+    let mut seen = std::collections::HashSet::new();
+    let mut walls = Vec::new();
+    for lp in cells {
+        for a in 0..lp.len() {
+            let ((i, si), (j, sj)) = (lp[a], lp[(a + 1) % lp.len()]);
+            let shift = [sj[0] - si[0], sj[1] - si[1]];
+            let back = [-shift[0], -shift[1]];
+            let (i, j, shift) = if i < j || (i == j && shift <= back) { (i, j, shift) } else { (j, i, back) };
+            if (i, shift) != (j, [0, 0]) && seen.insert((i, j, shift)) {
+                walls.push(PeriodicWall { i, j, shift, width_m });
+            }
+        }
+    }
+    walls
+}
+
 /// A periodic triangular grid of `nx` × `ny` nodes (`ny` even, so the odd rows' half-spacing
 /// shift repeats) at spacing `l0_m`, every beam (√3/2)·l0 wide (no edges).
 pub fn triangular_cell(nx: usize, ny: usize, l0_m: f64) -> Result<PeriodicCell, CoreError> {
@@ -201,21 +221,8 @@ pub fn honeycomb_cell(cells_x: usize, rows: usize, l_m: f64, wall_width_over_l: 
     let x = keys.keys().map(|&(_, kx)| kx as f64 * sx).collect();
     let y = keys.keys().map(|&(ky, _)| ky as f64 * sy).collect();
     let node = |k: (i64, i64)| keys[&(k.1, k.0)];
-    let mut seen = BTreeMap::new();
-    let mut walls = Vec::new();
-    let mut cells = Vec::new();
-    for lp in &raw_cells {
-        let loop_: Vec<(u32, [i32; 2])> = lp.iter().map(|&(k, s)| (node(k), s)).collect();
-        for a in 0..6 {
-            let ((i, si), (j, sj)) = (loop_[a], loop_[(a + 1) % 6]);
-            let mut shift = [sj[0] - si[0], sj[1] - si[1]];
-            let (i, j) = if i < j { (i, j) } else { shift = [-shift[0], -shift[1]]; (j, i) };
-            if seen.insert((i, j, shift), ()).is_none() {
-                walls.push(PeriodicWall { i, j, shift, width_m: wall_width_over_l * l_m });
-            }
-        }
-        cells.push(loop_);
-    }
+    let cells: Vec<Vec<(u32, [i32; 2])>> = raw_cells.iter().map(|lp| lp.iter().map(|&(k, s)| (node(k), s)).collect()).collect();
+    let walls = walls_of_loops(&cells, wall_width_over_l * l_m);
     Ok(PeriodicCell {
         kind: LatticeKind::Honeycomb,
         x,

@@ -288,32 +288,29 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
 pub fn check_one_body(b: &Built) -> Result<(), CoreError> {
     let lat = &b.lattice;
     let n = lat.particles();
-    let mut parent: Vec<u32> = (0..n as u32).collect();
-    fn find(p: &mut [u32], mut a: u32) -> u32 {
-        while p[a as usize] != a {
-            p[a as usize] = p[p[a as usize] as usize];
-            a = p[a as usize];
-        }
-        a
-    }
+    let mut sets = petgraph::unionfind::UnionFind::<u32>::new(n);
     for k in 0..lat.bonds() {
-        let (a, c) = (find(&mut parent, lat.bi[k]), find(&mut parent, lat.bj[k]));
-        if a != c {
-            parent[a.max(c) as usize] = a.min(c);
-        }
+        sets.union(lat.bi[k], lat.bj[k]);
     }
+    // Each piece named by its lowest particle.
+    let mut lowest = vec![u32::MAX; n];
+    for p in 0..n as u32 {
+        let r = sets.find_mut(p) as usize;
+        lowest[r] = lowest[r].min(p);
+    }
+    let mut find = |p: u32| lowest[sets.find_mut(p) as usize];
     let d = &b.def;
     let anchored_regions = d.supports.iter().map(|s| &s.region).chain(d.loads.iter().map(|l| &l.region)).chain(d.strikers.iter().map(|s| &s.region)).chain(d.initial_velocity.iter().map(|v| &v.region));
     let mut anchored = vec![false; n];
     for r in anchored_regions {
         for &p in &b.region(r).map(|r| r.nodes.clone()).unwrap_or_default() {
-            let root = find(&mut parent, p);
+            let root = find(p);
             anchored[root as usize] = true;
         }
     }
     let mut size: HashMap<u32, usize> = HashMap::new();
     for p in 0..n as u32 {
-        *size.entry(find(&mut parent, p)).or_default() += 1;
+        *size.entry(find(p)).or_default() += 1;
     }
     let pieces = size.len();
     let mut roots: Vec<u32> = size.keys().copied().collect();

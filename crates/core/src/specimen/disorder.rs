@@ -76,7 +76,7 @@ pub fn apply_to_grid(d: &DisorderDef, grid: &mut Grid) -> Result<(), CoreError> 
         }
     }
     if let Some(f) = d.field.as_ref().filter(|f| f.onto == FieldTarget::Thickness) {
-        let field = correlated(d, f, bbox_of(&grid.x, &grid.y))?;
+        let field = correlated(d, f, super::regions::bounds(grid))?;
         for w in &mut grid.walls {
             let (i, j) = (w.i as usize, w.j as usize);
             w.width_m *= log_normal_factor(f.cv, field.at(0.5 * (grid.x[i] + grid.x[j]), 0.5 * (grid.y[i] + grid.y[j])));
@@ -86,12 +86,6 @@ pub fn apply_to_grid(d: &DisorderDef, grid: &mut Grid) -> Result<(), CoreError> 
         remove_walls(grid, f, &mut stream(d.seed, MISSING_STREAM))?;
     }
     Ok(())
-}
-
-fn bbox_of(x: &[f64], y: &[f64]) -> [f64; 4] {
-    let lo = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    [lo(x), lo(y), hi(x), hi(y)]
 }
 
 /// The table's field over `bbox`, refused when ℓ exceeds the specimen.
@@ -141,7 +135,7 @@ pub fn strength_factors(d: &DisorderDef, bond_lengths_m: &[f64], midpoints_m: &[
     let mut out = weibull_factors(d, bond_lengths_m)?;
     if let Some(f) = d.field.as_ref().filter(|f| f.onto == FieldTarget::Strength) {
         let (xs, ys): (Vec<f64>, Vec<f64>) = midpoints_m.iter().copied().unzip();
-        let field = correlated(d, f, bbox_of(&xs, &ys))?;
+        let field = correlated(d, f, super::regions::bounds_of(&xs, &ys))?;
         for (o, &(x, y)) in out.iter_mut().zip(midpoints_m) {
             *o *= log_normal_factor(f.cv, field.at(x, y));
         }

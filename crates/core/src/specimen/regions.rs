@@ -23,8 +23,13 @@ pub struct Region {
 
 /// The bounding box (x0, y0, x1, y1) of `g`'s nodes, m.
 pub fn bounds(g: &Grid) -> [f64; 4] {
+    bounds_of(&g.x, &g.y)
+}
+
+/// The bounding box [x0, y0, x1, y1] of points, m.
+pub fn bounds_of(x: &[f64], y: &[f64]) -> [f64; 4] {
     let f = |v: &[f64], init: f64, m: fn(f64, f64) -> f64| v.iter().copied().fold(init, m);
-    [f(&g.x, f64::INFINITY, f64::min), f(&g.y, f64::INFINITY, f64::min), f(&g.x, f64::NEG_INFINITY, f64::max), f(&g.y, f64::NEG_INFINITY, f64::max)]
+    [f(x, f64::INFINITY, f64::min), f(y, f64::INFINITY, f64::min), f(x, f64::NEG_INFINITY, f64::max), f(y, f64::NEG_INFINITY, f64::max)]
 }
 
 fn positive(key: &str, v: f64) -> Result<f64, CoreError> {
