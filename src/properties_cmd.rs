@@ -92,7 +92,7 @@ fn print_block(p: &str, req: &Request, labels: &[String], rows: &[Row], forms: &
     let walls = match req.kind {
         brittle_core::LatticeKind::Square => String::new(),
         brittle_core::LatticeKind::Triangular => ", beams (√3/2)·l0 wide".to_string(),
-        brittle_core::LatticeKind::Honeycomb | brittle_core::LatticeKind::Voronoi => format!(", walls {} L wide, {} beam{} per wall", req.wall_width_over_l, req.wall_segments, if req.wall_segments == 1 { "" } else { "s" }),
+        brittle_core::LatticeKind::Honeycomb | brittle_core::LatticeKind::Voronoi | brittle_core::LatticeKind::File => format!(", walls {} L wide, {} beam{} per wall", req.wall_width_over_l, req.wall_segments, if req.wall_segments == 1 { "" } else { "s" }),
     };
     let foam = if req.voronoi.is_some() { format!("periodic foams of seeds {}…{} (one a realisation)", req.seed, req.seed + req.realisations as u64 - 1) } else { "periodic cells".to_string() };
     println!("{p}: {} lattice, spacing {:.4} mm{walls}; {foam}, constants per unit thickness", req.kind.name(), req.spacing_m * 1e3);

@@ -69,7 +69,7 @@ pub fn kalthoff_grid(kind: LatticeKind, nx: usize, width_m: f64, height_m: f64, 
     let mut grid = match kind {
         LatticeKind::Square => square_grid(nx, width_m, height_m, 0, true)?,
         LatticeKind::Honeycomb => honeycomb_grid(nx, width_m, height_m, 0, wall_width_over_l)?,
-        LatticeKind::Voronoi | LatticeKind::Triangular => return Err(CoreError::bad("lattice", "the built-in Kalthoff–Winkler plate is square or honeycomb; a Voronoi or triangular plate is a specimen file")),
+        LatticeKind::Voronoi | LatticeKind::Triangular | LatticeKind::File => return Err(CoreError::bad("lattice", "the built-in Kalthoff–Winkler plate is square or honeycomb; a Voronoi, triangular or file plate is a specimen file")),
     };
     let d = grid.spacing_m;
     if !(notch_length_m > d && notch_length_m < grid.width_m - 2.0 * d) {
@@ -344,7 +344,7 @@ pub fn specimen_of(sc: &KalthoffScene) -> Result<SpecimenDef, CoreError> {
     Ok(SpecimenDef {
         scene: "specimen".into(),
         name: "kalthoff-winkler".into(),
-        lattice: LatticeDef { kind: p.kind, nx: Some(p.nx), spacing_m: None, wall_width_over_l: p.wall_width_over_l, wall_segments: Some(sc.wall_segments), angle_deg: 0.0, voronoi: None },
+        lattice: LatticeDef { kind: p.kind, nx: Some(p.nx), spacing_m: None, wall_width_over_l: p.wall_width_over_l, wall_segments: Some(sc.wall_segments), angle_deg: 0.0, voronoi: None, file: None },
         material: MaterialDef { e_pa: m.e_pa, nu: m.nu, rho_kg_m3: m.rho_kg_m3, kc_pa_sqrt_m: m.kc_pa_sqrt_m, thickness_m: sc.thickness_m },
         domain: DomainDef { rectangle_m: Some([[0.0, 0.0], [p.width_m, p.height_m]]), polygon_m: None, holes: Vec::new(), notches: Vec::new() },
         precracks: vec![notch("upper", hi), notch("lower", lo)],

@@ -28,6 +28,8 @@ pub fn cell_pitch_m(lat: &Lattice) -> f64 {
     match lat.kind {
         LatticeKind::Square | LatticeKind::Triangular => lat.spacing_m,
         LatticeKind::Honeycomb | LatticeKind::Voronoi => 3f64.sqrt() * lat.spacing_m,
+        // A network's beams: its median length.
+        LatticeKind::File => lat.spacing_m,
     }
 }
 

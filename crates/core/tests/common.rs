@@ -35,7 +35,7 @@ pub fn small_strip(kind: LatticeKind, n: usize, crack: usize, dt_fraction: f64, 
     let grid = match kind {
         LatticeKind::Square => square_grid(n, 0.305, 0.23, crack, true).unwrap(),
         LatticeKind::Honeycomb => honeycomb_grid(n, 0.305, 0.23, crack, 0.1).unwrap(),
-        LatticeKind::Voronoi | LatticeKind::Triangular => panic!("the strip of these tests is square or honeycomb"),
+        LatticeKind::Voronoi | LatticeKind::Triangular | LatticeKind::File => panic!("the strip of these tests is square or honeycomb"),
     };
     Scene {
         grid,

@@ -309,7 +309,7 @@ fn issue_22_removing_beams_never_raises_omega_max() {
                 let mut g = match kind {
                     LatticeKind::Square => square_grid(cells, 0.305, 0.23, crack, true).unwrap(),
                     LatticeKind::Honeycomb => honeycomb_grid(cells, 0.305, 0.23, crack, 0.1).unwrap(),
-                    LatticeKind::Voronoi | LatticeKind::Triangular => unreachable!("not in the list above"),
+                    LatticeKind::Voronoi | LatticeKind::Triangular | LatticeKind::File => unreachable!("not in the list above"),
                 };
                 if seed != 0 {
                     jitter(&mut g, seed);

@@ -42,6 +42,11 @@ fn estimated_dt_s(g: &brittle_core::Grid, segments: u32, m: &brittle_core::Mater
         LatticeKind::Square | LatticeKind::Triangular => g.spacing_m / c_long,
         LatticeKind::Honeycomb => 2f64.sqrt() * g.spacing_m / c_long / segments as f64,
         // A foam's shortest walls are the merge floor's.
+        // A network's shortest beam.
+        LatticeKind::File => {
+            let shortest = g.walls.iter().map(|w| (g.x[w.j as usize] - g.x[w.i as usize]).hypot(g.y[w.j as usize] - g.y[w.i as usize])).fold(f64::INFINITY, f64::min);
+            2f64.sqrt() * shortest / c_long / segments as f64
+        }
         LatticeKind::Voronoi => 2f64.sqrt() * brittle_core::lattice::voronoi::DEFAULT_MERGE_BELOW * g.spacing_m / c_long / segments as f64,
     };
     match policy {

@@ -62,7 +62,7 @@ impl Default for KwMaterialKeys {
 pub fn default_nx(kind: LatticeKind) -> usize {
     match kind {
         LatticeKind::Square | LatticeKind::Triangular => 201,
-        LatticeKind::Honeycomb | LatticeKind::Voronoi => 115,
+        LatticeKind::Honeycomb | LatticeKind::Voronoi | LatticeKind::File => 115,
     }
 }
 
@@ -202,7 +202,7 @@ impl KalthoffKeys {
         let (least, most) = match self.lattice {
             LatticeKind::Square => (21, 2001),
             LatticeKind::Honeycomb => (12, 1200),
-            LatticeKind::Voronoi | LatticeKind::Triangular => return Err(EnsembleError::bad(path, "lattice", "the built-in plate is square or honeycomb; a Voronoi or triangular plate is a specimen file")),
+            LatticeKind::Voronoi | LatticeKind::Triangular | LatticeKind::File => return Err(EnsembleError::bad(path, "lattice", "the built-in plate is square or honeycomb; a Voronoi or triangular plate is a specimen file")),
         };
         if !(least..=most).contains(&nx) {
             return Err(EnsembleError::bad(path, "nx", format!("{nx} must lie in {least}..={most} for a {} grid", self.lattice.name())));
@@ -350,7 +350,7 @@ impl KalthoffStudy {
         for &kind in &self.lattices {
             let nx = match kind {
                 LatticeKind::Square | LatticeKind::Triangular => self.nx_square,
-                LatticeKind::Honeycomb | LatticeKind::Voronoi => self.nx_honeycomb,
+                LatticeKind::Honeycomb | LatticeKind::Voronoi | LatticeKind::File => self.nx_honeycomb,
             };
             for &level in &self.levels {
                 let n = if level == 0.0 { 1 } else { self.realisations };

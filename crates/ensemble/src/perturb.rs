@@ -38,6 +38,7 @@ impl RealisationKey {
             LatticeKind::Honeycomb => 2u64,
             LatticeKind::Voronoi => 3u64,
             LatticeKind::Triangular => 4u64,
+            LatticeKind::File => 5u64,
         };
         let mut h = mix(self.study_seed);
         h = mix(h ^ kind);

@@ -151,6 +151,7 @@ impl Request {
                 let rows = ((n as f64 / brittle_core::lattice::triangular::ROW_PITCH_OVER_L0 / 2.0).round() as usize).max(1) * 2;
                 brittle_core::properties::triangular_cell(n, rows, self.spacing_m)
             }
+            LatticeKind::File => Err(brittle_core::CoreError::bad("lattice", "a network read from a file has no periodic cell to measure: brittle properties measures generated lattices")),
             LatticeKind::Voronoi => Err(brittle_core::CoreError::bad("lattice", "a Voronoi foam has no periodic cell: its moduli are measured on a specimen (brittle properties SPECIMEN)")),
         }
     }
@@ -336,7 +337,7 @@ pub fn closed_forms(req: &Request) -> Vec<ClosedForm> {
     let m = &req.material;
     let f = |name, c: Isotropic| ClosedForm { name, e_pa: c.e_pa, nu: c.nu, g_pa: c.g_pa };
     match req.kind {
-        LatticeKind::Voronoi => vec![],
+        LatticeKind::Voronoi | LatticeKind::File => vec![],
         // The reference of axial springs alone at this beam width (the beams' shear and bending
         // stiffen it and lower ν).
         LatticeKind::Triangular => vec![ClosedForm { name: "central forces only (axial springs)", e_pa: m.e_pa, nu: 1.0 / 3.0, g_pa: m.e_pa / (2.0 * (1.0 + 1.0 / 3.0)) }],

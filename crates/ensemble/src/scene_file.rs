@@ -200,7 +200,7 @@ pub const PAPER_RATE_PER_S: f64 = 3e5;
 pub fn default_dt_fraction(kind: LatticeKind) -> f64 {
     match kind {
         LatticeKind::Square => 0.1,
-        LatticeKind::Honeycomb | LatticeKind::Voronoi | LatticeKind::Triangular => 0.1,
+        LatticeKind::Honeycomb | LatticeKind::Voronoi | LatticeKind::Triangular | LatticeKind::File => 0.1,
     }
 }
 
@@ -232,7 +232,7 @@ impl SceneKeys {
                 }
                 Ok(a as usize)
             }
-            LatticeKind::Honeycomb | LatticeKind::Voronoi => {
+            LatticeKind::Honeycomb | LatticeKind::Voronoi | LatticeKind::File => {
                 if let Some(a) = self.a0_over_l0 {
                     // a0 = n·√3·L for a crack of n cells.
                     let n = a / 3f64.sqrt();
@@ -322,7 +322,7 @@ impl SceneKeys {
                 }
                 square_grid(nx, m.w_m, m.height_m, n, self.edge_half_width)
             }
-            LatticeKind::Voronoi | LatticeKind::Triangular => return Err(EnsembleError::bad(path, "lattice", "the built-in strip is square or honeycomb; a Voronoi or triangular strip is a specimen file")),
+            LatticeKind::Voronoi | LatticeKind::Triangular | LatticeKind::File => return Err(EnsembleError::bad(path, "lattice", "the built-in strip is square or honeycomb; a Voronoi or triangular strip is a specimen file")),
             LatticeKind::Honeycomb => {
                 let nx = self.nx.unwrap_or(46);
                 if nx < 2 {
@@ -421,7 +421,7 @@ fn check_memory(path: &str, kind: LatticeKind, nx: usize, w_m: f64, h_m: f64, se
     let particles = match kind {
         LatticeKind::Square | LatticeKind::Triangular => nx as f64 * (h_m * (nx.max(2) - 1) as f64 / w_m + 2.0),
         // Two vertices per cell and row, plus the wall-segment nodes.
-        LatticeKind::Honeycomb | LatticeKind::Voronoi => {
+        LatticeKind::Honeycomb | LatticeKind::Voronoi | LatticeKind::File => {
             let l = w_m / (nx as f64 * 3f64.sqrt());
             2.0 * nx as f64 * (h_m / (1.5 * l) + 1.0) * (1.0 + 1.5 * (segments.max(1) - 1) as f64)
         }

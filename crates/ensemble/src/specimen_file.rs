@@ -13,6 +13,8 @@ pub fn parse(text: &str, path: &str) -> Result<SpecimenDef, EnsembleError> {
     // The beams per wall as run, the lattice's default when the file is silent: the manifest
     // and the settings' fingerprint name the number, not its absence.
     def.lattice.wall_segments = Some(def.lattice.segments());
+    // A file lattice's network, read beside the specimen file and checked line by line.
+    crate::network_file::read_into(&mut def.lattice, path)?;
     Ok(def)
 }
 

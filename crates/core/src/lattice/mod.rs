@@ -6,6 +6,7 @@
 //! turned into a [`Lattice`] of particles and bonds (walls split into `wall_segments` beams).
 
 pub mod honeycomb;
+pub mod network;
 pub mod square;
 pub mod triangular;
 pub mod voronoi;
@@ -26,6 +27,9 @@ pub enum LatticeKind {
     /// Voronoi cells of seeded points ([`voronoi`]): an irregular cellular network of
     /// three-wall junctions, walls that bend like a honeycomb's.
     Voronoi,
+    /// A network of nodes and beams read from a file (`kind = "file"`, [`network`]): a
+    /// skeleton from a scan, a fibre network, another generator's foam.
+    File,
 }
 
 impl LatticeKind {
@@ -36,6 +40,7 @@ impl LatticeKind {
             LatticeKind::Honeycomb => "honeycomb",
             LatticeKind::Voronoi => "voronoi",
             LatticeKind::Triangular => "triangular",
+            LatticeKind::File => "file",
         }
     }
 }
@@ -157,9 +162,14 @@ impl Grid {
         if let Some(p) = (0..self.len()).find(|&p| !(self.x[p].is_finite() && self.y[p].is_finite())) {
             return Err(CoreError::Topology(format!("node {p} has a non-finite position")));
         }
-        let min_len = 0.25 * self.spacing_m;
+        // A file's network keeps its own short beams (the time step follows them); the
+        // generated lattices' walls never fall below a quarter of the spacing.
+        let min_len = if self.kind == LatticeKind::File { 0.0 } else { 0.25 * self.spacing_m };
         for (k, w) in self.walls.iter().enumerate() {
             let l = (self.x[w.j as usize] - self.x[w.i as usize]).hypot(self.y[w.j as usize] - self.y[w.i as usize]);
+            if l == 0.0 {
+                return Err(CoreError::Topology(format!("wall {k} has zero length")));
+            }
             if l < min_len {
                 return Err(CoreError::Topology(format!(
                     "wall {k} is {:.3} of the spacing long, below the 0.25 limit",
@@ -171,7 +181,7 @@ impl Grid {
             // A foam's cells may have a slightly reflex corner where a short wall was merged into
             // one junction; what must not happen there is a wall crossing another of its cell.
             let shape_ok = match self.kind {
-                LatticeKind::Voronoi => is_simple_loop(self.cell(c), &self.x, &self.y),
+                LatticeKind::Voronoi | LatticeKind::File => is_simple_loop(self.cell(c), &self.x, &self.y),
                 _ => is_simple_convexish(self.cell(c), &self.x, &self.y),
             };
             if self.cell_area(c) <= 0.0 || !shape_ok {
@@ -380,7 +390,7 @@ impl Lattice {
                 let seg = grid.spacing_m / segments as f64;
                 let a = match grid.kind {
                     LatticeKind::Square | LatticeKind::Triangular => seg * seg / 6.0,
-                    LatticeKind::Honeycomb | LatticeKind::Voronoi => seg * seg / 12.0,
+                    LatticeKind::Honeycomb | LatticeKind::Voronoi | LatticeKind::File => seg * seg / 12.0,
                 };
                 vec![a; n]
             }
@@ -390,6 +400,7 @@ impl Lattice {
             LatticeKind::Square => grid.spacing_m,
             LatticeKind::Triangular => triangular::ROW_PITCH_OVER_L0 * grid.spacing_m,
             LatticeKind::Honeycomb | LatticeKind::Voronoi => 1.5 * grid.spacing_m,
+            LatticeKind::File => network::BAND_SPACINGS * grid.spacing_m,
         };
         Ok(Lattice {
             kind: grid.kind,
@@ -459,6 +470,9 @@ pub fn pre_crack_length_m(kind: LatticeKind, walls: usize, spacing_m: f64) -> f6
         // Two diagonals cross a line between two rows in every spacing.
         LatticeKind::Triangular => 0.5 * walls as f64 * spacing_m,
         LatticeKind::Honeycomb | LatticeKind::Voronoi => walls as f64 * 3f64.sqrt() * spacing_m,
+        // A network has no cell pitch: a spacing per wall (a specimen measures a file
+        // network's pre-crack by its segment instead).
+        LatticeKind::File => walls as f64 * spacing_m,
     }
 }
 

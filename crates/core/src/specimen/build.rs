@@ -15,6 +15,7 @@ use crate::error::CoreError;
 use crate::lattice::voronoi::{voronoi_grid, SeedRule, VoronoiSpec};
 use crate::lattice::{honeycomb::honeycomb_grid, pre_crack_length_m, square::square_grid, Alpha, Grid, Lattice, LatticeKind};
 use crate::material::Material;
+use std::collections::HashMap;
 use crate::scene::{check_step_and_alpha, TimeStep};
 
 /// Largest grid across: square particles, honeycomb cells (the Kalthoff–Winkler limits).
@@ -73,21 +74,28 @@ pub struct Built {
     pub material_of: Vec<u16>,
     /// Per lattice bond, the factor on Ψ0 of `[disorder] weibull_modulus` (1 without).
     pub psi0_factor: Vec<f64>,
+    /// A file network's own moduli: per particle pair (lower first) of a beam the file gives an
+    /// `E_pa`, that E over the bulk's (empty otherwise).
+    pub beam_scale: HashMap<(u32, u32), f64>,
 }
 
 impl Built {
     /// The beams of `s` (a system of this specimen's lattice, or of the uncut one it is cut
     /// from: the same particles) that `[[materials]]` makes stiffer or softer, with their
     /// factor E_region/E.
+    /// A region's `[[materials]]` entry wins over a file network's own `E_pa`.
     pub fn stiffness_scales(&self, s: &crate::system::System) -> Vec<(usize, f64)> {
-        if self.def.materials.is_empty() {
+        if self.def.materials.is_empty() && self.beam_scale.is_empty() {
             return Vec::new();
         }
         (0..s.slots())
             .filter_map(|k| {
                 let (i, j) = s.ends(k);
                 let m = self.material_of[i];
-                (m != 0 && self.material_of[j] == m).then(|| (k, self.def.materials[m as usize - 1].e_pa / self.material.e_pa))
+                if m != 0 && self.material_of[j] == m {
+                    return Some((k, self.def.materials[m as usize - 1].e_pa / self.material.e_pa));
+                }
+                self.beam_scale.get(&(i.min(j) as u32, i.max(j) as u32)).map(|&f| (k, f))
             })
             .collect()
     }
@@ -127,12 +135,24 @@ fn check_values(d: &SpecimenDef) -> Result<(Material, Alpha, TimeStep), CoreErro
         return Err(CoreError::bad("material.nu", format!("{} must lie in (-1, 0.5)", m.nu)));
     }
     let l = &d.lattice;
-    match (l.nx, l.spacing_m) {
-        (Some(_), None) => {}
-        (None, Some(s)) => {
+    match (l.nx, l.spacing_m, l.kind) {
+        (None, None, LatticeKind::File) => {}
+        (_, _, LatticeKind::File) => return Err(CoreError::bad("lattice", "a network read from a file has its own spacing: give neither nx nor spacing_m")),
+        (Some(_), None, _) => {}
+        (None, Some(s), _) => {
             positive("lattice.spacing_m", s)?;
         }
         _ => return Err(CoreError::bad("lattice", "give exactly one of nx and spacing_m")),
+    }
+    match (l.kind, &l.file) {
+        (LatticeKind::File, Some(f)) if f.loaded.is_some() => {}
+        (LatticeKind::File, Some(_)) => return Err(CoreError::bad("lattice.file", "the network's files were not read (give nodes and beams, or network)")),
+        (LatticeKind::File, None) => return Err(CoreError::bad("lattice.file", "a file lattice needs its [lattice.file] table: nodes and beams (CSV) or network (JSON)")),
+        (_, Some(_)) => return Err(CoreError::bad("lattice.file", format!("applies to kind = \"file\" only, not {:?}", l.kind.name()))),
+        (_, None) => {}
+    }
+    if l.kind == LatticeKind::File && l.angle_deg != 0.0 {
+        return Err(CoreError::bad("lattice.angle_deg", "a network read from a file lies as its coordinates say: turn them in the file"));
     }
     positive("lattice.wall_width_over_l", l.wall_width_over_l)?;
     if !(l.angle_deg.is_finite() && l.angle_deg.abs() <= 360.0) {
@@ -248,6 +268,7 @@ fn generate(l: &LatticeDef, [x0, y0, x1, y1]: [f64; 4]) -> Result<Grid, CoreErro
     let (least, most) = match l.kind {
         LatticeKind::Square | LatticeKind::Triangular => (3, MAX_NX_SQUARE),
         LatticeKind::Honeycomb | LatticeKind::Voronoi => (2, MAX_NX_HONEYCOMB),
+        LatticeKind::File => unreachable!("a file lattice is not generated"),
     };
     if !(least..=most).contains(&nx) {
         return Err(CoreError::bad("lattice", format!("{nx} {} across the domain: must lie in {least}..={most}", if matches!(l.kind, LatticeKind::Square | LatticeKind::Triangular) { "particles" } else { "cells" })));
@@ -257,6 +278,7 @@ fn generate(l: &LatticeDef, [x0, y0, x1, y1]: [f64; 4]) -> Result<Grid, CoreErro
         LatticeKind::Triangular => crate::lattice::triangular::triangular_grid(nx, w, h)?,
         LatticeKind::Honeycomb => honeycomb_grid(nx, w, h, 0, l.wall_width_over_l)?,
         LatticeKind::Voronoi => voronoi_over(l, l.voronoi.as_ref().expect("checked: a Voronoi lattice has its table"), w, h, w / (3f64.sqrt() * nx as f64))?,
+        LatticeKind::File => unreachable!("a file lattice is not generated"),
     };
     // Shift only when the box does not start at the origin (adding 0 would still be exact).
     if x0 != 0.0 || y0 != 0.0 {
@@ -300,6 +322,7 @@ fn generate_turned(l: &LatticeDef, bbox: [f64; 4], outline: &[Point]) -> Result<
     let nx = match l.kind {
         LatticeKind::Square | LatticeKind::Triangular => columns as usize + 1,
         LatticeKind::Honeycomb | LatticeKind::Voronoi => columns as usize,
+        LatticeKind::File => unreachable!("a file lattice is not turned"),
     };
     let wide = LatticeDef { nx: Some(nx), spacing_m: None, angle_deg: 0.0, ..l.clone() };
     let mut g = generate(&wide, [bx0, by0, bx0 + columns * pitch, by0 + height])?;
@@ -345,12 +368,71 @@ pub fn edge_tolerance_m(l: &LatticeDef, spacing_m: f64) -> f64 {
     }
 }
 
+/// The network of a file lattice as a grid (checked: a file lattice has its network read), and
+/// the moduli its file gives: per wall's ends, the beam's E over the bulk's.
+fn file_grid(l: &LatticeDef, e_bulk_pa: f64) -> Result<(Grid, HashMap<(u32, u32), f64>), CoreError> {
+    let net = l.file.as_ref().and_then(|f| f.loaded.as_ref()).ok_or_else(|| CoreError::bad("lattice.file", "the network's files were not read"))?;
+    let (g, source) = crate::lattice::network::network_grid(net)?;
+    let mut scale = HashMap::new();
+    if !net.e_pa.is_empty() {
+        for (w, &b) in g.walls.iter().zip(&source) {
+            let e = net.e_pa[b as usize];
+            if e.is_finite() {
+                scale.insert((w.i, w.j), e / e_bulk_pa);
+            }
+        }
+    }
+    Ok((g, scale))
+}
+
+/// The file's moduli on the lattice's particle pairs: a wall of `segments` beams runs from its
+/// first node through its inner particles (numbered after the grid's nodes, wall by wall) to its
+/// second; `index` renumbers the regular grid's nodes to the carved grid's.
+fn beam_scales(scale: &HashMap<(u32, u32), f64>, index: &[u32], grid: &Grid, segments: u32) -> HashMap<(u32, u32), f64> {
+    let carved: HashMap<(u32, u32), f64> = scale
+        .iter()
+        .filter(|((i, j), _)| index[*i as usize] != u32::MAX && index[*j as usize] != u32::MAX)
+        .map(|(&(i, j), &s)| ((index[i as usize].min(index[j as usize]), index[i as usize].max(index[j as usize])), s))
+        .collect();
+    let inner = segments.saturating_sub(1);
+    let mut out = HashMap::new();
+    for (w, wall) in grid.walls.iter().enumerate() {
+        let Some(&s) = carved.get(&(wall.i.min(wall.j), wall.i.max(wall.j))) else { continue };
+        let chain: Vec<u32> = std::iter::once(wall.i).chain((0..inner).map(|k| grid.len() as u32 + w as u32 * inner + k)).chain(std::iter::once(wall.j)).collect();
+        for p in chain.windows(2) {
+            out.insert((p[0].min(p[1]), p[0].max(p[1])), s);
+        }
+    }
+    out
+}
+
 /// Build the specimen of `def`.
 pub fn build(def: &SpecimenDef) -> Result<Built, CoreError> {
     let (material, alpha, time_step) = check_values(def)?;
-    let (outline_pts, bbox, is_rect) = outline(&def.domain)?;
+    let is_file = def.lattice.kind == LatticeKind::File;
+    let (from_file, file_scale) = if is_file {
+        let (g, s) = file_grid(&def.lattice, material.e_pa)?;
+        (Some(g), s)
+    } else {
+        (None, HashMap::new())
+    };
+    if !file_scale.is_empty() && matches!(def.fracture.psi0_from, Psi0From::Preload | Psi0From::StaticLoad) {
+        return Err(CoreError::bad("lattice.file", "a network with its own E_pa cannot go with fracture.psi0_from = \"preload\" or \"static-load\", which read Ψ with the bulk modulus: give psi0_j_m3"));
+    }
+    let (outline_pts, bbox, is_rect) = match &from_file {
+        // A file network without a domain is its nodes' bounding box.
+        Some(g) if def.domain.rectangle_m.is_none() && def.domain.polygon_m.is_none() => {
+            let [x0, y0, x1, y1] = bounds(g);
+            (vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]], [x0, y0, x1, y1], true)
+        }
+        _ => outline(&def.domain)?,
+    };
     let turned = def.lattice.angle_deg != 0.0;
-    let regular = if turned { generate_turned(&def.lattice, bbox, &outline_pts)? } else { generate(&def.lattice, bbox)? };
+    let regular = match from_file {
+        Some(g) => g,
+        None if turned => generate_turned(&def.lattice, bbox, &outline_pts)?,
+        None => generate(&def.lattice, bbox)?,
+    };
     let (holes, notches) = cutouts(&def.domain)?;
     let domain = Shape::Polygon(polygon(&outline_pts[..outline_pts.len() - 1]));
     let mut keep = vec![true; regular.len()];
@@ -358,7 +440,7 @@ pub fn build(def: &SpecimenDef) -> Result<Built, CoreError> {
         let q = node(&regular, p);
         // The generators fill the bounding box (a square grid's rows round to an odd count), so
         // a rectangle keeps every node; a polygon keeps those inside or on it.
-        *k = ((is_rect && !turned) || domain.holds(q)) && !holes.iter().chain(&notches).any(|s| s.holds_strictly(q));
+        *k = ((is_rect && !turned && !is_file) || domain.holds(q)) && !holes.iter().chain(&notches).any(|s| s.holds_strictly(q));
     }
     for (k, s) in holes.iter().enumerate() {
         let inside = (0..regular.len()).filter(|&p| s.holds_strictly(node(&regular, p))).count();
@@ -371,7 +453,7 @@ pub fn build(def: &SpecimenDef) -> Result<Built, CoreError> {
             return Err(CoreError::bad(&format!("domain.notches[{k}]"), "removes no particle: it lies outside the domain or is narrower than the spacing"));
         }
     }
-    let (mut grid, _) = carve(&regular, &keep);
+    let (mut grid, index) = carve(&regular, &keep);
     let removed_nodes = regular.len() - grid.len();
     if let Some(dis) = &def.disorder {
         super::disorder::apply_to_grid(dis, &mut grid)?;
@@ -383,7 +465,9 @@ pub fn build(def: &SpecimenDef) -> Result<Built, CoreError> {
     let load_fns = def.loads.iter().enumerate().map(|(k, l)| time_fn(k, l, opening)).collect::<Result<Vec<_>, _>>()?;
     let material_of = materials_of(def, &grid, &regions, &lattice)?;
     let psi0_factor = psi0_factors(def, &lattice)?;
+    let beam_scale = beam_scales(&file_scale, &index, &grid, def.lattice.segments());
     let built = Built {
+        beam_scale,
         psi0_factor,
         material_of,
         def: def.clone(),
@@ -412,7 +496,8 @@ fn critical_opening_m(key: &str, c: &CriticalOpeningDef, precracks: &[BuiltPreCr
     if !c.factor.is_finite() {
         return Err(CoreError::bad(&format!("{key}.factor"), format!("{} must be finite", c.factor)));
     }
-    let a = pre_crack_length_m(lat.kind, pc.walls.len(), lat.spacing_m);
+    // A network has no cell pitch to count by: its pre-crack is as long as its segment.
+    let a = if lat.kind == LatticeKind::File { (pc.to_m[0] - pc.from_m[0]).hypot(pc.to_m[1] - pc.from_m[1]) } else { pre_crack_length_m(lat.kind, pc.walls.len(), lat.spacing_m) };
     Ok(c.factor * crate::strip::nilsson_opening_m(lat.height_m, a, m))
 }
 

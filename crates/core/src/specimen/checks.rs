@@ -188,6 +188,9 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
         names.push(&m.name);
         match m.kind {
             MeasureKind::Crack => {
+                if b.grid.cells() == 0 {
+                    return Err(CoreError::bad(&key, "a crack is followed by the cells its broken beams open, and this network has none: its beams cross, so it has no planar cells"));
+                }
                 let start = super::run::crack_start(&b.def, m);
                 match (m.precrack.as_deref(), start, m.direction) {
                     (Some(p), None, None) if m.from_m.is_none() && m.from_hole.is_none() => {

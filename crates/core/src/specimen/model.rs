@@ -24,7 +24,9 @@ pub struct SpecimenDef {
     /// The bulk material the beams stand for.
     #[serde(default)]
     pub material: MaterialDef,
-    /// The specimen's outline, holes and notches.
+    /// The specimen's outline, holes and notches (a file network without one is its nodes'
+    /// bounding box).
+    #[serde(default)]
     pub domain: DomainDef,
     /// Segments across which every beam is cut at t = 0.
     #[serde(default)]
@@ -132,6 +134,10 @@ pub struct LatticeDef {
     /// stretch, merge rule and density (required with `kind = "voronoi"`, refused otherwise).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub voronoi: Option<VoronoiDef>,
+    /// `[lattice.file]`: the network's files (required with `kind = "file"`, refused
+    /// otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<NetworkFileDef>,
     /// Honeycomb wall width over L.
     #[serde(default = "default_wall_width")]
     pub wall_width_over_l: f64,
@@ -143,6 +149,28 @@ pub struct LatticeDef {
     /// The spacing stays what `nx` or `spacing_m` gives the unturned lattice.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub angle_deg: f64,
+}
+
+/// `[lattice.file]`: a network's nodes and beams, as two CSV files or one JSON file (paths
+/// relative to the specimen file).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NetworkFileDef {
+    /// CSV of the nodes, with a header: `id,x_m,y_m` (ids any distinct whole numbers).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nodes: Option<String>,
+    /// CSV of the beams, with a header: `i,j,thickness_m` and optionally `E_pa` (node ids; an
+    /// empty `E_pa` is the bulk's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beams: Option<String>,
+    /// JSON of both: `{"nodes": [{"id", "x_m", "y_m"}, …], "beams": [{"i", "j",
+    /// "thickness_m", "E_pa"?}, …]}`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub network: Option<String>,
+    /// The network as read and checked, filled by the reader (a file that writes it is
+    /// refused): what the run builds on and what the settings' fingerprint covers.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub loaded: Option<crate::lattice::network::Network>,
 }
 
 /// `[lattice.voronoi]`.
@@ -192,7 +220,9 @@ impl LatticeDef {
     /// beam per wall) and [`VORONOI_WALL_SEGMENTS`] on a foam.
     pub fn segments(&self) -> u32 {
         self.wall_segments.unwrap_or(match self.kind {
-            LatticeKind::Square | LatticeKind::Honeycomb | LatticeKind::Triangular => 1,
+            // A file's beams are the beams it lists: a wall that bends needs its inner nodes
+            // in the file, or `wall_segments`.
+            LatticeKind::Square | LatticeKind::Honeycomb | LatticeKind::Triangular | LatticeKind::File => 1,
             LatticeKind::Voronoi => VORONOI_WALL_SEGMENTS,
         })
     }
@@ -245,7 +275,7 @@ impl Default for MaterialDef {
 }
 
 /// `[domain]`: a rectangle or a polygon, with holes and notches.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DomainDef {
     /// Lower-left and upper-right corners, m.

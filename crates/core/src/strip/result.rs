@@ -28,7 +28,7 @@ pub fn regular_lattice_c2_m_s(kind: crate::LatticeKind, spacing_m: f64, wall_wid
         crate::LatticeKind::Square => square_cell(2, 2, spacing_m),
         crate::LatticeKind::Honeycomb => honeycomb_cell(1, 2, spacing_m, wall_width_over_l),
         crate::LatticeKind::Triangular => crate::properties::cell::triangular_cell(2, 2, spacing_m),
-        crate::LatticeKind::Voronoi => return f64::NAN,
+        crate::LatticeKind::Voronoi | crate::LatticeKind::File => return f64::NAN,
     };
     let a = cell.and_then(|c| gradient_stiffness(&c, segments, material, thickness_m, Rotations::Free).map(|a| (c, a)));
     match a {

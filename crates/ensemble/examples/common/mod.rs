@@ -9,7 +9,7 @@ pub fn strip_scene(kind: LatticeKind, nx: usize, crack: usize) -> Scene {
     let grid = match kind {
         LatticeKind::Square => square_grid(nx, 0.305, 0.23, crack, true).unwrap(),
         LatticeKind::Honeycomb => honeycomb_grid(nx, 0.305, 0.23, crack, 0.1).unwrap(),
-        LatticeKind::Voronoi | LatticeKind::Triangular => panic!("the benches' built-in strip is square or honeycomb"),
+        LatticeKind::Voronoi | LatticeKind::Triangular | LatticeKind::File => panic!("the benches' built-in strip is square or honeycomb"),
     };
     Scene {
         grid,
