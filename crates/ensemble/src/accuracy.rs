@@ -149,7 +149,7 @@ impl AccuracyStudy {
             jobs.push(("grid".into(), format!("square a0 = {} l0({coarse})", self.grid_a0_coarse_spacings), nx as f64, k, None));
         }
         for &seg in &self.wall_segments {
-            let k = SceneKeys { lattice: "honeycomb".into(), crack_cells: Some(self.honeycomb_cells), wall_segments: seg, ..Default::default() };
+            let k = SceneKeys { lattice: "honeycomb".into(), crack_cells: Some(self.honeycomb_cells), wall_segments: Some(seg), ..Default::default() };
             jobs.push(("walls".into(), format!("honeycomb {} cells", self.honeycomb_cells), seg as f64, k, None));
         }
         let n_max = self.ensemble_sizes.iter().copied().max().unwrap_or(0);

@@ -93,7 +93,7 @@ pub struct SceneKeys {
     /// Which experiment: "strip" here (a "kalthoff-winkler" file has its own keys,
     /// [`crate::kalthoff_file::KalthoffKeys`]; the hammer is a study kind).
     pub scene: SceneKind,
-    /// "square" or "honeycomb".
+    /// "square", "honeycomb" or "voronoi" (a foam of the honeycomb's cell density, `[voronoi]`).
     pub lattice: String,
     /// Square: particles across w; honeycomb: cells across w.
     pub nx: Option<usize>,
@@ -101,7 +101,8 @@ pub struct SceneKeys {
     pub a0_over_l0: Option<f64>,
     /// Honeycomb pre-crack in cells.
     pub crack_cells: Option<usize>,
-    /// r̃Δ/l0 (or /L).
+    /// r̃Δ/l0 (or /L); on a foam its irregularity: 1 − δ of hard-core seeds (0: the regular
+    /// honeycomb), the jitter α of jittered ones.
     pub perturbation: f64,
     /// The realisation's seed when perturbation > 0.
     pub seed: u64,
@@ -121,8 +122,13 @@ pub struct SceneKeys {
     pub paper_dt_s: Option<f64>,
     /// Rotational inertia factor, m², or "physical".
     pub alpha: AlphaKey,
-    /// Honeycomb beams per wall.
-    pub wall_segments: u32,
+    /// Honeycomb beams per wall (default 1, the paper's; a foam's
+    /// [`brittle_core::specimen::model::VORONOI_WALL_SEGMENTS`]): see [`SceneKeys::segments`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wall_segments: Option<u32>,
+    /// A foam strip's `[voronoi]`: its seeds' rule, density, relaxation, merge rule and skin.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub voronoi: Option<FoamKeys>,
     /// Honeycomb wall width over L.
     pub wall_width_over_l: f64,
     /// Half-width beams along the grid edges (square).
@@ -160,7 +166,8 @@ impl Default for SceneKeys {
             paper_lambda: None,
             paper_dt_s: None,
             alpha: AlphaKey::Number(1e-3),
-            wall_segments: 1,
+            wall_segments: None,
+            voronoi: None,
             wall_width_over_l: 0.1,
             edge_half_width: true,
             mass_rule: "cell".into(),
@@ -171,6 +178,26 @@ impl Default for SceneKeys {
             stop: StopRules::default(),
         }
     }
+}
+
+/// A foam strip's `[voronoi]` table: the seeds' rule and what shapes the foam; its regularity
+/// is the scene's `perturbation` (a study's level) and its seeds' stream the realisation's.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FoamKeys {
+    /// "hard-core" (default: δ = 1 − perturbation) or "jittered" (α = perturbation).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seeds: Option<String>,
+    /// Wall area over the strip's: sets the walls' width in place of `wall_width_over_l`, so
+    /// every regularity has the same density.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relative_density: Option<f64>,
+    /// Lloyd relaxation steps (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lloyd_steps: Option<usize>,
+    /// Walls shorter than this fraction of L merged (default 0.25).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub merge_below: Option<f64>,
 }
 
 /// A scene ready to run with what its perturbation realised.
@@ -204,7 +231,71 @@ pub fn default_dt_fraction(kind: LatticeKind) -> f64 {
     }
 }
 
+/// Beams per wall within 1..=[`MAX_WALL_SEGMENTS`].
+fn check_segments(path: &str, segments: u32) -> Result<(), EnsembleError> {
+    if segments < 1 {
+        return Err(EnsembleError::bad(path, "wall_segments", "must be at least 1"));
+    }
+    if segments > MAX_WALL_SEGMENTS {
+        return Err(EnsembleError::bad(path, "wall_segments", format!("{segments} beams per wall is above the limit of {MAX_WALL_SEGMENTS}")));
+    }
+    Ok(())
+}
+
 impl SceneKeys {
+    /// Beams per wall: the file's, or 1 (the paper's) on square grids and honeycombs and
+    /// [`brittle_core::specimen::model::VORONOI_WALL_SEGMENTS`] on a foam, whose walls bend.
+    pub fn segments(&self, kind: LatticeKind) -> u32 {
+        self.wall_segments.unwrap_or(if kind == LatticeKind::Voronoi { brittle_core::specimen::model::VORONOI_WALL_SEGMENTS } else { 1 })
+    }
+
+    /// A foam strip: the seeds of the realisation's stream (regularity 1 − perturbation, or
+    /// jitter = perturbation), the honeycomb's cell density, the pre-crack cut through its
+    /// first `n` walls across the middle line, and the pre-crack's debris — a wall end the cut
+    /// leaves joined to nothing (an open cell's wall at the strip's side) — taken away with
+    /// its wall, as a saw cut leaves no loose fragment.
+    fn foam_grid(&self, path: &str, n: usize, segments: u32, key: &RealisationKey) -> Result<brittle_core::Grid, brittle_core::CoreError> {
+        let m = &self.material;
+        let nx = self.nx.unwrap_or(46);
+        if nx < 4 {
+            return Err(brittle_core::CoreError::bad("nx", format!("{nx} cells across is too few for a foam (at least 4)")));
+        }
+        check_segments(path, segments).map_err(|e| brittle_core::CoreError::bad("wall_segments", e.to_string()))?;
+        let f = self.voronoi.clone().unwrap_or_default();
+        let level = self.perturbation;
+        if !(0.0..=1.0).contains(&level) {
+            return Err(brittle_core::CoreError::bad("perturbation", format!("{level}: a foam's irregularity lies in [0, 1]")));
+        }
+        let (regularity, jitter) = match f.seeds.as_deref().unwrap_or("hard-core") {
+            "hard-core" => (Some(1.0 - level), None),
+            "jittered" => (None, Some(level)),
+            other => return Err(brittle_core::CoreError::bad("voronoi.seeds", format!("{other:?} is neither \"hard-core\" nor \"jittered\""))),
+        };
+        let def = brittle_core::specimen::model::VoronoiDef {
+            seeds: f.seeds.clone(),
+            regularity,
+            jitter,
+            seed: key.seed(),
+            lloyd_steps: f.lloyd_steps,
+            merge_below: f.merge_below,
+            relative_density: f.relative_density,
+            ..Default::default()
+        };
+        let spec = brittle_core::specimen::voronoi_spec(&def).map_err(|e| match e {
+            brittle_core::CoreError::Bad { key, reason } => brittle_core::CoreError::Bad { key: key.replace("lattice.", ""), reason },
+            e => e,
+        })?;
+        let l = m.w_m / (nx as f64 * 3f64.sqrt());
+        let mut g = brittle_core::lattice::voronoi::voronoi_grid(&spec, m.w_m, m.height_m, l, self.wall_width_over_l * l)?;
+        if let Some(rho) = f.relative_density {
+            let total: f64 = g.walls.iter().map(|w| (g.x[w.j as usize] - g.x[w.i as usize]).hypot(g.y[w.j as usize] - g.y[w.i as usize])).sum();
+            let width = rho * m.w_m * m.height_m / total;
+            g.walls.iter_mut().for_each(|w| w.width_m = width);
+        }
+        brittle_core::lattice::cut_foam_pre_crack(&mut g, n)?;
+        Ok(g)
+    }
+
     /// Parse TOML text; `path` names the file in errors.
     pub fn parse(text: &str, path: &str) -> Result<SceneKeys, EnsembleError> {
         toml::from_str(text).map_err(|e| toml_error(path, text, e))
@@ -215,7 +306,8 @@ impl SceneKeys {
         match self.lattice.as_str() {
             "square" => Ok(LatticeKind::Square),
             "honeycomb" => Ok(LatticeKind::Honeycomb),
-            other => Err(EnsembleError::bad(path, "lattice", format!("\"{other}\" is not one of square, honeycomb"))),
+            "voronoi" => Ok(LatticeKind::Voronoi),
+            other => Err(EnsembleError::bad(path, "lattice", format!("\"{other}\" is not one of square, honeycomb, voronoi"))),
         }
     }
 
@@ -307,11 +399,16 @@ impl SceneKeys {
             return Err(EnsembleError::bad(path, "perturbation", format!("{} must be a finite number >= 0", self.perturbation)));
         }
         let n = self.crack_count(path)?;
-        check_memory(path, kind, self.nx.unwrap_or(if kind == LatticeKind::Square { 200 } else { 46 }), m.w_m, m.height_m, self.wall_segments)?;
+        let segments = self.segments(kind);
+        check_memory(path, kind, self.nx.unwrap_or(if kind == LatticeKind::Square { 200 } else { 46 }), m.w_m, m.height_m, segments)?;
+        if self.voronoi.is_some() && kind != LatticeKind::Voronoi {
+            return Err(EnsembleError::bad(path, "voronoi", format!("applies to lattice = \"voronoi\" only, not {:?}", self.lattice)));
+        }
+        let key = key.unwrap_or(RealisationKey { study_seed: self.seed, kind, level: self.perturbation, index: 0 });
         let grid = match kind {
             LatticeKind::Square => {
                 let nx = self.nx.unwrap_or(200);
-                if self.wall_segments != 1 {
+                if segments != 1 {
                     return Err(EnsembleError::bad(path, "wall_segments", "applies to honeycombs only"));
                 }
                 if nx < 3 {
@@ -322,7 +419,8 @@ impl SceneKeys {
                 }
                 square_grid(nx, m.w_m, m.height_m, n, self.edge_half_width)
             }
-            LatticeKind::Voronoi | LatticeKind::Triangular | LatticeKind::File => return Err(EnsembleError::bad(path, "lattice", "the built-in strip is square or honeycomb; a Voronoi or triangular strip is a specimen file")),
+            LatticeKind::Triangular | LatticeKind::File => return Err(EnsembleError::bad(path, "lattice", "the built-in strip is square, honeycomb or voronoi; a triangular or file strip is a specimen file")),
+            LatticeKind::Voronoi => self.foam_grid(path, n, segments, &key),
             LatticeKind::Honeycomb => {
                 let nx = self.nx.unwrap_or(46);
                 if nx < 2 {
@@ -331,18 +429,14 @@ impl SceneKeys {
                 if n + 1 > 2 * nx {
                     return Err(EnsembleError::bad(path, "crack_cells", format!("a crack of {n} cells is longer than the specimen ({nx} cells)")));
                 }
-                if self.wall_segments < 1 {
-                    return Err(EnsembleError::bad(path, "wall_segments", "must be at least 1"));
-                }
-                if self.wall_segments > MAX_WALL_SEGMENTS {
-                    return Err(EnsembleError::bad(path, "wall_segments", format!("{} beams per wall is above the limit of {MAX_WALL_SEGMENTS}", self.wall_segments)));
-                }
+                check_segments(path, segments)?;
                 honeycomb_grid(nx, m.w_m, m.height_m, n, self.wall_width_over_l)
             }
         }
         .map_err(|e| EnsembleError::bad(path, "lattice", e.to_string()))?;
-        let key = key.unwrap_or(RealisationKey { study_seed: self.seed, kind, level: self.perturbation, index: 0 });
-        let p = perturb(&grid, self.perturbation, &key).map_err(|e| EnsembleError::bad(path, "perturbation", e))?;
+        // A foam's disorder is its seeds': its nodes are not jittered again.
+        let jitter = if kind == LatticeKind::Voronoi { 0.0 } else { self.perturbation };
+        let p = perturb(&grid, jitter, &key).map_err(|e| EnsembleError::bad(path, "perturbation", e))?;
         if self.unchecked_dt && self.dt_s.is_none() {
             return Err(EnsembleError::bad(path, "unchecked_dt", "applies to a dt_s in seconds; give dt_s"));
         }
@@ -393,7 +487,7 @@ impl SceneKeys {
         }
         let scene = Scene {
             grid: p.grid,
-            wall_segments: self.wall_segments,
+            wall_segments: segments,
             material: Material { e_pa: m.e_pa, nu: m.nu, rho_kg_m3: m.rho_kg_m3, kc_pa_sqrt_m: m.kc_pa_sqrt_m },
             thickness_m: m.thickness_m,
             mass_rule,

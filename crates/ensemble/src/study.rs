@@ -225,7 +225,7 @@ impl Study {
             }
             other => other,
         })?;
-        let bonds = built.scene.grid.walls.len() as f64 * keys.wall_segments as f64;
+        let bonds = built.scene.grid.walls.len() as f64 * keys.segments(built.scene.grid.kind) as f64;
         Ok(PlannedRun { id: run_id(sweep.is_empty(), sp, level, r, crack), sweep: sp, level, realisation: r, crack, key, cost: bonds * (1.0 + crack) })
     }
 
@@ -245,7 +245,7 @@ impl Study {
         let mut k = self.scene.clone();
         k.perturbation = level;
         match k.lattice.as_str() {
-            "honeycomb" => {
+            "honeycomb" | "voronoi" => {
                 k.crack_cells = Some(crack as usize);
                 k.a0_over_l0 = None;
             }
@@ -256,10 +256,10 @@ impl Study {
 
     /// Lattice kind of the study.
     pub fn kind(&self) -> LatticeKind {
-        if self.scene.lattice == "honeycomb" {
-            LatticeKind::Honeycomb
-        } else {
-            LatticeKind::Square
+        match self.scene.lattice.as_str() {
+            "honeycomb" => LatticeKind::Honeycomb,
+            "voronoi" => LatticeKind::Voronoi,
+            _ => LatticeKind::Square,
         }
     }
 }

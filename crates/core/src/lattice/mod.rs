@@ -496,3 +496,39 @@ pub(crate) fn cut_pre_crack(grid: &mut Grid, n: usize, a0_m: f64) -> Result<(), 
     grid.cut_walls = n;
     Ok(())
 }
+
+/// Pieces the pre-crack cuts off a foam with at most this many nodes are its debris: an open
+/// cell's wall at the strip's side (one free end), or two such walls meeting at a junction.
+pub const FOAM_DEBRIS_MAX_NODES: usize = 8;
+
+/// The strip's pre-crack through a foam: the first `n` walls across the crack line cut (as
+/// [`cut_pre_crack`]), then the pieces the cut leaves joined to nothing — the walls of the open
+/// cells at the strip's side that cross the line, of at most [`FOAM_DEBRIS_MAX_NODES`] nodes —
+/// removed with their walls and cells, as a saw cut leaves no loose fragment. A larger piece
+/// cut off is refused.
+pub fn cut_foam_pre_crack(grid: &mut Grid, n: usize) -> Result<(), CoreError> {
+    let a0 = pre_crack_length_m(grid.kind, n, grid.spacing_m);
+    cut_pre_crack(grid, n, a0)?;
+    let mut sets = petgraph::unionfind::UnionFind::<usize>::new(grid.len());
+    for w in grid.walls.iter().filter(|w| !w.cut) {
+        sets.union(w.i as usize, w.j as usize);
+    }
+    let mut size = vec![0usize; grid.len()];
+    for p in 0..grid.len() {
+        size[sets.find_mut(p)] += 1;
+    }
+    let largest = (0..grid.len()).max_by_key(|&r| (size[r], std::cmp::Reverse(r))).unwrap_or(0);
+    let keep: Vec<bool> = (0..grid.len()).map(|p| sets.find_mut(p) == largest).collect();
+    if keep.iter().all(|&k| k) {
+        return Ok(());
+    }
+    if let Some(p) = (0..grid.len()).find(|&p| !keep[p] && size[sets.find_mut(p)] > FOAM_DEBRIS_MAX_NODES) {
+        return Err(CoreError::Topology(format!("the pre-crack cuts a piece of {} nodes off the foam (node {p}): more than its debris", size[sets.find_mut(p)])));
+    }
+    let (tip, a0, kind) = (grid.tip0_x_m, grid.a0_m, grid.kind);
+    let (mut carved, _) = crate::specimen::geometry::carve(grid, &keep);
+    carved.cut_walls = carved.walls.iter().filter(|w| w.cut).count();
+    (carved.tip0_x_m, carved.a0_m, carved.kind) = (tip, a0, kind);
+    *grid = carved;
+    Ok(())
+}
