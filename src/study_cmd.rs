@@ -458,14 +458,14 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
         write_frame(dir, "bursts", &mut bursts_frame(records).map_err(|e| fail(e.to_string()))?).map_err(|e| fail(e.to_string()))?;
         let stats = brittle_ensemble::bursts::burst_stats(records);
         write_frame(dir, "break-statistics", &mut burst_stats_frame(&stats, &axes).map_err(|e| fail(e.to_string()))?).map_err(|e| fail(e.to_string()))?;
-        let svg = brittle_report::breaks::burst_sizes_svg(records, &stats, &format!("{}: burst sizes per level", plan.study.name)).map_err(fail)?;
+        let svg = brittle_report::breaks::burst_sizes_svg(records, &stats, level_name(study), &format!("{}: burst sizes per level", plan.study.name)).map_err(fail)?;
         write_atomic(&dir.join("burst-sizes.svg"), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
         let release = brittle_ensemble::release::release_rows(records);
         write_frame(dir, "energy-release", &mut brittle_report::release::release_frame(&release).map_err(|e| fail(e.to_string()))?).map_err(|e| fail(e.to_string()))?;
         write_frame(dir, "g-running", &mut brittle_report::release::g_running_frame(records).map_err(|e| fail(e.to_string()))?).map_err(|e| fail(e.to_string()))?;
     }
     let title = if study.description.is_empty() { format!("{} ({} lattice)", study.name, study.scene.lattice) } else { study.description.clone() };
-    let crack_label = if study.scene.lattice == "honeycomb" { "pre-crack length, cells" } else { "pre-crack length a0/l0" };
+    let crack_label = if matches!(study.scene.lattice.as_str(), "honeycomb" | "voronoi") { "pre-crack length, cells" } else { "pre-crack length a0/l0" };
     // One pair of plots per sweep point (a facet each); without a sweep, one pair.
     for sp in 0..plan.sweep.len() {
         let keys = plan.sweep.apply(&study.scene, sp, path).map_err(|e| fail(e.to_string()))?;
@@ -473,13 +473,13 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
         let material = brittle_core::Material { e_pa: m.e_pa, nu: m.nu, rho_kg_m3: m.rho_kg_m3, kc_pa_sqrt_m: m.kc_pa_sqrt_m };
         let mine: Vec<_> = rows.iter().filter(|r| r.sweep_index as usize == sp).cloned().collect();
         let (suffix, t) = if plan.sweep.is_empty() { (String::new(), title.clone()) } else { (format!("-S{sp}"), format!("{title}: {}", plan.sweep.label(sp))) };
-        let svg = brittle_report::plot::velocity_vs_energy_svg(&mine, &material, &t).map_err(fail)?;
+        let svg = brittle_report::plot::velocity_vs_energy_svg(&mine, &material, level_name(study), &t).map_err(fail)?;
         write_atomic(&dir.join(format!("velocity-vs-energy{suffix}.svg")), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
-        let svg = brittle_report::plot::propagation_svg(&mine, crack_label, &t).map_err(fail)?;
+        let svg = brittle_report::plot::propagation_svg(&mine, crack_label, level_name(study), &t).map_err(fail)?;
         write_atomic(&dir.join(format!("propagation{suffix}.svg")), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
         let release: Vec<_> = brittle_ensemble::release::release_rows(records).into_iter().filter(|r| r.sweep_index as usize == sp && r.n > 0).collect();
         if !release.is_empty() {
-            let svg = brittle_report::release::energy_release_svg(&release, &material, &format!("{}{}: G(v) from the ledger and γf/γ0", plan.study.name, if plan.sweep.is_empty() { String::new() } else { format!(", {}", plan.sweep.label(sp)) })).map_err(fail)?;
+            let svg = brittle_report::release::energy_release_svg(&release, &material, level_name(study), &format!("{}{}: G(v) from the ledger and γf/γ0", plan.study.name, if plan.sweep.is_empty() { String::new() } else { format!(", {}", plan.sweep.label(sp)) })).map_err(fail)?;
             write_atomic(&dir.join(format!("energy-release{suffix}.svg")), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
         }
     }
@@ -491,7 +491,7 @@ fn write_outputs(dir: &Path, plan: &brittle_ensemble::study::Plan, records: &[Ru
         let rec = run_one(plan, &run, path, true, &brittle_ensemble::pool::RayonPool);
         if let Some(state) = rec.result.as_ref().and_then(|r| r.final_state.as_ref()) {
             let v = rec.result.as_ref().and_then(|r| r.v_over_c2).map(|v| format!(", v/c2 = {v:.4}")).unwrap_or_default();
-            let t = format!("{} {}: r̃Δ/l0 = {}, realisation {}, crack {}, {}{v} ({rule})", study.name, run.id, run.level, run.realisation, run.crack, rec.status);
+            let t = format!("{} {}: {} = {}, realisation {}, crack {}, {}{v} ({rule})", study.name, run.id, level_name(study), run.level, run.realisation, run.crack, rec.status);
             let svg = brittle_report::crack_svg::crack_svg(state, &t, 1200.0, &[]);
             write_atomic(&dir.join("crack.svg"), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
         }
@@ -656,4 +656,13 @@ pub fn validate(name: &str, quick: bool) -> Result<Validated, Failure> {
         (study.name.clone(), plan.adaptive.is_none().then_some(plan.runs.len()))
     };
     Ok(Validated { path, text, out: PathBuf::from("results").join(folder), runs })
+}
+
+/// What a strip study's level is: the node jitter r̃Δ/l0, or on a foam its irregularity 1 − δ.
+fn level_name(study: &brittle_ensemble::study::Study) -> &'static str {
+    if study.scene.lattice == "voronoi" {
+        "1 − δ"
+    } else {
+        "r̃Δ/l0"
+    }
 }

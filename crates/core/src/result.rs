@@ -109,8 +109,9 @@ pub struct RunResult {
     /// The bulk c2, m/s.
     #[serde(default)]
     pub c2_bulk_m_s: f64,
-    /// The regular lattice's own long-wave shear speed along the crack, m/s.
-    #[serde(default)]
+    /// The regular lattice's own long-wave shear speed along the crack, m/s (NaN where the
+    /// lattice has no periodic cell: a foam; written as null, read back as NaN).
+    #[serde(default, deserialize_with = "null_as_nan")]
     pub c2_lattice_m_s: f64,
     /// Which of the two c2 the speeds are divided by.
     #[serde(default)]
@@ -232,4 +233,12 @@ pub struct RunResult {
     /// The final deformed state, when asked for.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub final_state: Option<FinalState>,
+}
+
+/// An f64 that JSON may hold as null: serde_json writes a NaN as null, so a journal keeps a
+/// missing value as null, and reading it back gives the NaN again (regression: a foam strip's
+/// `c2_lattice_m_s`, NaN, made its own study journal unreadable on resume).
+pub fn null_as_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    use serde::Deserialize;
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }

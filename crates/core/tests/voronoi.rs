@@ -211,3 +211,47 @@ mod triangular {
         }
     }
 }
+
+/// The foam strip's pre-crack: its first n walls across the middle line cut, and what the cut
+/// leaves joined to nothing — an open side cell's wall, whose other end is free — taken away
+/// (a static pre-load of a strip with a loose piece has no solution). Over 30 foams of three
+/// regularities: the cut walls are n, or fewer by the debris walls removed with their free
+/// ends; what is left is one piece over the uncut walls; and some foams had debris, so the
+/// rule was exercised (an open cell's wall crosses the middle line near the side in about a
+/// third of them).
+#[test]
+fn a_foam_strips_pre_crack_leaves_one_piece_and_no_debris() {
+    use brittle_core::lattice::cut_foam_pre_crack;
+    let l = W / (30.0 * 3f64.sqrt());
+    let mut with_debris = 0;
+    for seed in 0..30u64 {
+        let regularity = [0.3, 0.6, 0.9][seed as usize % 3];
+        let mut g = voronoi_grid(&spec(SeedRule::HardCore { regularity }, seed, false), W, H, l, 0.1 * l).unwrap();
+        let before = g.len();
+        cut_foam_pre_crack(&mut g, 3).unwrap();
+        let removed = before - g.len();
+        with_debris += usize::from(removed > 0);
+        assert!(removed <= 2 * brittle_core::lattice::FOAM_DEBRIS_MAX_NODES, "seed {seed}: {removed} nodes removed");
+        assert!((1..=3).contains(&g.cut_walls) && g.walls.iter().filter(|w| w.cut).count() == g.cut_walls, "seed {seed}: {} walls cut", g.cut_walls);
+        if removed == 0 {
+            assert_eq!(g.cut_walls, 3, "seed {seed}: nothing removed, all three cut");
+        }
+        // One piece over the uncut walls: a walk from node 0 reaches every node.
+        let mut adj = vec![Vec::new(); g.len()];
+        for w in g.walls.iter().filter(|w| !w.cut) {
+            adj[w.i as usize].push(w.j as usize);
+            adj[w.j as usize].push(w.i as usize);
+        }
+        let (mut seen, mut stack) = (vec![false; g.len()], vec![0usize]);
+        seen[0] = true;
+        while let Some(p) = stack.pop() {
+            for &q in &adj[p] {
+                if !std::mem::replace(&mut seen[q], true) {
+                    stack.push(q);
+                }
+            }
+        }
+        assert!(seen.iter().all(|&s| s), "seed {seed}: {} nodes apart", seen.iter().filter(|&&s| !s).count());
+    }
+    assert!(with_debris > 0, "no foam of 30 had debris: the rule went untried");
+}

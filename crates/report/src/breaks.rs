@@ -80,7 +80,7 @@ pub fn burst_stats_frame(stats: &[BurstStats], axes: &[String]) -> PolarsResult<
 /// `burst-sizes.svg`: the distribution of burst sizes per level, log-binned (bins [2^k, 2^(k+1))
 /// breaks, the count over the bin's width and the level's bursts: a probability per break
 /// count), on log axes, with each level's fitted power law s^−α/ζ(α) dashed.
-pub fn burst_sizes_svg(records: &[RunRecord], stats: &[BurstStats], title: &str) -> Result<String, String> {
+pub fn burst_sizes_svg(records: &[RunRecord], stats: &[BurstStats], level_name: &str, title: &str) -> Result<String, String> {
     use crate::plot::{legend_panel, LegendEntry, COLORS};
     use plotters::prelude::*;
     let mut levels: Vec<f64> = stats.iter().map(|s| s.level).collect();
@@ -128,7 +128,7 @@ pub fn burst_sizes_svg(records: &[RunRecord], stats: &[BurstStats], title: &str)
                 chart.draw_series(DashedLineSeries::new(line, 6, 4, ShapeStyle::from(&color).stroke_width(1))).map_err(|e| e.to_string())?;
             }
             let n: usize = sizes(*level).len();
-            legend.push(LegendEntry { text: format!("r̃Δ/l0 = {level}: {n} bursts{}", fit.map(|a| format!(", α = {a:.2}")).unwrap_or_default()), color, line: false });
+            legend.push(LegendEntry { text: format!("{level_name} = {level}: {n} bursts{}", fit.map(|a| format!(", α = {a:.2}")).unwrap_or_default()), color, line: false });
         }
         legend.push(LegendEntry { text: "dashed: fitted s^−α/ζ(α)".into(), color: RGBColor(90, 90, 90), line: true });
         legend_panel(&right, "level", &legend)?;

@@ -83,7 +83,7 @@ pub(crate) fn insert_before_end(svg: &mut String, extra: &str) {
 }
 
 /// SVG text of the velocity-versus-energy plot; `title` is the study's description.
-pub fn velocity_vs_energy_svg(rows: &[SummaryRow], material: &Material, title: &str) -> Result<String, String> {
+pub fn velocity_vs_energy_svg(rows: &[SummaryRow], material: &Material, level_name: &str, title: &str) -> Result<String, String> {
     let mut svg = String::new();
     let extra;
     {
@@ -128,7 +128,7 @@ pub fn velocity_vs_energy_svg(rows: &[SummaryRow], material: &Material, title: &
                 .map_err(|e| e.to_string())?;
             let total: usize = mine.iter().map(|r| r.runs).sum();
             let with_v: usize = mine.iter().map(|r| r.n).sum();
-            legend.push(LegendEntry { text: format!("r̃Δ/l0 = {level}: {with_v}/{total} with v"), color, line: false });
+            legend.push(LegendEntry { text: format!("{level_name} = {level}: {with_v}/{total} with v"), color, line: false });
         }
         legend_panel(&right, "n/N: runs with a velocity / runs", &legend)?;
         root.present().map_err(|e| e.to_string())?;
@@ -139,7 +139,7 @@ pub fn velocity_vs_energy_svg(rows: &[SummaryRow], material: &Material, title: &
 
 /// SVG text of the propagation plot: propagated fraction ± Wilson 95 % interval against the
 /// crack length, one series per level (shifted slightly along x so the bars do not overlap).
-pub fn propagation_svg(rows: &[SummaryRow], crack_label: &str, title: &str) -> Result<String, String> {
+pub fn propagation_svg(rows: &[SummaryRow], crack_label: &str, level_name: &str, title: &str) -> Result<String, String> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
@@ -182,7 +182,7 @@ pub fn propagation_svg(rows: &[SummaryRow], crack_label: &str, title: &str) -> R
             chart.draw_series(pts.iter().map(|&(c, f, _, _)| Circle::new((c, f), 4, ShapeStyle::from(&color).filled()))).map_err(|e| e.to_string())?;
             let runs: usize = rows.iter().filter(|r| r.level == level).map(|r| r.runs).sum();
             let prop: usize = rows.iter().filter(|r| r.level == level).map(|r| r.propagated).sum();
-            legend.push(LegendEntry { text: format!("r̃Δ/l0 = {level}: {prop}/{runs} propagated"), color, line: false });
+            legend.push(LegendEntry { text: format!("{level_name} = {level}: {prop}/{runs} propagated"), color, line: false });
         }
         legend_panel(&right, "level: propagated / runs", &legend)?;
         root.present().map_err(|e| e.to_string())?;

@@ -48,7 +48,7 @@ pub fn g_running_frame(records: &[RunRecord]) -> PolarsResult<DataFrame> {
 
 /// SVG text of G/γ0 (filled, ±1 sd) and γf/γ0 (open) against v/c2 per level, with Freund's
 /// A_I(v); `rows` are one sweep point's.
-pub fn energy_release_svg(rows: &[ReleaseRow], material: &Material, title: &str) -> Result<String, String> {
+pub fn energy_release_svg(rows: &[ReleaseRow], material: &Material, level_name: &str, title: &str) -> Result<String, String> {
     let mut levels: Vec<f64> = rows.iter().map(|r| r.level).collect();
     levels.sort_by(f64::total_cmp);
     levels.dedup();
@@ -84,7 +84,7 @@ pub fn energy_release_svg(rows: &[ReleaseRow], material: &Material, title: &str)
             chart.draw_series(pts.iter().map(|&(v, g, _, _)| Circle::new((v, lg(g)), 4, ShapeStyle::from(&color).filled()))).map_err(|e| e.to_string())?;
             chart.draw_series(pts.iter().filter_map(|&(v, _, _, f)| f.map(|f| Circle::new((v, lg(f)), 4, ShapeStyle::from(&color).stroke_width(1))))).map_err(|e| e.to_string())?;
             let n: usize = rows.iter().filter(|r| r.level == level).map(|r| r.n).sum();
-            legend.push(LegendEntry { text: format!("r̃Δ/l0 = {level}: {n} runs"), color, line: false });
+            legend.push(LegendEntry { text: format!("{level_name} = {level}: {n} runs"), color, line: false });
         }
         legend.push(LegendEntry { text: "filled: G/γ0 (ledger), ±1 sd".into(), color: RGBColor(90, 90, 90), line: false });
         legend.push(LegendEntry { text: "open: γf/γ0 (set-up), same v".into(), color: RGBColor(90, 90, 90), line: false });

@@ -259,8 +259,8 @@ pub struct SpecimenResult {
     pub history: Option<crate::history::History>,
     /// The regular lattice's own long-wave shear speed along its rows, rotations free (a
     /// periodic cell of its kind, spacing, walls, beams per wall, material and mass rule; the
-    /// strip's `c2_lattice_m_s`), m/s.
-    #[serde(default)]
+    /// strip's `c2_lattice_m_s`), m/s; NaN (null in JSON) on a foam.
+    #[serde(default, deserialize_with = "crate::result::null_as_nan")]
     pub c2_lattice_m_s: f64,
     /// Ψ0, J/m³.
     pub psi0: f64,
