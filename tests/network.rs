@@ -83,46 +83,6 @@ fn a_honeycomb_strip_read_from_a_file_runs_as_the_generated_one() {
     assert_eq!(a.steps, b.steps, "steps");
 }
 
-const PLATE: &str = r#"
-scene = "specimen"
-name = "pulled"
-[lattice]
-kind = "square"
-nx = 21
-[material]
-thickness_m = 0.01
-[domain]
-rectangle_m = [[0.0, 0.0], [0.02, 0.03]]
-[[regions]]
-name = "bottom"
-edge = "bottom"
-[[regions]]
-name = "top"
-edge = "top"
-[[supports]]
-region = "bottom"
-dofs = ["ux", "uy", "phi"]
-[[supports]]
-region = "top"
-dofs = ["ux", "phi"]
-[[loads]]
-region = "top"
-dof = "uy"
-value_m = 3e-6
-[fracture]
-psi0_from = "value"
-psi0_j_m3 = 1e12
-[[measurements]]
-name = "pull"
-kind = "reaction"
-region = "top"
-dof = "uy"
-[stop]
-time_s = 1e-8
-[numerics]
-preload = true
-"#;
-
 fn static_force(b: &Built) -> f64 {
     let r = run_specimen(b, false, &Serial, &NoMemo).unwrap();
     let Measured::Reaction { series, .. } = &r.measurements[0] else { panic!("a reaction") };
@@ -137,7 +97,7 @@ fn static_force(b: &Built) -> f64 {
 fn a_networks_own_moduli_pull_as_rows_in_series() {
     for nx in [11, 21] {
         let d = tmp("network", &format!("moduli-{nx}"));
-        let text = PLATE.replace("nx = 21", &format!("nx = {nx}"));
+        let text = PULLED_PLATE.replace("nx = 21", &format!("nx = {nx}"));
         let generated = specimen_file::load(&text, "plate.toml").unwrap();
         let f_generated = static_force(&generated);
         let g = &generated.grid;
@@ -172,7 +132,7 @@ fn bad_network_files_are_refused_with_one_line_naming_the_file_and_line() {
     let d = tmp("network", "refusals");
     let good_nodes = "id,x_m,y_m\n1,0.0,0.0\n2,0.01,0.0\n3,0.01,0.01\n4,0.0,0.01\n";
     let good_beams = "i,j,thickness_m\n1,2,0.001\n2,3,0.001\n3,4,0.001\n4,1,0.001\n";
-    let spec = PLATE.replace("[lattice]\nkind = \"square\"\nnx = 21", "[lattice]\nkind = \"file\"\n[lattice.file]\nnodes = \"nodes.csv\"\nbeams = \"beams.csv\"").replace("rectangle_m = [[0.0, 0.0], [0.02, 0.03]]", "");
+    let spec = PULLED_PLATE.replace("[lattice]\nkind = \"square\"\nnx = 21", "[lattice]\nkind = \"file\"\n[lattice.file]\nnodes = \"nodes.csv\"\nbeams = \"beams.csv\"").replace("rectangle_m = [[0.0, 0.0], [0.02, 0.03]]", "");
     type Case<'a> = (&'a str, &'a str, &'a str, &'a str, &'a str);
     let cases: &[Case] = &[
         // (what, nodes, beams, the specimen's edit "from" → "to", what the message names)
@@ -230,7 +190,7 @@ fn a_json_network_is_the_csv_network_and_crossing_fibres_have_no_cells() {
     write(&d, "net.json", json);
     write(&d, "nodes.csv", "id,x_m,y_m\n1,0.0,0.0\n2,0.01,0.0\n3,0.01,0.01\n4,0.0,0.01\n");
     write(&d, "beams.csv", "i,j,thickness_m,E_pa\n1,2,0.001,\n2,3,0.001,\n3,4,0.001,4e11\n4,1,0.001,\n");
-    let spec = |file: &str| PLATE.replace("[lattice]\nkind = \"square\"\nnx = 21", &format!("[lattice]\nkind = \"file\"\n[lattice.file]\n{file}")).replace("rectangle_m = [[0.0, 0.0], [0.02, 0.03]]", "");
+    let spec = |file: &str| PULLED_PLATE.replace("[lattice]\nkind = \"square\"\nnx = 21", &format!("[lattice]\nkind = \"file\"\n[lattice.file]\n{file}")).replace("rectangle_m = [[0.0, 0.0], [0.02, 0.03]]", "");
     let p = d.join("s.toml").display().to_string();
     let a = specimen_file::parse(&spec("network = \"net.json\""), &p).unwrap();
     let b = specimen_file::parse(&spec("nodes = \"nodes.csv\"\nbeams = \"beams.csv\""), &p).unwrap();

@@ -117,46 +117,6 @@ fn kalthoff_winkler_specimen_file_gives_the_builtin_bits_on_a_honeycomb_plate() 
 /// (the edge columns l0/2 wide), so the top's reaction is E·B·W·u0/H. A beam's axial strain is
 /// linear in a stretch along its axis, so what is left is the static solve's residual (1e-10 of
 /// the largest bond force; 9e-13 measured at nx = 21).
-const PULLED_PLATE: &str = r#"
-scene = "specimen"
-name = "pulled"
-[lattice]
-kind = "square"
-nx = 21
-[material]
-thickness_m = 0.01
-[domain]
-rectangle_m = [[0.0, 0.0], [0.02, 0.03]]
-[[regions]]
-name = "bottom"
-edge = "bottom"
-[[regions]]
-name = "top"
-edge = "top"
-[[supports]]
-region = "bottom"
-dofs = ["ux", "uy", "phi"]
-[[supports]]
-region = "top"
-dofs = ["ux", "phi"]
-[[loads]]
-region = "top"
-dof = "uy"
-value_m = 3e-6
-[fracture]
-psi0_from = "value"
-psi0_j_m3 = 1e12
-[[measurements]]
-name = "pull"
-kind = "reaction"
-region = "top"
-dof = "uy"
-[stop]
-time_s = 1e-7
-[numerics]
-preload = true
-"#;
-
 #[test]
 fn a_statically_pulled_square_plate_reacts_with_e_b_w_u_over_h() {
     for nx in [11, 21, 41] {

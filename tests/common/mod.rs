@@ -34,4 +34,46 @@ pub fn csv_without_wall(path: &Path) -> Vec<String> {
     let keep = |l: &str| -> String { l.split(',').enumerate().filter(|(k, _)| Some(*k) != wall).map(|(_, v)| v).collect::<Vec<_>>().join(",") };
     std::iter::once(keep(&header.join(","))).chain(lines.map(keep)).collect()
 }
+/// A square plate (21 particles across, 20 × 30 mm, 10 mm thick) clamped at the bottom and
+/// pulled up by 3 µm at its top, statically pre-loaded, its top's reaction measured.
+pub const PULLED_PLATE: &str = r#"
+scene = "specimen"
+name = "pulled"
+[lattice]
+kind = "square"
+nx = 21
+[material]
+thickness_m = 0.01
+[domain]
+rectangle_m = [[0.0, 0.0], [0.02, 0.03]]
+[[regions]]
+name = "bottom"
+edge = "bottom"
+[[regions]]
+name = "top"
+edge = "top"
+[[supports]]
+region = "bottom"
+dofs = ["ux", "uy", "phi"]
+[[supports]]
+region = "top"
+dofs = ["ux", "phi"]
+[[loads]]
+region = "top"
+dof = "uy"
+value_m = 3e-6
+[fracture]
+psi0_from = "value"
+psi0_j_m3 = 1e12
+[[measurements]]
+name = "pull"
+kind = "reaction"
+region = "top"
+dof = "uy"
+[stop]
+time_s = 1e-7
+[numerics]
+preload = true
+"#;
+
 pub mod server;
