@@ -147,7 +147,7 @@ fn run_all(pr: &Prepared, mine: &[SpecimenRunKey], done: &[SpecimenRecord], jour
                 }
                 Some((|| {
                 // Pictures of each sweep point's regular grid.
-                let picture = pictures && run.key.level == 0.0;
+                let picture = pictures && pr.st.pictured(run.key.level, run.key.index);
                 let (rec, b, r) = pr.one(run, picture, inner)?;
                 journal.lock().map_err(|e| e.to_string())?.append(&rec).map_err(|e| e.to_string())?;
                 let n = count.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
@@ -172,7 +172,7 @@ fn run_all(pr: &Prepared, mine: &[SpecimenRunKey], done: &[SpecimenRecord], jour
 fn with_pictures(pr: &Prepared, done: Vec<SpecimenRecord>, pool: &rayon::ThreadPool) -> Result<Vec<Done>, Failure> {
     let mut out = Vec::new();
     for rec in done {
-        let picture = if rec.level == 0.0 {
+        let picture = if pr.st.pictured(rec.level, rec.realisation) {
             let run = pr.runs.iter().find(|r| r.id == rec.id).ok_or_else(|| Failure { code: 1, message: format!("{}: {} is not in the plan", pr.p, rec.id) })?;
             let (_, b, r) = pool.install(|| pr.one(run, true, &brittle_ensemble::pool::RayonPool)).map_err(|e| Failure { code: 1, message: e })?;
             Some((b, r))
@@ -265,7 +265,7 @@ fn write_study(dir: &Path, pr: &Prepared, all: &[Done], started: f64, from_journ
     write_frame(dir, "summary", &mut sf).map_err(|e| fail(e.to_string()))?;
     if let (Some(axis), Some(first)) = (axes.first(), cells.first()) {
         for (q, ..) in first.quantities.iter().filter(|q| q.0.ends_with("mean_velocity_m_s") || q.0.ends_with("window_v_over_c2") || q.0.ends_with("peak_force_n") || q.0.ends_with(".max")) {
-            if let Ok(svg) = quantity_vs_axis_svg(&cells, axis, q, &format!("{name}: {q} against {axis}")) {
+            if let Ok(svg) = quantity_vs_axis_svg(&cells, axis, q, &pr.st.level_name(), &format!("{name}: {q} against {axis}")) {
                 write_atomic(&dir.join(format!("{q}.svg")), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
             }
         }
@@ -287,7 +287,7 @@ fn write_study(dir: &Path, pr: &Prepared, all: &[Done], started: f64, from_journ
     println!("{name}: {} runs ({from_journal} from the journal) → {}", all.len(), dir.display());
     for c in &cells {
         let shown: Vec<String> = c.quantities.iter().filter(|q| q.0.ends_with("mean_velocity_m_s") || q.0.ends_with("window_v_over_c2") || q.0.ends_with("peak_force_n")).filter_map(|q| Some(format!("{} {:.4e}", q.0, q.2?))).collect();
-        println!("  {} r̃Δ/l0 = {}: {} of {} propagated; {}", if c.sweep.is_empty() { String::new() } else { c.sweep.join(", ") }, c.level, c.propagated, c.runs, shown.join(", "));
+        println!("  {} {} = {}: {} of {} propagated; {}", if c.sweep.is_empty() { String::new() } else { c.sweep.join(", ") }, pr.st.level_name(), c.level, c.propagated, c.runs, shown.join(", "));
     }
     let bad = all.iter().filter(|(rec, _)| rec.result.status.is_failure()).count();
     Ok(if bad > 0 { 1 } else { 0 })
@@ -309,7 +309,7 @@ pub fn replay(out: &Path, id: &str, frames: crate::run_cmd::FramePlan, manifest:
     let (recs, _) = Journal::read_records_at::<SpecimenRecord>(&journal_path(out, None), &pr.hash).map_err(|e| Failure::input(e.to_string()))?;
     let want = recs.into_iter().find(|r| r.id == id).ok_or_else(|| Failure::input(format!("{o}/journal.jsonl: {id}: not in the journal of this study file, specimen and code version (rerun the study first)")))?;
     let b = pr.st.build_run(&pr.def, &pr.sp, &p, run).map_err(|e| Failure::input(e.to_string()))?.built;
-    let identity = format!("{} {id} (r̃Δ/l0 = {}, realisation {}, seed {:#x}{})", pr.name, run.key.level, run.key.index, run.key.seed(), if run.sweep.is_empty() { String::new() } else { format!(", {}", run.sweep.join(", ")) });
+    let identity = format!("{} {id} ({} = {}, realisation {}, seed {:#x}{})", pr.name, pr.st.level_name(), run.key.level, run.key.index, run.key.seed(), if run.sweep.is_empty() { String::new() } else { format!(", {}", run.sweep.join(", ")) });
     let dir = out.join("runs").join(id);
     let r = crate::specimen_cmd::run_with_outputs(&b, &dir, &identity, frames)?;
     let lean = |r: &SpecimenResult| SpecimenResult { wall_s: 0.0, final_state: None, frames_error: None, history: None, ..r.clone() };

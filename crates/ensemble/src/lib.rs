@@ -17,6 +17,7 @@ pub mod hammer_file;
 pub mod journal;
 pub mod kalthoff_file;
 pub mod network_file;
+pub mod seeds_file;
 pub mod perturb;
 pub mod properties;
 pub mod release;

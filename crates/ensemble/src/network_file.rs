@@ -90,7 +90,7 @@ fn columns(path: &str, header: &csv::StringRecord, required: &[&str], optional: 
 }
 
 /// The records of a CSV file with their line numbers.
-fn records(path: &str, required: &[&str], optional: &[&str]) -> Result<(Vec<Option<usize>>, Vec<(String, csv::StringRecord)>), EnsembleError> {
+pub(crate) fn records(path: &str, required: &[&str], optional: &[&str]) -> Result<(Vec<Option<usize>>, Vec<(String, csv::StringRecord)>), EnsembleError> {
     let mut rd = csv_reader(path)?;
     let header = rd.headers().map_err(|e| EnsembleError::bad(path, "line 1", e.to_string()))?.clone();
     let cols = columns(path, &header, required, optional)?;
@@ -107,7 +107,7 @@ fn records(path: &str, required: &[&str], optional: &[&str]) -> Result<(Vec<Opti
 }
 
 /// Field `col` of a record as `T`, named in the error.
-fn field<T: std::str::FromStr>(path: &str, at: &str, rec: &csv::StringRecord, col: usize, name: &str) -> Result<T, EnsembleError> {
+pub(crate) fn field<T: std::str::FromStr>(path: &str, at: &str, rec: &csv::StringRecord, col: usize, name: &str) -> Result<T, EnsembleError> {
     let s = rec.get(col).unwrap_or("");
     s.parse::<T>().map_err(|_| EnsembleError::bad(path, at, format!("{name} {s:?} is not a number")))
 }

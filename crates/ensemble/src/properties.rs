@@ -100,12 +100,15 @@ impl Request {
             Some(v) => Some(brittle_core::specimen::voronoi_spec(v).map_err(|e| EnsembleError::bad(path, "lattice.voronoi", e.to_string()))?),
             None => None,
         };
-        let level = match voronoi.map(|v| v.seeds) {
-            Some(brittle_core::lattice::voronoi::SeedRule::HardCore { regularity }) => regularity,
-            Some(brittle_core::lattice::voronoi::SeedRule::Jittered { amplitude }) => amplitude,
+        let level = match voronoi.as_ref().map(|v| &v.seeds) {
+            Some(brittle_core::lattice::voronoi::SeedRule::HardCore { regularity }) => *regularity,
+            Some(brittle_core::lattice::voronoi::SeedRule::Jittered { amplitude }) => *amplitude,
+            Some(brittle_core::lattice::voronoi::SeedRule::Given(_)) => {
+                return Err(EnsembleError::bad(path, "lattice.voronoi.seeds", "a foam of seeds from a file does not repeat: brittle properties draws periodic foams (give hard-core, jittered or poisson seeds)"));
+            }
             _ => 0.0,
         };
-        let seed = voronoi.map(|v| v.seed).unwrap_or(0);
+        let seed = voronoi.as_ref().map(|v| v.seed).unwrap_or(0);
         Ok(Request {
             kind: d.lattice.kind,
             spacing_m: built.grid.spacing_m,
@@ -245,8 +248,8 @@ pub struct Row {
 /// Measure every level at every cell size. Realisation k of a level is keyed by (seed, lattice,
 /// level, k): the same draws for any thread count.
 pub fn measure(req: &Request, path: &str) -> Result<Vec<Row>, EnsembleError> {
-    if let Some(spec) = req.voronoi {
-        return measure_foam(req, &spec, path);
+    if let Some(spec) = &req.voronoi {
+        return measure_foam(req, spec, path);
     }
     let mut rows = Vec::new();
     for &level in &req.levels {
@@ -287,7 +290,7 @@ fn measure_foam(req: &Request, spec: &brittle_core::lattice::voronoi::VoronoiSpe
         let each: Vec<Result<(Measured, usize), EnsembleError>> = (0..req.realisations)
             .into_par_iter()
             .map(|k| {
-                let s = brittle_core::lattice::voronoi::VoronoiSpec { seed: spec.seed.wrapping_add(k as u64), ..*spec };
+                let s = brittle_core::lattice::voronoi::VoronoiSpec { seed: spec.seed.wrapping_add(k as u64), ..spec.clone() };
                 let width = req.wall_width_over_l * req.spacing_m;
                 let cell = brittle_core::lattice::voronoi::voronoi_cell(&s, n, rows_n, req.spacing_m, width).map_err(|e| EnsembleError::bad(path, "lattice.voronoi", e.to_string()))?;
                 Ok((measure_cell(req, &cell).map_err(|e| EnsembleError::bad(path, "lattice", e.to_string()))?, cell.len()))

@@ -15,6 +15,7 @@ pub fn parse(text: &str, path: &str) -> Result<SpecimenDef, EnsembleError> {
     def.lattice.wall_segments = Some(def.lattice.segments());
     // A file lattice's network, read beside the specimen file and checked line by line.
     crate::network_file::read_into(&mut def.lattice, path)?;
+    crate::seeds_file::read_into(&mut def.lattice, path)?;
     Ok(def)
 }
 
@@ -47,9 +48,15 @@ pub struct SpecimenStudy {
     pub specimen: String,
     /// The study seed.
     pub seed: u64,
-    /// Node-jitter levels r̃Δ/l0 (0: the regular grid, run once).
+    /// Levels: node jitter r̃Δ/l0 (0: the regular grid, run once), or the values of the
+    /// specimen key `level_of` names.
     #[serde(default = "regular_only")]
     pub levels: Vec<f64>,
+    /// The disorder parameter `levels` sets, a specimen key such as
+    /// `"disorder.thickness_cv"`, `"disorder.weibull_modulus"` or
+    /// `"lattice.voronoi.regularity"`; absent (or `"perturbation"`): node jitter r̃Δ/l0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub level_of: Option<String>,
     /// Realisations per perturbed level.
     #[serde(default = "one")]
     pub realisations: u32,
@@ -60,6 +67,9 @@ pub struct SpecimenStudy {
     #[serde(default)]
     pub quick: SpecimenQuick,
 }
+
+/// `level_of`'s name for node jitter, today's levels.
+pub const JITTER: &str = "perturbation";
 
 fn regular_only() -> Vec<f64> {
     vec![0.0]
@@ -117,7 +127,43 @@ impl SpecimenStudy {
         if s.realisations == 0 {
             return Err(EnsembleError::bad(path, "realisations", "must be at least 1"));
         }
+        if let Some(k) = &s.level_of {
+            if k.is_empty() || k.contains('[') {
+                return Err(EnsembleError::bad(path, "level_of", format!("{k:?}: name a specimen key such as \"disorder.thickness_cv\" (or \"perturbation\")")));
+            }
+        }
         Ok(s)
+    }
+
+    /// The specimen key the levels set, when it is not node jitter.
+    pub fn level_key(&self) -> Option<&str> {
+        self.level_of.as_deref().filter(|k| *k != JITTER)
+    }
+
+    /// What a level is, for tables, captions and progress: `r̃Δ/l0` or the key's name.
+    pub fn level_name(&self) -> String {
+        self.level_key().map(str::to_string).unwrap_or_else(|| "r̃Δ/l0".to_string())
+    }
+
+    /// Whether realisation `index` of `level` draws its pictures: every run of the regular
+    /// grid (level 0) under node jitter, the first level's first realisation under `level_of`.
+    pub fn pictured(&self, level: f64, index: u32) -> bool {
+        match self.level_key() {
+            None => level == 0.0,
+            Some(_) => self.levels.first() == Some(&level) && index == 0,
+        }
+    }
+
+    /// `def` at `level`: the level's key set to it (node jitter is applied when the run is
+    /// built, from the realisation's stream).
+    pub fn at_level(&self, def: &SpecimenDef, level: f64, path: &str) -> Result<SpecimenDef, EnsembleError> {
+        let Some(key) = self.level_key() else { return Ok(def.clone()) };
+        let axis = crate::sweep::Sweep { axes: vec![(key.to_string(), vec![toml::Value::Float(level)])] };
+        axis.apply(def, 0, path).map_err(|e| match e {
+            EnsembleError::Bad { path, reason, .. } if reason.contains("is not a key") => EnsembleError::Bad { path, key: "level_of".into(), reason: format!("{key:?} is not a key of the specimen file") },
+            EnsembleError::Bad { path, reason, .. } => EnsembleError::Bad { path, key: format!("levels ({key} = {level})"), reason },
+            other => other,
+        })
     }
 
     /// The quick variant.
@@ -178,9 +224,13 @@ impl SpecimenStudy {
             let d = sweep.apply(def, k, path)?;
             build(&d).map_err(|e| core_error(sp, e)).map_err(|e| if sweep.is_empty() { e } else { EnsembleError::bad(path, &format!("sweep ({})", sweep.label(k)), e.to_string()) })?;
             for &level in &self.levels {
+                let dl = self.at_level(&d, level, path)?;
+                if self.level_key().is_some() {
+                    build(&dl).map_err(|e| EnsembleError::bad(path, &format!("levels ({} = {level})", self.level_name()), e.to_string()))?;
+                }
                 // A foam or a disordered specimen is random at level 0 too: every level has its
                 // realisations.
-                let n = if level == 0.0 && !is_random(&d) { 1 } else { self.realisations };
+                let n = if level == 0.0 && !is_random(&dl) { 1 } else { self.realisations };
                 for index in 0..n {
                     let key = crate::perturb::RealisationKey { study_seed: self.seed, kind: d.lattice.kind, level, index };
                     out.push(SpecimenRunKey { id: format!("P{k}-L{level}-R{index}"), sweep_index: k, sweep: sweep.shown(k), key });
@@ -193,7 +243,7 @@ impl SpecimenStudy {
     /// Build run `r` of the specimen `def` (read once, from `sp`, for the whole study): the
     /// sweep point applied, the grid perturbed by its realisation's stream.
     pub fn build_run(&self, def: &SpecimenDef, sp: &str, path: &str, r: &SpecimenRunKey) -> Result<BuiltRun, EnsembleError> {
-        let mut d = self.axes(path)?.apply(def, r.sweep_index, path)?;
+        let mut d = self.at_level(&self.axes(path)?.apply(def, r.sweep_index, path)?, r.key.level, path)?;
         if is_random(&d) {
             let s = microstructure_seed(&r.key);
             if let Some(v) = d.lattice.voronoi.as_mut() {
@@ -204,6 +254,9 @@ impl SpecimenStudy {
             }
         }
         let regular = build(&d).map_err(|e| core_error(sp, e))?;
+        if self.level_key().is_some() {
+            return Ok(BuiltRun { built: regular, level_realised: r.key.level });
+        }
         if r.key.level == 0.0 {
             return Ok(BuiltRun { built: regular, level_realised: 0.0 });
         }
@@ -215,7 +268,7 @@ impl SpecimenStudy {
 
 /// Whether the specimen draws its own microstructure (a Voronoi foam, a `[disorder]` table).
 pub fn is_random(d: &SpecimenDef) -> bool {
-    d.lattice.voronoi.is_some() || d.disorder.is_some()
+    d.lattice.voronoi.as_ref().is_some_and(|v| v.seeds.as_deref() != Some("file")) || d.disorder.is_some()
 }
 
 /// Tag of the microstructure's stream, apart from the perturbation's of the same key.

@@ -167,7 +167,7 @@ pub fn summary_frame(cells: &[SpecimenCell], axes: &[String]) -> PolarsResult<Da
 
 /// SVG of quantity `q`'s mean (± its 95 % interval) against the first sweep axis (its values
 /// read as numbers, on a log axis when they span more than a decade), one series per level.
-pub fn quantity_vs_axis_svg(cells: &[SpecimenCell], axis: &str, q: &str, title: &str) -> Result<String, String> {
+pub fn quantity_vs_axis_svg(cells: &[SpecimenCell], axis: &str, q: &str, level_name: &str, title: &str) -> Result<String, String> {
     let pts: Vec<(f64, f64, f64, f64)> = cells
         .iter()
         .filter_map(|c| {
@@ -193,7 +193,7 @@ pub fn quantity_vs_axis_svg(cells: &[SpecimenCell], axis: &str, q: &str, title: 
         let series = |chart: &mut dyn FnMut(Vec<(f64, f64, f64)>, RGBColor, String) -> Result<(), String>| -> Result<(), String> {
             for (k, l) in levels.iter().enumerate() {
                 let s: Vec<(f64, f64, f64)> = pts.iter().filter(|p| p.0 == *l).map(|p| (p.1, p.2, p.3)).collect();
-                chart(s, [BLUE, RED, GREEN, MAGENTA, BLACK][k % 5], format!("r̃Δ/l0 = {l}"))?;
+                chart(s, [BLUE, RED, GREEN, MAGENTA, BLACK][k % 5], format!("{level_name} = {l}"))?;
             }
             Ok(())
         };

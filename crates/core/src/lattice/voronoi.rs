@@ -36,7 +36,7 @@ pub const DEFAULT_MERGE_BELOW: f64 = 0.25;
 pub const MAX_CELLS: usize = 2_000_000;
 
 /// How the seeds are drawn.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum SeedRule {
     /// Independent uniform seeds.
     Poisson,
@@ -44,10 +44,19 @@ pub enum SeedRule {
     HardCore { regularity: f64 },
     /// The hexagonal seed lattice, each seed moved uniformly within α·d0 of its place.
     Jittered { amplitude: f64 },
+    /// The user's own seeds (x, y in metres, in the foam's box: its lower-left corner at the
+    /// origin), as a file gives them: nothing is drawn, and the seeds set the cell size.
+    Given(Vec<[f64; 2]>),
+}
+
+/// The honeycomb wall length L whose cells have the mean area of `n` seeds' cells in a
+/// `w` × `h` box (a hexagon of wall L has area (3√3/2)·L²).
+pub fn wall_length_of_seeds(n: usize, w: f64, h: f64) -> f64 {
+    (2.0 * w * h / (3.0 * 3f64.sqrt() * n as f64)).sqrt()
 }
 
 /// A Voronoi foam's description.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct VoronoiSpec {
     /// The seeds' rule.
     pub seeds: SeedRule,
@@ -85,8 +94,10 @@ pub fn voronoi_grid(spec: &VoronoiSpec, width_m: f64, height_m: f64, wall_length
     if cols * rows > MAX_CELLS {
         return Err(CoreError::bad("lattice", format!("{} cells: at most {MAX_CELLS}", cols * rows)));
     }
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(spec.seed);
-    let sites = draw_sites(spec.seeds, &mut rng, cols, rows, width_m, h0, false)?;
+    let sites = match &spec.seeds {
+        SeedRule::Given(given) => given_sites(given, width_m, height_m, stretch)?,
+        rule => draw_sites(rule, &mut Xoshiro256PlusPlus::seed_from_u64(spec.seed), cols, rows, width_m, h0, false)?,
+    };
     let v = VoronoiBuilder::default()
         .set_sites(sites)
         .set_bounding_box(BoundingBox::new(Point { x: 0.5 * width_m, y: 0.5 * h0 }, width_m, h0))
@@ -106,6 +117,23 @@ pub fn voronoi_grid(spec: &VoronoiSpec, width_m: f64, height_m: f64, wall_length
     network(&loops, width_m, height_m, l, wall_width_m, spec.merge_below, spec.skin)
 }
 
+/// The user's seeds in the tessellation's unstretched frame, each checked to lie in the box
+/// (on its edge allowed).
+fn given_sites(given: &[[f64; 2]], w: f64, h: f64, stretch: f64) -> Result<Vec<Point>, CoreError> {
+    if given.len() < 3 {
+        return Err(CoreError::bad("lattice.voronoi.seeds_file", format!("{} seed(s): a Voronoi foam needs at least 3", given.len())));
+    }
+    given
+        .iter()
+        .map(|&[x, y]| {
+            if !((0.0..=w).contains(&x) && (0.0..=h).contains(&y)) {
+                return Err(CoreError::bad("lattice.voronoi.seeds_file", format!("the seed at ({x}, {y}) m lies outside the domain's bounding box")));
+            }
+            Ok(Point { x, y: y / stretch })
+        })
+        .collect()
+}
+
 /// The hexagonal seed lattice: `rows` rows of `cols` seeds, odd rows shifted half a pitch.
 fn hexagonal_sites(cols: usize, rows: usize, w: f64, h: f64) -> Vec<Point> {
     let (px, py) = (w / cols as f64, h / rows as f64);
@@ -121,14 +149,15 @@ fn hexagonal_sites(cols: usize, rows: usize, w: f64, h: f64) -> Vec<Point> {
 
 /// The seeds of `cols` × `rows` cells in `w` × `h`; `periodic`: the box repeats (a seed moved
 /// out of it comes back on the other side, distances are to the nearest image).
-pub(crate) fn draw_sites(rule: SeedRule, rng: &mut Xoshiro256PlusPlus, cols: usize, rows: usize, w: f64, h: f64, periodic: bool) -> Result<Vec<Point>, CoreError> {
+pub(crate) fn draw_sites(rule: &SeedRule, rng: &mut Xoshiro256PlusPlus, cols: usize, rows: usize, w: f64, h: f64, periodic: bool) -> Result<Vec<Point>, CoreError> {
     let n = cols * rows;
     if n < 3 {
         return Err(CoreError::bad("lattice", format!("{n} cells: a Voronoi foam needs at least 3 seeds")));
     }
     // The hexagonal packing's nearest-seed distance at this density.
     let d0 = (2.0 * w * h / (3f64.sqrt() * n as f64)).sqrt();
-    match rule {
+    match *rule {
+        SeedRule::Given(_) => Err(CoreError::bad("lattice.voronoi.seeds", "seeds from a file are not drawn")),
         SeedRule::Poisson => Ok((0..n).map(|_| Point { x: rng.random::<f64>() * w, y: rng.random::<f64>() * h }).collect()),
         SeedRule::Jittered { amplitude } => {
             if !(0.0..=1.0).contains(&amplitude) {
@@ -431,8 +460,11 @@ pub fn voronoi_cell(spec: &VoronoiSpec, cells_x: usize, rows: usize, l_m: f64, w
         return Err(CoreError::Invalid(format!("a periodic foam needs at least 2 cells across and an even number of rows, not {cells_x} × {rows}")));
     }
     let (w, h) = (cells_x as f64 * 3f64.sqrt() * l_m, rows as f64 * 1.5 * l_m);
+    if matches!(spec.seeds, SeedRule::Given(_)) {
+        return Err(CoreError::bad("lattice.voronoi.seeds", "a foam of seeds from a file does not repeat: its periodic cell cannot be drawn"));
+    }
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(spec.seed);
-    let sites = draw_sites(spec.seeds, &mut rng, cells_x, rows, w, h, true)?;
+    let sites = draw_sites(&spec.seeds, &mut rng, cells_x, rows, w, h, true)?;
     let n = sites.len();
     let mut all = sites.clone();
     for (ox, oy) in [(-1.0, -1.0), (0.0, -1.0), (1.0, -1.0), (-1.0, 0.0), (1.0, 0.0), (-1.0, 1.0), (0.0, 1.0), (1.0, 1.0)] {

@@ -135,8 +135,18 @@ fn check_values(d: &SpecimenDef) -> Result<(Material, Alpha, TimeStep), CoreErro
         return Err(CoreError::bad("material.nu", format!("{} must lie in (-1, 0.5)", m.nu)));
     }
     let l = &d.lattice;
+    let given_seeds = l.voronoi.as_ref().is_some_and(|v| v.seeds.as_deref() == Some("file"));
+    if given_seeds && l.kind == LatticeKind::Voronoi {
+        if l.nx.is_some() || l.spacing_m.is_some() {
+            return Err(CoreError::bad("lattice", "a foam of seeds from a file has the cells its seeds give: give neither nx nor spacing_m"));
+        }
+        if l.angle_deg != 0.0 {
+            return Err(CoreError::bad("lattice.angle_deg", "seeds from a file lie as their coordinates say: turn them in the file"));
+        }
+    }
     match (l.nx, l.spacing_m, l.kind) {
         (None, None, LatticeKind::File) => {}
+        (None, None, LatticeKind::Voronoi) if given_seeds => {}
         (_, _, LatticeKind::File) => return Err(CoreError::bad("lattice", "a network read from a file has its own spacing: give neither nx nor spacing_m")),
         (Some(_), None, _) => {}
         (None, Some(s), _) => {
@@ -227,9 +237,17 @@ pub fn voronoi_spec(v: &VoronoiDef) -> Result<VoronoiSpec, CoreError> {
         ("jittered", None, Some(a)) => SeedRule::Jittered { amplitude: a },
         ("jittered", _, None) => return Err(CoreError::bad("lattice.voronoi.jitter", "jittered seeds need a jitter α in [0, 1]")),
         ("poisson", None, None) => SeedRule::Poisson,
-        ("hard-core" | "jittered" | "poisson", _, _) => return Err(CoreError::bad("lattice.voronoi", "give regularity with hard-core seeds, jitter with jittered ones, neither with poisson")),
-        (other, _, _) => return Err(CoreError::bad("lattice.voronoi.seeds", format!("{other:?} is none of \"hard-core\", \"poisson\", \"jittered\""))),
+        ("file", None, None) => match (&v.seeds_file, &v.sites_m) {
+            (Some(_), Some(s)) => SeedRule::Given(s.clone()),
+            (Some(_), None) => return Err(CoreError::bad("lattice.voronoi.seeds_file", "the seeds' file was not read")),
+            (None, _) => return Err(CoreError::bad("lattice.voronoi.seeds_file", "seeds = \"file\" needs the file: seeds_file = \"seeds.csv\" (columns x_m, y_m)")),
+        },
+        ("hard-core" | "jittered" | "poisson" | "file", _, _) => return Err(CoreError::bad("lattice.voronoi", "give regularity with hard-core seeds, jitter with jittered ones, neither with poisson or file seeds")),
+        (other, _, _) => return Err(CoreError::bad("lattice.voronoi.seeds", format!("{other:?} is none of \"hard-core\", \"poisson\", \"jittered\", \"file\""))),
     };
+    if v.seeds_file.is_some() && !matches!(seeds, SeedRule::Given(_)) {
+        return Err(CoreError::bad("lattice.voronoi.seeds_file", "applies to seeds = \"file\" only"));
+    }
     let stretch_y = v.stretch_y.unwrap_or(1.0);
     positive("lattice.voronoi.stretch_y", stretch_y)?;
     let merge_below = v.merge_below.unwrap_or(crate::lattice::voronoi::DEFAULT_MERGE_BELOW);
@@ -256,9 +274,33 @@ fn voronoi_over(l: &LatticeDef, v: &VoronoiDef, w: f64, h: f64, wall_length_m: f
     Ok(g)
 }
 
+/// The foam of the user's seeds (specimen coordinates) over the bounding box: its wall length
+/// the honeycomb's of the seeds' mean cell area.
+fn foam_of_given_seeds(l: &LatticeDef, sites: &[[f64; 2]], [x0, y0, x1, y1]: [f64; 4]) -> Result<Grid, CoreError> {
+    let (w, h) = (x1 - x0, y1 - y0);
+    let v = l.voronoi.as_ref().expect("a Voronoi lattice has its table");
+    let stretch = v.stretch_y.unwrap_or(1.0);
+    if let Some([x, y]) = sites.iter().find(|&&[x, y]| !((x0..=x1).contains(&x) && (y0..=y1).contains(&y))) {
+        return Err(CoreError::bad("lattice.voronoi.seeds_file", format!("the seed at ({x}, {y}) m lies outside the domain's bounding box [{x0}, {x1}] × [{y0}, {y1}] m")));
+    }
+    let wall_length_m = crate::lattice::voronoi::wall_length_of_seeds(sites.len(), w, h / stretch);
+    let shifted = VoronoiDef { sites_m: Some(sites.iter().map(|&[x, y]| [x - x0, y - y0]).collect()), ..v.clone() };
+    let mut g = voronoi_over(l, &shifted, w, h, wall_length_m)?;
+    g.x.iter_mut().for_each(|x| *x += x0);
+    g.y.iter_mut().for_each(|y| *y += y0);
+    g.crack_y_m = f64::NAN;
+    g.tip0_x_m = f64::NAN;
+    g.a0_m = 0.0;
+    g.cut_walls = 0;
+    Ok(g)
+}
+
 /// The regular grid over the bounding box, by the built-in generators.
 fn generate(l: &LatticeDef, [x0, y0, x1, y1]: [f64; 4]) -> Result<Grid, CoreError> {
     let (w, h) = (x1 - x0, y1 - y0);
+    if let Some(sites) = l.voronoi.as_ref().and_then(|v| v.sites_m.as_ref()).filter(|_| l.kind == LatticeKind::Voronoi) {
+        return foam_of_given_seeds(l, sites, [x0, y0, x1, y1]);
+    }
     let nx = match (l.nx, l.spacing_m, l.kind) {
         (Some(n), _, _) => n,
         (None, Some(s), LatticeKind::Square | LatticeKind::Triangular) => (w / s).round() as usize + 1,

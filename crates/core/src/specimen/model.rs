@@ -177,10 +177,19 @@ pub struct NetworkFileDef {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VoronoiDef {
-    /// "hard-core" (default: regularity δ), "poisson" or "jittered" (the hexagonal seed lattice
-    /// moved by `jitter`).
+    /// "hard-core" (default: regularity δ), "poisson", "jittered" (the hexagonal seed lattice
+    /// moved by `jitter`) or "file" (the user's own seeds, from `seeds_file`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seeds: Option<String>,
+    /// With `seeds = "file"`: a CSV file of the seeds (columns `x_m`, `y_m`, in the specimen's
+    /// coordinates), relative to the specimen file. The seeds set the cell size, so the lattice
+    /// gives neither `nx` nor `spacing_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seeds_file: Option<String>,
+    /// The seeds read from `seeds_file` (filled when the file is read, not written in a
+    /// specimen file), m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sites_m: Option<Vec<[f64; 2]>>,
     /// δ ∈ [0, 1]: the closest two seeds at least δ times the hexagonal packing's distance
     /// (0 Poisson, 1 the regular honeycomb).
     #[serde(default, skip_serializing_if = "Option::is_none")]
