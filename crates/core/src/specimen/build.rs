@@ -274,8 +274,9 @@ fn voronoi_over(l: &LatticeDef, v: &VoronoiDef, w: f64, h: f64, wall_length_m: f
     Ok(g)
 }
 
-/// The foam of the user's seeds (specimen coordinates) over the bounding box: its wall length
-/// the honeycomb's of the seeds' mean cell area.
+/// The foam of the user's seeds (specimen coordinates) over the bounding box, in the box's
+/// frame (its lower-left corner at the origin): its wall length the honeycomb's of the seeds'
+/// mean cell area.
 fn foam_of_given_seeds(l: &LatticeDef, sites: &[[f64; 2]], [x0, y0, x1, y1]: [f64; 4]) -> Result<Grid, CoreError> {
     let (w, h) = (x1 - x0, y1 - y0);
     let v = l.voronoi.as_ref().expect("a Voronoi lattice has its table");
@@ -285,9 +286,22 @@ fn foam_of_given_seeds(l: &LatticeDef, sites: &[[f64; 2]], [x0, y0, x1, y1]: [f6
     }
     let wall_length_m = crate::lattice::voronoi::wall_length_of_seeds(sites.len(), w, h / stretch);
     let shifted = VoronoiDef { sites_m: Some(sites.iter().map(|&[x, y]| [x - x0, y - y0]).collect()), ..v.clone() };
-    let mut g = voronoi_over(l, &shifted, w, h, wall_length_m)?;
-    g.x.iter_mut().for_each(|x| *x += x0);
-    g.y.iter_mut().for_each(|y| *y += y0);
+    voronoi_over(l, &shifted, w, h, wall_length_m)
+}
+
+/// The regular grid over the bounding box, by the built-in generators.
+fn generate(l: &LatticeDef, [x0, y0, x1, y1]: [f64; 4]) -> Result<Grid, CoreError> {
+    let (w, h) = (x1 - x0, y1 - y0);
+    let given = l.voronoi.as_ref().and_then(|v| v.sites_m.as_ref()).filter(|_| l.kind == LatticeKind::Voronoi);
+    let mut g = match given {
+        Some(sites) => foam_of_given_seeds(l, sites, [x0, y0, x1, y1])?,
+        None => generated_at_origin(l, w, h)?,
+    };
+    // Shift only when the box does not start at the origin (adding 0 would still be exact).
+    if x0 != 0.0 || y0 != 0.0 {
+        g.x.iter_mut().for_each(|x| *x += x0);
+        g.y.iter_mut().for_each(|y| *y += y0);
+    }
     g.crack_y_m = f64::NAN;
     g.tip0_x_m = f64::NAN;
     g.a0_m = 0.0;
@@ -295,12 +309,8 @@ fn foam_of_given_seeds(l: &LatticeDef, sites: &[[f64; 2]], [x0, y0, x1, y1]: [f6
     Ok(g)
 }
 
-/// The regular grid over the bounding box, by the built-in generators.
-fn generate(l: &LatticeDef, [x0, y0, x1, y1]: [f64; 4]) -> Result<Grid, CoreError> {
-    let (w, h) = (x1 - x0, y1 - y0);
-    if let Some(sites) = l.voronoi.as_ref().and_then(|v| v.sites_m.as_ref()).filter(|_| l.kind == LatticeKind::Voronoi) {
-        return foam_of_given_seeds(l, sites, [x0, y0, x1, y1]);
-    }
+/// The built-in generator's grid of `l` over `[0, w] × [0, h]`.
+fn generated_at_origin(l: &LatticeDef, w: f64, h: f64) -> Result<Grid, CoreError> {
     let nx = match (l.nx, l.spacing_m, l.kind) {
         (Some(n), _, _) => n,
         (None, Some(s), LatticeKind::Square | LatticeKind::Triangular) => (w / s).round() as usize + 1,
@@ -315,23 +325,13 @@ fn generate(l: &LatticeDef, [x0, y0, x1, y1]: [f64; 4]) -> Result<Grid, CoreErro
     if !(least..=most).contains(&nx) {
         return Err(CoreError::bad("lattice", format!("{nx} {} across the domain: must lie in {least}..={most}", if matches!(l.kind, LatticeKind::Square | LatticeKind::Triangular) { "particles" } else { "cells" })));
     }
-    let mut g = match l.kind {
-        LatticeKind::Square => square_grid(nx, w, h, 0, true)?,
-        LatticeKind::Triangular => crate::lattice::triangular::triangular_grid(nx, w, h)?,
-        LatticeKind::Honeycomb => honeycomb_grid(nx, w, h, 0, l.wall_width_over_l)?,
-        LatticeKind::Voronoi => voronoi_over(l, l.voronoi.as_ref().expect("checked: a Voronoi lattice has its table"), w, h, w / (3f64.sqrt() * nx as f64))?,
+    match l.kind {
+        LatticeKind::Square => square_grid(nx, w, h, 0, true),
+        LatticeKind::Triangular => crate::lattice::triangular::triangular_grid(nx, w, h),
+        LatticeKind::Honeycomb => honeycomb_grid(nx, w, h, 0, l.wall_width_over_l),
+        LatticeKind::Voronoi => voronoi_over(l, l.voronoi.as_ref().expect("checked: a Voronoi lattice has its table"), w, h, w / (3f64.sqrt() * nx as f64)),
         LatticeKind::File => unreachable!("a file lattice is not generated"),
-    };
-    // Shift only when the box does not start at the origin (adding 0 would still be exact).
-    if x0 != 0.0 || y0 != 0.0 {
-        g.x.iter_mut().for_each(|x| *x += x0);
-        g.y.iter_mut().for_each(|y| *y += y0);
     }
-    g.crack_y_m = f64::NAN;
-    g.tip0_x_m = f64::NAN;
-    g.a0_m = 0.0;
-    g.cut_walls = 0;
-    Ok(g)
 }
 
 /// The lattice turned by `l.angle_deg` about the centre of `bbox`, covering every point of
