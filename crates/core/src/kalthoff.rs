@@ -346,7 +346,7 @@ pub fn specimen_of(sc: &KalthoffScene) -> Result<SpecimenDef, CoreError> {
         name: "kalthoff-winkler".into(),
         lattice: LatticeDef { kind: p.kind, nx: Some(p.nx), spacing_m: None, wall_width_over_l: p.wall_width_over_l, wall_segments: Some(sc.wall_segments), angle_deg: 0.0, voronoi: None, file: None },
         material: MaterialDef { e_pa: m.e_pa, nu: m.nu, rho_kg_m3: m.rho_kg_m3, kc_pa_sqrt_m: m.kc_pa_sqrt_m, thickness_m: sc.thickness_m },
-        domain: DomainDef { rectangle_m: Some([[0.0, 0.0], [p.width_m, p.height_m]]), polygon_m: None, holes: Vec::new(), notches: Vec::new() },
+        domain: DomainDef { rectangle_m: Some([[0.0, 0.0], [p.width_m, p.height_m]]), polygon_m: None, holes: Vec::new(), notches: Vec::new(), debris_max_nodes: None },
         precracks: vec![notch("upper", hi), notch("lower", lo)],
         regions: vec![struck],
         supports: Vec::new(),

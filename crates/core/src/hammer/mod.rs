@@ -114,7 +114,7 @@ fn specimen_of(sc: &HammerScene, beam: &Beam) -> Result<SpecimenDef, CoreError> 
         name: "hammer".into(),
         lattice: LatticeDef { kind: crate::LatticeKind::Square, nx: Some(sc.nx), spacing_m: None, wall_width_over_l: 0.1, wall_segments: Some(1), angle_deg: 0.0, voronoi: None, file: None },
         material: MaterialDef { e_pa: m.e_pa, nu: m.nu, rho_kg_m3: m.rho_kg_m3, kc_pa_sqrt_m: m.kc_pa_sqrt_m, thickness_m: sc.thickness_m },
-        domain: DomainDef { rectangle_m: Some([[0.0, 0.0], [sc.length_m, sc.height_m]]), polygon_m: None, holes: Vec::new(), notches: Vec::new() },
+        domain: DomainDef { rectangle_m: Some([[0.0, 0.0], [sc.length_m, sc.height_m]]), polygon_m: None, holes: Vec::new(), notches: Vec::new(), debris_max_nodes: None },
         precracks: vec![PreCrackDef { name: "notch".into(), from_m: [beam.mid_m, 0.0], to_m: [beam.mid_m, beam.a0_m], snap_to_walls: false }],
         regions,
         supports: vec![support("left", vec![Dof::Uy]), support("right", vec![Dof::Uy])],

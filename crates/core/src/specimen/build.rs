@@ -495,12 +495,22 @@ pub fn build(def: &SpecimenDef) -> Result<Built, CoreError> {
             return Err(CoreError::bad(&format!("domain.notches[{k}]"), "removes no particle: it lies outside the domain or is narrower than the spacing"));
         }
     }
-    let (mut grid, index) = carve(&regular, &keep);
-    let removed_nodes = regular.len() - grid.len();
+    let (mut grid, mut index) = carve(&regular, &keep);
     if let Some(dis) = &def.disorder {
         super::disorder::apply_to_grid(dis, &mut grid)?;
     }
-    let precracks = cut_precracks(def, &mut grid, &domain)?;
+    let mut uncut = grid.clone();
+    let mut precracks = cut_precracks(def, &mut grid, &domain)?;
+    if let Some(keep) = debris_of(def, &grid)? {
+        // Cut again on the grid without its debris: the pre-cracks' walls are numbered anew.
+        let (carved, second) = carve(&uncut, &keep);
+        index.iter_mut().for_each(|i| *i = if *i == u32::MAX { u32::MAX } else { second[*i as usize] });
+        uncut = carved;
+        grid = uncut.clone();
+        precracks = cut_precracks(def, &mut grid, &domain)?;
+    }
+    drop(uncut);
+    let removed_nodes = regular.len() - grid.len();
     let regions = resolve(&def.regions, &grid, &holes, edge_tolerance_m(&def.lattice, grid.spacing_m))?;
     let lattice = Lattice::from_grid(&grid, def.lattice.segments(), def.material.thickness_m, material.rho_kg_m3, def.numerics.mass_rule, alpha)?;
     let opening = |key: &str, c: &CriticalOpeningDef| critical_opening_m(key, c, &precracks, &lattice, &material);
@@ -625,6 +635,27 @@ fn cut_precracks(def: &SpecimenDef, grid: &mut Grid, domain: &Shape) -> Result<V
         out.push(BuiltPreCrack { name: c.name.clone(), from_m: from, to_m: to, walls, frame, tip_along_m, front0_m: if front0_m.is_finite() { front0_m } else { tip_along_m } });
     }
     Ok(out)
+}
+
+/// The nodes to keep when `domain.debris_max_nodes` takes away the pieces the pre-cracks cut
+/// loose (`None`: nothing to take): every piece of the cut grid but the largest with at most
+/// that many nodes. A larger loose piece is left for the one-body check to name.
+fn debris_of(def: &SpecimenDef, grid: &Grid) -> Result<Option<Vec<bool>>, CoreError> {
+    let Some(most) = def.domain.debris_max_nodes else { return Ok(None) };
+    if most == 0 {
+        return Err(CoreError::bad("domain.debris_max_nodes", "must be at least 1 (leave it out to refuse every loose piece)"));
+    }
+    let mut sets = petgraph::unionfind::UnionFind::<usize>::new(grid.len());
+    for w in grid.walls.iter().filter(|w| !w.cut) {
+        sets.union(w.i as usize, w.j as usize);
+    }
+    let mut size = vec![0usize; grid.len()];
+    for p in 0..grid.len() {
+        size[sets.find_mut(p)] += 1;
+    }
+    let largest = (0..grid.len()).max_by_key(|&r| (size[r], std::cmp::Reverse(r))).unwrap_or(0);
+    let keep: Vec<bool> = (0..grid.len()).map(|p| { let r = sets.find_mut(p); r == largest || size[r] > most }).collect();
+    Ok(if keep.iter().all(|&k| k) { None } else { Some(keep) })
 }
 
 /// The regular grid's bounding box, m (for messages).

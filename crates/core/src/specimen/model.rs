@@ -297,6 +297,11 @@ pub struct DomainDef {
     /// Notches: slots with a width (a round tip of half the width) or polygons.
     #[serde(default)]
     pub notches: Vec<NotchDef>,
+    /// Pieces of at most this many nodes that the pre-cracks leave joined to nothing are taken
+    /// away with their walls, as a saw cut leaves no loose fragment (a foam's open side cells);
+    /// without it such a piece is refused, naming it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub debris_max_nodes: Option<usize>,
 }
 
 /// A circle or a polygon.
