@@ -273,7 +273,15 @@ fn write_study(dir: &Path, pr: &Prepared, all: &[Done], started: f64, from_journ
     for (rec, picture) in all {
         if let Some((b, r)) = picture {
             if let Some(state) = &r.final_state {
-                let title = format!("{name}: {} — {}, {} broken", if rec.sweep.is_empty() { "regular grid".to_string() } else { rec.sweep.join(", ") }, r.status, r.broken_bonds);
+                // Under `level_of` the picture is the first level's first realisation, not a
+                // regular grid: say which.
+                let what = match (pr.st.level_key(), rec.sweep.is_empty()) {
+                    (None, true) => "regular grid".to_string(),
+                    (None, false) => rec.sweep.join(", "),
+                    (Some(k), true) => format!("{k} = {}, realisation {}", rec.level, rec.realisation),
+                    (Some(k), false) => format!("{}, {k} = {}, realisation {}", rec.sweep.join(", "), rec.level, rec.realisation),
+                };
+                let title = format!("{name}: {what} — {}, {} broken", r.status, r.broken_bonds);
                 let pic = crack_svg(&thinned(state), &title, 900.0, &marks(b));
                 write_atomic(&dir.join(format!("crack-P{}.svg", rec.sweep_index)), pic.as_bytes()).map_err(|e| fail(e.to_string()))?;
             }
