@@ -463,7 +463,12 @@ fn check(path: &Path) -> Result<u8, Failure> {
         let runs = s.plan(&p, false).map_err(|e| Failure::input(e.to_string()))?;
         let quick = s.quick().plan(&p, true).map_err(|e| Failure::input(e.to_string()))?;
         let axes = s.axes(&p).map_err(|e| Failure::input(e.to_string()))?;
-        println!("{p}: specimen study of {} — {} runs ({} sweep points over {} × {} levels, {} realisations each, level 0 once), seed {}; --quick: {} runs", s.specimen, runs.len(), axes.len(), if axes.is_empty() { "nothing".into() } else { axes.names().join(" × ") }, s.levels.len(), s.realisations, s.seed, quick.len());
+        // A level of a named key runs all its realisations; node jitter runs its regular grid once.
+        let levels = match s.level_key() {
+            Some(k) => format!("{} levels of {k}, {} realisations each", s.levels.len(), s.realisations),
+            None => format!("{} levels, {} realisations each, level 0 once", s.levels.len(), s.realisations),
+        };
+        println!("{p}: specimen study of {} — {} runs ({} sweep points over {} × {levels}), seed {}; --quick: {} runs", s.specimen, runs.len(), axes.len(), if axes.is_empty() { "nothing".into() } else { axes.names().join(" × ") }, s.seed, quick.len());
     } else if study_cmd::kind_is(&text, "kalthoff-winkler") {
         let s = brittle_ensemble::kalthoff_file::KalthoffStudy::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
         let runs = s.plan(&p).map_err(|e| Failure::input(e.to_string()))?;
