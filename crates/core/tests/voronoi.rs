@@ -34,7 +34,7 @@ fn on_box(g: &Grid, p: usize) -> bool {
 fn a_skinned_foam_tiles_its_rectangle_as_a_planar_graph() {
     for (rule, seed) in [(SeedRule::HardCore { regularity: 0.3 }, 1), (SeedRule::HardCore { regularity: 0.9 }, 2), (SeedRule::Jittered { amplitude: 0.4 }, 3), (SeedRule::Poisson, 4)] {
         let l = wall_length();
-        let g = voronoi_grid(&spec(rule, seed, true), W, H, l, 0.1 * l).unwrap();
+        let g = voronoi_grid(&spec(rule.clone(), seed, true), W, H, l, 0.1 * l).unwrap();
         // The cells cover the rectangle: their areas sum to w·h up to rounding of ~10⁴ terms.
         let area: f64 = (0..g.cells()).map(|c| g.cell_area(c)).sum();
         assert!((area / (W * H) - 1.0).abs() < 1e-12, "{rule:?}: cells cover {area} of {}", W * H);
@@ -125,7 +125,7 @@ mod periodic {
         // On a torus V − E + F = 0, and the cells' areas sum to the period's.
         for (rule, seed) in [(SeedRule::HardCore { regularity: 0.3 }, 1), (SeedRule::HardCore { regularity: 0.9 }, 2), (SeedRule::Poisson, 3)] {
             let l = 1e-3;
-            let c = voronoi_cell(&spec(rule, seed, false), 8, 10, l, 0.1 * l).unwrap();
+            let c = voronoi_cell(&spec(rule.clone(), seed, false), 8, 10, l, 0.1 * l).unwrap();
             assert_eq!(c.len() as i64 - c.walls.len() as i64 + c.cells.len() as i64, 0, "{rule:?}: V {} E {} F {}", c.len(), c.walls.len(), c.cells.len());
             let area: f64 = c
                 .cells
