@@ -501,6 +501,41 @@ pub(crate) fn cut_pre_crack(grid: &mut Grid, n: usize, a0_m: f64) -> Result<(), 
 /// cell's wall at the strip's side (one free end), or two such walls meeting at a junction.
 pub const FOAM_DEBRIS_MAX_NODES: usize = 8;
 
+/// The pieces a grid's uncut walls join its nodes into (a cut wall joins nothing): which piece
+/// each node is in, each piece's size, and the largest (the lowest-rooted of equals).
+pub struct Pieces {
+    piece: Vec<usize>,
+    size: Vec<usize>,
+    largest: usize,
+}
+
+impl Pieces {
+    /// The pieces of `grid`'s uncut walls.
+    pub fn of_uncut_walls(grid: &Grid) -> Pieces {
+        let mut sets = petgraph::unionfind::UnionFind::<usize>::new(grid.len());
+        for w in grid.walls.iter().filter(|w| !w.cut) {
+            sets.union(w.i as usize, w.j as usize);
+        }
+        let piece: Vec<usize> = (0..grid.len()).map(|p| sets.find_mut(p)).collect();
+        let mut size = vec![0usize; grid.len()];
+        for &r in &piece {
+            size[r] += 1;
+        }
+        let largest = (0..grid.len()).max_by_key(|&r| (size[r], std::cmp::Reverse(r))).unwrap_or(0);
+        Pieces { piece, size, largest }
+    }
+
+    /// Nodes in node `p`'s piece.
+    pub fn size_of(&self, p: usize) -> usize {
+        self.size[self.piece[p]]
+    }
+
+    /// Whether node `p` is in the largest piece.
+    pub fn in_largest(&self, p: usize) -> bool {
+        self.piece[p] == self.largest
+    }
+}
+
 /// The strip's pre-crack through a foam: the first `n` walls across the crack line cut (as
 /// [`cut_pre_crack`]), then the pieces the cut leaves joined to nothing — the walls of the open
 /// cells at the strip's side that cross the line, of at most [`FOAM_DEBRIS_MAX_NODES`] nodes —
@@ -509,21 +544,13 @@ pub const FOAM_DEBRIS_MAX_NODES: usize = 8;
 pub fn cut_foam_pre_crack(grid: &mut Grid, n: usize) -> Result<(), CoreError> {
     let a0 = pre_crack_length_m(grid.kind, n, grid.spacing_m);
     cut_pre_crack(grid, n, a0)?;
-    let mut sets = petgraph::unionfind::UnionFind::<usize>::new(grid.len());
-    for w in grid.walls.iter().filter(|w| !w.cut) {
-        sets.union(w.i as usize, w.j as usize);
-    }
-    let mut size = vec![0usize; grid.len()];
-    for p in 0..grid.len() {
-        size[sets.find_mut(p)] += 1;
-    }
-    let largest = (0..grid.len()).max_by_key(|&r| (size[r], std::cmp::Reverse(r))).unwrap_or(0);
-    let keep: Vec<bool> = (0..grid.len()).map(|p| sets.find_mut(p) == largest).collect();
+    let pieces = Pieces::of_uncut_walls(grid);
+    let keep: Vec<bool> = (0..grid.len()).map(|p| pieces.in_largest(p)).collect();
     if keep.iter().all(|&k| k) {
         return Ok(());
     }
-    if let Some(p) = (0..grid.len()).find(|&p| !keep[p] && size[sets.find_mut(p)] > FOAM_DEBRIS_MAX_NODES) {
-        return Err(CoreError::Topology(format!("the pre-crack cuts a piece of {} nodes off the foam (node {p}): more than its debris", size[sets.find_mut(p)])));
+    if let Some(p) = (0..grid.len()).find(|&p| !keep[p] && pieces.size_of(p) > FOAM_DEBRIS_MAX_NODES) {
+        return Err(CoreError::Topology(format!("the pre-crack cuts a piece of {} nodes off the foam (node {p}): more than its debris", pieces.size_of(p))));
     }
     let (tip, a0, kind) = (grid.tip0_x_m, grid.a0_m, grid.kind);
     let (mut carved, _) = crate::specimen::geometry::carve(grid, &keep);

@@ -645,16 +645,8 @@ fn debris_of(def: &SpecimenDef, grid: &Grid) -> Result<Option<Vec<bool>>, CoreEr
     if most == 0 {
         return Err(CoreError::bad("domain.debris_max_nodes", "must be at least 1 (leave it out to refuse every loose piece)"));
     }
-    let mut sets = petgraph::unionfind::UnionFind::<usize>::new(grid.len());
-    for w in grid.walls.iter().filter(|w| !w.cut) {
-        sets.union(w.i as usize, w.j as usize);
-    }
-    let mut size = vec![0usize; grid.len()];
-    for p in 0..grid.len() {
-        size[sets.find_mut(p)] += 1;
-    }
-    let largest = (0..grid.len()).max_by_key(|&r| (size[r], std::cmp::Reverse(r))).unwrap_or(0);
-    let keep: Vec<bool> = (0..grid.len()).map(|p| { let r = sets.find_mut(p); r == largest || size[r] > most }).collect();
+    let pieces = crate::lattice::Pieces::of_uncut_walls(grid);
+    let keep: Vec<bool> = (0..grid.len()).map(|p| pieces.in_largest(p) || pieces.size_of(p) > most).collect();
     Ok(if keep.iter().all(|&k| k) { None } else { Some(keep) })
 }
 
