@@ -168,6 +168,7 @@ fn levels_of_a_key_that_is_not_one_or_of_a_bad_value_are_refused() {
         (CV_STUDY.replace("disorder.thickness_cv", "disorder.thicknes_cv"), vec!["levels (disorder.thicknes_cv = 0.1)", "thicknes_cv"]),
         (CV_STUDY.replace("[0.1, 0.4]", "[0.1, 7.0]"), vec!["levels (disorder.thickness_cv = 7)", "disorder.thickness_cv"]),
         (CV_STUDY.replace("disorder.thickness_cv", "loads[0].rate_m_per_s"), vec!["level_of", "name a specimen key"]),
+        (format!("{CV_STUDY}[sweep]\n\"disorder.thickness_cv\" = [0.1, 0.2]\n"), vec!["level_of", "also a sweep axis"]),
     ] {
         let path = dir.join("study.toml").display().to_string();
         let err = match specimen_file::SpecimenStudy::parse(&study, &path) {

@@ -219,6 +219,9 @@ impl SpecimenStudy {
     /// [`Self::plan`] of the specimen `def` (read from `sp`) the study runs.
     pub fn plan_of(&self, def: &SpecimenDef, sp: &str, path: &str) -> Result<Vec<SpecimenRunKey>, EnsembleError> {
         let sweep = self.axes(path)?;
+        if let Some(k) = self.level_key().filter(|k| sweep.names().iter().any(|n| n == k)) {
+            return Err(EnsembleError::bad(path, "level_of", format!("{k:?} is also a sweep axis: a key is either the levels or swept")));
+        }
         let mut out = Vec::new();
         for k in 0..sweep.len() {
             let d = sweep.apply(def, k, path)?;
