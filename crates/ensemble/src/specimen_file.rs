@@ -225,11 +225,16 @@ impl SpecimenStudy {
         let mut out = Vec::new();
         for k in 0..sweep.len() {
             let d = sweep.apply(def, k, path)?;
-            build(&d).map_err(|e| core_error(sp, e)).map_err(|e| if sweep.is_empty() { e } else { EnsembleError::bad(path, &format!("sweep ({})", sweep.label(k)), e.to_string()) })?;
+            // Under `level_of` every level's specimen is built below instead of the point's own.
+            if self.level_key().is_none() {
+                build(&d).map_err(|e| core_error(sp, e)).map_err(|e| if sweep.is_empty() { e } else { EnsembleError::bad(path, &format!("sweep ({})", sweep.label(k)), e.to_string()) })?;
+            }
             for &level in &self.levels {
                 let dl = self.at_level(&d, level, path)?;
                 if self.level_key().is_some() {
-                    build(&dl).map_err(|e| EnsembleError::bad(path, &format!("levels ({} = {level})", self.level_name()), e.to_string()))?;
+                    let at = format!("levels ({} = {level})", self.level_name());
+                    let at = if sweep.is_empty() { at } else { format!("sweep ({}), {at}", sweep.label(k)) };
+                    build(&dl).map_err(|e| EnsembleError::bad(path, &at, e.to_string()))?;
                 }
                 // A foam or a disordered specimen is random at level 0 too: every level has its
                 // realisations.

@@ -134,6 +134,9 @@ fn check_values(d: &SpecimenDef) -> Result<(Material, Alpha, TimeStep), CoreErro
     if !(m.nu.is_finite() && m.nu > -1.0 && m.nu < 0.5) {
         return Err(CoreError::bad("material.nu", format!("{} must lie in (-1, 0.5)", m.nu)));
     }
+    if d.domain.debris_max_nodes == Some(0) {
+        return Err(CoreError::bad("domain.debris_max_nodes", "must be at least 1 (leave it out to refuse every loose piece)"));
+    }
     let l = &d.lattice;
     let given_seeds = l.voronoi.as_ref().is_some_and(|v| v.seeds.as_deref() == Some("file"));
     if given_seeds && l.kind == LatticeKind::Voronoi {
@@ -499,17 +502,16 @@ pub fn build(def: &SpecimenDef) -> Result<Built, CoreError> {
     if let Some(dis) = &def.disorder {
         super::disorder::apply_to_grid(dis, &mut grid)?;
     }
-    let mut uncut = grid.clone();
+    // The uncut grid is kept only when its debris may have to go.
+    let uncut = def.domain.debris_max_nodes.map(|_| grid.clone());
     let mut precracks = cut_precracks(def, &mut grid, &domain)?;
-    if let Some(keep) = debris_of(def, &grid)? {
+    if let (Some(uncut), Some(keep)) = (uncut, debris_of(def, &grid)) {
         // Cut again on the grid without its debris: the pre-cracks' walls are numbered anew.
         let (carved, second) = carve(&uncut, &keep);
         index.iter_mut().for_each(|i| *i = if *i == u32::MAX { u32::MAX } else { second[*i as usize] });
-        uncut = carved;
-        grid = uncut.clone();
+        grid = carved;
         precracks = cut_precracks(def, &mut grid, &domain)?;
     }
-    drop(uncut);
     let removed_nodes = regular.len() - grid.len();
     let regions = resolve(&def.regions, &grid, &holes, edge_tolerance_m(&def.lattice, grid.spacing_m))?;
     let lattice = Lattice::from_grid(&grid, def.lattice.segments(), def.material.thickness_m, material.rho_kg_m3, def.numerics.mass_rule, alpha)?;
@@ -640,14 +642,11 @@ fn cut_precracks(def: &SpecimenDef, grid: &mut Grid, domain: &Shape) -> Result<V
 /// The nodes to keep when `domain.debris_max_nodes` takes away the pieces the pre-cracks cut
 /// loose (`None`: nothing to take): every piece of the cut grid but the largest with at most
 /// that many nodes. A larger loose piece is left for the one-body check to name.
-fn debris_of(def: &SpecimenDef, grid: &Grid) -> Result<Option<Vec<bool>>, CoreError> {
-    let Some(most) = def.domain.debris_max_nodes else { return Ok(None) };
-    if most == 0 {
-        return Err(CoreError::bad("domain.debris_max_nodes", "must be at least 1 (leave it out to refuse every loose piece)"));
-    }
+fn debris_of(def: &SpecimenDef, grid: &Grid) -> Option<Vec<bool>> {
+    let most = def.domain.debris_max_nodes?;
     let pieces = crate::lattice::Pieces::of_uncut_walls(grid);
     let keep: Vec<bool> = (0..grid.len()).map(|p| pieces.in_largest(p) || pieces.size_of(p) > most).collect();
-    Ok(if keep.iter().all(|&k| k) { None } else { Some(keep) })
+    (!keep.iter().all(|&k| k)).then_some(keep)
 }
 
 /// The regular grid's bounding box, m (for messages).
