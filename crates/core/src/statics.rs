@@ -11,6 +11,13 @@
 //! on the strip), so the chord contracts by about the strain per step and one factorisation
 //! serves the whole solve; a strongly nonlinear one falls back to full Newton steps. Either way
 //! the solve ends at the same residual test, 1e-10 of the largest bond force.
+//!
+//! The largest grids ([`NESTED_DISSECTION_MIN_DOFS`] free dofs on, no shipped study) factorise
+//! in single precision: the factor is most of such a run's memory (1.9·10⁸ entries at 800
+//! spacings, 1.55 GB in double precision), and the chord iteration is iterative refinement as it
+//! stands, its residuals in double precision, so a single-precision factor reaches the same test.
+//! On the 400-spacing strip it took the same 6 iterations, Ψ0 agreeing to 5·10⁻¹⁵; a factor that
+//! stops contracting is made again in double precision.
 
 use crate::bond::bond_gradient;
 use crate::error::CoreError;
@@ -31,6 +38,8 @@ pub struct StaticReport {
     pub iterations: u32,
     /// Tangents factorised (at most one per iteration; one for a nearly linear pre-load).
     pub factorisations: u32,
+    /// Of them, factorised in single precision (the largest grids: [`Factoring`]).
+    pub single_factorisations: u32,
     /// Final residual relative to the largest bond force.
     pub residual: f64,
     /// The largest bond force magnitude, N.
@@ -120,6 +129,25 @@ pub fn solve_static_loaded(s: &mut System, f_ext: &[f64], tol: f64, max_iteratio
 
 /// [`solve_static_loaded`] with the dofs in `held` (3·p + c) fixed at their current values.
 pub fn solve_static_held(s: &mut System, f_ext: &[f64], held: &[usize], tol: f64, max_iterations: u32) -> Result<StaticReport, CoreError> {
+    solve_static_factoring(s, f_ext, held, tol, max_iterations, Factoring::DEFAULT)
+}
+
+/// How the largest tangents are factorised: from `from_dofs` free dofs on, ordered by nested
+/// dissection and factorised in single precision first.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Factoring {
+    /// Free dofs from which the large-grid factorisation is used.
+    pub from_dofs: usize,
+}
+
+impl Factoring {
+    /// [`NESTED_DISSECTION_MIN_DOFS`]: every shipped study's grid lies below it.
+    pub const DEFAULT: Factoring = Factoring { from_dofs: NESTED_DISSECTION_MIN_DOFS };
+}
+
+/// [`solve_static_held`] with the large-grid factorisation from `large.from_dofs` on (a test
+/// runs it on a small grid).
+pub fn solve_static_factoring(s: &mut System, f_ext: &[f64], held: &[usize], tol: f64, max_iterations: u32, large: Factoring) -> Result<StaticReport, CoreError> {
     let (map, nfree) = free_dof_map_except(s, held);
     let arm = moment_arm(s);
     let load_scale = f_ext.iter().enumerate().map(|(d, v)| if d % 3 == 2 { v.abs() / arm } else { v.abs() }).fold(0.0, f64::max);
@@ -133,23 +161,27 @@ pub fn solve_static_held(s: &mut System, f_ext: &[f64], held: &[usize], tol: f64
     let (mut g, mut fmax) = gradient(s);
     let mut res = residual_norm(&g, &map, arm);
     if nfree == 0 {
-        return Ok(StaticReport { iterations: 0, factorisations: 0, residual: 0.0, max_bond_force_n: fmax });
+        return Ok(StaticReport { iterations: 0, factorisations: 0, single_factorisations: 0, residual: 0.0, max_bond_force_n: fmax });
     }
     let mut tangent = Tangent::pattern(s, &map, nfree);
     let mut factor: Option<Factor> = None;
     let mut symbolic: Option<Symbolic> = None;
     let mut factorisations = 0;
     let mut contraction = 1.0;
+    let (mut single, mut singles) = (true, 0);
     for it in 0..max_iterations {
         if fmax > 0.0 && res <= tol * fmax || fmax == 0.0 && res == 0.0 {
             s.sync_half_angles();
             let residual = if fmax > 0.0 { res / fmax } else { 0.0 };
-            return Ok(StaticReport { iterations: it, factorisations, residual, max_bond_force_n: fmax });
+            return Ok(StaticReport { iterations: it, factorisations, single_factorisations: singles, residual, max_bond_force_n: fmax });
         }
         if factor.is_none() || contraction > REFACTOR_CONTRACTION {
+            // A single-precision factor that stopped contracting is made again in double.
+            single &= !factor.as_ref().is_some_and(Factor::is_single);
             tangent.assemble(s, &map);
-            factor = Some(factorise(&tangent, &mut symbolic)?);
+            factor = Some(factorise(&tangent, &mut symbolic, single, large)?);
             factorisations += 1;
+            singles += u32::from(factor.as_ref().is_some_and(Factor::is_single));
         }
         let mut rhs = Mat::<f64>::zeros(nfree, 1);
         for (d, &f) in map.iter().enumerate() {
@@ -190,7 +222,7 @@ pub fn solve_static_held(s: &mut System, f_ext: &[f64], held: &[usize], tol: f64
     }
     s.sync_half_angles();
     if fmax > 0.0 && res <= tol * fmax {
-        return Ok(StaticReport { iterations: max_iterations, factorisations, residual: res / fmax, max_bond_force_n: fmax });
+        return Ok(StaticReport { iterations: max_iterations, factorisations, single_factorisations: singles, residual: res / fmax, max_bond_force_n: fmax });
     }
     Err(CoreError::Static(format!(
         "residual {:.3e} of the largest bond force after {max_iterations} Newton iterations",
@@ -215,6 +247,9 @@ pub const NESTED_DISSECTION_MIN_DOFS: usize = 400_000;
 enum Factor {
     Llt(Llt<u32, f64>),
     Dissected(std::sync::Arc<SymbolicCholesky<u32>>, Vec<f64>),
+    /// The nested-dissection factor in single precision: half the memory; the chord
+    /// iteration's residuals stay in double precision and refine its steps.
+    Single(std::sync::Arc<SymbolicCholesky<u32>>, Vec<f32>),
     Lu(Lu<u32, f64>),
 }
 
@@ -227,17 +262,29 @@ impl Factor {
                 let mut mem = MemBuffer::new(sym.solve_in_place_scratch::<f64>(1, Par::Seq));
                 LltRef::new(sym, values).solve_in_place_with_conj(Conj::No, rhs.as_mut(), Par::Seq, MemStack::new(&mut mem));
             }
+            Factor::Single(sym, values) => {
+                let mut r = Mat::<f32>::from_fn(rhs.nrows(), 1, |i, _| rhs[(i, 0)] as f32);
+                let mut mem = MemBuffer::new(sym.solve_in_place_scratch::<f32>(1, Par::Seq));
+                LltRef::new(sym, values).solve_in_place_with_conj(Conj::No, r.as_mut(), Par::Seq, MemStack::new(&mut mem));
+                for i in 0..rhs.nrows() {
+                    rhs[(i, 0)] = f64::from(r[(i, 0)]);
+                }
+            }
             Factor::Lu(f) => f.solve_in_place(rhs.as_mut()),
         }
+    }
+
+    fn is_single(&self) -> bool {
+        matches!(self, Factor::Single(..))
     }
 }
 
 /// Factorise `k`: Cholesky first (its symbolic analysis kept in `symbolic`), LU from then on
 /// once Cholesky met a non-positive pivot.
-fn factorise(k: &Tangent, symbolic: &mut Option<Symbolic>) -> Result<Factor, CoreError> {
+fn factorise(k: &Tangent, symbolic: &mut Option<Symbolic>, single: bool, large: Factoring) -> Result<Factor, CoreError> {
     let fail = |what: &str, e: String| CoreError::Static(format!("{what}: {e}"));
     if symbolic.is_none() {
-        *symbolic = Some(if k.dim() >= NESTED_DISSECTION_MIN_DOFS {
+        *symbolic = Some(if k.dim() >= large.from_dofs {
             let order = k.nested_dissection();
             let mut inverse = vec![0u32; order.len()];
             for (new, &old) in order.iter().enumerate() {
@@ -249,6 +296,15 @@ fn factorise(k: &Tangent, symbolic: &mut Option<Symbolic>) -> Result<Factor, Cor
         } else {
             Symbolic::Llt(SymbolicLlt::try_new(k.symbolic(), Side::Lower).map_err(|e| fail("symbolic Cholesky", format!("{e:?}")))?)
         });
+    }
+    if let (Some(Symbolic::Dissected(sym)), true) = (symbolic.as_ref(), single) {
+        let mut values = vec![0.0f32; sym.len_val()];
+        let lower: Vec<f32> = k.values.iter().map(|&v| v as f32).collect();
+        let a = faer::sparse::SparseColMatRef::new(k.symbolic(), &lower);
+        let mut mem = MemBuffer::try_new(sym.factorize_numeric_llt_scratch::<f32>(Par::Seq, Default::default())).map_err(|e| fail("Cholesky workspace", format!("{e:?}")))?;
+        if sym.factorize_numeric_llt(&mut values, a, Side::Lower, Default::default(), Par::Seq, MemStack::new(&mut mem), Default::default()).is_ok() {
+            return Ok(Factor::Single(sym.clone(), values));
+        }
     }
     if let Some(Symbolic::Dissected(sym)) = symbolic.as_ref() {
         let mut values = vec![0.0; sym.len_val()];

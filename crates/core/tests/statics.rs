@@ -1,6 +1,7 @@
 //! The static solve's orderings: the nested dissection the largest grids use is a permutation,
 //! gives the same solution as faer's AMD order to round-off, and from about 300 spacings on a
-//! smaller Cholesky factor than AMD on the square strip.
+//! smaller Cholesky factor than AMD on the square strip; and their single-precision factor,
+//! refined by the chord iteration, reaches the double-precision solution.
 
 mod common;
 use brittle_core::statics::free_dof_map;
@@ -65,5 +66,46 @@ fn nested_dissection_is_a_permutation_with_the_same_solution_and_less_fill() {
         if nx == 300 {
             assert!(nd.len_val() < amd.len_val(), "nx {nx}: nested dissection {} against AMD {}", nd.len_val(), amd.len_val());
         }
+    }
+}
+
+/// A pre-cracked strip of `nx` spacings pulled at its clamped rows by ±`strain`·h.
+fn pulled_strip(nx: usize, strain: f64) -> brittle_core::system::System {
+    let l = small_square(nx, nx / 25);
+    let mut s = system(&l);
+    let h = 0.5 * l.height_m;
+    for p in 0..s.particles() {
+        if l.top_edge[p] || l.bottom_edge[p] {
+            s.uy[p] = strain * (l.y[p] - l.crack_y_m).signum() * h;
+            s.prescribe(p);
+        }
+    }
+    s.sync_half_angles();
+    s
+}
+
+#[test]
+fn a_single_precision_factor_refined_in_double_reaches_the_double_solution() {
+    use brittle_core::statics::{solve_static_factoring, Factoring};
+    for nx in [100, 200] {
+        let (mut a, mut b) = (pulled_strip(nx, 1e-3), pulled_strip(nx, 1e-3));
+        let double = solve_static_factoring(&mut a, &[], &[], 1e-10, 50, Factoring::DEFAULT).unwrap();
+        let single = solve_static_factoring(&mut b, &[], &[], 1e-10, 50, Factoring { from_dofs: 0 }).unwrap();
+        let du = (0..a.particles()).map(|p| (a.uy[p] - b.uy[p]).abs().max((a.ux[p] - b.ux[p]).abs())).fold(0.0, f64::max);
+        let u = (0..a.particles()).map(|p| a.uy[p].abs()).fold(0.0, f64::max);
+        let dphi = (0..a.particles()).map(|p| (a.phi[p] - b.phi[p]).abs()).fold(0.0, f64::max);
+        let phi = (0..a.particles()).map(|p| a.phi[p].abs()).fold(0.0, f64::max);
+        println!("nx {nx}: double {double:?}\n       single {single:?}\n       displacements within {:.1e}, rotations within {:.1e} of their largest", du / u, dphi / phi);
+        assert_eq!(single.single_factorisations, single.factorisations, "nx {nx}: a double-precision factor was needed");
+        assert!(single.residual <= 1e-10);
+        // The chord iteration contracts by about the strain (1e-3) a step with either factor;
+        // a single-precision one (ε ≈ 6e-8 against a condition number near 1e8) contracts no
+        // worse here: the same iterations (measured 5 and 6 both ways).
+        assert!(single.iterations <= double.iterations + 1, "nx {nx}: {} iterations against {}", single.iterations, double.iterations);
+        // Both stop at a residual of 1e-10 of the largest bond force; measured, their fields
+        // differ by 0.9–2.0e-13 (displacements) and 0.7–2.3e-12 (rotations) of the largest:
+        // bounds of five times that.
+        assert!(du <= 1e-12 * u, "nx {nx}: displacements differ by {:.1e}", du / u);
+        assert!(dphi <= 1e-11 * phi, "nx {nx}: rotations differ by {:.1e}", dphi / phi);
     }
 }
