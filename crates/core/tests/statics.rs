@@ -109,3 +109,34 @@ fn a_single_precision_factor_refined_in_double_reaches_the_double_solution() {
         assert!(dphi <= 1e-11 * phi, "nx {nx}: rotations differ by {:.1e}", dphi / phi);
     }
 }
+
+#[test]
+fn a_single_precision_factor_that_stops_contracting_gives_way_to_a_double_one() {
+    use brittle_core::statics::{solve_static_factoring, Factoring};
+    // Pulled by 1 % the strip is nonlinear enough that the first factor's chord step contracts
+    // by less than REFACTOR_CONTRACTION: the second factorisation must be in double precision.
+    let l = small_square(60, 3);
+    let pulled = || {
+        let mut s = system(&l);
+        let h = 0.5 * l.height_m;
+        for p in 0..s.particles() {
+            if l.top_edge[p] || l.bottom_edge[p] {
+                s.uy[p] = 1e-2 * (l.y[p] - l.crack_y_m).signum() * h;
+                s.prescribe(p);
+            }
+        }
+        s.sync_half_angles();
+        s
+    };
+    let (mut a, mut b) = (pulled(), pulled());
+    let double = solve_static_factoring(&mut a, &[], &[], 1e-10, 50, Factoring::DEFAULT).unwrap();
+    let single = solve_static_factoring(&mut b, &[], &[], 1e-10, 50, Factoring { from_dofs: 0 }).unwrap();
+    println!("double {double:?}\nsingle {single:?}");
+    assert_eq!((double.factorisations, single.factorisations), (2, 2), "the solve refactorised a different number of times");
+    assert_eq!(single.single_factorisations, 1, "the second factor was not made in double precision");
+    // Both stop far below the test (residuals near 3e-14 of the largest bond force); measured,
+    // their displacements differ by 1.9e-15 of the largest: a bound of five times that.
+    let du = (0..a.particles()).map(|p| (a.uy[p] - b.uy[p]).abs().max((a.ux[p] - b.ux[p]).abs())).fold(0.0, f64::max);
+    let u = (0..a.particles()).map(|p| a.uy[p].abs()).fold(0.0, f64::max);
+    assert!(du <= 1e-14 * u, "displacements differ by {:.1e}", du / u);
+}
