@@ -297,9 +297,13 @@ fn factorise(k: &Tangent, symbolic: &mut Option<Symbolic>, single: bool, large: 
             Symbolic::Llt(SymbolicLlt::try_new(k.symbolic(), Side::Lower).map_err(|e| fail("symbolic Cholesky", format!("{e:?}")))?)
         });
     }
-    if let (Some(Symbolic::Dissected(sym)), true) = (symbolic.as_ref(), single) {
+    // Single precision only where every entry has an f32 value of its own (no overflow, no
+    // flush to zero): SI stiffnesses of a lattice lie far inside its range.
+    let single = single && matches!(symbolic, Some(Symbolic::Dissected(_)));
+    let lower: Vec<f32> = if single { k.values.iter().map(|&v| v as f32).collect() } else { Vec::new() };
+    let representable = lower.iter().zip(&k.values).all(|(&v, &w)| v.is_finite() && (v != 0.0 || w == 0.0));
+    if let (Some(Symbolic::Dissected(sym)), true) = (symbolic.as_ref(), single && representable) {
         let mut values = vec![0.0f32; sym.len_val()];
-        let lower: Vec<f32> = k.values.iter().map(|&v| v as f32).collect();
         let a = faer::sparse::SparseColMatRef::new(k.symbolic(), &lower);
         let mut mem = MemBuffer::try_new(sym.factorize_numeric_llt_scratch::<f32>(Par::Seq, Default::default())).map_err(|e| fail("Cholesky workspace", format!("{e:?}")))?;
         if sym.factorize_numeric_llt(&mut values, a, Side::Lower, Default::default(), Par::Seq, MemStack::new(&mut mem), Default::default()).is_ok() {
