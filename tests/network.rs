@@ -52,7 +52,8 @@ fn shipped(name: &str) -> String {
 #[test]
 fn a_honeycomb_strip_read_from_a_file_runs_as_the_generated_one() {
     let d = tmp("network", "strip");
-    let text = shipped("strip-honeycomb-specimen.toml");
+    // A network has no generated middle row to stretch about: both start from the affine fit.
+    let text = shipped("strip-honeycomb-specimen.toml").replace("preload_start = \"stretch\"", "preload_start = \"affine\"");
     let generated = specimen_file::load(&text, "strip.toml").unwrap();
     let a0 = brittle_core::lattice::pre_crack_length_m(generated.lattice.kind, generated.precracks[0].walls.len(), generated.lattice.spacing_m);
     let vc = brittle_core::strip::nilsson_opening_m(generated.lattice.height_m, a0, &generated.material);

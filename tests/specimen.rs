@@ -188,6 +188,7 @@ fn bad_specimen_files_are_refused_with_one_line_naming_the_key() {
         ("regularity above 1", "kind = \"square\"\nnx = 21", "kind = \"voronoi\"\nnx = 4\n[lattice.voronoi]\nregularity = 1.5\nseed = 1"),
         ("a regularity beside jittered seeds", "kind = \"square\"\nnx = 21", "kind = \"voronoi\"\nnx = 4\n[lattice.voronoi]\nseeds = \"jittered\"\nregularity = 0.5\njitter = 0.2\nseed = 1"),
         ("a misspelt Voronoi key", "kind = \"square\"\nnx = 21", "kind = \"voronoi\"\nnx = 4\n[lattice.voronoi]\nregularty = 0.5\nseed = 1"),
+        ("a stretch start without a pre-load", "[numerics]\npreload = true", "[numerics]\npreload = false\npreload_start = \"stretch\""),
     ];
     let mut seen = Vec::new();
     for (what, from, to) in cases {
@@ -202,11 +203,28 @@ fn bad_specimen_files_are_refused_with_one_line_naming_the_key() {
         assert!(!out.exists(), "{what}: nothing written");
         seen.push(format!("{what}: {}", err.trim()));
     }
-    let keys = ["numerics.smoothing", "regions.top", "loads[0]", "material.thickness_m", "domain.holes[0]", "loads[0].t_s", "measurements.crack.precrack", "precracks.a.to_m", "domain", "lattice.angle_deg", "regions.none", "loads[0].rate_m_per_s", "strikers[0].mass_kg", "loads[0].critical_opening.precrack", "loads[0]", "fracture.psi0_from", "measurements.c.window", "stop.crack_reaches.ligament_fraction", "fracture.static_load", "fracture.static_load.within_m", "fracture.load_zones[0].region", "measurements.c.far_field", "measurements.c.join_distance_m", "lattice.voronoi", "lattice.voronoi", "lattice.voronoi.regularity", "lattice.voronoi", "regularty"];
+    let keys = ["numerics.smoothing", "regions.top", "loads[0]", "material.thickness_m", "domain.holes[0]", "loads[0].t_s", "measurements.crack.precrack", "precracks.a.to_m", "domain", "lattice.angle_deg", "regions.none", "loads[0].rate_m_per_s", "strikers[0].mass_kg", "loads[0].critical_opening.precrack", "loads[0]", "fracture.psi0_from", "measurements.c.window", "stop.crack_reaches.ligament_fraction", "fracture.static_load", "fracture.static_load.within_m", "fracture.load_zones[0].region", "measurements.c.far_field", "measurements.c.join_distance_m", "lattice.voronoi", "lattice.voronoi", "lattice.voronoi.regularity", "lattice.voronoi", "regularty", "numerics.preload_start"];
     assert_eq!(seen.len(), keys.len());
     for (line, key) in seen.iter().zip(keys) {
         assert!(line.contains(key), "expected the key {key}: {line}");
     }
+}
+
+/// `preload_start = "stretch"` stretches about the generated grid's middle row: a turned
+/// lattice has no row along x, so it is refused naming the key. On this plate, pulled from a
+/// held bottom rather than apart, the stretch is not the answer, and the solve still reaches
+/// the affine start's: the reaction the same to the solves' tolerance (1e-10 of the largest
+/// bond force; measured the same bits), hence 1e-10.
+#[test]
+fn a_stretch_start_needs_a_row_along_x_and_reaches_the_affine_starts_answer() {
+    let stretch = PULLED_PLATE.replace("preload = true", "preload = true\npreload_start = \"stretch\"");
+    let turned = stretch.replace("nx = 21", "nx = 21\nangle_deg = 30");
+    let e = specimen_file::load(&turned, "turned.toml").err().expect("a turned lattice has no middle row");
+    assert!(e.to_string().contains("numerics.preload_start"), "{e}");
+    let (a, b) = (specimen_file::load(PULLED_PLATE, "affine.toml").unwrap(), specimen_file::load(&stretch, "stretch.toml").unwrap());
+    let (ra, rb) = (run_specimen(&a, false, &Serial, &NoMemo).unwrap(), run_specimen(&b, false, &Serial, &NoMemo).unwrap());
+    let (fa, fb) = (uniform_force(&ra), uniform_force(&rb));
+    assert!((fa / fb - 1.0).abs() < 1e-10, "the reaction {fa} against {fb}");
 }
 
 /// The shipped plate with a hole at R/l0 = `r`, pulled statically by a small u0 (linear).
@@ -397,23 +415,20 @@ fn strip_specimen(lattice: &str, nx: usize, cracks: usize, key: Option<brittle_e
     }
 }
 
-/// The strip as a specimen file against the built-in strip. Their constructions differ in one
-/// place: the built-in static pre-load starts from the uniform stretch v0·(y − y_c)/h, the
-/// specimen's from the least-squares affine field of its prescribed values — the same field,
-/// rounded another way — and Newton then takes the same steps, so Ψ0 and the arrest window
-/// (from the tangent at the static state) differ by a few ulps (at most 2.0e-15 measured over
-/// the five strips here, hence 1e-14). Everything the dynamics decides — status, steps, every
-/// break, the window's velocity and branches — must be the same bits, and the ledger's terms
-/// the same to the sums' rounding over the steps (each a sum of ~10⁴ products at 1e-16).
+/// The strip as a specimen file against the built-in strip, bit for bit: the shipped strip
+/// files start their static pre-load from the built-in strip's uniform stretch
+/// (`preload_start = "stretch"`), so Newton takes the same steps from the same state, and
+/// everything after — Ψ0, the arrest window, every break, the window's velocity and branches,
+/// each ledger term — is the same bits. (With the affine start they differed by a few ulps:
+/// Ψ0 by up to 6.7e-16, the ledger by up to 2.2e-15 J.)
 fn assert_same_strip(b: &Built, sc: &brittle_core::Scene) {
     let s = run_specimen(b, false, &Serial, &NoMemo).unwrap();
     let r = brittle_core::strip::run_strip(sc).unwrap();
     assert_eq!(s.status, r.status);
     assert_eq!((s.dt_s.to_bits(), s.dt_crit_s.to_bits(), s.steps, s.broken_bonds, s.off_crack_broken), (r.dt_s.to_bits(), r.dt_crit_s.to_bits(), r.steps, r.broken_bonds, r.off_crack_broken));
-    assert!((s.psi0 / r.psi0 - 1.0).abs() < 1e-14, "Ψ0 {} against {}", s.psi0, r.psi0);
-    // The arrest window's relaxation time is the tangent's at the static state: the same digits.
+    assert_eq!(s.psi0.to_bits(), r.psi0.to_bits(), "Ψ0 {} against {}", s.psi0, r.psi0);
     let arrest = s.arrest_window_s.unwrap();
-    assert!((arrest / r.arrest_window_s - 1.0).abs() < 1e-14, "the arrest window {arrest} against {}", r.arrest_window_s);
+    assert_eq!(arrest.to_bits(), r.arrest_window_s.to_bits(), "the arrest window {arrest} against {}", r.arrest_window_s);
     let c = s.crack("crack").unwrap();
     let w = c.window.as_ref().unwrap();
     assert_eq!((w.from_m.to_bits(), w.to_m.to_bits()), (r.window_from_m.to_bits(), r.window_to_m.to_bits()), "the window");
@@ -421,7 +436,7 @@ fn assert_same_strip(b: &Built, sc: &brittle_core::Scene) {
     assert_eq!((w.branches, w.max_branches, c.path.bonds), (r.branches, r.max_branches, r.crack_bonds));
     let (a, e) = (s.ledger, r.ledger);
     for (name, x, y) in [("initial", a.initial_j, e.initial_j), ("strain", a.strain_j, e.strain_j), ("kinetic", a.kinetic_j, e.kinetic_j), ("damped", a.damped_j, e.damped_j), ("broken", a.broken_j, e.broken_j)] {
-        assert!((x - y).abs() <= 1e-11 * e.initial_j, "ledger {name}: {x} against {y}");
+        assert_eq!(x.to_bits(), y.to_bits(), "ledger {name}: {x} against {y}");
     }
     assert!(r.broken_bonds > 3, "the comparison needs a run that cracks: {} broken", r.broken_bonds);
     // The straight-band tip (`band_rows = 3`, the strip's): the same advances, the same fit.
@@ -429,7 +444,7 @@ fn assert_same_strip(b: &Built, sc: &brittle_core::Scene) {
         assert_eq!(w.band_velocity_m_s.map(f64::to_bits), r.band_v_m_s.map(f64::to_bits), "the band tip's velocity");
     }
     // The lattice's own c2: the same periodic cell of the same lattice, material and mass rule.
-    assert!((s.c2_lattice_m_s / r.c2_lattice_m_s - 1.0).abs() < 1e-15, "c2 of the lattice {} against {}", s.c2_lattice_m_s, r.c2_lattice_m_s);
+    assert_eq!(s.c2_lattice_m_s.to_bits(), r.c2_lattice_m_s.to_bits(), "c2 of the lattice {} against {}", s.c2_lattice_m_s, r.c2_lattice_m_s);
 }
 
 #[test]
@@ -452,11 +467,9 @@ fn strip_specimen_files_give_the_builtin_strip_on_perturbed_grids_and_other_crac
     }
 }
 
-/// With the break log on, a strip specimen's crack measures what the built-in strip does: the
-/// same running G(v) points (their fronts and speeds the same bits, since every break is; G as
-/// close as the two Ψ0, which differ by a few ulps and scale every energy, 1e-14, and a tenfold
-/// loss in the difference of two ledger sums, hence 1e-13: measured 5.8e-15), G over the window
-/// the same way (3.7e-15), and the same roughness bits.
+/// With the break log on, a strip specimen's crack measures what the built-in strip does, bit
+/// for bit: the same running G(v) points (fronts, speeds and G: every break and every ledger
+/// term is the same bits), G over the window, and the roughness.
 #[test]
 fn a_logged_strip_specimen_measures_the_strips_g_and_roughness() {
     use brittle_ensemble::perturb::RealisationKey;
@@ -471,10 +484,10 @@ fn a_logged_strip_specimen_measures_the_strips_g_and_roughness() {
     assert_eq!(gs.len(), gr.len());
     for (a, e) in gs.iter().zip(gr) {
         assert_eq!((a.front_m.to_bits(), a.v_m_s.to_bits()), (e.front_m.to_bits(), e.v_m_s.to_bits()));
-        assert!((a.g_j_m2 / e.g_j_m2 - 1.0).abs() < 1e-13, "{a:?} against {e:?}");
+        assert_eq!(a.g_j_m2.to_bits(), e.g_j_m2.to_bits(), "{a:?} against {e:?}");
     }
     let (ws, wr) = (c.g_window_j_m2.unwrap(), r.g_window_j_m2.unwrap());
-    assert!((ws / wr - 1.0).abs() < 1e-13, "G over the window {ws} against {wr}");
+    assert_eq!(ws.to_bits(), wr.to_bits(), "G over the window {ws} against {wr}");
     assert_eq!(c.roughness, r.roughness);
 }
 
@@ -648,9 +661,10 @@ fn a_material_region_takes_whole_honeycomb_walls() {
 /// A crack's `far_field` on the strip as a specimen file: the uncut specimen at its static
 /// pre-load gives the built-in strip's Ψ_far and its lattice's own γf. The band is set to the
 /// built-in's (the middle third of the width, from the pre-crack tip's ligament fractions), so
-/// the same bonds count in the same order; the uncut states differ only by the pre-load's start
-/// (the affine field against the formula's stretch, a few ulps), hence 1e-13 (measured: Ψ_far
-/// the same bits, γf 6.6e-16 on this perturbed strip).
+/// the same bonds count in the same order. The uncut states are the same bits (the shipped file
+/// starts its pre-load from the strip's stretch), so Ψ_far is; γf divides by the band's length,
+/// whose edges the file gives as ligament fractions, rounded another way than the built-in's
+/// thirds of the width: one ulp measured (1.5e-16), hence 1e-15.
 #[test]
 fn a_strip_specimens_far_field_is_the_builtin_strips() {
     use brittle_ensemble::perturb::RealisationKey;
@@ -668,8 +682,8 @@ fn a_strip_specimens_far_field_is_the_builtin_strips() {
     b.def.measurements.iter_mut().find(|m| m.name == "crack").unwrap().far_field = Some(band);
     let s = run_specimen(&b, false, &Serial, &NoMemo).unwrap();
     let f = s.crack("crack").unwrap().far_field.unwrap();
-    assert!((f.psi_far_j_m3 / r.psi_far - 1.0).abs() < 1e-13, "Ψ_far {} against {}", f.psi_far_j_m3, r.psi_far);
-    assert!((f.gamma_f_j_m2 / r.gamma_f_lattice_j_m2 - 1.0).abs() < 1e-13, "γf {} against {}", f.gamma_f_j_m2, r.gamma_f_lattice_j_m2);
+    assert_eq!(f.psi_far_j_m3.to_bits(), r.psi_far.to_bits(), "Ψ_far {} against {}", f.psi_far_j_m3, r.psi_far);
+    assert!((f.gamma_f_j_m2 / r.gamma_f_lattice_j_m2 - 1.0).abs() < 1e-15, "γf {} against {}", f.gamma_f_j_m2, r.gamma_f_lattice_j_m2);
     assert_eq!(s.steps, r.steps, "measuring the far field changes nothing in the run");
 }
 
@@ -678,9 +692,11 @@ fn a_strip_specimens_far_field_is_the_builtin_strips() {
 /// the built-in strip's `energy_from = "lattice"`: the same rule (from the bulk opening,
 /// v ← v·√(target/held) on the uncut strip's far field until it holds the bulk formula's γf to
 /// 1e-4) over the same band (the built-in's middle third of the width), so the same opening —
-/// raised about fivefold on the one-beam honeycomb — to the pre-loads' few ulps (1e-13;
-/// measured 2.7e-15), the lattice's γf at it (2.8e-15), Ψ0 (2.4e-16), and the run's status
-/// and steps.
+/// raised about fivefold on the one-beam honeycomb. The pre-loads start alike (bit for bit at
+/// the same opening); what differs is the band's length, from ligament fractions here and thirds
+/// of the width there, one ulp in each γf that sets the next opening: measured 2.2e-16 in the
+/// opening, 6.7e-16 in the lattice's γf at it, 2.2e-16 in Ψ0, hence 2e-15; the status and the
+/// steps the same.
 #[test]
 fn a_strip_specimen_sets_its_opening_from_the_lattice_as_the_builtin_strip_does() {
     let sc = brittle_core::Scene { energy_from: brittle_core::scene::EnergyFrom::Lattice, ..strip_builtin("honeycomb", 30, 6, None) };
@@ -704,10 +720,10 @@ fn a_strip_specimen_sets_its_opening_from_the_lattice_as_the_builtin_strip_does(
     let s = run_specimen(&b, false, &Serial, &NoMemo).unwrap();
     let v = s.critical_opening_m.unwrap();
     assert!(v > 2.0 * brittle_core::strip::nilsson_opening_m(b.lattice.height_m, brittle_core::lattice::pre_crack_length_m(b.lattice.kind, 6, b.lattice.spacing_m), &b.material), "the opening was raised");
-    assert!((v / r.v_c_m - 1.0).abs() < 1e-13, "opening {v} against {}", r.v_c_m);
+    assert!((v / r.v_c_m - 1.0).abs() < 2e-15, "opening {v} against {}", r.v_c_m);
     let f = s.crack("crack").unwrap().far_field.unwrap();
-    assert!((f.gamma_f_j_m2 / r.gamma_f_lattice_j_m2 - 1.0).abs() < 1e-13, "γf {} against {}", f.gamma_f_j_m2, r.gamma_f_lattice_j_m2);
-    assert!((s.psi0 / r.psi0 - 1.0).abs() < 1e-13, "Ψ0 {} against {}", s.psi0, r.psi0);
+    assert!((f.gamma_f_j_m2 / r.gamma_f_lattice_j_m2 - 1.0).abs() < 2e-15, "γf {} against {}", f.gamma_f_j_m2, r.gamma_f_lattice_j_m2);
+    assert!((s.psi0 / r.psi0 - 1.0).abs() < 2e-15, "Ψ0 {} against {}", s.psi0, r.psi0);
     assert_eq!((s.status, s.steps), (r.status, r.steps));
 }
 
@@ -758,7 +774,7 @@ fn a_strip_specimen_run_draws_the_front_the_strip_records() {
 
 /// The shipped results agree: `strip-specimen` (the regular square strip as a specimen file,
 /// its pre-crack swept over a0/l0 = 1 … 10) gives `regular-square`'s window velocity and
-/// straight-band tip velocity at every crack length, to the last digit written.
+/// straight-band tip velocity, Ψ0 and steps at every crack length, to the last digit written.
 #[test]
 fn the_committed_strip_specimen_tables_are_regular_squares() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("results");
@@ -774,5 +790,7 @@ fn the_committed_strip_specimen_tables_are_regular_squares() {
     assert_eq!(strip.len(), specimen.len());
     for (a, b) in strip.iter().zip(&specimen) {
         assert_eq!((&a["v_over_c2"], &a["band_v_over_c2"]), (&b["crack.window_v_over_c2"], &b["crack.window_band_v_over_c2"]), "a0/l0 = {}", a["crack"]);
+        // The specimen's pre-load starts from the strip's stretch: the same Ψ0, digit for digit.
+        assert_eq!((&a["psi0_j_m3"], &a["steps"]), (&b["psi0_j_m3"], &b["steps"]), "a0/l0 = {}", a["crack"]);
     }
 }

@@ -366,7 +366,7 @@ pub fn specimen_of(sc: &KalthoffScene) -> Result<SpecimenDef, CoreError> {
                 Alpha::Physical => AlphaDef::Name("physical".into()),
             },
             mass_rule: sc.mass_rule,
-            preload: false,
+            preload: false, preload_start: crate::specimen::model::PreloadStart::Affine,
             stability_lattice: StabilityLattice::AsRun,
             log_breaks: false,
         },

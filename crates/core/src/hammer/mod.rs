@@ -146,7 +146,7 @@ fn specimen_of(sc: &HammerScene, beam: &Beam) -> Result<SpecimenDef, CoreError> 
                 crate::lattice::Alpha::Physical => AlphaDef::Name("physical".into()),
             },
             mass_rule: crate::lattice::MassRule::Cell,
-            preload: false,
+            preload: false, preload_start: crate::specimen::model::PreloadStart::Affine,
             stability_lattice: StabilityLattice::AsRun,
             log_breaks: true,
         },

@@ -304,8 +304,10 @@ fn generate(l: &LatticeDef, [x0, y0, x1, y1]: [f64; 4]) -> Result<Grid, CoreErro
     if x0 != 0.0 || y0 != 0.0 {
         g.x.iter_mut().for_each(|x| *x += x0);
         g.y.iter_mut().for_each(|y| *y += y0);
+        g.crack_y_m += y0;
     }
-    g.crack_y_m = f64::NAN;
+    // The generator's middle row stays (what `preload_start = "stretch"` stretches about); a
+    // specimen has no crack of its own until its pre-cracks are cut.
     g.tip0_x_m = f64::NAN;
     g.a0_m = 0.0;
     g.cut_walls = 0;
@@ -376,6 +378,8 @@ fn generate_turned(l: &LatticeDef, bbox: [f64; 4], outline: &[Point]) -> Result<
         g.x[p] = cx + c * u - s * v;
         g.y[p] = cy + s * u + c * v;
     }
+    // A turned grid has no row along x.
+    g.crack_y_m = f64::NAN;
     Ok(g)
 }
 

@@ -179,6 +179,14 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
         (Psi0From::Preload, None) if !d.numerics.preload => return Err(CoreError::bad("fracture.psi0_from", "\"preload\" calibrates on the static pre-load: set numerics.preload = true")),
         _ => {}
     }
+    if d.numerics.preload_start == super::model::PreloadStart::Stretch {
+        if !d.numerics.preload {
+            return Err(CoreError::bad("numerics.preload_start", "\"stretch\" starts the static pre-load: set numerics.preload = true"));
+        }
+        if !b.lattice.crack_y_m.is_finite() {
+            return Err(CoreError::bad("numerics.preload_start", "\"stretch\" stretches about the generated grid's middle row, and this lattice has none (a file network or a turned lattice): use \"affine\""));
+        }
+    }
     let mut names: Vec<&str> = Vec::new();
     for m in &d.measurements {
         let key = format!("measurements.{}", m.name);

@@ -778,10 +778,28 @@ pub struct NumericsDef {
     pub mass_rule: MassRule,
     /// Solve the static equilibrium at the loads' t = 0 displacements before the dynamics.
     pub preload: bool,
+    /// Where that solve starts.
+    pub preload_start: PreloadStart,
     /// The lattice whose stability limit sets Δt.
     pub stability_lattice: StabilityLattice,
     /// Keep every break (time, beam, place, Ψ/Ψ0, energy) and the bursts they form.
     pub log_breaks: bool,
+}
+
+/// Where the static pre-load's Newton iteration starts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PreloadStart {
+    /// Every free dof on the affine field that fits the prescribed values of its kind best.
+    #[default]
+    Affine,
+    /// The built-in strip's start, for a strip pulled apart symmetrically: ux = φ = 0 and
+    /// uy = u_top·(y − y_row)/h on every free particle, u_top the largest prescribed uy, y_row
+    /// the generated grid's middle row (the row the built-in strip's pre-crack runs along) and
+    /// h half the lattice's height. The same field as the affine fit, rounded as the built-in
+    /// strip rounds it, so a strip specimen reproduces the built-in strip's pre-load, Ψ0 and
+    /// ledger bit for bit.
+    Stretch,
 }
 
 /// Which lattice Δt_crit is computed on.
@@ -809,6 +827,6 @@ pub enum AlphaDef {
 
 impl Default for NumericsDef {
     fn default() -> Self {
-        NumericsDef { dt_fraction: 0.1, damping_rate_per_s: 0.0, ledger_bound: 1e-3, alpha: AlphaDef::Name("physical".into()), mass_rule: MassRule::Cell, preload: false, stability_lattice: StabilityLattice::AsRun, log_breaks: false }
+        NumericsDef { dt_fraction: 0.1, damping_rate_per_s: 0.0, ledger_bound: 1e-3, alpha: AlphaDef::Name("physical".into()), mass_rule: MassRule::Cell, preload: false, preload_start: PreloadStart::Affine, stability_lattice: StabilityLattice::AsRun, log_breaks: false }
     }
 }

@@ -576,9 +576,15 @@ impl<'b> SpecimenRun<'b> {
                 held.push(3 * p + l.dof.index());
             }
         }
-        // Every free dof starts on the affine field of the prescribed values of its kind.
         let lat = &self.b.lattice;
         let is_held: std::collections::HashSet<usize> = held.iter().copied().collect();
+        if d.numerics.preload_start == super::model::PreloadStart::Stretch {
+            self.stretch_start(s, &held, &is_held);
+            crate::statics::solve_static_held(s, &[], &held, crate::strip::STATIC_TOL, crate::strip::STATIC_MAX_ITERATIONS)?;
+            s.sync_half_angles();
+            return Ok(());
+        }
+        // Every free dof starts on the affine field of the prescribed values of its kind.
         for c in 0..3 {
             let points: Vec<(f64, f64, f64)> = held.iter().filter(|&&d| d % 3 == c).map(|&d| d / 3).chain(self.full.iter().map(|&(p, _)| p)).map(|p| (lat.x[p], lat.y[p], [s.ux[p], s.uy[p], s.phi[p]][c])).collect();
             let Some(u) = super::guess::affine_fit(&points) else { continue };
@@ -596,6 +602,29 @@ impl<'b> SpecimenRun<'b> {
         crate::statics::solve_static_held(s, &[], &held, crate::strip::STATIC_TOL, crate::strip::STATIC_MAX_ITERATIONS)?;
         s.sync_half_angles();
         Ok(())
+    }
+
+    /// `preload_start = "stretch"`: ux = φ = 0 and uy = u_top·(y − y_row)/h on every free dof,
+    /// the operations of the built-in strip's start (`crate::strip`'s `load`) in its order.
+    fn stretch_start(&self, s: &mut System, held: &[usize], is_held: &std::collections::HashSet<usize>) {
+        let lat = &self.b.lattice;
+        let prescribed_uy = held.iter().filter(|&&d| d % 3 == 1).map(|&d| s.uy[d / 3]).chain(self.full.iter().map(|&(p, _)| s.uy[p]));
+        let u_top = prescribed_uy.fold(0.0, f64::max);
+        let h = 0.5 * lat.height_m;
+        let free_particles: Vec<usize> = (0..s.particles()).filter(|&p| !s.is_prescribed(p)).collect();
+        for p in free_particles {
+            let free = |c: usize| !is_held.contains(&(3 * p + c));
+            if free(0) {
+                s.ux[p] = 0.0;
+            }
+            if free(1) {
+                s.uy[p] = u_top * (lat.y[p] - lat.crack_y_m) / h;
+            }
+            if free(2) {
+                s.phi[p] = 0.0;
+            }
+        }
+        s.sync_half_angles();
     }
 
     /// A crack measurement's frame (across turned by its `across_sign`), the cells and cut
