@@ -467,6 +467,33 @@ fn strip_specimen_files_give_the_builtin_strip_on_perturbed_grids_and_other_crac
     }
 }
 
+/// The conventions the shipped strip studies sweep besides the lattice and the crack length —
+/// walls of several beams (`honeycomb-walls`), the physical rotational inertia and a tenth of
+/// the paper's damping (`honeycomb-conventions`), another Δt (`accuracy-cost`) — on the strip
+/// files, bit for bit against the built-in strip, as a move of those studies onto the files
+/// needs.
+#[test]
+fn strip_specimen_files_give_the_builtin_strip_under_the_studies_other_conventions() {
+    let builtin = |text: &str| brittle_ensemble::scene_file::SceneKeys::parse(text, "strip.toml").unwrap().build("strip.toml", None).unwrap().scene;
+    let w = 0.305;
+    let mut t: toml::Table = shipped("strip-honeycomb-specimen.toml").parse().unwrap();
+    t["lattice"]["nx"] = toml::Value::Integer(20);
+    t["lattice"].as_table_mut().unwrap().insert("wall_segments".into(), toml::Value::Integer(2));
+    t["numerics"]["alpha"] = toml::Value::String("physical".into());
+    t["numerics"]["damping_rate_per_s"] = toml::Value::Float(3e4);
+    t["precracks"][0]["to_m"][0] = toml::Value::Float((6.0 - 0.25) * w / 20.0);
+    let b = load(&t);
+    assert_eq!(b.precracks[0].walls.len(), 6, "the pre-crack's cut walls");
+    assert_same_strip(&b, &builtin("lattice = \"honeycomb\"\nnx = 20\ncrack_cells = 6\nwall_segments = 2\nalpha = \"physical\"\ndamping_rate_per_s = 3e4\n"));
+    let mut t: toml::Table = shipped("strip-square-specimen.toml").parse().unwrap();
+    t["lattice"]["nx"] = toml::Value::Integer(60);
+    t["numerics"]["dt_fraction"] = toml::Value::Float(0.25);
+    t["precracks"][0]["to_m"][0] = toml::Value::Float((4.0 - 0.5) * w / 59.0);
+    let b = load(&t);
+    assert_eq!(b.precracks[0].walls.len(), 4, "the pre-crack's cut walls");
+    assert_same_strip(&b, &builtin("lattice = \"square\"\nnx = 60\na0_over_l0 = 4.0\ndt_fraction = 0.25\n"));
+}
+
 /// With the break log on, a strip specimen's crack measures what the built-in strip does, bit
 /// for bit: the same running G(v) points (fronts, speeds and G: every break and every ledger
 /// term is the same bits), G over the window, and the roughness.
