@@ -576,15 +576,21 @@ impl<'b> SpecimenRun<'b> {
                 held.push(3 * p + l.dof.index());
             }
         }
-        let lat = &self.b.lattice;
         let is_held: std::collections::HashSet<usize> = held.iter().copied().collect();
-        if d.numerics.preload_start == super::model::PreloadStart::Stretch {
-            self.stretch_start(s, &held, &is_held);
-            crate::statics::solve_static_held(s, &[], &held, crate::strip::STATIC_TOL, crate::strip::STATIC_MAX_ITERATIONS)?;
-            s.sync_half_angles();
-            return Ok(());
+        match d.numerics.preload_start {
+            super::model::PreloadStart::Affine => self.affine_start(s, &held, &is_held),
+            super::model::PreloadStart::Stretch => self.stretch_start(s, &held, &is_held),
         }
-        // Every free dof starts on the affine field of the prescribed values of its kind.
+        s.sync_half_angles();
+        crate::statics::solve_static_held(s, &[], &held, crate::strip::STATIC_TOL, crate::strip::STATIC_MAX_ITERATIONS)?;
+        s.sync_half_angles();
+        Ok(())
+    }
+
+    /// `preload_start = "affine"`: every free dof on the affine field of the prescribed values
+    /// of its kind.
+    fn affine_start(&self, s: &mut System, held: &[usize], is_held: &std::collections::HashSet<usize>) {
+        let lat = &self.b.lattice;
         for c in 0..3 {
             let points: Vec<(f64, f64, f64)> = held.iter().filter(|&&d| d % 3 == c).map(|&d| d / 3).chain(self.full.iter().map(|&(p, _)| p)).map(|p| (lat.x[p], lat.y[p], [s.ux[p], s.uy[p], s.phi[p]][c])).collect();
             let Some(u) = super::guess::affine_fit(&points) else { continue };
@@ -598,10 +604,6 @@ impl<'b> SpecimenRun<'b> {
                 }
             }
         }
-        s.sync_half_angles();
-        crate::statics::solve_static_held(s, &[], &held, crate::strip::STATIC_TOL, crate::strip::STATIC_MAX_ITERATIONS)?;
-        s.sync_half_angles();
-        Ok(())
     }
 
     /// `preload_start = "stretch"`: ux = φ = 0 and uy = u_top·(y − y_row)/h on every free dof,
@@ -624,7 +626,6 @@ impl<'b> SpecimenRun<'b> {
                 s.phi[p] = 0.0;
             }
         }
-        s.sync_half_angles();
     }
 
     /// A crack measurement's frame (across turned by its `across_sign`), the cells and cut
