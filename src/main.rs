@@ -529,8 +529,7 @@ fn check(path: &Path) -> Result<u8, Failure> {
         let b = keys.build(&p, None).map_err(|e| Failure::input(e.to_string()))?;
         let lat = brittle_core::strip::build_lattice(&b.scene, &b.scene.grid).map_err(|e| Failure::input(core_error_line(&p, &keys, &e)))?;
         // The run's own Δt_crit: of its uncut strip (see brittle_core::stability), not of `lat`.
-        let strip = brittle_core::strip::Strip::new(&b.scene).map_err(|e| Failure::input(core_error_line(&p, &keys, &e)))?;
-        let dt_crit = brittle_core::pipeline::critical_time_step(&strip);
+        let dt_crit = brittle_core::strip::run_critical_time_step(&b.scene).map_err(|e| Failure::input(core_error_line(&p, &keys, &e)))?;
         let dt = brittle_core::pipeline::choose_time_step(b.scene.time_step, dt_crit).map_err(|e| Failure::input(core_error_line(&p, &keys, &e)))?;
         println!(
             "{p}: scene {} on a {} lattice, {} particles, {} bonds, a0 = {:.2} mm, dt = {:.3e} s (dt_crit {:.3e} s), damping {:.3e} 1/s, realised perturbation {:.4}",

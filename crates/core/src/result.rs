@@ -157,7 +157,9 @@ pub struct RunResult {
     pub crack_bonds: u32,
     /// The arrest window in force at the end, s (it grows with the crack's pace).
     pub arrest_window_s: f64,
-    /// Slowest relaxation time of the damped lattice, s (what the arrest window's base waits for).
+    /// Slowest relaxation time of the damped lattice, s (what the arrest window's base waits
+    /// for; infinite without damping, written as null and read back as infinite).
+    #[serde(default, deserialize_with = "null_as_infinity")]
     pub relaxation_time_s: f64,
     /// Start of the velocity window (x of the front), m.
     pub window_from_m: f64,
@@ -241,4 +243,12 @@ pub struct RunResult {
 pub fn null_as_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     use serde::Deserialize;
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// An f64 that JSON may hold as null because it is infinite: a lattice without damping never
+/// relaxes. Regression (issue 21's table check, which reads the records back as a journal
+/// does): an undamped strip's `relaxation_time_s` made its study's journal unreadable on resume.
+pub fn null_as_infinity<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    use serde::Deserialize;
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
 }

@@ -40,6 +40,9 @@ pub struct BuiltPreCrack {
     pub tip_along_m: f64,
     /// The first intact wall crossing the line beyond the tip: where the front starts, m.
     pub front0_m: f64,
+    /// Its length a, m, as the critical opening counts it: the cut walls times the cell pitch
+    /// (a network's: its segment's length; a strip scene's: its grid's a0).
+    pub length_m: f64,
 }
 
 /// A specimen ready to run.
@@ -123,7 +126,15 @@ fn not_negative(key: &str, v: f64) -> Result<f64, CoreError> {
 }
 
 /// Check the numbers that need no geometry.
-fn check_values(d: &SpecimenDef) -> Result<(Material, Alpha, TimeStep), CoreError> {
+/// Whether the generator makes the grid ([`build`]) or it comes made ([`on_grid`]), where a
+/// foam needs no `[lattice.voronoi]` table to be drawn from.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum GridFrom {
+    Generator,
+    Given,
+}
+
+fn check_values(d: &SpecimenDef, from: GridFrom) -> Result<(Material, Alpha, TimeStep), CoreError> {
     if d.scene != "specimen" {
         return Err(CoreError::bad("scene", format!("{:?}: a specimen file says scene = \"specimen\"", d.scene)));
     }
@@ -175,6 +186,7 @@ fn check_values(d: &SpecimenDef) -> Result<(Material, Alpha, TimeStep), CoreErro
         return Err(CoreError::bad("lattice.wall_segments", "must be 1 on square grids and at least 1 on honeycombs and foams"));
     }
     match (l.kind, &l.voronoi) {
+        (LatticeKind::Voronoi, None) if from == GridFrom::Given => {}
         (LatticeKind::Voronoi, None) => return Err(CoreError::bad("lattice.voronoi", "a Voronoi lattice needs its [lattice.voronoi] table (at least its seed and regularity)")),
         (LatticeKind::Voronoi, Some(v)) => {
             voronoi_spec(v)?;
@@ -457,7 +469,7 @@ fn beam_scales(scale: &HashMap<(u32, u32), f64>, index: &[u32], grid: &Grid, seg
 
 /// Build the specimen of `def`.
 pub fn build(def: &SpecimenDef) -> Result<Built, CoreError> {
-    let (material, alpha, time_step) = check_values(def)?;
+    let (material, alpha, time_step) = check_values(def, GridFrom::Generator)?;
     let is_file = def.lattice.kind == LatticeKind::File;
     let (from_file, file_scale) = if is_file {
         let (g, s) = file_grid(&def.lattice, material.e_pa)?;
@@ -546,6 +558,42 @@ pub fn build(def: &SpecimenDef) -> Result<Built, CoreError> {
     Ok(built)
 }
 
+/// The specimen of `def` on a grid built elsewhere, its pre-cracks already cut (the strip
+/// scene's generated, perhaps perturbed, grid or its foam with the debris of its cut taken
+/// away): the generator, the carving and the cutting are skipped, `regions` and `precracks`
+/// are the grid's own node sets and cut walls, and everything from the lattice on (the loads'
+/// openings, the materials, the checks of names and of one anchored body) is [`build`]'s.
+/// `time_step` is the run's own (a strip scene may give Δt in seconds, which `numerics` cannot).
+pub fn on_grid(def: &SpecimenDef, grid: Grid, regions: Vec<Region>, precracks: Vec<BuiltPreCrack>, time_step: TimeStep) -> Result<Built, CoreError> {
+    let (material, alpha, _) = check_values(def, GridFrom::Given)?;
+    let lattice = Lattice::from_grid(&grid, def.lattice.segments(), def.material.thickness_m, material.rho_kg_m3, def.numerics.mass_rule, alpha)?;
+    let opening = |key: &str, c: &CriticalOpeningDef| critical_opening_m(key, c, &precracks, &lattice, &material);
+    let load_fns = def.loads.iter().enumerate().map(|(k, l)| time_fn(k, l, opening)).collect::<Result<Vec<_>, _>>()?;
+    let material_of = materials_of(def, &grid, &regions, &lattice)?;
+    let psi0_factor = psi0_factors(def, &lattice)?;
+    let [x0, y0, x1, y1] = grid_bounds(&grid);
+    let built = Built {
+        beam_scale: HashMap::new(),
+        psi0_factor,
+        material_of,
+        def: def.clone(),
+        grid,
+        lattice,
+        regions,
+        precracks,
+        material,
+        alpha,
+        time_step,
+        outline: vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]],
+        cutouts: Vec::new(),
+        removed_nodes: 0,
+        load_fns,
+    };
+    super::checks::check_references(&built)?;
+    super::checks::check_one_body(&built)?;
+    Ok(built)
+}
+
 /// `c.factor` × the opening at which pre-crack `c.precrack` is critical in a Nilsson strip of
 /// the lattice's height: v_c = h·K_c(1 − ν²)/(E·√(π·a)), the strip experiment's formula and
 /// its count of a (cut walls × cell pitch), m.
@@ -554,9 +602,7 @@ fn critical_opening_m(key: &str, c: &CriticalOpeningDef, precracks: &[BuiltPreCr
     if !c.factor.is_finite() {
         return Err(CoreError::bad(&format!("{key}.factor"), format!("{} must be finite", c.factor)));
     }
-    // A network has no cell pitch to count by: its pre-crack is as long as its segment.
-    let a = if lat.kind == LatticeKind::File { (pc.to_m[0] - pc.from_m[0]).hypot(pc.to_m[1] - pc.from_m[1]) } else { pre_crack_length_m(lat.kind, pc.walls.len(), lat.spacing_m) };
-    Ok(c.factor * crate::strip::nilsson_opening_m(lat.height_m, a, m))
+    Ok(c.factor * crate::strip::nilsson_opening_m(lat.height_m, pc.length_m, m))
 }
 
 /// Each lattice particle's `[[materials]]` entry (0: the bulk): a grid node's from the regions
@@ -638,7 +684,9 @@ fn cut_precracks(def: &SpecimenDef, grid: &mut Grid, domain: &Shape) -> Result<V
             grid.walls[w as usize].cut = true;
         }
         grid.cut_walls += walls.len();
-        out.push(BuiltPreCrack { name: c.name.clone(), from_m: from, to_m: to, walls, frame, tip_along_m, front0_m: if front0_m.is_finite() { front0_m } else { tip_along_m } });
+        // A network has no cell pitch to count by: its pre-crack is as long as its segment.
+        let length_m = if grid.kind == LatticeKind::File { (to[0] - from[0]).hypot(to[1] - from[1]) } else { pre_crack_length_m(grid.kind, walls.len(), grid.spacing_m) };
+        out.push(BuiltPreCrack { name: c.name.clone(), from_m: from, to_m: to, walls, frame, tip_along_m, front0_m: if front0_m.is_finite() { front0_m } else { tip_along_m }, length_m });
     }
     Ok(out)
 }

@@ -235,7 +235,15 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
                         return Err(CoreError::bad(&format!("{key}.band_rows"), format!("{r} must be a positive number of row pitches")));
                     }
                 }
-                if m.far_field.is_some() && !b.def.numerics.preload {
+                if m.far_field.is_some() && m.far_field_m.is_some() {
+                    return Err(CoreError::bad(&format!("{key}.far_field_m"), "give the far field's band once: far_field (ligament fractions) or far_field_m (metres)"));
+                }
+                if let Some([lo, hi]) = m.far_field_m {
+                    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                        return Err(CoreError::bad(&format!("{key}.far_field_m"), format!("[{lo}, {hi}] must be finite distances along the crack with from < to")));
+                    }
+                }
+                if m.has_far_field() && !b.def.numerics.preload {
                     return Err(CoreError::bad(&format!("{key}.far_field"), "is measured at the static pre-load: set numerics.preload = true"));
                 }
                 if let Some(s) = m.across_sign {

@@ -21,6 +21,6 @@ pub mod model;
 pub mod regions;
 pub mod run;
 
-pub use build::{build, voronoi_spec, with_grid, Built};
+pub use build::{build, on_grid, voronoi_spec, with_grid, Built, BuiltPreCrack};
 pub use model::SpecimenDef;
-pub use run::{run_specimen, run_specimen_pictured, run_specimen_with, SpecimenResult};
+pub use run::{run_specimen, PreloadReport, run_specimen_pictured, run_specimen_with, SpecimenResult};

@@ -682,6 +682,11 @@ pub struct MeasurementDef {
     /// in this band, as fractions of the ligament like `window`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub far_field: Option<[f64; 2]>,
+    /// Crack: the far field's band as `far_field` measures it, its edges given along the
+    /// crack's line in metres from the pre-crack's start instead of as ligament fractions (the
+    /// built-in strip's middle third of the width, as it rounds it). One of the two.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub far_field_m: Option<[f64; 2]>,
     /// Crack: also follow the straight-band tip, the farthest break within this many row
     /// pitches of the crack's line (the strip's comparison with the cluster's front; it jumps
     /// at most as far), and report its speed over the window.
@@ -699,6 +704,21 @@ pub struct MeasurementDef {
 }
 
 impl MeasurementDef {
+    /// Whether this crack measurement asks for its far field (`far_field` or `far_field_m`).
+    pub fn has_far_field(&self) -> bool {
+        self.far_field.is_some() || self.far_field_m.is_some()
+    }
+
+    /// The far field's band along the crack, m: `far_field_m` as given, or `far_field`'s
+    /// ligament fractions of the ligament `lig_m` from the front's start `front0_m`.
+    pub fn far_band_m(&self, front0_m: f64, lig_m: f64) -> Option<(f64, f64)> {
+        match (self.far_field_m, self.far_field) {
+            (Some([lo, hi]), _) => Some((lo, hi)),
+            (None, Some([lo, hi])) => Some((front0_m + lo * lig_m, front0_m + hi * lig_m)),
+            (None, None) => None,
+        }
+    }
+
     /// A measurement named `name` of `kind` with every other key at its default (what code
     /// that writes a specimen, as the built-in scenes do, fills in from).
     pub fn named(name: &str, kind: MeasureKind) -> Self {
@@ -715,6 +735,7 @@ impl MeasurementDef {
             direction: None,
             front_from: None,
             far_field: None,
+            far_field_m: None,
             band_rows: None,
             join_distance_m: None,
             arrest_before_growth: false,

@@ -280,6 +280,17 @@ pub struct SpecimenResult {
     pub ledger: Ledger,
     /// Largest ledger closure.
     pub max_ledger_closure: f64,
+    /// The ledger's closure after the last step.
+    #[serde(default)]
+    pub ledger_closure: f64,
+    /// The static pre-load's Newton iterations and final residual (relative to the largest
+    /// bond force), with `numerics.preload`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preload: Option<PreloadReport>,
+    /// The slowest relaxation time of the damped lattice the arrest window was built on
+    /// (`stop.arrested_after = "relaxation"`), s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relaxation_time_s: Option<f64>,
     /// The lattice's momentum after the last step (strikers' contacts, whose mass is the
     /// strikers', left out), N·s (x, y).
     #[serde(default)]
@@ -336,6 +347,44 @@ struct Crack {
     arrest_before_growth: bool,
 }
 
+/// What the strip's record reads off its crack beyond a [`CrackMeasure`] (the built-in strip
+/// scene's result keeps every field it always had): the front's fit over the window with its
+/// r² and point count, the cluster's and the band tip's advances, the breaks off the crack's
+/// line, and every break with whether it joined the crack.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct StripExtras {
+    pub fit: Option<crate::crack::VelocityFit>,
+    pub tip_t_s: Vec<f64>,
+    pub tip_x_m: Vec<f64>,
+    pub band_t_s: Vec<f64>,
+    pub band_x_m: Vec<f64>,
+    pub branch_broken: u32,
+    /// (t, along, across, joined the crack) of every break.
+    pub breaks: Vec<(f64, f64, f64, bool)>,
+    /// The arrest window at the end: its base, or three times the longest gap between the
+    /// front's advances when that is longer, s.
+    pub arrest_window_s: f64,
+}
+
+impl SpecimenRun<'_> {
+    /// The strip's extras of the first crack measurement (`None` before `prepare` or without one).
+    pub(crate) fn strip_extras(&self) -> Option<StripExtras> {
+        let c = self.cracks.first()?;
+        let cl = &c.cluster;
+        let (lo, hi) = c.window.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+        Some(StripExtras {
+            fit: crate::crack::fit_velocity(&cl.t_s, &cl.front_series_m, lo, hi),
+            tip_t_s: cl.t_s.clone(),
+            tip_x_m: cl.front_series_m.clone(),
+            band_t_s: c.band.as_ref().map(|b| b.t_s.clone()).unwrap_or_default(),
+            band_x_m: c.band.as_ref().map(|b| b.x_m.clone()).unwrap_or_default(),
+            branch_broken: cl.off_line(0.5 * self.b.lattice.row_pitch_m),
+            breaks: cl.breaks.iter().zip(&cl.in_crack).map(|(b, &m)| (b.t_s, b.along_m, b.across_m, m)).collect(),
+            arrest_window_s: c.watch.window_s(),
+        })
+    }
+}
+
 impl Crack {
     /// Whether the arrest rule may stop this crack: it grew, or it may arrest at its pre-crack.
     fn may_arrest(&self) -> bool {
@@ -367,6 +416,15 @@ impl Crack {
             far_field: c.far_field,
         }
     }
+}
+
+/// How the static pre-load's Newton iteration ended.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PreloadReport {
+    /// Newton iterations taken.
+    pub iterations: u32,
+    /// Final residual relative to the largest bond force.
+    pub residual: f64,
 }
 
 /// A crack's far field ([`super::model::MeasurementDef::far_field`]).
@@ -422,6 +480,13 @@ pub struct SpecimenRun<'b> {
     dt_s: f64,
     arrest_s: f64,
     stopped_by: StopReason,
+    /// How the run's own pre-load ended.
+    preload_report: Option<PreloadReport>,
+    /// The slowest relaxation time, when the arrest rule or the strip's record asked for it.
+    relaxation_s: Option<f64>,
+    /// Also measure the slowest relaxation time when the arrest rule does not need it (the
+    /// strip's record reports it always).
+    pub(crate) always_relaxation: bool,
 }
 
 /// Run a built specimen with the step's tasks on `pool`, Δt_crit remembered in `memo`.
@@ -481,7 +546,7 @@ impl<'b> SpecimenRun<'b> {
         let partial = d.supports.iter().flat_map(|s| nodes(&s.region).into_iter().filter(|&p| !is_full(p)).flat_map(|p| s.dofs.iter().map(move |&dof| (p, dof)))).collect();
         let struck = d.strikers.iter().flat_map(|s| nodes(&s.region)).collect();
         // The uncut specimen: the stability estimate's lattice when asked, the far field's.
-        let far = d.measurements.iter().any(|m| m.far_field.is_some());
+        let far = d.measurements.iter().any(|m| m.has_far_field());
         let uncut = if d.numerics.stability_lattice == StabilityLattice::Uncut || far {
             let mut g = b.grid.clone();
             g.walls.iter_mut().for_each(|w| w.cut = false);
@@ -490,7 +555,7 @@ impl<'b> SpecimenRun<'b> {
             None
         };
         let load_values = vec![None; d.loads.len()];
-        Ok(SpecimenRun { b, keep_final_state, uncut, full, partial, struck, load_values, opening_m: None, keep_history: false, cracks: Vec::new(), probes: Vec::new(), strikers: Vec::new(), strains: Vec::new(), dt_s: 0.0, arrest_s: f64::INFINITY, stopped_by: StopReason::Time })
+        Ok(SpecimenRun { b, keep_final_state, uncut, full, partial, struck, load_values, opening_m: None, keep_history: false, cracks: Vec::new(), probes: Vec::new(), strikers: Vec::new(), strains: Vec::new(), dt_s: 0.0, arrest_s: f64::INFINITY, stopped_by: StopReason::Time, preload_report: None, relaxation_s: None, always_relaxation: false })
     }
 
     /// Fully held particles and strikers: prescribed; a striker's contact particles' mass is
@@ -562,7 +627,7 @@ impl<'b> SpecimenRun<'b> {
     }
 
     /// The static equilibrium at the loads' u(0), every held and moved dof fixed.
-    fn preload(&self, s: &mut System) -> Result<(), CoreError> {
+    fn preload(&self, s: &mut System) -> Result<PreloadReport, CoreError> {
         let d = &self.b.def;
         let mut held: Vec<usize> = self.partial.iter().map(|&(p, dof)| 3 * p + dof.index()).collect();
         for (k, (l, f)) in d.loads.iter().zip(&self.b.load_fns).enumerate() {
@@ -582,9 +647,9 @@ impl<'b> SpecimenRun<'b> {
             super::model::PreloadStart::Stretch => self.stretch_start(s, &held, &is_held),
         }
         s.sync_half_angles();
-        crate::statics::solve_static_held(s, &[], &held, crate::strip::STATIC_TOL, crate::strip::STATIC_MAX_ITERATIONS)?;
+        let report = crate::statics::solve_static_held(s, &[], &held, crate::strip::STATIC_TOL, crate::strip::STATIC_MAX_ITERATIONS)?;
         s.sync_half_angles();
-        Ok(())
+        Ok(PreloadReport { iterations: report.iterations, residual: report.residual })
     }
 
     /// `preload_start = "affine"`: every free dof on the affine field of the prescribed values
@@ -667,7 +732,7 @@ impl<'b> SpecimenRun<'b> {
         let mut out = Vec::new();
         let far_state = match far {
             Some(f) => Some(f),
-            None if d.measurements.iter().any(|m| m.far_field.is_some()) => Some(self.far_state()?),
+            None if d.measurements.iter().any(|m| m.has_far_field()) => Some(self.far_state()?),
             None => None,
         };
         for m in d.measurements.iter().filter(|m| m.kind == MeasureKind::Crack) {
@@ -678,8 +743,8 @@ impl<'b> SpecimenRun<'b> {
             let window = m.window.map(|[lo, hi]| (front0 + lo * lig, front0 + hi * lig));
             let stop_at_m = d.stop.crack_reaches.as_ref().filter(|r| r.crack == m.name).and_then(|r| r.ligament_fraction).map(|f| front0 + f * lig);
             let release = d.numerics.log_breaks.then(|| crate::release::ReleaseSampler::new(front0, crate::release::SAMPLE_CELLS * cell_pitch_m(lat), window));
-            let far_field = match (m.far_field, &far_state) {
-                (Some([lo, hi]), Some((fs, psi_far))) => Some(far_field_of(fs, self.uncut.as_ref().expect("built with the far state"), &frame, (front0 + lo * lig, front0 + hi * lig), *psi_far, d.material.thickness_m)),
+            let far_field = match (m.far_band_m(front0, lig), &far_state) {
+                (Some(band), Some((fs, psi_far))) => Some(far_field_of(fs, self.uncut.as_ref().expect("built with the far state"), &frame, band, *psi_far, d.material.thickness_m)),
                 _ => None,
             };
             let band = m.band_rows.map(|rows| {
@@ -753,14 +818,13 @@ impl<'b> SpecimenRun<'b> {
         let d = &self.b.def;
         let Some((k, c)) = d.loads.iter().enumerate().find_map(|(k, l)| l.critical_opening.as_ref().filter(|c| c.energy_from == crate::scene::EnergyFrom::Lattice).map(|c| (k, c.clone()))) else { return Ok(None) };
         let key = format!("loads[{k}].critical_opening.energy_from");
-        let m = d.measurements.iter().find(|m| m.kind == MeasureKind::Crack && m.precrack.as_deref() == Some(c.precrack.as_str()) && m.far_field.is_some()).ok_or_else(|| CoreError::bad(&key, format!("\"lattice\" needs a crack measurement of pre-crack {:?} with a far_field band", c.precrack)))?;
+        let m = d.measurements.iter().find(|m| m.kind == MeasureKind::Crack && m.precrack.as_deref() == Some(c.precrack.as_str()) && m.has_far_field()).ok_or_else(|| CoreError::bad(&key, format!("\"lattice\" needs a crack measurement of pre-crack {:?} with a far_field band", c.precrack)))?;
         let (frame, _, _, front0, lig) = self.crack_geometry(m).ok_or_else(|| CoreError::bad(&key, "its crack measurement has no start"))?;
-        let [lo, hi] = m.far_field.expect("found with one");
-        let band = (front0 + lo * lig, front0 + hi * lig);
+        let band = m.far_band_m(front0, lig).expect("found with one");
         let b = self.b;
         let (lat, mat) = (&b.lattice, &b.material);
         let pc = b.precracks.iter().find(|p| p.name == c.precrack).ok_or_else(|| CoreError::bad(&key, "no such pre-crack"))?;
-        let v_bulk = crate::strip::nilsson_opening_m(lat.height_m, crate::lattice::pre_crack_length_m(lat.kind, pc.walls.len(), lat.spacing_m), mat);
+        let v_bulk = crate::strip::nilsson_opening_m(lat.height_m, pc.length_m, mat);
         let target = crate::strip::bulk_gamma_f_of(v_bulk, lat.height_m, mat);
         // The uncut state at the opening tried last: the one the run settles on, kept for the
         // far-field measurement rather than solved again.
@@ -874,7 +938,7 @@ impl Experiment for SpecimenRun<'_> {
             }
         }
         if d.numerics.preload {
-            self.preload(s)?;
+            self.preload_report = Some(self.preload(s)?);
         }
         let lat = &self.b.lattice;
         if d.fracture.psi0_from == Psi0From::Preload {
@@ -911,13 +975,14 @@ impl Experiment for SpecimenRun<'_> {
                 }
             }
         }
-        let arrest_s = match (d.stop.arrested_after_s, d.stop.arrested_after) {
+        let relaxed = d.stop.arrested_after_s.is_none() && d.stop.arrested_after == Some(ArrestRule::Relaxation);
+        if relaxed || self.always_relaxation {
+            self.relaxation_s = Some(relaxation_time_s(lowest_ritz_omega_sq(s, &crate::strip::strip_trials(lat)), d.numerics.damping_rate_per_s));
+        }
+        let arrest_s = match (d.stop.arrested_after_s, self.relaxation_s) {
             (Some(a), _) => a,
-            (None, Some(ArrestRule::Relaxation)) => {
-                let relax = relaxation_time_s(lowest_ritz_omega_sq(s, &crate::strip::strip_trials(lat)), d.numerics.damping_rate_per_s);
-                relaxed_arrest_window_s(lat.height_m, self.b.material.c2_m_s(), relax)
-            }
-            (None, None) => f64::INFINITY,
+            (None, Some(relax)) if relaxed => relaxed_arrest_window_s(lat.height_m, self.b.material.c2_m_s(), relax),
+            _ => f64::INFINITY,
         };
         self.arrest_s = arrest_s;
         self.cracks = self.crack_measures(arrest_s, far)?;
@@ -1070,6 +1135,9 @@ impl Experiment for SpecimenRun<'_> {
             off_crack_broken: broken - in_crack,
             ledger: outcome.ledger,
             max_ledger_closure: outcome.max_closure,
+            ledger_closure: outcome.closure,
+            preload: self.preload_report,
+            relaxation_time_s: self.relaxation_s,
             momentum_n_s: [(0..run.system.particles()).map(|p| run.system.mass[p] * run.system.vx[p]).sum(), (0..run.system.particles()).map(|p| run.system.mass[p] * run.system.vy[p]).sum()],
             arrest_window_s: self.arrest_s.is_finite().then_some(self.arrest_s),
             wall_s: run.wall_s,

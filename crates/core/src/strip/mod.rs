@@ -1,27 +1,31 @@
-//! The strip experiment of Nilsson (1974), paper 3.1: static pre-load at v0 = v_c with the
-//! crack present, Ψ0 read off the static state, then the dynamic phase with the edges held
-//! still until the crack has crossed the measurement window or stopped.
+//! The strip of Nilsson (1974), paper 3.1: static pre-load at v0 = v_c with the crack
+//! present, Ψ0 read off the static state, then the dynamic phase with the edges held still
+//! until the crack has crossed the measurement window or stopped.
+//!
+//! The strip has no experiment of its own: a strip scene is written as a specimen
+//! ([`specimen`]) and run on the specimen's experiment, and its record ([`RunResult`], the
+//! strip studies' journal line) is read off that run ([`result`]). What stays here are the
+//! strip's named pieces other specimens switch on: the Nilsson opening v_c, the Ψ0 calibration
+//! on a strip of a lattice (`psi0_from = "strip"`), the far field's γf and the lattice's own
+//! opening (`energy_from = "lattice"`), the slowest mode's trial shapes of the arrest window.
 
 use crate::bond::{bond_energy, bond_psi, bond_strains};
-use crate::dynamics::{Control, StepInfo};
-use crate::effects::Effect;
 use crate::error::CoreError;
 use crate::history::FrameSink;
 use crate::lattice::{Grid, Lattice};
-use crate::measure::StripMeasure;
-use crate::pipeline::{self, Experiment, Run, Setup};
+use crate::pipeline;
 use crate::pool::{Pool, Serial};
 use crate::result::RunResult;
 use crate::scene::Scene;
-use crate::stability::{lowest_ritz_omega_sq, relaxation_time_s, NoMemo, StabilityMemo};
+use crate::stability::{NoMemo, StabilityMemo};
 use crate::statics::{solve_static, StaticReport};
 use crate::system::System;
 
 mod calibration;
 mod result;
+pub mod specimen;
 pub use calibration::*;
 pub use result::regular_lattice_c2_m_s;
-use result::{record_breaks, strip_result};
 
 pub use crate::pipeline::LANCZOS_STEPS;
 
@@ -87,13 +91,6 @@ pub fn build_lattice(scene: &Scene, grid: &Grid) -> Result<Lattice, CoreError> {
     Lattice::from_grid(grid, scene.wall_segments, scene.thickness_m, scene.material.rho_kg_m3, scene.mass_rule, scene.alpha)
 }
 
-/// `grid` with no wall cut.
-fn uncut_grid(grid: &Grid) -> Grid {
-    let mut g = grid.clone();
-    g.walls.iter_mut().for_each(|w| w.cut = false);
-    g
-}
-
 /// Hold the clamped rows.
 fn clamp(s: &mut System, lat: &Lattice) {
     for p in 0..s.particles() {
@@ -108,6 +105,13 @@ pub fn critical_time_step(scene: &Scene, lat: &Lattice) -> f64 {
     let mut s = System::new(lat, &scene.material, scene.thickness_m);
     clamp(&mut s, lat);
     crate::stability::stability_limit(&s, LANCZOS_STEPS).dt_crit_s
+}
+
+/// Δt_crit of the strip scene's run: of its uncut strip with the clamped rows held (see
+/// [`crate::stability`]), as the run computes it, s.
+pub fn run_critical_time_step(scene: &Scene) -> Result<f64, CoreError> {
+    let b = specimen::built(scene)?;
+    Ok(pipeline::critical_time_step(&crate::specimen::run::SpecimenRun::new(&b, false)?))
 }
 
 /// The edge displacement at which the pre-crack is critical, v_c = h·K_c(1 − ν²)/(E√(πa0)), m.
@@ -159,36 +163,14 @@ pub fn run_strip_in(scene: &Scene, sink: Option<&mut dyn FrameSink>, pool: &dyn 
 /// [`run_strip_in`] with Δt_crit remembered in `memo`: a study's crack lengths of one
 /// realisation share their uncut lattice, so its stability limit is computed once.
 pub fn run_strip_memo(scene: &Scene, sink: Option<&mut dyn FrameSink>, pool: &dyn Pool, memo: &dyn StabilityMemo) -> Result<RunResult, CoreError> {
-    pipeline::run_memo(Strip::new(scene)?, sink, pool, memo)
-}
-
-/// The strip as an [`Experiment`].
-pub struct Strip<'s> {
-    scene: &'s Scene,
-    lat: Lattice,
-    /// The same strip without its pre-crack: Ψ_far, the lattice's γf and Δt_crit.
-    uncut: Lattice,
-    measure: Option<StripMeasure>,
-    psi_far: f64,
-    stat: StaticReport,
-    relaxation_s: f64,
-    energy: StripEnergy,
-    /// Wall seconds in the static solves.
-    static_s: f64,
-    /// Wall seconds building the two lattices.
-    build_s: f64,
-}
-
-/// The strip's clamp displacement and fracture energies, by the bulk formula and from the
-/// lattice's own far field.
-#[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct StripEnergy {
-    /// The clamp displacement the run is loaded at, m.
-    pub v_c_m: f64,
-    /// γf of the bulk formula at that displacement, J/m².
-    pub gamma_f_bulk_j_m2: f64,
-    /// γf the lattice holds at that displacement, J/m².
-    pub gamma_f_lattice_j_m2: f64,
+    let clock = std::time::Instant::now();
+    let b = specimen::built(scene)?;
+    let mut inner = crate::specimen::run::SpecimenRun::new(&b, scene.keep_final_state)?;
+    inner.keep_history = scene.keep_history;
+    inner.always_relaxation = true;
+    let exp = specimen::StripRun { inner, build_s: clock.elapsed().as_secs_f64(), static_s: 0.0 };
+    let (r, extras, phases) = pipeline::run_memo(exp, sink, pool, memo)?;
+    Ok(result::strip_result(scene, &b.lattice, r, extras, phases))
 }
 
 /// Relative error of the lattice's γf against its target at which `energy_from = "lattice"`
@@ -201,15 +183,6 @@ pub const LATTICE_ENERGY_ITERATIONS: usize = 6;
 /// The far-field band of the uncracked strip whose stored energy gives the lattice's γf: the
 /// middle third of its width, away from both free ends.
 pub const FAR_FIELD_BAND: (f64, f64) = (1.0 / 3.0, 2.0 / 3.0);
-
-/// Half the stored energy per unit length (along x) and thickness of the uncracked strip
-/// `s` in its static state: what a crack running through it releases per unit of new
-/// surface, J/m². Bonds with their midpoint in [`FAR_FIELD_BAND`] of the width count.
-fn far_field_gamma_j_m2(s: &System, lat: &Lattice, thickness_m: f64) -> f64 {
-    let x0 = lat.x.iter().cloned().fold(f64::INFINITY, f64::min);
-    let (lo, hi) = (x0 + FAR_FIELD_BAND.0 * lat.width_m, x0 + FAR_FIELD_BAND.1 * lat.width_m);
-    band_gamma_j_m2(s, lat, |(x, _)| x, (lo, hi), thickness_m)
-}
 
 /// Half the strain energy of the intact bonds of `s` (of `lat`) whose reference midpoint's
 /// coordinate `along` lies in `[lo, hi)`, per unit of that length and of `thickness_m`: the
@@ -255,128 +228,4 @@ pub fn bulk_gamma_f_j_m2(scene: &Scene, lat: &Lattice, v_m: f64) -> f64 {
 /// v²E/(2h(1 − ν²)), J/m².
 pub fn bulk_gamma_f_of(v_m: f64, height_m: f64, m: &crate::Material) -> f64 {
     v_m * v_m * m.e_pa / (height_m * (1.0 - m.nu * m.nu))
-}
-
-impl<'s> Strip<'s> {
-    /// The strip of `scene`, checked, its lattice built.
-    pub fn new(scene: &'s Scene) -> Result<Self, CoreError> {
-        let clock = std::time::Instant::now();
-        scene.validate()?;
-        let lat = build_lattice(scene, &scene.grid)?;
-        if scene.grid.cut_walls == 0 {
-            return Err(CoreError::Invalid("the strip needs a pre-crack of at least one spacing or cell".into()));
-        }
-        let uncut = build_lattice(scene, &uncut_grid(&scene.grid))?;
-        Ok(Strip { scene, lat, uncut, measure: None, psi_far: f64::NAN, stat: StaticReport::default(), relaxation_s: f64::NAN, energy: StripEnergy::default(), static_s: 0.0, build_s: clock.elapsed().as_secs_f64() })
-    }
-}
-
-impl Experiment for Strip<'_> {
-    type Output = RunResult;
-
-    fn lattice(&self) -> &Lattice {
-        &self.lat
-    }
-
-    fn build_s(&self) -> f64 {
-        self.build_s
-    }
-
-    fn setup(&self) -> Setup {
-        let sc = self.scene;
-        Setup {
-            material: sc.material,
-            thickness_m: sc.thickness_m,
-            time_step: sc.time_step,
-            damping_rate_per_s: sc.damping_rate_per_s,
-            ledger_bound: sc.ledger_bound,
-            keep_final_state: sc.keep_final_state,
-            keep_history: sc.keep_history,
-            log_breaks: sc.log_breaks,
-        }
-    }
-
-    /// Δt_crit of the uncut strip: a lower bound for every crack length, the same for all of
-    /// a realisation's runs, so a study computes it once.
-    fn stability_lattice(&self) -> &Lattice {
-        &self.uncut
-    }
-
-    fn hold_for_stability(&self, s: &mut System) {
-        clamp(s, &self.uncut);
-    }
-
-    fn prepare(&mut self, s: &mut System, _dt_s: f64) -> Result<f64, CoreError> {
-        let (sc, lat) = (self.scene, &self.lat);
-        let m = sc.material;
-        let clock = std::time::Instant::now();
-        // Ψ_far and the lattice's own γf: the same strip without the crack, at the same v0.
-        let lat_far = &self.uncut;
-        let mut far = System::new(&lat_far, &m, sc.thickness_m);
-        let v_bulk = critical_opening_m(sc, lat);
-        load(&mut far, &lat_far, v_bulk);
-        solve_static(&mut far, STATIC_TOL, STATIC_MAX_ITERATIONS)?;
-        let gamma_lattice_bulk_v = far_field_gamma_j_m2(&far, &lat_far, sc.thickness_m);
-        // The run's clamp displacement and the γf the lattice holds there.
-        let (v_c, gamma_lattice) = match sc.energy_from {
-            crate::scene::EnergyFrom::Bulk => (v_bulk, gamma_lattice_bulk_v),
-            // γf ∝ v² in the linear range: the displacement at which the lattice holds the crack
-            // length's bulk γf. The uncracked strip is solved again there, so Ψ_far and the
-            // reported γf are the lattice's at the run's own load, not a scaled estimate.
-            // Geometric nonlinearity bends γf(v) away from v² at large loads (a bending honeycomb
-            // needs strains of several per cent), so the scaling is repeated on the solved strip
-            // until it holds the target to LATTICE_ENERGY_TOL.
-            crate::scene::EnergyFrom::Lattice => {
-                let target = bulk_gamma_f_j_m2(sc, lat, v_bulk);
-                lattice_opening(v_bulk, gamma_lattice_bulk_v, target, "energy_from", |v| {
-                    load(&mut far, lat_far, v);
-                    solve_static(&mut far, STATIC_TOL, STATIC_MAX_ITERATIONS)?;
-                    Ok(far_field_gamma_j_m2(&far, lat_far, sc.thickness_m))
-                })?
-            }
-        };
-        self.energy = StripEnergy { v_c_m: v_c, gamma_f_bulk_j_m2: bulk_gamma_f_j_m2(sc, lat, v_c), gamma_f_lattice_j_m2: gamma_lattice };
-        self.psi_far = max_psi(&far, &lat_far, m.e_pa, m.g_pa());
-        drop(far);
-
-        let (stat, psi_max) = preload(sc, lat, s, v_c)?;
-        self.static_s = clock.elapsed().as_secs_f64();
-        self.stat = stat;
-        let psi0 = (1.0 - PSI0_MARGIN) * psi_max;
-        for k in 0..s.slots() {
-            s.bphi_crit[k] = psi0 * s.barea[k] * s.bl[k];
-        }
-        self.relaxation_s = relaxation_time_s(lowest_ritz_omega_sq(s, &strip_trials(lat)), sc.damping_rate_per_s);
-        self.measure = Some(StripMeasure::new(sc, lat, m.c2_m_s(), self.relaxation_s));
-        Ok(psi0)
-    }
-
-    fn max_time_s(&self) -> f64 {
-        self.scene.stop.max_time_s.unwrap_or(MAX_TIME_TRANSITS * self.lat.width_m / self.scene.material.c2_m_s())
-    }
-
-    fn effects(&mut self) -> Vec<Box<dyn Effect>> {
-        Vec::new()
-    }
-
-    fn record_break(&mut self, t_s: f64, b: usize) {
-        self.measure.as_mut().expect("prepared").record(&self.lat, t_s, b);
-    }
-
-    fn control(&mut self, info: &StepInfo) -> Control {
-        let m = self.measure.as_mut().expect("prepared");
-        m.watch_energy(info.t_s, info.ledger);
-        m.control(info.t_s)
-    }
-
-    fn finish(self, mut run: Run<'_>) -> RunResult {
-        run.phases.static_s = self.static_s;
-        let (sc, lat) = (self.scene, &self.lat);
-        let measure = self.measure.expect("prepared");
-        let mut history = run.history.take();
-        if let Some(h) = history.as_mut() {
-            record_breaks(h, &measure, lat);
-        }
-        strip_result(sc, lat, &measure, &run, history, self.psi_far, &self.stat, self.relaxation_s, &self.energy)
-    }
 }

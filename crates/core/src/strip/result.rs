@@ -1,15 +1,15 @@
-//! The strip's result: what the measurement found, the energies of the paper's plots, the
-//! run's bookkeeping.
+//! The strip's result, read off its specimen's run: what the crack measurement found, the
+//! energies of the paper's plots (γf by the bulk formula and held by the lattice's far field,
+//! Ψ0/Ψ_far), the speeds they are divided by, the run's bookkeeping.
 
-use super::{Scene, StripEnergy};
-use crate::history::History;
+use super::Scene;
 use crate::integrator::lambda_for;
 use crate::lattice::Lattice;
-use crate::measure::StripMeasure;
-use crate::pipeline::Run;
+use crate::pipeline::PhaseSeconds;
 use crate::result::{RunResult, Status};
 use crate::scene::{EnergyFrom, SpeedScale};
-use crate::statics::StaticReport;
+use crate::specimen::run::StripExtras;
+use crate::specimen::SpecimenResult;
 
 /// The regular lattice's own long-wave shear speed along the crack (x), rotations free, m/s:
 /// a periodic cell of the strip's lattice (its spacing, walls, beams per wall, material and
@@ -37,59 +37,60 @@ pub fn regular_lattice_c2_m_s(kind: crate::LatticeKind, spacing_m: f64, wall_wid
     }
 }
 
-/// Every break of the run into the history, with whether it joined the crack.
-pub(super) fn record_breaks(h: &mut History, measure: &StripMeasure, lat: &Lattice) {
-    for (b, &m) in measure.cluster.breaks.iter().zip(&measure.cluster.in_crack) {
-        h.break_t_s.push(b.t_s);
-        h.break_x_m.push(b.along_m);
-        h.break_y_m.push(b.across_m + lat.crack_y_m);
-        h.break_in_crack.push(m);
-    }
-}
-
-#[allow(clippy::too_many_arguments)]
-pub(super) fn strip_result(sc: &Scene, lat: &Lattice, measure: &StripMeasure, run: &Run<'_>, history: Option<History>, psi_far: f64, stat: &StaticReport, relaxation: f64, energy: &StripEnergy) -> RunResult {
+/// The strip's record of its specimen's run `r` on `lat`, with the run's `extras` and `phases`.
+pub(super) fn strip_result(sc: &Scene, lat: &Lattice, r: SpecimenResult, x: StripExtras, phases: PhaseSeconds) -> RunResult {
     let m = sc.material;
-    let e = m.e_pa;
-    let outcome = &run.outcome;
+    let crack = r.crack(super::specimen::CRACK).expect("the strip's specimen measures its crack").clone();
+    let far = crack.far_field.expect("the strip's specimen measures its far field");
+    let window = crack.window.expect("the strip's crack has its window");
     let h = 0.5 * lat.height_m;
     let a0 = lat.a0_m;
-    let v_c = energy.v_c_m;
+    // The opening: the run's own when the lattice set it, else the bulk formula's at a0.
+    let v_c = r.critical_opening_m.unwrap_or_else(|| super::nilsson_opening_m(lat.height_m, a0, &m));
+    let gamma_f_bulk = super::bulk_gamma_f_of(v_c, lat.height_m, &m);
+    let gamma_f_lattice = far.gamma_f_j_m2;
     let gamma_f = match sc.energy_from {
-        EnergyFrom::Bulk => energy.gamma_f_bulk_j_m2,
-        EnergyFrom::Lattice => energy.gamma_f_lattice_j_m2,
+        EnergyFrom::Bulk => gamma_f_bulk,
+        EnergyFrom::Lattice => gamma_f_lattice,
     };
-    let gamma_0 = m.kc_pa_sqrt_m * m.kc_pa_sqrt_m / (2.0 * e);
+    let gamma_0 = m.kc_pa_sqrt_m * m.kc_pa_sqrt_m / (2.0 * m.e_pa);
     let c2_bulk = m.c2_m_s();
     let c2_lattice = lattice_c2_m_s(sc, lat);
     let c2 = match sc.normalise_by {
         SpeedScale::Bulk => c2_bulk,
         SpeedScale::Lattice => c2_lattice,
     };
-    let psi0 = run.psi0;
-    let dt = run.dt_s;
-    let m_out = measure.finish(lat, outcome.unstable.is_some());
-    let status = m_out.status;
-    let fit = m_out.fit;
+    let status = r.status;
+    let fit = x.fit;
     // A crack can cross the window in jumps (damage ahead joining it): it propagated, but with
     // fewer than three front advances there is no velocity to fit, and the result says so.
-    let diagnostic = match (&outcome.unstable, status, fit) {
+    let diagnostic = match (&r.diagnostic, status, fit) {
         (Some(d), _, _) => Some(d.clone()),
         (None, Status::Propagated, None) => Some("the front crossed the velocity window in fewer than 3 advances: no velocity".into()),
         _ => None,
     };
-    let v = if status == Status::Propagated { fit.map(|f| f.v_m_s) } else { None };
-    let band_v = if status == Status::Propagated { m_out.band_fit.map(|f| f.v_m_s) } else { None };
-    let cluster = &measure.cluster;
-    let tracker = &measure.band;
-    let run_distance = cluster.front_m - lat.tip0_x_m;
-    let last_t = cluster.t_s.last().copied().unwrap_or(0.0);
+    let propagated = status == Status::Propagated;
+    let v = if propagated { fit.map(|f| f.v_m_s) } else { None };
+    let band_v = if propagated { window.band_velocity_m_s } else { None };
+    let run_distance = crack.front_past_tip_m;
+    let last_t = x.tip_t_s.last().copied().unwrap_or(0.0);
+    let dt = r.dt_s;
+    let mut history = r.history;
+    if let Some(hist) = history.as_mut() {
+        for &(t, along, across, joined) in &x.breaks {
+            hist.break_t_s.push(t);
+            hist.break_x_m.push(along);
+            hist.break_y_m.push(across + lat.crack_y_m);
+            hist.break_in_crack.push(joined);
+        }
+    }
+    let preload = r.preload.expect("the strip's specimen is pre-loaded");
     RunResult {
         status,
         diagnostic,
         lattice: lat.kind.name().to_string(),
-        particles: lat.particles(),
-        bonds: lat.bonds(),
+        particles: r.particles,
+        bonds: r.bonds,
         a0_m: a0,
         a0_over_l0: a0 / lat.spacing_m,
         spacing_m: lat.spacing_m,
@@ -100,60 +101,60 @@ pub(super) fn strip_result(sc: &Scene, lat: &Lattice, measure: &StripMeasure, ru
         c2_lattice_m_s: c2_lattice,
         energy_from: sc.energy_from,
         normalise_by: sc.normalise_by,
-        gamma_f_bulk_j_m2: energy.gamma_f_bulk_j_m2,
-        gamma_f_lattice_j_m2: energy.gamma_f_lattice_j_m2,
+        gamma_f_bulk_j_m2: gamma_f_bulk,
+        gamma_f_lattice_j_m2: gamma_f_lattice,
         gamma_f_j_m2: gamma_f,
         gamma_0_j_m2: gamma_0,
         gamma_f_over_gamma_0: gamma_f / gamma_0,
-        psi0,
-        psi_far,
-        psi0_over_psi_far: psi0 / psi_far,
+        psi0: r.psi0,
+        psi_far: far.psi_far_j_m3,
+        psi0_over_psi_far: r.psi0 / far.psi_far_j_m3,
         v_m_s: v,
         v_over_c2: v.map(|v| v / c2),
         v_over_c2_bulk: v.map(|v| v / c2_bulk),
         v_over_c2_lattice: v.map(|v| v / c2_lattice),
-        fit_r2: if status == Status::Propagated { fit.map(|f| f.r2) } else { None },
+        fit_r2: if propagated { fit.map(|f| f.r2) } else { None },
         fit_points: fit.map(|f| f.points).unwrap_or(0),
         band_v_m_s: band_v,
         band_v_over_c2: band_v.map(|v| v / c2),
-        branches: m_out.branches,
-        max_branches: m_out.max_branches,
-        branched: m_out.max_branches >= 2,
-        crack_y_extent_m: cluster.across_extent_m(),
-        crack_bonds: cluster.members,
-        arrest_window_s: measure.watch.window_s(),
-        relaxation_time_s: relaxation,
-        window_from_m: measure.x_lo,
-        window_to_m: measure.x_hi,
+        branches: window.branches,
+        max_branches: window.max_branches,
+        branched: window.max_branches >= 2,
+        crack_y_extent_m: crack.across_extent_m,
+        crack_bonds: crack.path.bonds,
+        arrest_window_s: x.arrest_window_s,
+        relaxation_time_s: r.relaxation_time_s.unwrap_or(f64::NAN),
+        window_from_m: window.from_m,
+        window_to_m: window.to_m,
         run_distance_m: run_distance,
         mean_speed_m_s: if last_t > 0.0 { run_distance / last_t } else { 0.0 },
         dt_s: dt,
-        dt_crit_s: run.dt_crit_s,
+        dt_crit_s: r.dt_crit_s,
         damping_rate_per_s: sc.damping_rate_per_s,
         lambda_per_step: lambda_for(sc.damping_rate_per_s, dt),
-        steps: outcome.steps,
-        t_end_s: outcome.steps as f64 * dt,
-        broken_bonds: run.broken_pairs.len() as u32,
-        branch_broken: cluster.off_line(0.5 * lat.row_pitch_m),
-        off_crack_broken: cluster.off_crack(),
-        ledger: outcome.ledger,
-        ledger_closure: outcome.closure,
-        max_ledger_closure: outcome.max_closure,
-        static_residual: stat.residual,
-        static_iterations: stat.iterations,
-        wall_s: run.wall_s,
-        phase_s: run.phases,
-        tip_t_s: cluster.t_s.clone(),
-        tip_x_m: cluster.front_series_m.clone(),
-        band_t_s: tracker.t_s.clone(),
-        band_x_m: tracker.x_m.clone(),
+        steps: r.steps,
+        t_end_s: r.steps as f64 * dt,
+        broken_bonds: r.broken_bonds,
+        branch_broken: x.branch_broken,
+        off_crack_broken: r.off_crack_broken,
+        ledger: r.ledger,
+        ledger_closure: r.ledger_closure,
+        max_ledger_closure: r.max_ledger_closure,
+        static_residual: preload.residual,
+        static_iterations: preload.iterations,
+        wall_s: r.wall_s,
+        phase_s: phases,
+        tip_t_s: x.tip_t_s,
+        tip_x_m: x.tip_x_m,
+        band_t_s: x.band_t_s,
+        band_x_m: x.band_x_m,
         history,
-        frames_error: run.frames_error.clone(),
-        bursts: run.breaks.as_ref().map(|b| crate::breaks::bursts(b, crate::breaks::burst_pause_s(crate::measure::cell_pitch_m(lat), c2_bulk))),
-        g_window_j_m2: measure.release.as_ref().and_then(|r| r.window_g_j_m2(sc.thickness_m)),
-        g_running: measure.release.as_ref().map(|r| r.running(crate::release::RUNNING_WINDOW_CELLS * crate::measure::cell_pitch_m(lat), sc.thickness_m)),
-        roughness: run.breaks.is_some().then(|| crate::roughness::roughness(cluster.crack_breaks().map(|b| (b.along_m, b.across_m)), lat.tip0_x_m, cluster.front_m, crate::measure::cell_pitch_m(lat))),
-        breaks: run.breaks.clone(),
-        final_state: run.final_state.clone(),
+        frames_error: r.frames_error,
+        bursts: r.bursts,
+        g_window_j_m2: crack.g_window_j_m2,
+        g_running: crack.g_running,
+        roughness: crack.roughness,
+        breaks: r.breaks,
+        final_state: r.final_state,
     }
 }
