@@ -189,6 +189,8 @@ fn bad_specimen_files_are_refused_with_one_line_naming_the_key() {
         ("a regularity beside jittered seeds", "kind = \"square\"\nnx = 21", "kind = \"voronoi\"\nnx = 4\n[lattice.voronoi]\nseeds = \"jittered\"\nregularity = 0.5\njitter = 0.2\nseed = 1"),
         ("a misspelt Voronoi key", "kind = \"square\"\nnx = 21", "kind = \"voronoi\"\nnx = 4\n[lattice.voronoi]\nregularty = 0.5\nseed = 1"),
         ("a stretch start without a pre-load", "[numerics]\npreload = true", "[numerics]\npreload = false\npreload_start = \"stretch\""),
+        ("a far-field band given twice", "dof = \"uy\"\n[stop]", "dof = \"uy\"\n[[measurements]]\nname = \"c\"\nkind = \"crack\"\nfrom_m = [0.01, 0.015]\ndirection = [1.0, 0.0]\nfar_field = [0.2, 0.4]\nfar_field_m = [0.01, 0.02]\n[stop]"),
+        ("a far-field band in metres out of order", "dof = \"uy\"\n[stop]", "dof = \"uy\"\n[[measurements]]\nname = \"c\"\nkind = \"crack\"\nfrom_m = [0.01, 0.015]\ndirection = [1.0, 0.0]\nfar_field_m = [0.02, 0.01]\n[stop]"),
     ];
     let mut seen = Vec::new();
     for (what, from, to) in cases {
@@ -203,7 +205,7 @@ fn bad_specimen_files_are_refused_with_one_line_naming_the_key() {
         assert!(!out.exists(), "{what}: nothing written");
         seen.push(format!("{what}: {}", err.trim()));
     }
-    let keys = ["numerics.smoothing", "regions.top", "loads[0]", "material.thickness_m", "domain.holes[0]", "loads[0].t_s", "measurements.crack.precrack", "precracks.a.to_m", "domain", "lattice.angle_deg", "regions.none", "loads[0].rate_m_per_s", "strikers[0].mass_kg", "loads[0].critical_opening.precrack", "loads[0]", "fracture.psi0_from", "measurements.c.window", "stop.crack_reaches.ligament_fraction", "fracture.static_load", "fracture.static_load.within_m", "fracture.load_zones[0].region", "measurements.c.far_field", "measurements.c.join_distance_m", "lattice.voronoi", "lattice.voronoi", "lattice.voronoi.regularity", "lattice.voronoi", "regularty", "numerics.preload_start"];
+    let keys = ["numerics.smoothing", "regions.top", "loads[0]", "material.thickness_m", "domain.holes[0]", "loads[0].t_s", "measurements.crack.precrack", "precracks.a.to_m", "domain", "lattice.angle_deg", "regions.none", "loads[0].rate_m_per_s", "strikers[0].mass_kg", "loads[0].critical_opening.precrack", "loads[0]", "fracture.psi0_from", "measurements.c.window", "stop.crack_reaches.ligament_fraction", "fracture.static_load", "fracture.static_load.within_m", "fracture.load_zones[0].region", "measurements.c.far_field", "measurements.c.join_distance_m", "lattice.voronoi", "lattice.voronoi", "lattice.voronoi.regularity", "lattice.voronoi", "regularty", "numerics.preload_start", "measurements.c.far_field_m", "measurements.c.far_field_m"];
     assert_eq!(seen.len(), keys.len());
     for (line, key) in seen.iter().zip(keys) {
         assert!(line.contains(key), "expected the key {key}: {line}");

@@ -361,10 +361,7 @@ pub fn specimen_of(sc: &KalthoffScene) -> Result<SpecimenDef, CoreError> {
             dt_fraction,
             damping_rate_per_s: sc.damping_rate_per_s,
             ledger_bound: sc.ledger_bound,
-            alpha: match sc.alpha {
-                Alpha::Fixed(a) => AlphaDef::Number(a),
-                Alpha::Physical => AlphaDef::Name("physical".into()),
-            },
+            alpha: sc.alpha.into(),
             mass_rule: sc.mass_rule,
             preload: false,
             preload_start: crate::specimen::model::PreloadStart::Affine,

@@ -141,10 +141,7 @@ fn specimen_of(sc: &HammerScene, beam: &Beam) -> Result<SpecimenDef, CoreError> 
             dt_fraction,
             damping_rate_per_s: sc.damping_rate_per_s,
             ledger_bound: sc.ledger_bound,
-            alpha: match sc.alpha {
-                crate::lattice::Alpha::Fixed(a) => AlphaDef::Number(a),
-                crate::lattice::Alpha::Physical => AlphaDef::Name("physical".into()),
-            },
+            alpha: sc.alpha.into(),
             mass_rule: crate::lattice::MassRule::Cell,
             preload: false,
             preload_start: crate::specimen::model::PreloadStart::Affine,

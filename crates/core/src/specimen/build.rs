@@ -530,29 +530,33 @@ pub fn build(def: &SpecimenDef) -> Result<Built, CoreError> {
     }
     let removed_nodes = regular.len() - grid.len();
     let regions = resolve(&def.regions, &grid, &holes, edge_tolerance_m(&def.lattice, grid.spacing_m))?;
+    let made = Made { grid, regions, precracks, outline: outline_pts, cutouts: holes.iter().chain(&notches).map(|s| s.outline()).collect(), removed_nodes };
+    assemble(def, made, (material, alpha, time_step), |grid, lattice| Ok((psi0_factors(def, lattice)?, beam_scales(&file_scale, &index, grid, def.lattice.segments()))))
+}
+
+/// What the construction has made before the lattice: the carved grid, cut, with its regions
+/// and pre-cracks, the outline and cut-outs it draws, the nodes it took away.
+struct Made {
+    grid: Grid,
+    regions: Vec<Region>,
+    precracks: Vec<BuiltPreCrack>,
+    outline: Vec<Point>,
+    cutouts: Vec<Vec<Point>>,
+    removed_nodes: usize,
+}
+
+/// Everything from the lattice on, the same for [`build`] and [`on_grid`]: the lattice, the
+/// loads' u(t) (the critical openings read off the pre-cracks), the materials, the bonds' Ψ0
+/// factors and stiffness scales (`scales`), and the checks of names and of one anchored body.
+#[allow(clippy::type_complexity)]
+fn assemble(def: &SpecimenDef, m: Made, (material, alpha, time_step): (Material, Alpha, TimeStep), scales: impl FnOnce(&Grid, &Lattice) -> Result<(Vec<f64>, HashMap<(u32, u32), f64>), CoreError>) -> Result<Built, CoreError> {
+    let Made { grid, regions, precracks, outline, cutouts, removed_nodes } = m;
     let lattice = Lattice::from_grid(&grid, def.lattice.segments(), def.material.thickness_m, material.rho_kg_m3, def.numerics.mass_rule, alpha)?;
     let opening = |key: &str, c: &CriticalOpeningDef| critical_opening_m(key, c, &precracks, &lattice, &material);
     let load_fns = def.loads.iter().enumerate().map(|(k, l)| time_fn(k, l, opening)).collect::<Result<Vec<_>, _>>()?;
     let material_of = materials_of(def, &grid, &regions, &lattice)?;
-    let psi0_factor = psi0_factors(def, &lattice)?;
-    let beam_scale = beam_scales(&file_scale, &index, &grid, def.lattice.segments());
-    let built = Built {
-        beam_scale,
-        psi0_factor,
-        material_of,
-        def: def.clone(),
-        grid,
-        lattice,
-        regions,
-        precracks,
-        material,
-        alpha,
-        time_step,
-        outline: outline_pts,
-        cutouts: holes.iter().chain(&notches).map(|s| s.outline()).collect(),
-        removed_nodes,
-        load_fns,
-    };
+    let (psi0_factor, beam_scale) = scales(&grid, &lattice)?;
+    let built = Built { beam_scale, psi0_factor, material_of, def: def.clone(), grid, lattice, regions, precracks, material, alpha, time_step, outline, cutouts, removed_nodes, load_fns };
     super::checks::check_references(&built)?;
     super::checks::check_one_body(&built)?;
     Ok(built)
@@ -566,32 +570,9 @@ pub fn build(def: &SpecimenDef) -> Result<Built, CoreError> {
 /// `time_step` is the run's own (a strip scene may give Δt in seconds, which `numerics` cannot).
 pub fn on_grid(def: &SpecimenDef, grid: Grid, regions: Vec<Region>, precracks: Vec<BuiltPreCrack>, time_step: TimeStep) -> Result<Built, CoreError> {
     let (material, alpha, _) = check_values(def, GridFrom::Given)?;
-    let lattice = Lattice::from_grid(&grid, def.lattice.segments(), def.material.thickness_m, material.rho_kg_m3, def.numerics.mass_rule, alpha)?;
-    let opening = |key: &str, c: &CriticalOpeningDef| critical_opening_m(key, c, &precracks, &lattice, &material);
-    let load_fns = def.loads.iter().enumerate().map(|(k, l)| time_fn(k, l, opening)).collect::<Result<Vec<_>, _>>()?;
-    let material_of = materials_of(def, &grid, &regions, &lattice)?;
-    let psi0_factor = psi0_factors(def, &lattice)?;
     let [x0, y0, x1, y1] = grid_bounds(&grid);
-    let built = Built {
-        beam_scale: HashMap::new(),
-        psi0_factor,
-        material_of,
-        def: def.clone(),
-        grid,
-        lattice,
-        regions,
-        precracks,
-        material,
-        alpha,
-        time_step,
-        outline: vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]],
-        cutouts: Vec::new(),
-        removed_nodes: 0,
-        load_fns,
-    };
-    super::checks::check_references(&built)?;
-    super::checks::check_one_body(&built)?;
-    Ok(built)
+    let made = Made { grid, regions, precracks, outline: vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]], cutouts: Vec::new(), removed_nodes: 0 };
+    assemble(def, made, (material, alpha, time_step), |_, lattice| Ok((psi0_factors(def, lattice)?, HashMap::new())))
 }
 
 /// `c.factor` × the opening at which pre-crack `c.precrack` is critical in a Nilsson strip of

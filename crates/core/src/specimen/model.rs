@@ -846,6 +846,16 @@ pub enum AlphaDef {
     Name(String),
 }
 
+impl From<crate::lattice::Alpha> for AlphaDef {
+    /// What a file says for the rotational inertia a built-in scene holds.
+    fn from(a: crate::lattice::Alpha) -> Self {
+        match a {
+            crate::lattice::Alpha::Fixed(a) => AlphaDef::Number(a),
+            crate::lattice::Alpha::Physical => AlphaDef::Name("physical".into()),
+        }
+    }
+}
+
 impl Default for NumericsDef {
     fn default() -> Self {
         NumericsDef { dt_fraction: 0.1, damping_rate_per_s: 0.0, ledger_bound: 1e-3, alpha: AlphaDef::Name("physical".into()), mass_rule: MassRule::Cell, preload: false, preload_start: PreloadStart::Affine, stability_lattice: StabilityLattice::AsRun, log_breaks: false }

@@ -16,7 +16,7 @@ use crate::cluster::CrackFrame;
 use crate::dynamics::{Control, StepInfo};
 use crate::effects::Effect;
 use crate::error::CoreError;
-use crate::lattice::{Alpha, Lattice};
+use crate::lattice::Lattice;
 use crate::pipeline::{Experiment, Run, Setup};
 use crate::scene::TimeStep;
 use crate::specimen::model::*;
@@ -95,10 +95,7 @@ pub fn specimen_of(sc: &Scene) -> Result<SpecimenDef, CoreError> {
             },
             damping_rate_per_s: sc.damping_rate_per_s,
             ledger_bound: sc.ledger_bound,
-            alpha: match sc.alpha {
-                Alpha::Fixed(a) => AlphaDef::Number(a),
-                Alpha::Physical => AlphaDef::Name("physical".into()),
-            },
+            alpha: sc.alpha.into(),
             mass_rule: sc.mass_rule,
             preload: true,
             preload_start: PreloadStart::Stretch,
