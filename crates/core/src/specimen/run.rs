@@ -841,6 +841,19 @@ impl<'b> SpecimenRun<'b> {
         Ok(last)
     }
 
+    /// The Ψ0 at which the most strained beam of the specimen's static pre-load is critical,
+    /// (1 − [`crate::strip::PSI0_MARGIN`]) × its largest Ψ, J/m³: the strip's calibration, which
+    /// `psi0_from = "strip"` runs on a regular strip of a specimen's lattice.
+    pub(crate) fn preload_psi0(&self) -> Result<f64, CoreError> {
+        let lat = &self.b.lattice;
+        let mut s = System::new(lat, &self.b.material, self.b.def.material.thickness_m);
+        s.scale_stiffness(&self.b.stiffness_scales(&s));
+        self.hold(&mut s);
+        self.place_held(&mut s);
+        self.preload(&mut s)?;
+        Ok((1.0 - crate::strip::PSI0_MARGIN) * crate::strip::max_psi(&s, lat, self.b.material.e_pa, self.b.material.g_pa()))
+    }
+
     /// The uncut specimen at its static pre-load, with Ψ_far: its largest Ψ.
     fn far_state(&self) -> Result<(System, f64), CoreError> {
         let lat = self.uncut.as_ref().expect("built when a far field is measured");

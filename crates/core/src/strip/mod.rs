@@ -18,7 +18,6 @@ use crate::pool::{Pool, Serial};
 use crate::result::RunResult;
 use crate::scene::Scene;
 use crate::stability::{NoMemo, StabilityMemo};
-use crate::statics::{solve_static, StaticReport};
 use crate::system::System;
 
 mod calibration;
@@ -54,25 +53,6 @@ pub(crate) fn strip_trials(lat: &Lattice) -> Vec<Vec<f64>> {
             v
         })
         .collect()
-}
-
-/// Clamp the top and bottom rows at ±v0 (u_x = 0, φ = 0) and start every other particle on the
-/// uniform stretch, which is the exact answer without the crack.
-fn load(s: &mut System, lat: &Lattice, v0_m: f64) {
-    let h = 0.5 * lat.height_m;
-    for p in 0..s.particles() {
-        s.ux[p] = 0.0;
-        s.phi[p] = 0.0;
-        s.uy[p] = v0_m * (lat.y[p] - lat.crack_y_m) / h;
-        if lat.top_edge[p] {
-            s.uy[p] = v0_m;
-            s.prescribe(p);
-        } else if lat.bottom_edge[p] {
-            s.uy[p] = -v0_m;
-            s.prescribe(p);
-        }
-    }
-    s.sync_half_angles();
 }
 
 /// Largest Ψ over the intact bonds, J/m³.
@@ -125,23 +105,13 @@ pub fn nilsson_opening_m(height_m: f64, a0_m: f64, m: &crate::Material) -> f64 {
     0.5 * height_m * m.kc_pa_sqrt_m * (1.0 - m.nu * m.nu) / (m.e_pa * (std::f64::consts::PI * a0_m).sqrt())
 }
 
-/// The static pre-load of `s` (a system of `lat`) at v0: the static report and the largest Ψ
-/// of the static state, J/m³.
-fn preload(scene: &Scene, lat: &Lattice, s: &mut System, v0_m: f64) -> Result<(StaticReport, f64), CoreError> {
-    load(s, lat, v0_m);
-    let stat = solve_static(s, STATIC_TOL, STATIC_MAX_ITERATIONS)?;
-    Ok((stat, max_psi(s, lat, scene.material.e_pa, scene.material.g_pa())))
-}
-
 /// Ψ0 of a strip scene: (1 − [`PSI0_MARGIN`]) × the largest Ψ of its static state at v_c —
-/// the threshold at which its pre-crack is critical. Other experiments calibrate on a strip of
+/// the threshold at which its pre-crack is critical — from the pre-load of the scene's
+/// specimen, the one static path every run takes. Other experiments calibrate on a strip of
 /// their own lattice with this.
 pub fn calibrate_psi0(scene: &Scene) -> Result<f64, CoreError> {
-    scene.validate()?;
-    let lat = build_lattice(scene, &scene.grid)?;
-    let mut s = System::new(&lat, &scene.material, scene.thickness_m);
-    let (_, psi_max) = preload(scene, &lat, &mut s, critical_opening_m(scene, &lat))?;
-    Ok((1.0 - PSI0_MARGIN) * psi_max)
+    let b = specimen::built(scene)?;
+    crate::specimen::run::SpecimenRun::new(&b, false)?.preload_psi0()
 }
 
 /// Run the strip scene.
