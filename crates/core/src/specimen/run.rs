@@ -845,25 +845,24 @@ impl<'b> SpecimenRun<'b> {
     /// (1 − [`crate::strip::PSI0_MARGIN`]) × its largest Ψ, J/m³: the strip's calibration, which
     /// `psi0_from = "strip"` runs on a regular strip of a specimen's lattice.
     pub(crate) fn preload_psi0(&self) -> Result<f64, CoreError> {
-        let lat = &self.b.lattice;
-        let mut s = System::new(lat, &self.b.material, self.b.def.material.thickness_m);
-        s.scale_stiffness(&self.b.stiffness_scales(&s));
-        self.hold(&mut s);
-        self.place_held(&mut s);
-        self.preload(&mut s)?;
-        Ok((1.0 - crate::strip::PSI0_MARGIN) * crate::strip::max_psi(&s, lat, self.b.material.e_pa, self.b.material.g_pa()))
+        Ok((1.0 - crate::strip::PSI0_MARGIN) * self.static_state(&self.b.lattice)?.1)
     }
 
     /// The uncut specimen at its static pre-load, with Ψ_far: its largest Ψ.
     fn far_state(&self) -> Result<(System, f64), CoreError> {
-        let lat = self.uncut.as_ref().expect("built when a far field is measured");
+        self.static_state(self.uncut.as_ref().expect("built when a far field is measured"))
+    }
+
+    /// A system of `lat` (the specimen's lattice, or its uncut twin: the same particles) at the
+    /// static pre-load, and its largest Ψ, J/m³.
+    fn static_state(&self, lat: &Lattice) -> Result<(System, f64), CoreError> {
         let mut s = System::new(lat, &self.b.material, self.b.def.material.thickness_m);
         s.scale_stiffness(&self.b.stiffness_scales(&s));
         self.hold(&mut s);
         self.place_held(&mut s);
         self.preload(&mut s)?;
-        let psi_far = crate::strip::max_psi(&s, lat, self.b.material.e_pa, self.b.material.g_pa());
-        Ok((s, psi_far))
+        let psi_max = crate::strip::max_psi(&s, lat, self.b.material.e_pa, self.b.material.g_pa());
+        Ok((s, psi_max))
     }
 
     /// The axial strain of the beams of region `name` along `dir` in the state `s`.
