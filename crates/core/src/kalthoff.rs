@@ -344,7 +344,7 @@ pub fn specimen_of(sc: &KalthoffScene) -> Result<SpecimenDef, CoreError> {
     Ok(SpecimenDef {
         scene: "specimen".into(),
         name: "kalthoff-winkler".into(),
-        lattice: LatticeDef { kind: p.kind, nx: Some(p.nx), spacing_m: None, wall_width_over_l: p.wall_width_over_l, wall_segments: Some(sc.wall_segments), angle_deg: 0.0, voronoi: None, file: None },
+        lattice: LatticeDef { kind: p.kind, nx: Some(p.nx), spacing_m: None, wall_width_over_l: (p.kind != LatticeKind::Square).then_some(p.wall_width_over_l), element: crate::lattice::Element::Paper, kappa: None, wall_segments: Some(sc.wall_segments), angle_deg: 0.0, voronoi: None, file: None },
         material: MaterialDef { e_pa: m.e_pa, nu: m.nu, rho_kg_m3: m.rho_kg_m3, kc_pa_sqrt_m: m.kc_pa_sqrt_m, thickness_m: sc.thickness_m },
         domain: DomainDef { rectangle_m: Some([[0.0, 0.0], [p.width_m, p.height_m]]), polygon_m: None, holes: Vec::new(), notches: Vec::new(), debris_max_nodes: None },
         precracks: vec![notch("upper", hi), notch("lower", lo)],
@@ -354,7 +354,7 @@ pub fn specimen_of(sc: &KalthoffScene) -> Result<SpecimenDef, CoreError> {
         initial_velocity: Vec::new(),
         strikers: vec![StrikerDef { region: "struck".into(), axis: AxisDef::X, speed_m_per_s: sc.impact_velocity_m_s, mass_kg: None }],
         materials: Vec::new(),
-        fracture: FractureDef { psi0_from: Psi0From::Strip, break_rule: sc.break_rule, ..FractureDef::default() },
+        fracture: FractureDef { psi0_from: Some(Psi0From::Strip), break_rule: sc.break_rule, ..FractureDef::default() },
         measurements: vec![crack("upper", 1.0), crack("lower", -1.0)],
         stop: StopDef { time_s: sc.max_time_s, crack_reaches: None, arrested_after_s: None, arrested_after: None },
         numerics: NumericsDef {

@@ -153,9 +153,11 @@ struct Bonds<'a> {
     bs: &'a [f64],
     bea: &'a [f64],
     bei: &'a [f64],
+    bga: &'a [f64],
     bcrit: &'a [f64],
-    g_over_e: f64,
-    tension_only: bool,
+    bsig: &'a [f64],
+    bsix_t: &'a [f64],
+    rule: crate::system::BreakRule,
     pair_start: &'a [u32],
     pairs: &'a [PairRun],
 }
@@ -180,9 +182,11 @@ fn step_data(s: &mut System) -> StepData<'_> {
         bs: &s.bs,
         bea: &s.bea,
         bei: &s.bei,
+        bga: &s.bga,
         bcrit: &s.bphi_crit,
-        g_over_e: s.g_over_e,
-        tension_only: s.break_rule == crate::system::BreakRule::EnergyInTension,
+        bsig: &s.bsig_crit,
+        bsix_t: &s.bsix_t,
+        rule: s.break_rule,
         pair_start: &s.tiles().pair_start,
         pairs: &s.tiles().pairs,
     };
@@ -451,7 +455,7 @@ fn singles<const FRACTURE: bool>(b: &Bonds, p: Particles, k0: usize, slots: std:
             let any = o.e[..n].iter().zip(crit).fold(false, |a, (e, c)| a | (e >= c));
             if any {
                 for q in 0..n {
-                    if o.e[q] >= b.bcrit[k + q] && (!b.tension_only || stretched(b, k + q, g, q)) {
+                    if o.e[q] >= b.bcrit[k + q] && breaks_by_rule(b, k + q, g.dux[q], g.duy[q], g.t1[q], g.t2[q], g.dphi[q]) {
                         broken_bond(b, p, k + q, dt_s, o, q, out);
                     }
                 }
@@ -518,11 +522,12 @@ struct Beam {
 
 /// The beam of a bond with relative displacement (`dux`, `duy`), mean rotation θ given by
 /// (`t1`, `t2`) = (sin θ, cos θ), relative rotation `dphi`, length `bl` (1/`il`), direction
-/// (`c`, `sn`) and stiffnesses `ea`, `ei`. The one place its operations are written, so every
+/// (`c`, `sn`) and stiffnesses `ea`, `ei`, `ga` (the paper's beam: `ga` = (G/E)·`ea`, the
+/// product the step always formed). The one place its operations are written, so every
 /// path does them in this order.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn beam(dux: f64, duy: f64, t1: f64, t2: f64, dphi: f64, bl: f64, il: f64, c: f64, sn: f64, ea: f64, ei: f64, g_over_e: f64) -> Beam {
+fn beam(dux: f64, duy: f64, t1: f64, t2: f64, dphi: f64, bl: f64, il: f64, c: f64, sn: f64, ea: f64, ei: f64, ga: f64) -> Beam {
     let chi = dux.mul_add(c, duy * sn) * il;
     let eta = duy.mul_add(c, -(dux * sn)) * il;
     let a = 1.0 + chi;
@@ -530,7 +535,7 @@ fn beam(dux: f64, duy: f64, t1: f64, t2: f64, dphi: f64, bl: f64, il: f64, c: f6
     let zeta = eta.mul_add(t2, -(a * t1));
     let kappa = dphi * il;
     let nn = ea * eps;
-    let qq = g_over_e * ea * zeta;
+    let qq = ga * zeta;
     let m = ei * kappa;
     let e = 0.5 * bl * nn.mul_add(eps, qq.mul_add(zeta, m * kappa));
     let gx = nn.mul_add(t2, -(qq * t1));
@@ -544,10 +549,9 @@ fn beam(dux: f64, duy: f64, t1: f64, t2: f64, dphi: f64, bl: f64, il: f64, c: f6
 #[inline(always)]
 fn beam_block(b: &Bonds, k0: usize, n: usize, g: &BlockIn, o: &mut BlockOut) {
     let r = k0..k0 + n;
-    let (bl, il, bc, bs, bea, bei) = (&b.bl[r.clone()], &b.bil[r.clone()], &b.bc[r.clone()], &b.bs[r.clone()], &b.bea[r.clone()], &b.bei[r]);
-    let g_over_e = b.g_over_e;
+    let (bl, il, bc, bs, bea, bei, bga) = (&b.bl[r.clone()], &b.bil[r.clone()], &b.bc[r.clone()], &b.bs[r.clone()], &b.bea[r.clone()], &b.bei[r.clone()], &b.bga[r]);
     for q in 0..n {
-        let x = beam(g.dux[q], g.duy[q], g.t1[q], g.t2[q], g.dphi[q], bl[q], il[q], bc[q], bs[q], bea[q], bei[q], g_over_e);
+        let x = beam(g.dux[q], g.duy[q], g.t1[q], g.t2[q], g.dphi[q], bl[q], il[q], bc[q], bs[q], bea[q], bei[q], bga[q]);
         o.e[q] = x.e;
         o.gx[q] = x.gx;
         o.gy[q] = x.gy;
@@ -556,10 +560,26 @@ fn beam_block(b: &Bonds, k0: usize, n: usize, g: &BlockIn, o: &mut BlockOut) {
     }
 }
 
-/// The axial strain ε of the bond in slot `k` (row `q` of the block) is positive: the same
-/// operations as [`beam_block`]'s, for the rare bond at its break energy.
-fn stretched(b: &Bonds, k: usize, g: &BlockIn, q: usize) -> bool {
-    stretched_state(g.dux[q], g.duy[q], g.t1[q], g.t2[q], b.bc[k], b.bs[k], b.bil[k])
+/// The rare bond in slot `k` at its break energy (its state's operands as [`gather`] forms
+/// them) breaks under the system's rule: at once under the energy rule; stretched (ε > 0)
+/// under the energy-in-tension rule; under the stress rule the energy was only the filter, and
+/// the largest fibre stress must reach σ_f.
+#[inline(never)]
+fn breaks_by_rule(b: &Bonds, k: usize, dux: f64, duy: f64, t1: f64, t2: f64, dphi: f64) -> bool {
+    use crate::system::BreakRule;
+    match b.rule {
+        BreakRule::Energy => true,
+        BreakRule::EnergyInTension => stretched_state(dux, duy, t1, t2, b.bc[k], b.bs[k], b.bil[k]),
+        BreakRule::Stress => {
+            let (c, sn, il) = (b.bc[k], b.bs[k], b.bil[k]);
+            let chi = dux.mul_add(c, duy * sn) * il;
+            let eta = duy.mul_add(c, -(dux * sn)) * il;
+            let a = 1.0 + chi;
+            let eps = a.mul_add(t2, eta.mul_add(t1, -1.0));
+            let zeta = eta.mul_add(t2, -(a * t1));
+            crate::system::fibre_stress_area(eps, zeta, dphi * il, b.bea[k], b.bga[k], b.bei[k], b.bl[k], b.bsix_t[k]) >= b.bsig[k]
+        }
+    }
 }
 
 /// ε > 0 for a bond's state and frame: [`beam`]'s operations up to ε.

@@ -93,6 +93,8 @@ pub struct Scene {
     pub grid: Grid,
     /// Beams per honeycomb wall (1 = the paper).
     pub wall_segments: u32,
+    /// The element every wall is (the paper's beam unless the file says `element = "frame"`).
+    pub element: crate::lattice::ElementSpec,
     /// Bulk material.
     pub material: Material,
     /// Out-of-plane thickness B, m.

@@ -73,7 +73,7 @@ pub fn fingerprint(s: &System) -> u128 {
             let (f, sec) = (s.frame(k), s.section(k));
             h.write_usize(i);
             h.write_usize(j);
-            bits(h, &[f.l_m, f.cos_b, f.sin_b, sec.ea_n, sec.ei_nm2]);
+            bits(h, &[f.l_m, f.cos_b, f.sin_b, sec.ea_n, sec.ei_nm2, sec.ga_n]);
         }
     }
     (u128::from(hs[0].finish()) << 64) | u128::from(hs[1].finish())

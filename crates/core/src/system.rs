@@ -75,13 +75,27 @@ pub struct System {
     pub(crate) bea: Vec<f64>,
     /// E·I, N·m².
     pub(crate) bei: Vec<f64>,
+    /// G·A the bond carries in its shear strain, N: (G/E)·E·A for the paper's beam, the frame
+    /// member's series of shear and antisymmetric bending for a frame wall
+    /// ([`crate::lattice::ElementSpec::shear_over_axial`]).
+    pub(crate) bga: Vec<f64>,
+    /// G·A/E·A of each bond (fixed: a stiffer material scales both).
+    bgr: Vec<f64>,
     /// The pair runs' bonds in run order, for the step ([`crate::kernel`]'s row path).
     run_bonds: crate::kernel::RunBonds,
     /// Energy at which the bond breaks: Ψ0·A·l (Ψ ≥ Ψ0 ⟺ Φ ≥ Ψ0·A·l), J. +∞ without fracture.
     pub bphi_crit: Vec<f64>,
-    /// G/E of the material: G·A = (G/E)·E·A for every bond (one material per lattice), so the
-    /// hot loop reads one stiffness array fewer.
+    /// G/E of the material.
     pub g_over_e: f64,
+    /// The lattice's element.
+    pub element: crate::lattice::ElementSpec,
+    /// Under [`BreakRule::Stress`]: the largest fibre stress's threshold times the area,
+    /// σ_f·A, N (+∞ for a bond that never breaks). `bphi_crit` then holds the least energy at
+    /// which that stress can be reached, the step's cheap first test.
+    pub bsig_crit: Vec<f64>,
+    /// 6/t of each bond (t its in-plane width), 1/m: the fibre stress of an end moment M is
+    /// 6M/(B·t²), so σ·A = N + (6/t)·|M_end|.
+    pub(crate) bsix_t: Vec<f64>,
     /// Which bonds at their break energy break.
     pub break_rule: BreakRule,
     /// Cross-section area A, m².
@@ -101,7 +115,15 @@ pub enum BreakRule {
     /// stretch: without contact, a compressed bond that breaks lets its particles pass through
     /// each other, which an impact does at once.
     EnergyInTension,
+    /// The largest tensile fibre stress at either end, N/A + 6·|M_end|/(B·t²) with N signed
+    /// (tension positive) and |M_end| = |M_mid| + |Q|·L/2, reaching the wall's strength σ_f:
+    /// what a brittle wall does at its joints.
+    Stress,
 }
+
+/// Numerical slack on the stress rule's energy filter: the filter is a bound, made a little
+/// lower so that rounding never hides a bond at its stress.
+pub const STRESS_FILTER_SLACK: f64 = 1e-9;
 
 impl System {
     /// Arrays for `lattice` in `material`, at rest, every particle free, no fracture.
@@ -141,8 +163,13 @@ impl System {
             bs: Vec::with_capacity(nb),
             bea: Vec::with_capacity(nb),
             g_over_e: g / material.e_pa,
+            element: lattice.element,
             break_rule: BreakRule::Energy,
             bei: Vec::with_capacity(nb),
+            bga: Vec::with_capacity(nb),
+            bgr: Vec::with_capacity(nb),
+            bsig_crit: vec![f64::INFINITY; nb],
+            bsix_t: Vec::with_capacity(nb),
             bphi_crit: vec![f64::INFINITY; nb],
             barea: Vec::with_capacity(nb),
             bid: order,
@@ -159,6 +186,15 @@ impl System {
             s.bs.push(f.sin_b);
             s.bea.push(sec.ea_n);
             s.bei.push(sec.ei_nm2);
+            // The paper's beam: the same G/E for every bond, its product with EA the same
+            // operation the step always did.
+            let r = match lattice.element.element {
+                crate::lattice::Element::Paper => s.g_over_e,
+                crate::lattice::Element::Frame => lattice.element.shear_over_axial(material.e_pa, g, f.l_m, lattice.bh[k]),
+            };
+            s.bgr.push(r);
+            s.bga.push(r * sec.ea_n);
+            s.bsix_t.push(6.0 / lattice.bh[k]);
             s.barea.push(lattice.bh[k] * thickness_m);
         }
         for p in 0..n {
@@ -179,6 +215,7 @@ impl System {
         for &(k, f) in scaled {
             self.bea[k] *= f;
             self.bei[k] *= f;
+            self.bga[k] = self.bgr[k] * self.bea[k];
         }
         self.run_bonds = crate::kernel::RunBonds::of(self);
     }
@@ -273,7 +310,7 @@ impl System {
     /// Section of intact bond `k`.
     #[inline]
     pub fn section(&self, k: usize) -> Section {
-        Section { ea_n: self.bea[k], ga_n: self.g_over_e * self.bea[k], ei_nm2: self.bei[k] }
+        Section { ea_n: self.bea[k], ga_n: self.bga[k], ei_nm2: self.bei[k] }
     }
 
     /// Recompute sin/cos(φ/2) after `phi` was changed from outside the step loop.
@@ -294,8 +331,44 @@ impl System {
         }
         self.bea[slot] = 0.0;
         self.bei[slot] = 0.0;
+        self.bga[slot] = 0.0;
         self.bphi_crit[slot] = f64::INFINITY;
+        self.bsig_crit[slot] = f64::INFINITY;
         self.run_bonds.broke(slot);
+    }
+
+    /// The shear modulus the bond in `slot` carries in Ψ (paper eq. (8)), Pa: the material's
+    /// G for the paper's beam, the frame member's effective G·A/A for a frame wall.
+    pub fn psi_shear_modulus(&self, slot: usize, e_pa: f64, g_pa: f64) -> f64 {
+        match self.element.element {
+            crate::lattice::Element::Paper => g_pa,
+            crate::lattice::Element::Frame => self.bgr[slot] * e_pa,
+        }
+    }
+
+    /// Set the stress rule's thresholds: bond `slot` breaks when its largest fibre stress
+    /// reaches `strength_pa` (+∞: never). The energy filter is the least Φ at which that stress
+    /// can be reached: σ·A = N + c_Q·|Q| + c_M·|M| with c_Q = 3L/t, c_M = 6/t, and by
+    /// Cauchy–Schwarz (σ·A)² ≤ (2Φ/L)·(EA + c_Q²·GA + c_M²·EI).
+    pub fn set_strength(&mut self, slot: usize, strength_pa: f64) {
+        if !strength_pa.is_finite() {
+            self.bsig_crit[slot] = f64::INFINITY;
+            self.bphi_crit[slot] = f64::INFINITY;
+            return;
+        }
+        let sig_a = strength_pa * self.barea[slot];
+        let (cm, l) = (self.bsix_t[slot], self.bl[slot]);
+        let cq = 0.5 * l * cm;
+        let d = self.bea[slot] + cq * cq * self.bga[slot] + cm * cm * self.bei[slot];
+        self.bsig_crit[slot] = sig_a;
+        self.bphi_crit[slot] = (1.0 - STRESS_FILTER_SLACK) * l * sig_a * sig_a / (2.0 * d);
+    }
+
+    /// The largest fibre stress of the bond in `slot` at the current state, Pa.
+    pub fn fibre_stress_pa(&self, slot: usize) -> f64 {
+        let (i, j) = self.ends(slot);
+        let st = crate::bond::bond_strains(&self.frame(slot), &self.dof(i), &self.dof(j));
+        fibre_stress_area(st.eps, st.zeta, st.kappa, self.bea[slot], self.bga[slot], self.bei[slot], self.bl[slot], self.bsix_t[slot]) / self.barea[slot]
     }
 
     /// Total strain energy of the intact bonds, J.
@@ -311,4 +384,16 @@ impl System {
             .map(|p| 0.5 * self.mass[p] * (self.vx[p] * self.vx[p] + self.vy[p] * self.vy[p]) + 0.5 * self.inertia[p] * self.vphi[p] * self.vphi[p])
             .sum()
     }
+}
+
+/// σ_max·A of a bond, N: N + (6/t)·(|M_mid| + |Q|·L/2) with N = EA·ε, Q = GA·ζ, M_mid = EI·κ.
+/// Equilibrium makes the moment linear along the bond with the shear force as its slope, so
+/// the larger end moment is |M_mid| + |Q|·L/2 for either element.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn fibre_stress_area(eps: f64, zeta: f64, kappa: f64, ea: f64, ga: f64, ei: f64, l: f64, six_t: f64) -> f64 {
+    let n = ea * eps;
+    let q = ga * zeta;
+    let m = ei * kappa;
+    n + six_t * (m.abs() + 0.5 * l * q.abs())
 }

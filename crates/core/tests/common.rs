@@ -40,6 +40,7 @@ pub fn small_strip(kind: LatticeKind, n: usize, crack: usize, dt_fraction: f64, 
     Scene {
         grid,
         wall_segments: 1,
+        element: brittle_core::lattice::ElementSpec::default(),
         material: Material::NILSSON_STEEL,
         thickness_m: B,
         mass_rule: MassRule::Cell,

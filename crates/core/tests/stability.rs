@@ -233,6 +233,7 @@ fn stability_elastica_cantilever_bent_beyond_90_degrees() {
         cells: 0,
         precrack_cells: vec![],
         precrack_midpoints: vec![],
+        element: brittle_core::lattice::ElementSpec::default(),
     };
     let mut s = system(&lat);
     s.prescribe(0);

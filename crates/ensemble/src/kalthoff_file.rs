@@ -243,7 +243,10 @@ impl KalthoffKeys {
             impact_velocity_m_s: self.impact_velocity_m_s,
             max_time_s: self.max_time_s,
             ledger_bound: self.ledger_bound,
-            break_rule: self.break_rule,
+            break_rule: match self.break_rule {
+                BreakRule::Stress => return Err(EnsembleError::bad(path, "break_rule", "\"stress\" needs the walls' strength, which the Kalthoff–Winkler scene does not take: use \"energy\" or \"energy-in-tension\" here, or a specimen file")),
+                r => r,
+            },
             keep_final_state: false,
         };
         scene.validate().map_err(|e| core_bad(path, "scene", e))?;

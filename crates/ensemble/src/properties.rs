@@ -10,9 +10,9 @@
 use crate::perturb::{perturb_cell, RealisationKey};
 use crate::scene_file::SceneKeys;
 use crate::EnsembleError;
-use brittle_core::properties::closed_form::{regular_honeycomb, Isotropic, WallTheory};
-use brittle_core::properties::homogenize::effective_density;
-use brittle_core::properties::{gradient_stiffness, honeycomb_cell, square_cell, Constants, PeriodicCell, Rotations, WaveSpeeds};
+use brittle_core::properties::closed_form::{regular_honeycomb, regular_triangular, square_grid, Isotropic, WallTheory};
+use brittle_core::properties::homogenize::effective_density_with;
+use brittle_core::properties::{gradient_stiffness_with, honeycomb_cell, square_cell, Constants, PeriodicCell, Rotations, WaveSpeeds};
 use brittle_core::{LatticeKind, MassRule, Material};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -36,6 +36,11 @@ pub struct Request {
     pub wall_width_over_l: f64,
     /// Beams per wall.
     pub wall_segments: u32,
+    /// The walls' element.
+    pub element: brittle_core::lattice::ElementSpec,
+    /// The square or triangular grid's beams' width over l0, when the file gives one (their
+    /// default: l0 and (√3/2)·l0).
+    pub beam_width_over_l: Option<f64>,
     /// Bulk material.
     pub material: Material,
     /// Out-of-plane thickness B, m.
@@ -76,6 +81,8 @@ impl Request {
             spacing_m: s.grid.spacing_m,
             wall_width_over_l,
             wall_segments: s.wall_segments,
+            element: s.element,
+            beam_width_over_l: None,
             material: s.material,
             thickness_m: s.thickness_m,
             mass_rule: s.mass_rule,
@@ -112,8 +119,10 @@ impl Request {
         Ok(Request {
             kind: d.lattice.kind,
             spacing_m: built.grid.spacing_m,
-            wall_width_over_l: built.grid.walls.first().map(|w| w.width_m / built.grid.spacing_m).unwrap_or(d.lattice.wall_width_over_l),
+            wall_width_over_l: built.grid.walls.first().map(|w| w.width_m / built.grid.spacing_m).unwrap_or(d.lattice.width_over_l()),
             wall_segments: d.lattice.segments(),
+            element: d.lattice.element_spec(),
+            beam_width_over_l: d.lattice.wall_width_over_l.filter(|_| matches!(d.lattice.kind, LatticeKind::Square | LatticeKind::Triangular)),
             material: built.material,
             thickness_m: d.material.thickness_m,
             mass_rule: d.numerics.mass_rule,
@@ -132,6 +141,8 @@ impl Request {
             && self.spacing_m == other.spacing_m
             && self.wall_width_over_l == other.wall_width_over_l
             && self.wall_segments == other.wall_segments
+            && self.element == other.element
+            && self.beam_width_over_l == other.beam_width_over_l
             && self.material == other.material
             && self.thickness_m == other.thickness_m
             && self.mass_rule == other.mass_rule
@@ -142,6 +153,14 @@ impl Request {
 
     /// The regular periodic cell `n` repeat units across.
     pub fn cell(&self, n: usize) -> Result<PeriodicCell, brittle_core::CoreError> {
+        let mut cell = self.cell_of_default_beams(n)?;
+        if let Some(w) = self.beam_width_over_l {
+            cell.walls.iter_mut().for_each(|wall| wall.width_m = w * self.spacing_m);
+        }
+        Ok(cell)
+    }
+
+    fn cell_of_default_beams(&self, n: usize) -> Result<PeriodicCell, brittle_core::CoreError> {
         match self.kind {
             LatticeKind::Square => square_cell(n, n, self.spacing_m),
             // Rows of pitch 1.5 L against cells of √3 L: the even row count nearest a square.
@@ -204,10 +223,10 @@ impl Measured {
 
 /// Measure one periodic cell.
 pub fn measure_cell(req: &Request, cell: &PeriodicCell) -> Result<Measured, brittle_core::CoreError> {
-    let free = gradient_stiffness(cell, req.wall_segments, &req.material, req.thickness_m, Rotations::Free)?;
-    let held = gradient_stiffness(cell, req.wall_segments, &req.material, req.thickness_m, Rotations::Held)?;
+    let free = gradient_stiffness_with(cell, req.wall_segments, req.element, &req.material, req.thickness_m, Rotations::Free)?;
+    let held = gradient_stiffness_with(cell, req.wall_segments, req.element, &req.material, req.thickness_m, Rotations::Held)?;
     let c = Constants::from_stiffness(&free)?;
-    let rho = effective_density(cell, &req.material, req.mass_rule);
+    let rho = effective_density_with(cell, &req.material, req.mass_rule, req.element.element);
     let w = WaveSpeeds::from_stiffness(&free, rho);
     let h = WaveSpeeds::from_stiffness(&held, rho);
     Ok(Measured {
@@ -343,16 +362,36 @@ pub fn closed_forms(req: &Request) -> Vec<ClosedForm> {
         LatticeKind::Voronoi | LatticeKind::File => vec![],
         // The reference of axial springs alone at this beam width (the beams' shear and bending
         // stiffen it and lower ν).
-        LatticeKind::Triangular => vec![ClosedForm { name: "central forces only (axial springs)", e_pa: m.e_pa, nu: 1.0 / 3.0, g_pa: m.e_pa / (2.0 * (1.0 + 1.0 / 3.0)) }],
-        LatticeKind::Square => vec![ClosedForm { name: "square grid by construction", e_pa: m.e_pa, nu: 0.0, g_pa: m.g_pa() / 2.0 }],
+        // The reference of axial springs alone at this beam width (the beams' shear and bending
+        // stiffen it and lower ν), after the exact form of this element.
+        LatticeKind::Triangular => {
+            let t = req.beam_width_over_l.unwrap_or(brittle_core::lattice::triangular::ROW_PITCH_OVER_L0);
+            let central = regular_triangular(m.e_pa, 0.0, t);
+            vec![f("this element (exact)", regular_triangular(m.e_pa, shear_of(req, t), t)), ClosedForm { name: "central forces only (axial springs)", e_pa: central.e_pa, nu: central.nu, g_pa: central.g_pa }]
+        }
+        LatticeKind::Square => {
+            let t = req.beam_width_over_l.unwrap_or(1.0);
+            vec![f("square grid by construction", square_grid(m.e_pa, shear_of(req, t), t))]
+        }
         LatticeKind::Honeycomb => {
             let t = req.wall_width_over_l;
+            let exact = match req.element.element {
+                brittle_core::lattice::Element::Paper => WallTheory::Beams(req.wall_segments),
+                brittle_core::lattice::Element::Frame => WallTheory::Frame(req.element.kappa),
+            };
             vec![
-                f("this discretization (exact)", regular_honeycomb(m.e_pa, m.nu, t, WallTheory::Beams(req.wall_segments))),
+                f("this discretization (exact)", regular_honeycomb(m.e_pa, m.nu, t, exact)),
                 f("Timoshenko walls (GA, κ = 1)", regular_honeycomb(m.e_pa, m.nu, t, WallTheory::Timoshenko)),
                 f("Euler-Bernoulli walls", regular_honeycomb(m.e_pa, m.nu, t, WallTheory::EulerBernoulli)),
                 f("Gibson-Ashby (bending only)", regular_honeycomb(m.e_pa, m.nu, t, WallTheory::BendingOnly)),
             ]
         }
     }
+}
+
+/// The shear modulus the request's element carries in ζ for beams `t_over_l0`·l0 wide and l0
+/// long: the material's G, or the frame member's series of shear and bending.
+fn shear_of(req: &Request, t_over_l0: f64) -> f64 {
+    let m = &req.material;
+    req.element.shear_over_axial(m.e_pa, m.g_pa(), req.spacing_m, t_over_l0 * req.spacing_m) * m.e_pa
 }

@@ -131,6 +131,12 @@ pub struct SceneKeys {
     pub voronoi: Option<FoamKeys>,
     /// Honeycomb wall width over L.
     pub wall_width_over_l: f64,
+    /// `"paper"` (the paper's beam) or `"frame"` (one exact Timoshenko frame member per wall).
+    #[serde(skip_serializing_if = "is_paper")]
+    pub element: brittle_core::lattice::Element,
+    /// The frame element's shear factor κ ∈ (0, 1] (default 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kappa: Option<f64>,
     /// Half-width beams along the grid edges (square).
     pub edge_half_width: bool,
     /// "cell" or "paper".
@@ -169,6 +175,8 @@ impl Default for SceneKeys {
             wall_segments: None,
             voronoi: None,
             wall_width_over_l: 0.1,
+            element: brittle_core::lattice::Element::Paper,
+            kappa: None,
             edge_half_width: true,
             mass_rule: "cell".into(),
             ledger_bound: 1e-3,
@@ -246,7 +254,9 @@ impl SceneKeys {
     /// Beams per wall: the file's, or 1 (the paper's) on square grids and honeycombs and
     /// [`brittle_core::specimen::model::VORONOI_WALL_SEGMENTS`] on a foam, whose walls bend.
     pub fn segments(&self, kind: LatticeKind) -> u32 {
-        self.wall_segments.unwrap_or(if kind == LatticeKind::Voronoi { brittle_core::specimen::model::VORONOI_WALL_SEGMENTS } else { 1 })
+        // A frame wall is one element on every kind.
+        let frame = self.element == brittle_core::lattice::Element::Frame;
+        self.wall_segments.unwrap_or(if kind == LatticeKind::Voronoi && !frame { brittle_core::specimen::model::VORONOI_WALL_SEGMENTS } else { 1 })
     }
 
     /// A foam strip: the seeds of the realisation's stream (regularity 1 − perturbation, or
@@ -485,9 +495,11 @@ impl SceneKeys {
         if !(0.0 <= st.window_from && st.window_from < st.window_to && st.window_to <= st.stop_at && st.stop_at <= 1.0) {
             return Err(EnsembleError::bad(path, "stop", "window_from < window_to <= stop_at must lie within [0, 1]"));
         }
+        let element = self.element_spec(path, segments)?;
         let scene = Scene {
             grid: p.grid,
             wall_segments: segments,
+            element,
             material: Material { e_pa: m.e_pa, nu: m.nu, rho_kg_m3: m.rho_kg_m3, kc_pa_sqrt_m: m.kc_pa_sqrt_m },
             thickness_m: m.thickness_m,
             mass_rule,
@@ -577,4 +589,28 @@ fn key_at(text: &str, at: usize) -> Option<String> {
         Some(t) => format!("{t}.{k}"),
         None => k.to_string(),
     })
+}
+
+fn is_paper(e: &brittle_core::lattice::Element) -> bool {
+    *e == brittle_core::lattice::Element::Paper
+}
+
+impl SceneKeys {
+    /// The element and its shear factor, checked: `kappa` only with frame walls, in (0, 1];
+    /// a frame wall is one element.
+    fn element_spec(&self, path: &str, segments: u32) -> Result<brittle_core::lattice::ElementSpec, EnsembleError> {
+        use brittle_core::lattice::{Element, ElementSpec, FRAME_SHEAR_FACTOR};
+        if let Some(k) = self.kappa {
+            if self.element != Element::Frame {
+                return Err(EnsembleError::bad(path, "kappa", "is the frame element's shear factor: give element = \"frame\" or leave kappa out"));
+            }
+            if !(k > 0.0 && k <= 1.0) {
+                return Err(EnsembleError::bad(path, "kappa", format!("{k}: the shear factor must lie in (0, 1]")));
+            }
+        }
+        if self.element == Element::Frame && segments != 1 {
+            return Err(EnsembleError::bad(path, "wall_segments", format!("{segments}: a frame wall is one element (exact for a wall loaded at its ends); give wall_segments = 1 or leave it out")));
+        }
+        Ok(ElementSpec { element: self.element, kappa: self.kappa.unwrap_or(FRAME_SHEAR_FACTOR) })
+    }
 }

@@ -110,7 +110,7 @@ pub fn frame_data(f: &Frame, lat: &Lattice, m: &Material) -> FrameData {
         let (i, j) = s.ends(k);
         let st = bond_strains(&s.frame(k), &s.dof(i), &s.dof(j));
         d.connectivity.extend_from_slice(&[i as i64, j as i64]);
-        d.psi_over_psi0.push(bond_psi(e, g, lat.bh[s.bid[k] as usize], &st) / f.psi0);
+        d.psi_over_psi0.push(bond_psi(e, s.psi_shear_modulus(k, e, g), lat.bh[s.bid[k] as usize], &st) / f.psi0);
         d.broken.push(0);
         d.break_time_s.push(-1.0);
     }

@@ -112,7 +112,7 @@ fn specimen_of(sc: &HammerScene, beam: &Beam) -> Result<SpecimenDef, CoreError> 
     Ok(SpecimenDef {
         scene: "specimen".into(),
         name: "hammer".into(),
-        lattice: LatticeDef { kind: crate::LatticeKind::Square, nx: Some(sc.nx), spacing_m: None, wall_width_over_l: 0.1, wall_segments: Some(1), angle_deg: 0.0, voronoi: None, file: None },
+        lattice: LatticeDef { kind: crate::LatticeKind::Square, nx: Some(sc.nx), spacing_m: None, wall_width_over_l: None, element: crate::lattice::Element::Paper, kappa: None, wall_segments: Some(1), angle_deg: 0.0, voronoi: None, file: None },
         material: MaterialDef { e_pa: m.e_pa, nu: m.nu, rho_kg_m3: m.rho_kg_m3, kc_pa_sqrt_m: m.kc_pa_sqrt_m, thickness_m: sc.thickness_m },
         domain: DomainDef { rectangle_m: Some([[0.0, 0.0], [sc.length_m, sc.height_m]]), polygon_m: None, holes: Vec::new(), notches: Vec::new(), debris_max_nodes: None },
         precracks: vec![PreCrackDef { name: "notch".into(), from_m: [beam.mid_m, 0.0], to_m: [beam.mid_m, beam.a0_m], snap_to_walls: false }],
@@ -123,7 +123,8 @@ fn specimen_of(sc: &HammerScene, beam: &Beam) -> Result<SpecimenDef, CoreError> 
         strikers: vec![StrikerDef { region: "contact".into(), axis: AxisDef::Y, speed_m_per_s: sc.impact_velocity_m_s, mass_kg: Some(sc.hammer_mass_kg) }],
         materials: Vec::new(),
         fracture: FractureDef {
-            psi0_from: Psi0From::StaticLoad,
+            strength_pa: None,
+            psi0_from: Some(Psi0From::StaticLoad),
             psi0_j_m3: None,
             break_rule: crate::system::BreakRule::Energy,
             unbreakable: Vec::new(),

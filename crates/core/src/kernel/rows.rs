@@ -13,7 +13,7 @@
 //! particle's additions come in slot order, a run's energies go to the tile's lanes at their
 //! slot positions, and breaks are booked in slot order.
 
-use super::{beam, book_break, stretched_state, Bonds, Lanes, Particles, TileOut};
+use super::{beam, book_break, breaks_by_rule, Bonds, Lanes, Particles, TileOut};
 use crate::system::System;
 use crate::tiles::PairRun;
 
@@ -38,6 +38,7 @@ pub(crate) struct RunBonds {
     s: Vec<f64>,
     ea: Vec<f64>,
     ei: Vec<f64>,
+    ga: Vec<f64>,
 }
 
 impl RunBonds {
@@ -54,6 +55,7 @@ impl RunBonds {
             s: Vec::with_capacity(n),
             ea: Vec::with_capacity(n),
             ei: Vec::with_capacity(n),
+            ga: Vec::with_capacity(n),
         };
         for r in pairs {
             rb.start.push(rb.bl.len() as u32);
@@ -67,6 +69,7 @@ impl RunBonds {
                     rb.s.push(sys.bs[k]);
                     rb.ea.push(sys.bea[k]);
                     rb.ei.push(sys.bei[k]);
+                    rb.ga.push(sys.bga[k]);
                 }
             }
         }
@@ -80,6 +83,7 @@ impl RunBonds {
             let at = at as usize;
             self.ea[at] = 0.0;
             self.ei[at] = 0.0;
+            self.ga[at] = 0.0;
         }
     }
 }
@@ -117,7 +121,7 @@ fn rows<'a>(q: *mut f64, a: usize, c: usize, m: usize) -> (&'a [f64], &'a [f64])
 pub(super) fn run<const FRACTURE: bool>(b: &Bonds, rb: &RunBonds, p: Particles, ri: usize, r: &PairRun, at: usize, dt_s: f64, ro: &mut RunOut, lanes: &mut Lanes, out: &mut TileOut) {
     let m = r.nodes as usize;
     let (a, c) = (r.first as usize, (r.first + r.stride) as usize);
-    beams(b.g_over_e, rb, p, rb.start[ri] as usize, m, a, c, ro);
+    beams(rb, p, rb.start[ri] as usize, m, a, c, ro);
     if FRACTURE {
         // The break energies in slot order: right q at 2q, upper q at 2q + 1.
         let crit = &b.bcrit[r.slot as usize..r.slot as usize + 2 * m];
@@ -134,11 +138,11 @@ pub(super) fn run<const FRACTURE: bool>(b: &Bonds, rb: &RunBonds, p: Particles, 
 /// [`super::beam_block`], in a loop a side the compiler vectorises.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn beams(g_over_e: f64, rb: &RunBonds, p: Particles, o0: usize, m: usize, a: usize, c: usize, ro: &mut RunOut) {
+fn beams(rb: &RunBonds, p: Particles, o0: usize, m: usize, a: usize, c: usize, ro: &mut RunOut) {
     let ((ux, uxv), (uy, uyv), (sh, shv), (ch, chv), (ph, phv)) = (rows(p.ux, a, c, m), rows(p.uy, a, c, m), rows(p.sh, a, c, m), rows(p.ch, a, c, m), rows(p.phi, a, c, m));
     for side in 0..2 {
         let at = o0 + side * m..o0 + (side + 1) * m;
-        let (bl, il, bc, bs, ea, ei) = (&rb.bl[at.clone()], &rb.il[at.clone()], &rb.c[at.clone()], &rb.s[at.clone()], &rb.ea[at.clone()], &rb.ei[at]);
+        let (bl, il, bc, bs, ea, ei, ga) = (&rb.bl[at.clone()], &rb.il[at.clone()], &rb.c[at.clone()], &rb.s[at.clone()], &rb.ea[at.clone()], &rb.ei[at.clone()], &rb.ga[at]);
         // The far particle: q + 1 of the row (the right bond) or q of the row above (the upper).
         let (fx, fy, fs, fc, fp) = if side == 0 { (&ux[1..], &uy[1..], &sh[1..], &ch[1..], &ph[1..]) } else { (uxv, uyv, shv, chv, phv) };
         let (e, gx, gy, mi, mj) = (&mut ro.e[side][..m], &mut ro.gx[side][..m], &mut ro.gy[side][..m], &mut ro.mi[side][..m], &mut ro.mj[side][..m]);
@@ -146,7 +150,7 @@ fn beams(g_over_e: f64, rb: &RunBonds, p: Particles, o0: usize, m: usize, a: usi
         for q in 0..m {
             // The operands `gather` forms.
             let (shi, chi) = (sh[q], ch[q]);
-            let o = beam(fx[q] - ux[q], fy[q] - uy[q], shi * fc[q] + chi * fs[q], chi * fc[q] - shi * fs[q], fp[q] - ph[q], bl[q], il[q], bc[q], bs[q], ea[q], ei[q], g_over_e);
+            let o = beam(fx[q] - ux[q], fy[q] - uy[q], shi * fc[q] + chi * fs[q], chi * fc[q] - shi * fs[q], fp[q] - ph[q], bl[q], il[q], bc[q], bs[q], ea[q], ei[q], ga[q]);
             e[q] = o.e;
             gx[q] = o.gx;
             gy[q] = o.gy;
@@ -163,7 +167,7 @@ fn beams(g_over_e: f64, rb: &RunBonds, p: Particles, o0: usize, m: usize, a: usi
 fn breaks(b: &Bonds, p: Particles, r: &PairRun, dt_s: f64, ro: &mut RunOut, out: &mut TileOut) {
     let m = r.nodes as usize;
     let (a, c) = (r.first as usize, (r.first + r.stride) as usize);
-    let ((ux, uxv), (uy, uyv), (sh, shv), (ch, chv), _) = (rows(p.ux, a, c, m), rows(p.uy, a, c, m), rows(p.sh, a, c, m), rows(p.ch, a, c, m), rows(p.phi, a, c, m));
+    let ((ux, uxv), (uy, uyv), (sh, shv), (ch, chv), (ph, phv)) = (rows(p.ux, a, c, m), rows(p.uy, a, c, m), rows(p.sh, a, c, m), rows(p.ch, a, c, m), rows(p.phi, a, c, m));
     for q in 0..m {
         for side in 0..2 {
             let k = r.slot as usize + 2 * q + side;
@@ -171,11 +175,11 @@ fn breaks(b: &Bonds, p: Particles, r: &PairRun, dt_s: f64, ro: &mut RunOut, out:
                 continue;
             }
             let (i, j) = (a + q, if side == 0 { a + q + 1 } else { c + q });
-            if b.tension_only {
+            if b.rule != crate::system::BreakRule::Energy {
                 // The far particle's state, then the operands `beams` forms.
-                let (fx, fy, fs, fc) = if side == 0 { (ux[q + 1], uy[q + 1], sh[q + 1], ch[q + 1]) } else { (uxv[q], uyv[q], shv[q], chv[q]) };
+                let (fx, fy, fs, fc, fp) = if side == 0 { (ux[q + 1], uy[q + 1], sh[q + 1], ch[q + 1], ph[q + 1]) } else { (uxv[q], uyv[q], shv[q], chv[q], phv[q]) };
                 let (shi, chi) = (sh[q], ch[q]);
-                if !stretched_state(fx - ux[q], fy - uy[q], shi * fc + chi * fs, chi * fc - shi * fs, b.bc[k], b.bs[k], b.bil[k]) {
+                if !breaks_by_rule(b, k, fx - ux[q], fy - uy[q], shi * fc + chi * fs, chi * fc - shi * fs, fp - ph[q]) {
                     continue;
                 }
             }

@@ -157,6 +157,16 @@ impl Grid {
         Ok(g)
     }
 
+    /// Every wall `w`·spacing wide when `w` is given (the square and triangular grids' beams at
+    /// another density), the grid as it is otherwise.
+    pub fn with_wall_width_over_l(mut self, w: Option<f64>) -> Grid {
+        if let Some(w) = w {
+            let t = w * self.spacing_m;
+            self.walls.iter_mut().for_each(|wall| wall.width_m = t);
+        }
+        self
+    }
+
     /// Check that every cell keeps its orientation and no wall is too short.
     pub fn check_topology(&self) -> Result<(), CoreError> {
         if let Some(p) = (0..self.len()).find(|&p| !(self.x[p].is_finite() && self.y[p].is_finite())) {
@@ -236,6 +246,72 @@ pub enum MassRule {
     Paper,
 }
 
+/// Which element joins two nodes: the paper's beam or the exact frame member.
+///
+/// Both are written in the same strains (paper eq. (1): stretch ε, shear ζ of the chord against
+/// the mean rotation, curvature κ), which are exactly invariant under rigid motion. A wall of
+/// the paper's beam has a constant curvature and takes its bending energy at the midpoint, so a
+/// wall in double curvature (the S-shaped wall of a honeycomb) has no bending compliance at
+/// all. The frame member is the two-node Timoshenko element, exact for a wall loaded at its
+/// ends: its symmetric end rotation (relative to the chord) sees the series of the wall's shear
+/// and its antisymmetric bending, 12EI/((1 + Φ)L) with Φ = 12EI/(κGAL²), which in the paper's
+/// strains is the shear stiffness GA replaced by κGA·Φ/(1 + Φ); the uniform bending EI/L and
+/// the axial EA/L are the paper's own. With κ = 1 it is the paper's wall of n beams as n → ∞.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Element {
+    /// Paper eq. (1): one beam, shear stiffness GA, bending at the midpoint.
+    #[default]
+    Paper,
+    /// The exact two-node Timoshenko frame member (one per wall).
+    Frame,
+}
+
+impl Element {
+    /// Lower-case name used in files and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Element::Paper => "paper",
+            Element::Frame => "frame",
+        }
+    }
+}
+
+/// Shear correction factor κ of the frame element unless the file says: 1, the paper's
+/// element's own shear stiffness GA (so that the frame wall is the limit of n paper beams).
+pub const FRAME_SHEAR_FACTOR: f64 = 1.0;
+
+/// The element of a lattice with its shear factor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ElementSpec {
+    /// The element.
+    pub element: Element,
+    /// Shear correction factor κ ∈ (0, 1] (the frame element's; the paper's uses GA).
+    pub kappa: f64,
+}
+
+impl Default for ElementSpec {
+    fn default() -> Self {
+        ElementSpec { element: Element::Paper, kappa: FRAME_SHEAR_FACTOR }
+    }
+}
+
+impl ElementSpec {
+    /// The shear stiffness over the axial one, GA/EA, that a bond of length `l_m` and width
+    /// `h_m` carries in the paper's strains: G/E for the paper's beam; for the frame member
+    /// 1/(1/(κG) + L²/(E h²)) / E (the series of shear and antisymmetric bending, per area).
+    pub fn shear_over_axial(&self, e_pa: f64, g_pa: f64, l_m: f64, h_m: f64) -> f64 {
+        match self.element {
+            Element::Paper => g_pa / e_pa,
+            Element::Frame => {
+                // 12EI/L² per area A = h·B is E·h²/L².
+                let bending = e_pa * h_m * h_m / (l_m * l_m);
+                1.0 / (e_pa / (self.kappa * g_pa) + e_pa / bending)
+            }
+        }
+    }
+}
+
 /// Rotational inertia factor: J_i = α·m_i.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Alpha {
@@ -290,23 +366,33 @@ pub struct Lattice {
     pub precrack_cells: Vec<u32>,
     /// Reference midpoints (x, y) of the cut walls, m.
     pub precrack_midpoints: Vec<(f64, f64)>,
+    /// The element every bond is, with its shear factor.
+    pub element: ElementSpec,
 }
 
 impl Lattice {
     /// Build particles and bonds from a grid: cut walls are left out, every wall is split into
-    /// `segments` equal beams, masses follow `mass_rule`.
-    pub fn from_grid(
-        grid: &Grid,
-        segments: u32,
-        thickness_m: f64,
-        rho_kg_m3: f64,
-        mass_rule: MassRule,
-        alpha: Alpha,
-    ) -> Result<Lattice, CoreError> {
+    /// `segments` equal beams, masses follow `mass_rule`; the paper's element.
+    pub fn from_grid(grid: &Grid, segments: u32, thickness_m: f64, rho_kg_m3: f64, mass_rule: MassRule, alpha: Alpha) -> Result<Lattice, CoreError> {
+        Lattice::from_grid_with(grid, segments, thickness_m, rho_kg_m3, mass_rule, alpha, ElementSpec::default())
+    }
+
+    /// [`Lattice::from_grid`] with the element named. Frame walls are one element each, their
+    /// mass lumped half to each end on every kind (a grid of frame walls is a cellular solid,
+    /// not a continuum), and `Alpha::Physical` gives each node the rotary inertia of its half
+    /// walls about it, Σ (m_w/2)·(L_w² + t_w²)/12, wall by wall (so it keeps its meaning on an
+    /// irregular lattice; the paper's element keeps one α from the nominal spacing).
+    pub fn from_grid_with(grid: &Grid, segments: u32, thickness_m: f64, rho_kg_m3: f64, mass_rule: MassRule, alpha: Alpha, element: ElementSpec) -> Result<Lattice, CoreError> {
+        if element.element == Element::Frame && segments != 1 {
+            return Err(CoreError::bad("lattice.wall_segments", format!("{segments}: a frame wall is one element (element = \"frame\" is exact for a wall loaded at its ends); give wall_segments = 1 or leave it out")));
+        }
+        if !(element.kappa > 0.0 && element.kappa <= 1.0) {
+            return Err(CoreError::bad("lattice.kappa", format!("{}: the shear factor must lie in (0, 1]", element.kappa)));
+        }
         if segments == 0 {
             return Err(CoreError::Invalid("wall_segments must be at least 1".into()));
         }
-        if grid.kind == LatticeKind::Square && segments != 1 {
+        if grid.kind == LatticeKind::Square && segments != 1 && element.element == Element::Paper {
             return Err(CoreError::Invalid("wall_segments applies to honeycombs only".into()));
         }
         let mut x = grid.x.clone();
@@ -352,7 +438,9 @@ impl Lattice {
         }
         let n = x.len();
         let mut mass = vec![0.0; n];
+        let frame = element.element == Element::Frame;
         match (grid.kind, mass_rule) {
+            _ if frame => lump_walls(&all_segments, &x, &y, thickness_m, rho_kg_m3, &mut mass),
             (LatticeKind::Triangular, MassRule::Cell) => {
                 // A third of each triangle's area to each corner (the specimen's mass exactly).
                 for c in 0..grid.cells() {
@@ -386,6 +474,7 @@ impl Lattice {
         }
         let alpha_m2 = match alpha {
             Alpha::Fixed(a) => vec![a; n],
+            Alpha::Physical if frame => walls_rotary_inertia(&all_segments, &x, &y, thickness_m, rho_kg_m3).iter().zip(&mass).map(|(j, m)| j / m).collect(),
             Alpha::Physical => {
                 let seg = grid.spacing_m / segments as f64;
                 let a = match grid.kind {
@@ -424,6 +513,7 @@ impl Lattice {
             cells: grid.cells(),
             precrack_cells,
             precrack_midpoints,
+            element,
         })
     }
 
@@ -447,6 +537,30 @@ impl Lattice {
     pub fn total_mass_kg(&self) -> f64 {
         self.mass_kg.iter().sum()
     }
+}
+
+/// Half of each wall's mass to each of its ends (cut walls too: they still carry material).
+fn lump_walls(walls: &[(u32, u32, f64)], x: &[f64], y: &[f64], thickness_m: f64, rho_kg_m3: f64, mass: &mut [f64]) {
+    for &(p, q, h) in walls {
+        let l = (x[q as usize] - x[p as usize]).hypot(y[q as usize] - y[p as usize]);
+        let half = 0.5 * rho_kg_m3 * h * thickness_m * l;
+        mass[p as usize] += half;
+        mass[q as usize] += half;
+    }
+}
+
+/// Per node, the in-plane rotary inertia of its half walls about it: a half wall of mass m/2,
+/// length L/2 and width t about its end has (m/2)·((L/2)²/3 + t²/12) = (m/2)·(L² + t²)/12.
+fn walls_rotary_inertia(walls: &[(u32, u32, f64)], x: &[f64], y: &[f64], thickness_m: f64, rho_kg_m3: f64) -> Vec<f64> {
+    let mut j = vec![0.0; x.len()];
+    for &(p, q, h) in walls {
+        let l = (x[q as usize] - x[p as usize]).hypot(y[q as usize] - y[p as usize]);
+        let half = 0.5 * rho_kg_m3 * h * thickness_m * l;
+        let jh = half * (l * l + h * h) / 12.0;
+        j[p as usize] += jh;
+        j[q as usize] += jh;
+    }
+    j
 }
 
 /// The coordinate `axis` (1: y, for a horizontal cut; 0: x, for a vertical one) of the

@@ -20,6 +20,18 @@
 //! Gibson & Ashby's bending-only values, E = (4/√3)(t/l)³ E_s, ν = 1, G = (t/l)³ E_s/√3, are the
 //! Euler–Bernoulli forms as k_t/k_a = (t/l)² → 0.
 //!
+//! A **frame wall** (the exact two-node Timoshenko member, [`crate::lattice::Element::Frame`])
+//! is exact for a wall loaded at its ends: 1/k_t = l³/(12 EI) + l/(κGA), the Timoshenko wall
+//! with its shear factor κ — with κ = 1 the n → ∞ limit of n of the paper's beams.
+//!
+//! **Triangular grid** (beams of width t along the three directions, l0 long): every node is a
+//! centre of inversion, so a uniform strain ε moves the nodes affinely and (the three chord
+//! rotations summing to zero) turns none. A beam along n stretches by n·ε·n and its chord turns
+//! by ψ = n⊥·ε·n against its ends; the sums over the three directions, Σ(n·ε·n)² =
+//! (3/8)(tr² ε + 2 ε:ε) and Σψ² = (3/4) ε_d:ε_d, give λ = (√3/4)·E·t/l0 and
+//! μ = (√3/4)·(E + G_s)·t/l0, with G_s the shear modulus the element carries in ζ (G for the
+//! paper's beam, [`crate::lattice::ElementSpec::shear_over_axial`]·E for a frame member).
+//!
 //! **Square grid** (beams l0 wide along the grid lines, no edges): E1 = E2 = E by
 //! construction, ν12 = 0, and G12 = G/2 with rotations free (a node rotating by the local
 //! rotation halves each beam's shear) or the beam's G with rotations held (for the shear wave
@@ -36,6 +48,8 @@ pub enum WallTheory {
     Timoshenko,
     /// A wall of this many of the model's beams.
     Beams(u32),
+    /// One frame member of this shear factor κ: the Timoshenko wall with shear κGA.
+    Frame(f64),
 }
 
 /// Isotropic in-plane constants, per unit out-of-plane thickness.
@@ -66,6 +80,7 @@ pub fn regular_honeycomb(e_pa: f64, nu: f64, t_over_l: f64, theory: WallTheory) 
         }
         WallTheory::EulerBernoulli => 1.0 / bend,
         WallTheory::Timoshenko => 1.0 / (bend + 1.0 / ga),
+        WallTheory::Frame(kappa) => 1.0 / (bend + 1.0 / (kappa * ga)),
         WallTheory::Beams(n) => {
             let n = n.max(1) as f64;
             1.0 / ((1.0 - 1.0 / (n * n)) * bend + 1.0 / ga)
@@ -79,4 +94,22 @@ pub fn regular_honeycomb(e_pa: f64, nu: f64, t_over_l: f64, theory: WallTheory) 
 /// Relative density of the regular honeycomb: (2/√3)·t/l.
 pub fn honeycomb_relative_density(t_over_l: f64) -> f64 {
     2.0 / 3f64.sqrt() * t_over_l
+}
+
+/// The regular triangular grid of beams `t_over_l0`·l0 wide in a bulk (E, ν), its element
+/// carrying the shear modulus `g_shear_pa` in ζ (module docs): λ, μ per unit out-of-plane
+/// thickness, then E = 4μ(λ + μ)/(λ + 2μ), ν = λ/(λ + 2μ).
+pub fn regular_triangular(e_pa: f64, g_shear_pa: f64, t_over_l0: f64) -> Isotropic {
+    let c = 3f64.sqrt() / 4.0 * t_over_l0;
+    let (lambda, mu) = (c * e_pa, c * (e_pa + g_shear_pa));
+    Isotropic { e_pa: 4.0 * mu * (lambda + mu) / (lambda + 2.0 * mu), nu: lambda / (lambda + 2.0 * mu), g_pa: mu, k_pa: lambda + mu }
+}
+
+/// The square grid of beams `t_over_l0`·l0 wide (no edges), its element carrying `g_shear_pa`
+/// in ζ, with rotations free: E1 = E2 = E·t/l0 (the beams along the load only stretch),
+/// ν12 = 0, and G12 = G_s·t/(2 l0) (each node turns by the local rotation, which halves every
+/// beam's shear).
+pub fn square_grid(e_pa: f64, g_shear_pa: f64, t_over_l0: f64) -> Isotropic {
+    let e = e_pa * t_over_l0;
+    Isotropic { e_pa: e, nu: 0.0, g_pa: 0.5 * g_shear_pa * t_over_l0, k_pa: 0.5 * e }
 }

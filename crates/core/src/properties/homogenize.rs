@@ -40,6 +40,21 @@ pub fn gradient_stiffness(
     thickness_m: f64,
     rotations: Rotations,
 ) -> Result<[[f64; 4]; 4], CoreError> {
+    gradient_stiffness_with(cell, segments, crate::lattice::ElementSpec::default(), material, thickness_m, rotations)
+}
+
+/// [`gradient_stiffness`] of walls of the given element (a frame wall is one element).
+pub fn gradient_stiffness_with(
+    cell: &PeriodicCell,
+    segments: u32,
+    element: crate::lattice::ElementSpec,
+    material: &Material,
+    thickness_m: f64,
+    rotations: Rotations,
+) -> Result<[[f64; 4]; 4], CoreError> {
+    if element.element == crate::lattice::Element::Frame && segments != 1 {
+        return Err(CoreError::bad("wall_segments", "a frame wall is one element: give wall_segments = 1"));
+    }
     if segments == 0 {
         return Err(CoreError::bad("wall_segments", "must be at least 1"));
     }
@@ -47,7 +62,7 @@ pub fn gradient_stiffness(
     let nodes = cell.len() + cell.walls.len() * (segments as usize - 1);
     let per_node = match rotations { Rotations::Free => 3, Rotations::Held => 2 };
     let n = nodes * per_node - 2;
-    let (trip, k_wh, k_hh) = assemble(&beams, n, per_node, rotations, material, thickness_m);
+    let (trip, k_wh, k_hh) = assemble(&beams, n, per_node, rotations, element, material, thickness_m);
     let kww = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &trip)
         .map_err(|e| CoreError::Static(format!("assembling the periodic cell's stiffness: {e:?}")))?;
     let sym = SymbolicLlt::try_new(kww.symbolic(), Side::Lower).map_err(|e| CoreError::Static(format!("symbolic Cholesky: {e:?}")))?;
@@ -97,7 +112,7 @@ fn split_walls(cell: &PeriodicCell, segments: u32) -> Vec<Beam> {
 
 /// The linearised beams assembled over the fluctuation dofs (K_ww as triplets), their
 /// coupling to h (K_wh, n × 4) and the affine part (K_hh).
-fn assemble(beams: &[Beam], n: usize, per_node: usize, rotations: Rotations, material: &Material, thickness_m: f64) -> (Vec<Triplet<usize, usize, f64>>, Mat<f64>, [[f64; 4]; 4]) {
+fn assemble(beams: &[Beam], n: usize, per_node: usize, rotations: Rotations, element: crate::lattice::ElementSpec, material: &Material, thickness_m: f64) -> (Vec<Triplet<usize, usize, f64>>, Mat<f64>, [[f64; 4]; 4]) {
     let g_pa = material.g_pa();
     // Free dof index of (node, component), None for the gauge (node 0's translation) and held
     // rotations.
@@ -114,7 +129,10 @@ fn assemble(beams: &[Beam], n: usize, per_node: usize, rotations: Rotations, mat
     let zero = [0.0; 3];
     for &(i, j, dx, dy, width) in beams {
         let frame = BondFrame::between(0.0, 0.0, dx, dy);
-        let sec = Section::rectangular(material.e_pa, g_pa, width, thickness_m);
+        let mut sec = Section::rectangular(material.e_pa, g_pa, width, thickness_m);
+        if element.element == crate::lattice::Element::Frame {
+            sec.ga_n = element.shear_over_axial(material.e_pa, g_pa, frame.l_m, width) * sec.ea_n;
+        }
         let k = bond_hessian(&frame, &sec, &zero, &zero);
         // Local dof r depends on h through q[r]: the second node's translation carries H·d.
         let q: [[f64; 4]; 6] = [[0.0; 4], [0.0; 4], [0.0; 4], [dx, dy, 0.0, 0.0], [0.0, 0.0, dx, dy], [0.0; 4]];
@@ -224,7 +242,13 @@ impl WaveSpeeds {
 /// lumps the cells' area (ρ exactly), `paper` and every honeycomb give each beam's mass to its
 /// ends (ρ × the wall area fraction).
 pub fn effective_density(cell: &PeriodicCell, material: &Material, mass_rule: MassRule) -> f64 {
+    effective_density_with(cell, material, mass_rule, crate::lattice::Element::Paper)
+}
+
+/// [`effective_density`] for walls of `element`: frame walls lump their own mass on every kind.
+pub fn effective_density_with(cell: &PeriodicCell, material: &Material, mass_rule: MassRule, element: crate::lattice::Element) -> f64 {
     match (cell.kind, mass_rule) {
+        _ if element == crate::lattice::Element::Frame => material.rho_kg_m3 * cell.wall_area_fraction(),
         (crate::LatticeKind::Square | crate::LatticeKind::Triangular, MassRule::Cell) => material.rho_kg_m3,
         _ => material.rho_kg_m3 * cell.wall_area_fraction(),
     }

@@ -19,4 +19,4 @@ pub mod closed_form;
 pub mod homogenize;
 
 pub use cell::{honeycomb_cell, square_cell, triangular_cell, PeriodicCell, PeriodicWall};
-pub use homogenize::{gradient_stiffness, Constants, Rotations, WaveSpeeds};
+pub use homogenize::{gradient_stiffness, gradient_stiffness_with, Constants, Rotations, WaveSpeeds};

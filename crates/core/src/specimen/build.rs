@@ -178,11 +178,24 @@ fn check_values(d: &SpecimenDef, from: GridFrom) -> Result<(Material, Alpha, Tim
     if l.kind == LatticeKind::File && l.angle_deg != 0.0 {
         return Err(CoreError::bad("lattice.angle_deg", "a network read from a file lies as its coordinates say: turn them in the file"));
     }
-    positive("lattice.wall_width_over_l", l.wall_width_over_l)?;
+    if let Some(w) = l.wall_width_over_l {
+        positive("lattice.wall_width_over_l", w)?;
+    }
+    if l.kappa.is_some() && l.element != crate::lattice::Element::Frame {
+        return Err(CoreError::bad("lattice.kappa", "is the frame element's shear factor: give element = \"frame\" or leave kappa out"));
+    }
+    if let Some(k) = l.kappa {
+        if !(k > 0.0 && k <= 1.0) {
+            return Err(CoreError::bad("lattice.kappa", format!("{k}: the shear factor must lie in (0, 1]")));
+        }
+    }
+    if l.element == crate::lattice::Element::Frame && l.wall_segments.is_some_and(|n| n != 1) {
+        return Err(CoreError::bad("lattice.wall_segments", "a frame wall is one element (exact for a wall loaded at its ends): give wall_segments = 1 or leave it out"));
+    }
     if !(l.angle_deg.is_finite() && l.angle_deg.abs() <= 360.0) {
         return Err(CoreError::bad("lattice.angle_deg", format!("{} must be a finite angle within ±360°", l.angle_deg)));
     }
-    if l.segments() < 1 || (l.kind == LatticeKind::Square && l.segments() != 1) {
+    if l.segments() < 1 || (l.kind == LatticeKind::Square && l.segments() != 1 && l.element == crate::lattice::Element::Paper) {
         return Err(CoreError::bad("lattice.wall_segments", "must be 1 on square grids and at least 1 on honeycombs and foams"));
     }
     match (l.kind, &l.voronoi) {
@@ -280,7 +293,7 @@ pub fn voronoi_spec(v: &VoronoiDef) -> Result<VoronoiSpec, CoreError> {
 /// The foam over a `w` × `h` box of honeycomb wall length `l`, walls of the file's width (or of
 /// the width that gives its relative density over the box).
 fn voronoi_over(l: &LatticeDef, v: &VoronoiDef, w: f64, h: f64, wall_length_m: f64) -> Result<Grid, CoreError> {
-    let mut g = voronoi_grid(&voronoi_spec(v)?, w, h, wall_length_m, l.wall_width_over_l * wall_length_m)?;
+    let mut g = voronoi_grid(&voronoi_spec(v)?, w, h, wall_length_m, l.width_over_l() * wall_length_m)?;
     if let Some(rho) = v.relative_density {
         let total: f64 = g.walls.iter().map(|wl| (g.x[wl.j as usize] - g.x[wl.i as usize]).hypot(g.y[wl.j as usize] - g.y[wl.i as usize])).sum();
         let width = rho * w * h / total;
@@ -343,9 +356,9 @@ fn generated_at_origin(l: &LatticeDef, w: f64, h: f64) -> Result<Grid, CoreError
         return Err(CoreError::bad("lattice", format!("{nx} {} across the domain: must lie in {least}..={most}", if matches!(l.kind, LatticeKind::Square | LatticeKind::Triangular) { "particles" } else { "cells" })));
     }
     match l.kind {
-        LatticeKind::Square => square_grid(nx, w, h, 0, true),
-        LatticeKind::Triangular => crate::lattice::triangular::triangular_grid(nx, w, h),
-        LatticeKind::Honeycomb => honeycomb_grid(nx, w, h, 0, l.wall_width_over_l),
+        LatticeKind::Square => square_grid(nx, w, h, 0, true).map(|g| g.with_wall_width_over_l(l.wall_width_over_l)),
+        LatticeKind::Triangular => crate::lattice::triangular::triangular_grid(nx, w, h).map(|g| g.with_wall_width_over_l(l.wall_width_over_l)),
+        LatticeKind::Honeycomb => honeycomb_grid(nx, w, h, 0, l.width_over_l()),
         LatticeKind::Voronoi => voronoi_over(l, l.voronoi.as_ref().expect("checked: a Voronoi lattice has its table"), w, h, w / (3f64.sqrt() * nx as f64)),
         LatticeKind::File => unreachable!("a file lattice is not generated"),
     }
@@ -477,7 +490,7 @@ pub fn build(def: &SpecimenDef) -> Result<Built, CoreError> {
     } else {
         (None, HashMap::new())
     };
-    if !file_scale.is_empty() && matches!(def.fracture.psi0_from, Psi0From::Preload | Psi0From::StaticLoad) {
+    if !file_scale.is_empty() && matches!(def.fracture.psi0_from(), Psi0From::Preload | Psi0From::StaticLoad) {
         return Err(CoreError::bad("lattice.file", "a network with its own E_pa cannot go with fracture.psi0_from = \"preload\" or \"static-load\", which read Ψ with the bulk modulus: give psi0_j_m3"));
     }
     let (outline_pts, bbox, is_rect) = match &from_file {
@@ -551,7 +564,7 @@ struct Made {
 #[allow(clippy::type_complexity)]
 fn assemble(def: &SpecimenDef, m: Made, (material, alpha, time_step): (Material, Alpha, TimeStep), scales: impl FnOnce(&Grid, &Lattice) -> Result<(Vec<f64>, HashMap<(u32, u32), f64>), CoreError>) -> Result<Built, CoreError> {
     let Made { grid, regions, precracks, outline, cutouts, removed_nodes } = m;
-    let lattice = Lattice::from_grid(&grid, def.lattice.segments(), def.material.thickness_m, material.rho_kg_m3, def.numerics.mass_rule, alpha)?;
+    let lattice = Lattice::from_grid_with(&grid, def.lattice.segments(), def.material.thickness_m, material.rho_kg_m3, def.numerics.mass_rule, alpha, def.lattice.element_spec())?;
     let opening = |key: &str, c: &CriticalOpeningDef| critical_opening_m(key, c, &precracks, &lattice, &material);
     let load_fns = def.loads.iter().enumerate().map(|(k, l)| time_fn(k, l, opening)).collect::<Result<Vec<_>, _>>()?;
     let material_of = materials_of(def, &grid, &regions, &lattice)?;
@@ -596,7 +609,7 @@ fn materials_of(def: &SpecimenDef, grid: &Grid, regions: &[Region], lat: &Lattic
         let Some(r) = regions.iter().find(|r| r.name == m.region) else {
             return Err(CoreError::bad(&format!("{key}.region"), format!("names no region (\"{}\")", m.region)));
         };
-        if matches!(def.fracture.psi0_from, Psi0From::Preload | Psi0From::StaticLoad) {
+        if matches!(def.fracture.psi0_from(), Psi0From::Preload | Psi0From::StaticLoad) {
             return Err(CoreError::bad(&format!("{key}"), "cannot go with fracture.psi0_from = \"preload\" or \"static-load\", which read Ψ with the bulk modulus: give psi0_j_m3 or psi0_from = \"strip\""));
         }
         for &p in &r.nodes {
@@ -695,7 +708,7 @@ pub fn with_grid(b: &Built, grid: Grid) -> Result<Built, CoreError> {
         return Err(CoreError::Topology("a moved grid must keep the specimen's nodes and walls".into()));
     }
     let d = &b.def;
-    let lattice = Lattice::from_grid(&grid, d.lattice.segments(), d.material.thickness_m, b.material.rho_kg_m3, d.numerics.mass_rule, b.alpha)?;
+    let lattice = Lattice::from_grid_with(&grid, d.lattice.segments(), d.material.thickness_m, b.material.rho_kg_m3, d.numerics.mass_rule, b.alpha, d.lattice.element_spec())?;
     let psi0_factor = psi0_factors(d, &lattice)?;
     Ok(Built { grid, lattice, psi0_factor, ..b.clone() })
 }

@@ -145,7 +145,8 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
             return Err(CoreError::bad(&format!("{key}.radius_m"), format!("{} must be a positive finite number", z.radius_m)));
         }
     }
-    match (d.fracture.psi0_from, &d.fracture.static_load) {
+    check_stress_rule(&d.fracture)?;
+    match (d.fracture.psi0_from(), &d.fracture.static_load) {
         (Psi0From::StaticLoad, Some(l)) => {
             region("fracture.static_load.region", &l.region)?;
             if !(l.force_n.is_finite() && l.force_n != 0.0) {
@@ -172,7 +173,7 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
         (_, Some(_)) => return Err(CoreError::bad("fracture.static_load", "is used only with psi0_from = \"static-load\"")),
         _ => {}
     }
-    match (d.fracture.psi0_from, d.fracture.psi0_j_m3) {
+    match (d.fracture.psi0_from(), d.fracture.psi0_j_m3) {
         (Psi0From::Value, Some(v)) if v.is_finite() && v > 0.0 => {}
         (Psi0From::Value, v) => return Err(CoreError::bad("fracture.psi0_j_m3", format!("{v:?}: psi0_from = \"value\" needs a positive finite psi0_j_m3"))),
         (_, Some(_)) => return Err(CoreError::bad("fracture.psi0_j_m3", "is used only with psi0_from = \"value\"")),
@@ -340,6 +341,27 @@ pub fn check_one_body(b: &Built) -> Result<(), CoreError> {
             "domain",
             format!("{what} of {} particles around ({:.4e}, {:.4e}) m has no support, load, striker or initial velocity", size[&r], lat.x[r as usize], lat.y[r as usize]),
         ));
+    }
+    Ok(())
+}
+
+/// The stress rule needs its strength and has no Ψ0; the energy rules have no strength.
+fn check_stress_rule(f: &super::model::FractureDef) -> Result<(), CoreError> {
+    use crate::system::BreakRule;
+    match (f.break_rule, f.strength_pa) {
+        (BreakRule::Stress, Some(s)) if s.is_finite() && s > 0.0 => {}
+        (BreakRule::Stress, Some(s)) => return Err(CoreError::bad("fracture.strength_pa", format!("{s} must be a positive finite stress"))),
+        (BreakRule::Stress, None) => return Err(CoreError::bad("fracture.strength_pa", "break_rule = \"stress\" needs the walls' tensile strength strength_pa")),
+        (_, Some(_)) => return Err(CoreError::bad("fracture.strength_pa", "is used only with break_rule = \"stress\"")),
+        (_, None) => {}
+    }
+    if f.break_rule == BreakRule::Stress {
+        if f.psi0_from.is_some() {
+            return Err(CoreError::bad("fracture.psi0_from", "break_rule = \"stress\" breaks walls at strength_pa, not at a Ψ0: leave psi0_from out"));
+        }
+        if f.psi0_j_m3.is_some() {
+            return Err(CoreError::bad("fracture.psi0_j_m3", "break_rule = \"stress\" breaks walls at strength_pa, not at a Ψ0: leave psi0_j_m3 out"));
+        }
     }
     Ok(())
 }

@@ -138,9 +138,19 @@ pub struct LatticeDef {
     /// otherwise).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub file: Option<NetworkFileDef>,
-    /// Honeycomb wall width over L.
-    #[serde(default = "default_wall_width")]
-    pub wall_width_over_l: f64,
+    /// Wall width over the spacing (L or l0): the honeycomb's and a foam's walls (default
+    /// 0.1), and on the square and triangular grids the beams' width over l0 (default: l0 and
+    /// (√3/2)·l0, the continuum's beams), so every topology can be built at any density.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_width_over_l: Option<f64>,
+    /// `"paper"` (default: the paper's beam) or `"frame"` (the exact Timoshenko frame member, one
+    /// per wall; [`crate::lattice::Element`]).
+    #[serde(default, skip_serializing_if = "is_paper")]
+    pub element: crate::lattice::Element,
+    /// The frame element's shear correction factor κ ∈ (0, 1] (default 1; 5/6 is the usual
+    /// rectangle's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kappa: Option<f64>,
     /// Beams per wall (1 on square grids): default [`LatticeDef::segments`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wall_segments: Option<u32>,
@@ -225,9 +235,23 @@ pub struct VoronoiDef {
 pub const VORONOI_WALL_SEGMENTS: u32 = 6;
 
 impl LatticeDef {
+    /// The walls' width over the spacing: the file's, or [`DEFAULT_WALL_WIDTH_OVER_L`].
+    pub fn width_over_l(&self) -> f64 {
+        self.wall_width_over_l.unwrap_or(DEFAULT_WALL_WIDTH_OVER_L)
+    }
+
+    /// The element with its shear factor.
+    pub fn element_spec(&self) -> crate::lattice::ElementSpec {
+        crate::lattice::ElementSpec { element: self.element, kappa: self.kappa.unwrap_or(crate::lattice::FRAME_SHEAR_FACTOR) }
+    }
+
     /// Beams per wall: the file's, or 1 on the square grid and the honeycomb (the paper's one
     /// beam per wall) and [`VORONOI_WALL_SEGMENTS`] on a foam.
     pub fn segments(&self) -> u32 {
+        if self.element == crate::lattice::Element::Frame {
+            // A frame wall is one element on every kind.
+            return self.wall_segments.unwrap_or(1);
+        }
         self.wall_segments.unwrap_or(match self.kind {
             // A file's beams are the beams it lists: a wall that bends needs its inner nodes
             // in the file, or `wall_segments`.
@@ -241,8 +265,11 @@ fn is_zero(v: &f64) -> bool {
     *v == 0.0
 }
 
-fn default_wall_width() -> f64 {
-    0.1
+/// A honeycomb's or foam's wall width over L unless the file says.
+pub const DEFAULT_WALL_WIDTH_OVER_L: f64 = 0.1;
+
+fn is_paper(e: &crate::lattice::Element) -> bool {
+    *e == crate::lattice::Element::Paper
 }
 
 /// `[[materials]]`: the beams of a region made of another material (a stiff loading pad). A
@@ -580,12 +607,17 @@ pub struct LoadZoneDef {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FractureDef {
-    /// Where Ψ0 comes from.
-    pub psi0_from: Psi0From,
+    /// Where Ψ0 comes from (default `"strip"`; [`FractureDef::psi0_from`]). Absent is told
+    /// apart from given: the stress rule has no Ψ0 and refuses one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub psi0_from: Option<Psi0From>,
     /// Ψ0 when `psi0_from = "value"`, J/m³.
     pub psi0_j_m3: Option<f64>,
-    /// Which bonds at Ψ0 break.
+    /// Which bonds at Ψ0 break, or (`"stress"`) which reach the wall's strength.
     pub break_rule: BreakRule,
+    /// The walls' tensile strength σ_f under `break_rule = "stress"`, Pa.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub strength_pa: Option<f64>,
     /// Regions whose beams (either end inside) never break: load-introduction zones.
     pub unbreakable: Vec<String>,
     /// Load-introduction zones by distance from a region's particles.
@@ -596,7 +628,14 @@ pub struct FractureDef {
 
 impl Default for FractureDef {
     fn default() -> Self {
-        FractureDef { psi0_from: Psi0From::Strip, psi0_j_m3: None, break_rule: BreakRule::EnergyInTension, unbreakable: Vec::new(), load_zones: Vec::new(), static_load: None }
+        FractureDef { psi0_from: None, psi0_j_m3: None, break_rule: BreakRule::EnergyInTension, strength_pa: None, unbreakable: Vec::new(), load_zones: Vec::new(), static_load: None }
+    }
+}
+
+impl FractureDef {
+    /// Where Ψ0 comes from: the file's, or the calibration strip.
+    pub fn psi0_from(&self) -> Psi0From {
+        self.psi0_from.unwrap_or(Psi0From::Strip)
     }
 }
 

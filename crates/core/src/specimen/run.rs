@@ -550,7 +550,7 @@ impl<'b> SpecimenRun<'b> {
         let uncut = if d.numerics.stability_lattice == StabilityLattice::Uncut || far {
             let mut g = b.grid.clone();
             g.walls.iter_mut().for_each(|w| w.cut = false);
-            Some(Lattice::from_grid(&g, d.lattice.segments(), d.material.thickness_m, b.material.rho_kg_m3, d.numerics.mass_rule, b.alpha)?)
+            Some(Lattice::from_grid_with(&g, d.lattice.segments(), d.material.thickness_m, b.material.rho_kg_m3, d.numerics.mass_rule, b.alpha, d.lattice.element_spec())?)
         } else {
             None
         };
@@ -585,16 +585,22 @@ impl<'b> SpecimenRun<'b> {
     fn psi0(&self) -> Result<f64, CoreError> {
         let b = self.b;
         let d = &b.def;
-        match d.fracture.psi0_from {
+        match d.fracture.psi0_from() {
             Psi0From::Value => Ok(d.fracture.psi0_j_m3.unwrap_or(f64::NAN)),
             // Set once the pre-load is solved.
             Psi0From::Preload => Ok(f64::NAN),
             Psi0From::StaticLoad => self.static_load_psi0(),
             Psi0From::Strip => {
                 let g = &b.grid;
-                let width_over_l = g.walls.first().map(|w| w.width_m / g.spacing_m).unwrap_or(d.lattice.wall_width_over_l);
+                let width_over_l = g.walls.first().map(|w| w.width_m / g.spacing_m).unwrap_or(d.lattice.width_over_l());
                 let n = &d.numerics;
-                let strip = crate::strip::calibration_strip_of(g.kind, g.spacing_m, width_over_l, d.lattice.segments(), b.material, d.material.thickness_m, n.mass_rule, b.alpha, b.time_step, n.damping_rate_per_s, n.ledger_bound)?;
+                let mut strip = crate::strip::calibration_strip_of(g.kind, g.spacing_m, width_over_l, d.lattice.segments(), b.material, d.material.thickness_m, n.mass_rule, b.alpha, b.time_step, n.damping_rate_per_s, n.ledger_bound)?;
+                // The strip of the specimen's own walls: its element, and the square and
+                // triangular grids' beams at the file's width.
+                strip.element = d.lattice.element_spec();
+                if matches!(g.kind, crate::LatticeKind::Square | crate::LatticeKind::Triangular) {
+                    strip.grid = strip.grid.with_wall_width_over_l(d.lattice.wall_width_over_l);
+                }
                 crate::strip::calibrate_psi0(&strip)
             }
         }
@@ -621,7 +627,7 @@ impl<'b> SpecimenRun<'b> {
         };
         let psi = |k: usize| {
             let (i, j) = st.ends(k);
-            crate::bond::bond_psi(e, g, lat.bh[st.bid[k] as usize], &crate::bond::bond_strains(&st.frame(k), &st.dof(i), &st.dof(j)))
+            crate::bond::bond_psi(e, st.psi_shear_modulus(k, e, g), lat.bh[st.bid[k] as usize], &crate::bond::bond_strains(&st.frame(k), &st.dof(i), &st.dof(j)))
         };
         Ok(st.intact().filter(|&k| near(k)).map(psi).fold(0.0, f64::max))
     }
@@ -937,7 +943,13 @@ impl Experiment for SpecimenRun<'_> {
         // `[[materials]]` before anything reads the beams' stiffness (the pre-load, the ledger).
         s.scale_stiffness(&self.b.stiffness_scales(s));
         let far = self.calibrate_opening()?;
-        let mut psi0 = self.psi0()?;
+        let strength = self.b.def.fracture.strength_pa.filter(|_| self.b.def.fracture.break_rule == BreakRule::Stress);
+        // Under the stress rule the run reports the Ψ of a wall in pure tension at σ_f,
+        // σ_f²/(2E), as its Ψ0 (pictures colour by it); no calibration runs.
+        let mut psi0 = match strength {
+            Some(sf) => sf * sf / (2.0 * self.b.material.e_pa),
+            None => self.psi0()?,
+        };
         self.hold(s);
         self.place_held(s);
         let d = &self.b.def;
@@ -953,7 +965,7 @@ impl Experiment for SpecimenRun<'_> {
             self.preload_report = Some(self.preload(s)?);
         }
         let lat = &self.b.lattice;
-        if d.fracture.psi0_from == Psi0From::Preload {
+        if strength.is_none() && d.fracture.psi0_from() == Psi0From::Preload {
             psi0 = (1.0 - crate::strip::PSI0_MARGIN) * crate::strip::max_psi(s, lat, self.b.material.e_pa, self.b.material.g_pa());
         }
         self.strains = d
@@ -964,7 +976,12 @@ impl Experiment for SpecimenRun<'_> {
             .collect();
         s.break_rule = d.fracture.break_rule;
         for k in 0..s.slots() {
-            s.bphi_crit[k] = psi0 * self.b.psi0_factor[s.bid[k] as usize] * s.barea[k] * s.bl[k];
+            let factor = self.b.psi0_factor[s.bid[k] as usize];
+            match strength {
+                // A strength field scales σ_f itself.
+                Some(sf) => s.set_strength(k, sf * factor),
+                None => s.bphi_crit[k] = psi0 * factor * s.barea[k] * s.bl[k],
+            }
         }
         let mut unbreakable = vec![false; s.particles()];
         for r in &d.fracture.unbreakable {
@@ -1136,7 +1153,7 @@ impl Experiment for SpecimenRun<'_> {
             history: run.history.clone(),
             c2_lattice_m_s: {
                 let l = &self.b.def.lattice;
-                crate::strip::regular_lattice_c2_m_s(l.kind, self.b.grid.spacing_m, l.wall_width_over_l, l.segments(), &self.b.material, self.b.def.material.thickness_m, self.b.def.numerics.mass_rule)
+                crate::strip::regular_lattice_c2_m_s(l.kind, self.b.grid.spacing_m, l.width_over_l(), l.segments(), &self.b.material, self.b.def.material.thickness_m, self.b.def.numerics.mass_rule)
             },
             psi0: run.psi0,
             dt_s: run.dt_s,

@@ -43,6 +43,7 @@ pub fn calibration_strip_of(kind: LatticeKind, d: f64, width_over_l: f64, wall_s
     Ok(Scene {
         grid,
         wall_segments,
+        element: crate::lattice::ElementSpec::default(),
         material,
         thickness_m,
         mass_rule,

@@ -61,14 +61,14 @@ pub(crate) fn max_psi(s: &System, lat: &Lattice, e: f64, g: f64) -> f64 {
         .map(|k| {
             let (i, j) = s.ends(k);
             let st = bond_strains(&s.frame(k), &s.dof(i), &s.dof(j));
-            bond_psi(e, g, lat.bh[s.bid[k] as usize], &st)
+            bond_psi(e, s.psi_shear_modulus(k, e, g), lat.bh[s.bid[k] as usize], &st)
         })
         .fold(0.0, f64::max)
 }
 
 /// The lattice of a scene's grid.
 pub fn build_lattice(scene: &Scene, grid: &Grid) -> Result<Lattice, CoreError> {
-    Lattice::from_grid(grid, scene.wall_segments, scene.thickness_m, scene.material.rho_kg_m3, scene.mass_rule, scene.alpha)
+    Lattice::from_grid_with(grid, scene.wall_segments, scene.thickness_m, scene.material.rho_kg_m3, scene.mass_rule, scene.alpha, scene.element)
 }
 
 /// Hold the clamped rows.

@@ -69,7 +69,7 @@ pub fn specimen_of(sc: &Scene) -> Result<SpecimenDef, CoreError> {
     Ok(SpecimenDef {
         scene: "specimen".into(),
         name: format!("strip-{}", g.kind.name()),
-        lattice: LatticeDef { kind: g.kind, nx: None, spacing_m: Some(g.spacing_m), wall_width_over_l: width_over_l, wall_segments: Some(sc.wall_segments), angle_deg: 0.0, voronoi: None, file: None },
+        lattice: LatticeDef { kind: g.kind, nx: None, spacing_m: Some(g.spacing_m), wall_width_over_l: Some(width_over_l), element: sc.element.element, kappa: (sc.element.element == crate::lattice::Element::Frame).then_some(sc.element.kappa), wall_segments: Some(sc.wall_segments), angle_deg: 0.0, voronoi: None, file: None },
         material: MaterialDef { e_pa: m.e_pa, nu: m.nu, rho_kg_m3: m.rho_kg_m3, kc_pa_sqrt_m: m.kc_pa_sqrt_m, thickness_m: sc.thickness_m },
         domain: DomainDef { rectangle_m: Some([[x0, y0], [x1, y1]]), polygon_m: None, holes: Vec::new(), notches: Vec::new(), debris_max_nodes: None },
         precracks: vec![PreCrackDef { name: CRACK.into(), from_m: [x0, g.crack_y_m], to_m: [x0 + g.a0_m, g.crack_y_m], snap_to_walls: false }],
@@ -79,7 +79,7 @@ pub fn specimen_of(sc: &Scene) -> Result<SpecimenDef, CoreError> {
         initial_velocity: Vec::new(),
         strikers: Vec::new(),
         materials: Vec::new(),
-        fracture: FractureDef { psi0_from: Psi0From::Preload, break_rule: crate::system::BreakRule::Energy, ..FractureDef::default() },
+        fracture: FractureDef { psi0_from: Some(Psi0From::Preload), break_rule: crate::system::BreakRule::Energy, ..FractureDef::default() },
         measurements: vec![crack],
         stop: StopDef {
             time_s: st.max_time_s.unwrap_or(MAX_TIME_TRANSITS * g.width_m / m.c2_m_s()),

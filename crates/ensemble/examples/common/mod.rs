@@ -14,6 +14,7 @@ pub fn strip_scene(kind: LatticeKind, nx: usize, crack: usize) -> Scene {
     Scene {
         grid,
         wall_segments: 1,
+        element: brittle_core::lattice::ElementSpec::default(),
         material: Material::NILSSON_STEEL,
         thickness_m: 1e-4,
         mass_rule: MassRule::Cell,
