@@ -28,9 +28,10 @@
 //! centre of inversion, so a uniform strain ε moves the nodes affinely and (the three chord
 //! rotations summing to zero) turns none. A beam along n stretches by n·ε·n and its chord turns
 //! by ψ = n⊥·ε·n against its ends; the sums over the three directions, Σ(n·ε·n)² =
-//! (3/8)(tr² ε + 2 ε:ε) and Σψ² = (3/4) ε_d:ε_d, give λ = (√3/4)·E·t/l0 and
+//! (3/8)(tr² ε + 2 ε:ε) and Σψ² = (3/4)(ε:ε − ½ tr² ε), give λ = (√3/4)·(E − G_s)·t/l0 and
 //! μ = (√3/4)·(E + G_s)·t/l0, with G_s the shear modulus the element carries in ζ (G for the
-//! paper's beam, [`crate::lattice::ElementSpec::shear_over_axial`]·E for a frame member).
+//! paper's beam, [`crate::lattice::ElementSpec::shear_over_axial`]·E for a frame member): the
+//! shear stiffens μ and softens λ, so ν = (E − G_s)/(3E + G_s) falls from the central-force 1/3.
 //!
 //! **Square grid** (beams l0 wide along the grid lines, no edges): E1 = E2 = E by
 //! construction, ν12 = 0, and G12 = G/2 with rotations free (a node rotating by the local
@@ -101,7 +102,7 @@ pub fn honeycomb_relative_density(t_over_l: f64) -> f64 {
 /// thickness, then E = 4μ(λ + μ)/(λ + 2μ), ν = λ/(λ + 2μ).
 pub fn regular_triangular(e_pa: f64, g_shear_pa: f64, t_over_l0: f64) -> Isotropic {
     let c = 3f64.sqrt() / 4.0 * t_over_l0;
-    let (lambda, mu) = (c * e_pa, c * (e_pa + g_shear_pa));
+    let (lambda, mu) = (c * (e_pa - g_shear_pa), c * (e_pa + g_shear_pa));
     Isotropic { e_pa: 4.0 * mu * (lambda + mu) / (lambda + 2.0 * mu), nu: lambda / (lambda + 2.0 * mu), g_pa: mu, k_pa: lambda + mu }
 }
 
