@@ -175,11 +175,61 @@ fn log_off_against_on(name: &str, kind: LatticeKind, nx: usize, crack: usize, re
     println!("{name} runs/min = {:.1} log off, {:.1} log on (medians of {reps} alternated whole runs; {breaks} breaks logged; on/off time {:.3})", 60.0 / m0, 60.0 / m1, m1 / m0);
 }
 
+/// The 46-cell honeycomb strip's step with the paper's beams and with frame walls, alternated:
+/// the frame element costs what the paper's does (one more stiffness read per bond).
+fn frame_against_paper(name: &str, steps: u64, reps: usize) {
+    let (paper, dt) = loaded(LatticeKind::Honeycomb, 46, None);
+    let frame = {
+        let mut sc = scene(LatticeKind::Honeycomb, 46, 2);
+        sc.element = brittle_core::lattice::ElementSpec { element: brittle_core::lattice::Element::Frame, kappa: 1.0 };
+        let lat = build_lattice(&sc, &sc.grid).unwrap();
+        let mut s = System::new(&lat, &sc.material, sc.thickness_m);
+        s.ux.clone_from(&paper.ux);
+        s.uy.clone_from(&paper.uy);
+        for p in 0..s.particles() {
+            if paper.is_prescribed(p) {
+                s.prescribe(p);
+            }
+        }
+        s.bphi_crit.iter_mut().for_each(|c| *c = 1e9);
+        s
+    };
+    let (mut rp, mut rf) = (Vec::new(), Vec::new());
+    for _ in 0..reps {
+        rp.push(rate(&paper, dt, steps, 1, &Serial).0);
+        rf.push(rate(&frame, dt, steps, 1, &Serial).0);
+    }
+    let (mp, mf) = (median(rp), median(rf));
+    println!("{name} ({} particles, {} bonds) bond-steps/s = {mp:.3e} paper, {mf:.3e} frame (medians of {reps} alternated runs of {steps} steps; frame/paper {:.3})", paper.particles(), paper.slots(), mf / mp);
+}
+
+/// Whole runs of the shipped frame plate and of the same plate with eight of the paper's beams
+/// a wall, alternated: fewer particles and a longer step.
+fn frame_against_eight_beams(name: &str, reps: usize) {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../studies/scenes");
+    let p = dir.join("frame-honeycomb-pull.toml");
+    let text = std::fs::read_to_string(&p).unwrap();
+    let path = p.display().to_string();
+    let frame = brittle_ensemble::specimen_file::load(&text, &path).unwrap();
+    let eight = brittle_ensemble::specimen_file::load(&text.replace("\nelement = \"frame\"\n", "\nwall_segments = 8\n"), &path).unwrap();
+    let (mut tf, mut t8) = (Vec::new(), Vec::new());
+    let mut steps = (0, 0);
+    for _ in 0..reps {
+        let f = brittle_core::specimen::run_specimen(&frame, false, &Serial, &brittle_core::stability::NoMemo).unwrap();
+        let e = brittle_core::specimen::run_specimen(&eight, false, &Serial, &brittle_core::stability::NoMemo).unwrap();
+        tf.push(f.wall_s);
+        t8.push(e.wall_s);
+        steps = (f.steps, e.steps);
+    }
+    let (mf, m8) = (median(tf), median(t8));
+    println!("{name} runs/min = {:.1} frame walls, {:.2} eight beams a wall (medians of {reps} alternated whole runs of frame-honeycomb-pull.toml; {} and {} steps; {} and {} particles; eight-beam/frame time {:.1})", 60.0 / mf, 60.0 / m8, steps.0, steps.1, frame.lattice.particles(), eight.lattice.particles(), m8 / mf);
+}
+
 /// `just bench [FILTER]`: only the lines whose name contains FILTER (all without one); a
 /// filter that names no line is refused with the names.
 fn main() {
     type Line = (&'static str, fn());
-    let lines: [Line; 13] = [
+    let lines: [Line; 15] = [
         ("strip-square-200x152", || step_loop("strip-square-200x152", LatticeKind::Square, 200, 2000, 5)),
         // The same strip on a grid whose whole state stays in the L2 cache: the step's compute
         // alone, against the 200-spacing grid's compute and memory traffic.
@@ -196,6 +246,8 @@ fn main() {
         ("file-honeycomb-5cells", || builtin_against_specimen("file-honeycomb-5cells", "strip-honeycomb.toml", "strip-honeycomb-specimen.toml", 9)),
         ("log-square-a0=2", || log_off_against_on("log-square-a0=2", LatticeKind::Square, 200, 2, 5)),
         ("log-honeycomb-5cells", || log_off_against_on("log-honeycomb-5cells", LatticeKind::Honeycomb, 46, 5, 9)),
+        ("frame-honeycomb-46", || frame_against_paper("frame-honeycomb-46", 20000, 7)),
+        ("run-frame-plate", || frame_against_eight_beams("run-frame-plate", 3)),
     ];
     let filter = std::env::args().nth(1).unwrap_or_default();
     let chosen: Vec<&Line> = lines.iter().filter(|(name, _)| name.contains(filter.as_str())).collect();
