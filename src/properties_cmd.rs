@@ -70,6 +70,9 @@ pub fn properties(a: &PropertiesArgs) -> Result<u8, Failure> {
                 "spacing_m": req.spacing_m,
                 "wall_width_over_l": req.wall_width_over_l,
                 "wall_segments": req.wall_segments,
+                "element": req.element.element.name(),
+                "kappa": req.element.kappa,
+                "beam_width_over_l": req.beam_width_over_l,
                 "thickness_m": req.thickness_m,
                 "bulk": { "e_pa": m.e_pa, "nu": m.nu, "g_pa": m.g_pa(), "rho_kg_m3": m.rho_kg_m3, "c2_m_s": m.c2_m_s(), "cd_m_s": m.cd_m_s() },
                 "closed_forms": forms,
@@ -89,10 +92,16 @@ pub fn properties(a: &PropertiesArgs) -> Result<u8, Failure> {
 
 fn print_block(p: &str, req: &Request, labels: &[String], rows: &[Row], forms: &[brittle_ensemble::properties::ClosedForm]) {
     let m = &req.material;
-    let walls = match req.kind {
-        brittle_core::LatticeKind::Square => String::new(),
-        brittle_core::LatticeKind::Triangular => ", beams (√3/2)·l0 wide".to_string(),
-        brittle_core::LatticeKind::Honeycomb | brittle_core::LatticeKind::Voronoi | brittle_core::LatticeKind::File => format!(", walls {} L wide, {} beam{} per wall", req.wall_width_over_l, req.wall_segments, if req.wall_segments == 1 { "" } else { "s" }),
+    let per_wall = match req.element.element {
+        brittle_core::lattice::Element::Frame => format!("one frame element per wall (κ = {})", req.element.kappa),
+        brittle_core::lattice::Element::Paper => format!("{} beam{} per wall", req.wall_segments, if req.wall_segments == 1 { "" } else { "s" }),
+    };
+    let walls = match (req.kind, req.beam_width_over_l) {
+        (brittle_core::LatticeKind::Square, None) if req.element.element == brittle_core::lattice::Element::Paper => String::new(),
+        (brittle_core::LatticeKind::Square, w) => format!(", beams {} l0 wide, {per_wall}", w.unwrap_or(1.0)),
+        (brittle_core::LatticeKind::Triangular, None) => format!(", beams (√3/2)·l0 wide, {per_wall}"),
+        (brittle_core::LatticeKind::Triangular, Some(w)) => format!(", beams {w} l0 wide, {per_wall}"),
+        (brittle_core::LatticeKind::Honeycomb | brittle_core::LatticeKind::Voronoi | brittle_core::LatticeKind::File, _) => format!(", walls {} L wide, {per_wall}", req.wall_width_over_l),
     };
     let foam = if req.voronoi.is_some() { format!("periodic foams of seeds {}…{} (one a realisation)", req.seed, req.seed + req.realisations as u64 - 1) } else { "periodic cells".to_string() };
     println!("{p}: {} lattice, spacing {:.4} mm{walls}; {foam}, constants per unit thickness", req.kind.name(), req.spacing_m * 1e3);

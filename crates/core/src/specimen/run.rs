@@ -1153,7 +1153,7 @@ impl Experiment for SpecimenRun<'_> {
             history: run.history.clone(),
             c2_lattice_m_s: {
                 let l = &self.b.def.lattice;
-                crate::strip::regular_lattice_c2_m_s(l.kind, self.b.grid.spacing_m, l.width_over_l(), l.segments(), &self.b.material, self.b.def.material.thickness_m, self.b.def.numerics.mass_rule)
+                crate::strip::regular_lattice_c2_m_s(l.kind, self.b.grid.spacing_m, l.width_over_l(), l.segments(), &self.b.material, self.b.def.material.thickness_m, self.b.def.numerics.mass_rule, l.element_spec(), l.wall_width_over_l)
             },
             psi0: run.psi0,
             dt_s: run.dt_s,

@@ -16,23 +16,31 @@ use crate::specimen::SpecimenResult;
 /// mass rule), exact for any whole number of repeat units, so the smallest is used.
 pub fn lattice_c2_m_s(sc: &Scene, lat: &Lattice) -> f64 {
     let t = sc.grid.walls.first().map_or(0.1 * lat.spacing_m, |w| w.width_m);
-    regular_lattice_c2_m_s(lat.kind, lat.spacing_m, t / lat.spacing_m, sc.wall_segments, &sc.material, sc.thickness_m, sc.mass_rule)
+    regular_lattice_c2_m_s(lat.kind, lat.spacing_m, t / lat.spacing_m, sc.wall_segments, &sc.material, sc.thickness_m, sc.mass_rule, sc.element, None)
 }
 
 /// The long-wave shear speed along the rows (x) of the regular lattice of `kind`, spacing (or
 /// wall length) `spacing_m`, wall width over L, beams per wall, material, thickness and mass
-/// rule, rotations free, m/s (NaN where its periodic cell cannot be built).
-pub fn regular_lattice_c2_m_s(kind: crate::LatticeKind, spacing_m: f64, wall_width_over_l: f64, segments: u32, material: &crate::material::Material, thickness_m: f64, mass_rule: crate::lattice::MassRule) -> f64 {
-    use crate::properties::{gradient_stiffness, homogenize::effective_density, honeycomb_cell, square_cell, Rotations, WaveSpeeds};
+/// rule, its element, and the square or triangular grid's beam width over l0 when given,
+/// rotations free, m/s (NaN where its periodic cell cannot be built).
+#[allow(clippy::too_many_arguments)]
+pub fn regular_lattice_c2_m_s(kind: crate::LatticeKind, spacing_m: f64, wall_width_over_l: f64, segments: u32, material: &crate::material::Material, thickness_m: f64, mass_rule: crate::lattice::MassRule, element: crate::lattice::ElementSpec, beam_width_over_l: Option<f64>) -> f64 {
+    use crate::properties::{gradient_stiffness_with, homogenize::effective_density_with, honeycomb_cell, square_cell, Rotations, WaveSpeeds};
     let cell = match kind {
         crate::LatticeKind::Square => square_cell(2, 2, spacing_m),
         crate::LatticeKind::Honeycomb => honeycomb_cell(1, 2, spacing_m, wall_width_over_l),
         crate::LatticeKind::Triangular => crate::properties::cell::triangular_cell(2, 2, spacing_m),
         crate::LatticeKind::Voronoi | crate::LatticeKind::File => return f64::NAN,
     };
-    let a = cell.and_then(|c| gradient_stiffness(&c, segments, material, thickness_m, Rotations::Free).map(|a| (c, a)));
+    let cell = cell.map(|mut c| {
+        if let (Some(w), crate::LatticeKind::Square | crate::LatticeKind::Triangular) = (beam_width_over_l, kind) {
+            c.walls.iter_mut().for_each(|x| x.width_m = w * spacing_m);
+        }
+        c
+    });
+    let a = cell.and_then(|c| gradient_stiffness_with(&c, segments, element, material, thickness_m, Rotations::Free).map(|a| (c, a)));
     match a {
-        Ok((c, a)) => WaveSpeeds::from_stiffness(&a, effective_density(&c, material, mass_rule)).c2_x_m_s,
+        Ok((c, a)) => WaveSpeeds::from_stiffness(&a, effective_density_with(&c, material, mass_rule, element.element)).c2_x_m_s,
         Err(_) => f64::NAN,
     }
 }
