@@ -8,9 +8,11 @@
 //!   t/L = 0.01, 0.1, 0.3 and κ = 1, 5/6;
 //! - the paper's wall of n beams converges to the frame wall with κ = 1: its compliance is
 //!   exactly linear in 1/n², so 4, 8, 16 beams extrapolated to n → ∞ land on the frame's to the
-//!   solve's round-off amplified by the extrapolation (1e-4 asked, 1e-8 seen);
+//!   solve's round-off amplified by the extrapolation (1e-9; 1e-11 seen at t/L = 0.01, where the
+//!   stiffnesses span (t/L)⁻² = 10⁴);
 //! - the stress rule's fibre stress against the member's end moments from that matrix (a
-//!   small-strain state: the nonlinear terms are O(strain) = 1e-7 of it), and its energy filter
+//!   small-strain state: the nonlinear terms are O(strain) = 1e-7 of it, so 1e-6; 7e-8 seen),
+//!   and its energy filter
 //!   below the energy of every state that reaches the strength;
 //! - a free frame honeycomb moving rigidly keeps its linear and angular momentum (the scheme
 //!   conserves both exactly for an energy invariant under rigid motion: round-off, 1e-12).
@@ -111,9 +113,9 @@ fn the_papers_wall_of_n_beams_extrapolates_to_the_frame_wall() {
         let slope = (c8 - c16) / (x8 - x16);
         let limit = c16 - slope * x16;
         let from_4 = c4 - slope / 16.0;
-        assert!(rel(from_4, limit) < 1e-6, "t/L {t}: 4 beams off the 1/n² line by {:e}", rel(from_4, limit));
+        assert!(rel(from_4, limit) < 1e-9, "t/L {t}: 4 beams off the 1/n² line by {:e}", rel(from_4, limit));
         let frame_c = 1.0 / constants(&cell, 1, frame(1.0)).e1_pa;
-        assert!(rel(limit, frame_c) < 1e-4, "t/L {t}: n → ∞ compliance {limit:e}, frame {frame_c:e}");
+        assert!(rel(limit, frame_c) < 1e-9, "t/L {t}: n → ∞ compliance {limit:e}, frame {frame_c:e}");
     }
 }
 
@@ -185,7 +187,7 @@ fn the_stress_rules_fibre_stress_is_the_members_end_moments() {
         let want = ea * du / l / (t * B) + 6.0 * m1.abs().max(m2.abs()) / (B * t * t);
         let got = s.fibre_stress_pa(k);
         let scale = (ea * du / l).abs() / (t * B) + 6.0 * (m1.abs() + m2.abs()) / (B * t * t);
-        assert!((got - want).abs() < 1e-5 * scale, "σ = {got:e}, member {want:e}");
+        assert!((got - want).abs() < 1e-6 * scale, "σ = {got:e}, member {want:e}");
     }
 }
 
