@@ -280,3 +280,56 @@ fn frame_walls_lump_their_mass_and_rotary_inertia_at_the_nodes() {
     }
     assert_eq!(lat.particles(), g.len(), "one element per wall: no inner nodes");
 }
+
+/// The right-running half of a long-wavelength pulse on a free honeycomb strip: the centroid of
+/// u_x² right of the start, its speed between two times, m/s.
+fn pulse_speed(segments: u32, element: ElementSpec) -> f64 {
+    let l = 1e-3;
+    let cells = 200;
+    let g = honeycomb_grid(cells, cells as f64 * 3f64.sqrt() * l, 6.0 * l, 0, 0.1).unwrap();
+    let lat = Lattice::from_grid_with(&g, segments, B, STEEL.rho_kg_m3, MassRule::Cell, Alpha::Physical, element).unwrap();
+    let mut s = System::new(&lat, &STEEL, B);
+    let (x0, w, amp) = (0.25 * cells as f64 * 3f64.sqrt() * l, 20.0 * l, 1e-7);
+    for p in 0..s.particles() {
+        s.ux[p] = amp * (-((lat.x[p] - x0) / w).powi(2)).exp();
+    }
+    let dt = 0.5 * brittle_core::stability::stability_limit(&s, 200).dt_crit_s;
+    let centroid = |s: &System| {
+        let (mut a, mut b) = (0.0, 0.0);
+        for p in 0..s.particles() {
+            if lat.x[p] > x0 + w {
+                let u2 = s.ux[p] * s.ux[p] * s.mass[p];
+                a += lat.x[p] * u2;
+                b += u2;
+            }
+        }
+        a / b
+    };
+    let mut broken = Vec::new();
+    let mut step = |s: &mut System, t: f64| {
+        for _ in 0..(t / dt).round() as usize {
+            brittle_core::integrator::forces::<false>(s, dt, &mut broken);
+            brittle_core::integrator::integrate::<false>(s, dt, 0.0);
+        }
+    };
+    let (t1, t2) = (60e-6, 120e-6);
+    step(&mut s, t1);
+    let c1 = centroid(&s);
+    step(&mut s, t2 - t1);
+    (centroid(&s) - c1) / (t2 - t1)
+}
+
+#[test]
+fn a_long_pulse_runs_on_frame_walls_as_on_eight_beams_a_wall() {
+    // A Gaussian pulse 20 L wide on a free strip 200 cells long and 4 rows high, its right half
+    // followed from 60 to 120 µs (41 to 82 mm run). Eight beams a wall are 1/64 too stiff in
+    // bending (0.8 % in a bending-carried speed) and spread their mass along the wall: 2 %
+    // between them. Both run at the strip's long-wave (bar) speed √(E1/ρ*) of the periodic
+    // cell's E1 = 0.4286 GPa and ρ* = 0.1155 ρ, 685 m/s, within the 5 % that a strip four rows
+    // high differs from the periodic cell by its free edges' open cells (measured: +2.4 %).
+    let frame_c = pulse_speed(1, frame(1.0));
+    let eight = pulse_speed(8, ElementSpec::default());
+    let bar = (regular_honeycomb(STEEL.e_pa, STEEL.nu, 0.1, WallTheory::Frame(1.0)).e_pa / (STEEL.rho_kg_m3 * brittle_core::properties::closed_form::honeycomb_relative_density(0.1))).sqrt();
+    assert!(rel(frame_c, eight) < 0.02, "frame {frame_c} m/s, eight beams {eight} m/s");
+    assert!(rel(frame_c, bar) < 0.05 && rel(eight, bar) < 0.05, "frame {frame_c} m/s, eight beams {eight} m/s, bar speed {bar} m/s");
+}
