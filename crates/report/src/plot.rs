@@ -75,6 +75,14 @@ pub(crate) fn freund_curve(material: &Material) -> Vec<(f64, f64)> {
     (0..2000).map(|k| k as f64 / 2000.0 * 0.9162).map(|x| (x, freund_a_i(x * c2, material))).filter(|p| p.1.is_finite()).collect()
 }
 
+/// The caption's font size for `title` over a plot `width_px` wide: 18 px, smaller when a long
+/// title (a study's description with its sweep point) would run past the plot's edges (a
+/// sans-serif glyph is about 0.55 of its size wide; never below 10 px).
+pub(crate) fn caption_px(title: &str, width_px: u32) -> u32 {
+    let fits = (width_px as f64 - 24.0) / (0.55 * title.chars().count().max(1) as f64);
+    (fits.floor() as u32).clamp(10, 18)
+}
+
 /// Insert `extra` SVG elements just before the closing tag.
 pub(crate) fn insert_before_end(svg: &mut String, extra: &str) {
     if let Some(k) = svg.rfind("</svg>") {
@@ -92,7 +100,7 @@ pub fn velocity_vs_energy_svg(rows: &[SummaryRow], material: &Material, level_na
         let (left, right) = root.split_horizontally(SIZE.0 - LEGEND_W);
         let ymax = rows.iter().map(|r| r.gamma_f_over_gamma_0).filter(|v| v.is_finite()).fold(1.0, f64::max) * 1.15;
         let mut chart = ChartBuilder::on(&left)
-            .caption(title, ("sans-serif", 18))
+            .caption(title, ("sans-serif", caption_px(title, SIZE.0 - LEGEND_W)))
             .margin(12)
             .x_label_area_size(45)
             .y_label_area_size(60)
@@ -149,7 +157,7 @@ pub fn propagation_svg(rows: &[SummaryRow], crack_label: &str, level_name: &str,
         let cmax = rows.iter().map(|r| r.crack).fold(f64::NEG_INFINITY, f64::max);
         let pad = ((cmax - cmin) * 0.05).max(0.5);
         let mut chart = ChartBuilder::on(&left)
-            .caption(title, ("sans-serif", 18))
+            .caption(title, ("sans-serif", caption_px(title, SIZE.0 - LEGEND_W)))
             .margin(12)
             .x_label_area_size(45)
             .y_label_area_size(60)
@@ -207,4 +215,20 @@ where
         .border_style(BLACK)
         .draw()
         .map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod caption_tests {
+    use super::caption_px;
+
+    #[test]
+    fn a_long_title_gets_a_font_that_fits_its_plot() {
+        // honeycomb-walls' longest sweep-point title: 111 characters over the 730 px plot.
+        let title = "Honeycomb walls that bend: 1, 2, 4, 8 beams per wall: alpha = physical, energy_from = lattice, wall_segments = 8";
+        let px = caption_px(title, 730);
+        assert!(0.55 * px as f64 * title.chars().count() as f64 <= 730.0 - 24.0, "{px} px");
+        assert_eq!(px, 11);
+        // A short title keeps the 18 px it always had.
+        assert_eq!(caption_px("Perturbed honeycomb", 730), 18);
+    }
 }
