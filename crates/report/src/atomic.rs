@@ -5,6 +5,9 @@ use crate::ReportError;
 use std::io::Write;
 use std::path::Path;
 
+/// The mode every output asks for before the umask: read and write for all, as `File::create`.
+pub const OUTPUT_MODE: u32 = 0o666;
+
 /// Write `bytes` to `path` atomically.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
     with_temp(path, |f| f.write_all(bytes).map_err(|e| e.to_string()))
@@ -16,7 +19,17 @@ pub fn with_temp(path: &Path, fill: impl FnOnce(&mut std::fs::File) -> Result<()
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let result = (|| {
-        let mut tmp = tempfile::Builder::new().prefix(&format!(".{name}.")).suffix(".tmp").tempfile_in(dir).map_err(|e| e.to_string())?;
+        let prefix = format!(".{name}.");
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(&prefix).suffix(".tmp");
+        // A temporary file is made owner-only; the file it becomes is an ordinary output, so
+        // it asks for 0666 and the process's umask decides, as for any file `create` makes.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(OUTPUT_MODE));
+        }
+        let mut tmp = builder.tempfile_in(dir).map_err(|e| e.to_string())?;
         fill(tmp.as_file_mut())?;
         halt_hook(&name, tmp.as_file());
         tmp.as_file().sync_all().map_err(|e| e.to_string())?;
