@@ -4,6 +4,14 @@
 study NAME *ARGS:
     cargo run --release --quiet -- study {{NAME}} {{ARGS}}
 
+# Any brittle command, built in release: `just brittle check studies/hammer.toml`.
+brittle *ARGS:
+    cargo run --release --quiet -- {{ARGS}}
+
+# Put `brittle` on the PATH (~/.cargo/bin), built in release.
+install:
+    cargo install --locked --path .
+
 # Run one scene file and print its result.
 run SCENE *ARGS:
     cargo run --release --quiet -- run {{SCENE}} {{ARGS}}
@@ -12,9 +20,9 @@ run SCENE *ARGS:
 properties FILE *ARGS:
     cargo run --release --quiet -- properties {{FILE}} {{ARGS}}
 
-# The test suite (release: physics tests need optimised code); nextest when installed. Two kinds
-# of test are ignored (counted as skipped) unless what they need is here: the Slurm tests need
-# SLURM_CONF naming a running Slurm, the browser test needs chromedriver on the PATH.
+# Two kinds of test are ignored (counted as skipped) unless what they need is present: the Slurm
+# tests need SLURM_CONF naming a running Slurm, the browser test needs chromedriver on the PATH.
+# The test suite in release (nextest when installed); the Slurm and browser tests run when what they need is here.
 test:
     #!/usr/bin/env bash
     set -euo pipefail
@@ -35,9 +43,9 @@ test:
 bench *FILTER:
     cargo run --release --quiet -p brittle-ensemble --example bench -- {{FILTER}}
 
-# The accuracy-versus-cost study.
-accuracy:
-    cargo run --release --quiet -- study accuracy-cost
+# The accuracy-versus-cost study; extra args go to `brittle study` (e.g. --out scratch/accuracy).
+accuracy *ARGS:
+    cargo run --release --quiet -- study accuracy-cost {{ARGS}}
 
 # Cost and peak memory of one run against grid size, with the fitted exponent.
 scaling *SIZES:
