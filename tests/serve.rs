@@ -263,3 +263,36 @@ fn retry_reruns_exactly_the_failed_runs_and_keeps_the_others() {
     // Nothing failed is left to retry.
     assert_eq!(post_json(&s.base, &format!("/api/jobs/{b}/retry"), Some(&token), json!({})).0, 409);
 }
+
+#[test]
+fn issue_44_a_swept_study_shipped_without_its_journal_shows_every_run_under_the_clis_ids() {
+    // Cause: a folder without a journal was indexed from runs.csv with ids rebuilt from its
+    // text ("C12.0" where the CLI says "C12") and no sweep point, so a swept study's points
+    // collapsed onto one and no run page or replay matched the CLI's ids.
+    let swept = format!("{SMALL}[sweep]\nalpha = [1e-3, \"physical\"]\n");
+    let (root, _) = root("serve", "csv-ids", &[("swept", &swept)]);
+    cli_run(&root, "studies/swept.toml", &root.join("results/swept"));
+    let ids = journal_ids(&root.join("results/swept"));
+    assert_eq!(ids.len(), 24);
+    std::fs::remove_file(root.join("results/swept/journal.jsonl")).unwrap();
+    let s = start(&root, &[], &[]);
+    // The index reads results/ in the background: wait for the folder to be in it.
+    let deadline = std::time::Instant::now() + Duration::from_secs(30);
+    let (c, b) = loop {
+        let (c, b) = get(&s.base, "/api/studies/swept/runs?per_page=100");
+        if c == 200 && serde_json::from_str::<serde_json::Value>(&b).unwrap()["total"].as_i64() == Some(24) || std::time::Instant::now() > deadline {
+            break (c, b);
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    assert_eq!(c, 200, "{b}");
+    let v: serde_json::Value = serde_json::from_str(&b).unwrap();
+    assert_eq!(v["total"].as_i64(), Some(24), "{b}");
+    let mut served: Vec<String> = v["runs"].as_array().unwrap().iter().map(|r| r["id"].as_str().unwrap().to_string()).collect();
+    let mut want = ids.clone();
+    served.sort();
+    want.sort();
+    assert_eq!(served, want);
+    let (c, b) = get(&s.base, &format!("/studies/swept/runs/{}", ids[5]));
+    assert_eq!(c, 200, "{b}");
+}

@@ -170,13 +170,17 @@ fn refresh_from_csv(store: &Store, out: &str, dir: &Path, finished: bool) -> Res
     store.ingest(out, &key, 0, &stamp, &rows, finished).map_err(err)
 }
 
-/// The runs of a `runs.csv` (its `id`, or the strip's level, realisation and crack).
+/// The runs of a `runs.csv` (its `id`, or the strip's run identity rebuilt from its sweep
+/// point, level, realisation and crack exactly as the study names it: the sweep points in the
+/// order the table first shows each set of `sweep.*` values, which is the plan's).
 pub fn runs_of_csv(text: &str) -> Vec<RunRow> {
     let mut lines = text.lines();
     let Some(head) = lines.next() else { return Vec::new() };
     let cols: Vec<&str> = head.split(',').collect();
     let at = |name: &str| cols.iter().position(|c| *c == name);
     let (id, status, level, crack, v, real) = (at("id"), at("status"), at("level"), at("crack"), at("v_over_c2"), at("realisation"));
+    let sweep_cols: Vec<usize> = cols.iter().enumerate().filter(|(_, c)| c.starts_with("sweep.")).map(|(k, _)| k).collect();
+    let mut points: Vec<Vec<String>> = Vec::new();
     lines
         .filter_map(|l| {
             let f: Vec<&str> = l.split(',').collect();
@@ -184,7 +188,15 @@ pub fn runs_of_csv(text: &str) -> Vec<RunRow> {
             let num = |i: Option<usize>| get(i).and_then(|s| s.parse::<f64>().ok());
             let id = match get(id) {
                 Some(s) => s.to_string(),
-                None => format!("L{}-R{}-C{}", get(level)?, get(real)?, get(crack)?),
+                None => {
+                    let point: Vec<String> = sweep_cols.iter().map(|&k| f.get(k).copied().unwrap_or_default().to_string()).collect();
+                    let sp = points.iter().position(|p| *p == point).unwrap_or_else(|| {
+                        points.push(point);
+                        points.len() - 1
+                    });
+                    let r = get(real)?.parse::<u32>().ok()?;
+                    brittle_ensemble::study::run_id(sweep_cols.is_empty(), sp, num(level)?, r, num(crack)?)
+                }
             };
             Some(RunRow { id, status: get(status).unwrap_or("unknown").to_string(), level: num(level), crack: num(crack), v_over_c2: num(v), error: None, hash: String::new() })
         })
