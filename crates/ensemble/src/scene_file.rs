@@ -552,8 +552,15 @@ fn check_memory(path: &str, kind: LatticeKind, nx: usize, w_m: f64, h_m: f64, se
 pub fn toml_error(path: &str, text: &str, e: toml::de::Error) -> EnsembleError {
     let msg = e.message().replace('\n', " ");
     let at = e.span().map(|s| s.start);
+    let mut at = at;
     let key = if let Some(rest) = msg.strip_prefix("unknown field `") {
         let field = rest.split('`').next().unwrap_or("?").to_string();
+        // toml's span covers the table the key is in (for an array-of-tables entry it may
+        // begin before the entry's header): the key's own line is the first at or after the
+        // span's start that sets it.
+        if let Some(line_at) = at.and_then(|a| line_setting(text, a, &field)) {
+            at = Some(line_at);
+        }
         match at.and_then(|a| table_at(text, a)) {
             Some(t) => format!("{t}.{field}"),
             None => field,
@@ -567,12 +574,36 @@ pub fn toml_error(path: &str, text: &str, e: toml::de::Error) -> EnsembleError {
     EnsembleError::bad(path, &key, format!("{}{line}", msg.trim()))
 }
 
-/// The `[table]` header in force at byte `at` of `text`.
+/// The byte where the first line at or after byte `from` of `text` that sets `key` (`key =
+/// …`, outside a comment) begins.
+fn line_setting(text: &str, from: usize, key: &str) -> Option<usize> {
+    let from = from.min(text.len());
+    let start = text[..from].rfind('\n').map(|k| k + 1).unwrap_or(0);
+    let mut offset = start;
+    for l in text[start..].split_inclusive('\n') {
+        let code = l.split('#').next().unwrap_or_default();
+        if code.split_once('=').is_some_and(|(k, _)| k.trim().trim_matches('"') == key) {
+            return Some(offset);
+        }
+        offset += l.len();
+    }
+    None
+}
+
+/// The table in force at byte `at` of `text`: `name` under `[name]`, and `name[k]` under the
+/// k-th `[[name]]` (counted from 0), as the error messages and the study keys name them.
 fn table_at(text: &str, at: usize) -> Option<String> {
-    text[..at.min(text.len())].lines().rev().find_map(|l| {
-        let t = l.trim();
-        (t.starts_with('[') && t.ends_with(']')).then(|| t.trim_matches(|c| c == '[' || c == ']').trim().to_string())
-    })
+    let before = &text[..at.min(text.len())];
+    let header = |l: &str| {
+        let t = l.split('#').next().unwrap_or_default().trim();
+        (t.starts_with('[') && t.ends_with(']')).then(|| (t.starts_with("[["), t.trim_matches(|c| c == '[' || c == ']').trim().to_string()))
+    };
+    let (array, name) = before.lines().rev().find_map(header)?;
+    if !array {
+        return Some(name);
+    }
+    let k = before.lines().filter_map(header).filter(|(a, n)| *a && *n == name).count() - 1;
+    Some(format!("{name}[{k}]"))
 }
 
 /// The dotted key of the `key = value` line containing byte `at` of `text`.
