@@ -1,6 +1,7 @@
 //! `brittle`: the command line. Glue only: parse, dispatch, print, and map errors to exit codes
 //! (0 success, 1 a study finished with failed or unstable runs, 2 bad input).
 
+mod export_cmd;
 mod file_kind;
 mod guard;
 mod hammer_cmd;
@@ -149,6 +150,14 @@ enum Command {
         /// The token file (created readable by its owner only).
         file: PathBuf,
     },
+    /// Write a specimen file's generated lattice as a network (OUT/nodes.csv, OUT/beams.csv) and the specimen file that reads it back (OUT/specimen.toml)
+    Export {
+        /// Specimen file (scene = "specimen").
+        specimen: PathBuf,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Validate a study or scene file and print the plan.
     Check {
         /// Study or scene file.
@@ -204,6 +213,7 @@ fn main() -> ExitCode {
         Command::Run { scene, json, out, frames, frame_every_s } => frame_plan(frames, frame_every_s).and_then(|f| run(&scene, json, out, f)),
         Command::Replay { out, run_id, frames } => frame_plan(frames, None).and_then(|f| run_cmd::replay(&out, &run_id, f)),
         Command::Check { file } => check(&file),
+        Command::Export { specimen, out } => export_cmd::export(&specimen, &out),
         Command::Serve { root, listen, token_file, executor } => serve::serve(serve::ServeArgs {
             root,
             listen,

@@ -211,3 +211,52 @@ fn a_json_network_is_the_csv_network_and_crossing_fibres_have_no_cells() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("measurements.c") && err.contains("cross"), "{err}");
 }
+
+/// `brittle export` of the shipped frame plate reads back as the same specimen. The network's
+/// nodes are the grid's to the bit, but a network is renumbered in bands, so the sums run in
+/// another order: the same status, steps, Ψ0 and broken walls at the same places, their times
+/// and the ledger to rounding (1e-12 relative seen; 1e-9 asked). The shipped
+/// `examples/network/` is what the command writes today; a strip scene file is refused.
+#[test]
+fn an_exported_specimen_runs_as_the_generated_one_and_the_shipped_example_is_current() {
+    let d = common::tmp("network", "export");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let plate = root.join("studies/scenes/frame-honeycomb-pull.toml");
+    let out = common::brittle().current_dir(root).arg("export").arg("studies/scenes/frame-honeycomb-pull.toml").arg("--out").arg(&d).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let run = |p: &Path| {
+        let o = common::brittle().arg("run").arg(p).arg("--json").output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let mut j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        for k in ["wall_s", "lattice"] {
+            j.as_object_mut().unwrap().remove(k);
+        }
+        j
+    };
+    let (g, r) = (run(&plate), run(&d.join("specimen.toml")));
+    assert!(g["broken_bonds"].as_u64().unwrap() > 0);
+    for k in ["status", "steps", "psi0", "broken_bonds", "off_crack_broken", "particles", "bonds"] {
+        assert_eq!(g[k], r[k], "{k}");
+    }
+    let close = |a: &serde_json::Value, b: &serde_json::Value, what: &str| {
+        let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+        assert!((a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1e-300), "{what}: {a:e} against {b:e}");
+    };
+    for (a, b) in g["breaks"].as_array().unwrap().iter().zip(r["breaks"].as_array().unwrap()) {
+        for k in ["t_s", "x_m", "y_m", "energy_j"] {
+            close(&a[k], &b[k], k);
+        }
+    }
+    for k in ["strain_j", "kinetic_j", "external_j", "broken_j"] {
+        close(&g["ledger"][k], &r["ledger"][k], k);
+    }
+    close(&g["dt_crit_s"], &r["dt_crit_s"], "dt_crit_s");
+    for f in ["nodes.csv", "beams.csv", "specimen.toml"] {
+        assert_eq!(std::fs::read_to_string(d.join(f)).unwrap(), std::fs::read_to_string(root.join("examples/network").join(f)).unwrap(), "examples/network/{f} is not what `brittle export` writes");
+    }
+    let o = common::brittle().arg("export").arg(root.join("studies/scenes/strip-honeycomb.toml")).arg("--out").arg(d.join("strip")).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("scene:") && err.contains("strip-honeycomb-specimen.toml") || err.contains("specimen twin"), "{err}");
+    assert!(!d.join("strip").exists(), "a refused export wrote its folder");
+}

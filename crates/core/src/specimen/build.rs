@@ -518,7 +518,9 @@ pub fn build(def: &SpecimenDef) -> Result<Built, CoreError> {
     }
     for (k, s) in holes.iter().enumerate() {
         let inside = (0..regular.len()).filter(|&p| s.holds_strictly(node(&regular, p))).count();
-        if inside == 0 {
+        // A file's network may have its holes already (a generated specimen exported by
+        // `brittle export`): the hole then only names them, for regions and cracks.
+        if inside == 0 && !is_file {
             return Err(CoreError::bad(&format!("domain.holes[{k}]"), "removes no particle: it lies outside the domain or between the nodes"));
         }
     }

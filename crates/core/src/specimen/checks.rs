@@ -146,6 +146,10 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
         }
     }
     check_stress_rule(&d.fracture)?;
+    // What the run would refuse once it calibrates, refused when the file is checked.
+    if b.grid.kind == crate::LatticeKind::File && d.fracture.break_rule != crate::system::BreakRule::Stress && d.fracture.psi0_from() == Psi0From::Strip {
+        return Err(CoreError::bad("fracture.psi0_from", "a network read from a file has no regular strip to calibrate Ψ0 on: give psi0_from = \"value\" with psi0_j_m3, or psi0_from = \"preload\" or \"static-load\""));
+    }
     match (d.fracture.psi0_from(), &d.fracture.static_load) {
         (Psi0From::StaticLoad, Some(l)) => {
             region("fracture.static_load.region", &l.region)?;

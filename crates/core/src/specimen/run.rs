@@ -582,6 +582,13 @@ impl<'b> SpecimenRun<'b> {
         self.full.binary_search_by_key(&p, |&(q, _)| q).is_ok()
     }
 
+    /// The Ψ0 the specimen's `[fracture]` gives before any pre-load: its value, its calibration
+    /// strip's or its static load's (NaN for `"preload"`, which is read off the run's own
+    /// pre-load), J/m³.
+    pub fn fracture_psi0(&self) -> Result<f64, CoreError> {
+        self.psi0()
+    }
+
     fn psi0(&self) -> Result<f64, CoreError> {
         let b = self.b;
         let d = &b.def;

@@ -34,7 +34,7 @@ pub fn calibration_strip_of(kind: LatticeKind, d: f64, width_over_l: f64, wall_s
             crate::lattice::triangular::triangular_strip(CALIBRATION_NX_SQUARE, w, CALIBRATION_ASPECT * w, 2 * CALIBRATION_CRACK_SQUARE)?
         }
         // A Voronoi foam calibrates on the regular honeycomb of its cell density and walls.
-        LatticeKind::File => return Err(CoreError::bad("fracture.psi0_from", "a network read from a file has no regular strip to calibrate Ψ0 on: give fracture.psi0_j_m3, or psi0_from = \"preload\" or \"static-load\"")),
+        LatticeKind::File => return Err(CoreError::bad("fracture.psi0_from", "a network read from a file has no regular strip to calibrate Ψ0 on: give psi0_from = \"value\" with psi0_j_m3, or psi0_from = \"preload\" or \"static-load\"")),
         LatticeKind::Honeycomb | LatticeKind::Voronoi => {
             let w = CALIBRATION_NX_HONEYCOMB as f64 * 3f64.sqrt() * d;
             honeycomb_grid(CALIBRATION_NX_HONEYCOMB, w, CALIBRATION_ASPECT * w, CALIBRATION_CRACK_HONEYCOMB, width_over_l)?
