@@ -260,3 +260,26 @@ fn an_exported_specimen_runs_as_the_generated_one_and_the_shipped_example_is_cur
     assert!(err.contains("scene:") && err.contains("strip-honeycomb-specimen.toml") || err.contains("specimen twin"), "{err}");
     assert!(!d.join("strip").exists(), "a refused export wrote its folder");
 }
+
+/// Issue 44 (item 6), cause first: a network's Ψ0 from the calibration strip (the default) was
+/// refused only when the run calibrated, so `check` passed what `run` refused. Both now give
+/// the same one line, exit 2.
+#[test]
+fn check_refuses_a_network_with_no_psi0_it_can_calibrate_as_run_does() {
+    let d = common::tmp("network", "check-psi0");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/network");
+    for f in ["nodes.csv", "beams.csv"] {
+        std::fs::copy(root.join(f), d.join(f)).unwrap();
+    }
+    let text = std::fs::read_to_string(root.join("specimen.toml")).unwrap().replace("break_rule = \"stress\"", "break_rule = \"energy\"").replace("strength_pa = 400000000.0\n", "");
+    let p = write(&d, "strip-psi0.toml", &text);
+    let mut lines = Vec::new();
+    for cmd in ["check", "run"] {
+        let o = common::brittle().arg(cmd).arg(&p).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr).to_string();
+        assert_eq!(o.status.code(), Some(2), "{cmd}: {err}");
+        assert!(err.contains("fracture.psi0_from") && err.contains("psi0_from = \"value\" with psi0_j_m3"), "{cmd}: {err}");
+        lines.push(err);
+    }
+    assert_eq!(lines[0], lines[1]);
+}
