@@ -55,13 +55,23 @@ pub(crate) fn marks(b: &Built) -> Vec<Mark> {
     m
 }
 
-fn measurement_line(m: &Measured) -> String {
+/// A speed with its ratio to the bulk's c2 and, where the lattice has one, to the lattice's own.
+fn speed(v_m_s: f64, c2_m_s: f64, c2_lattice_m_s: Option<f64>) -> String {
+    let lattice = c2_lattice_m_s.filter(|c| c.is_finite() && *c > 0.0).map(|c| format!(", {:.4} of the lattice's c2", v_m_s / c)).unwrap_or_default();
+    format!("{v_m_s:.0} m/s (v/c2 = {:.4}{lattice})", v_m_s / c2_m_s)
+}
+
+fn measurement_line(m: &Measured, c2_m_s: f64, c2_lattice_m_s: Option<f64>) -> String {
     match m {
         Measured::Crack { name, crack } => {
             let a = crack.path.angle_deg.map(|v| format!("{v:.1}°")).unwrap_or_else(|| "—".into());
-            let v = crack.mean_velocity_m_s.map(|v| format!("{v:.0} m/s")).unwrap_or_else(|| "—".into());
+            let v = crack.mean_velocity_m_s.map(|v| speed(v, c2_m_s, c2_lattice_m_s)).unwrap_or_else(|| "—".into());
             let t = crack.path.initiation_s.map(|t| format!("{:.2} µs", t * 1e6)).unwrap_or_else(|| "—".into());
-            format!("crack {name}: {} bonds, initiation {t}, front {:.2} mm past the tip, length {:.2} mm, angle {a}, mean front speed {v}", crack.path.bonds, crack.front_past_tip_m * 1e3, crack.path.length_m * 1e3)
+            let window = crack.window.as_ref().map(|w| match w.velocity_m_s {
+                Some(v) => format!("; over its window {:.3}–{:.3} m: {}", w.from_m, w.to_m, speed(v, c2_m_s, c2_lattice_m_s)),
+                None => format!("; its window {:.3}–{:.3} m {}", w.from_m, w.to_m, if w.crossed { "crossed too fast to fit" } else { "not crossed" }),
+            }).unwrap_or_default();
+            format!("crack {name}: {} bonds, initiation {t}, front {:.2} mm past the tip, length {:.2} mm, angle {a}, mean front speed {v}{window}", crack.path.bonds, crack.front_past_tip_m * 1e3, crack.path.length_m * 1e3)
         }
         Measured::BeamStrain { name, strain } => format!("beam strain {name}: {} beams, max {:.4e} at ({:.4e}, {:.4e}) m, mean {:.4e}", strain.beams, strain.max, strain.max_at_m[0], strain.max_at_m[1], strain.mean),
         Measured::Striker { name, series } => format!("striker {name}: impulse {:.4e} N·s, final velocity {:.4} m/s, {} samples", series.impulse_n_s, series.final_velocity_m_s, series.t_s.len()),
@@ -86,7 +96,7 @@ pub fn run(text: &str, p: &str, json: bool, out: Option<PathBuf>, frames: FrameP
             r.name, r.lattice.name(), r.particles, r.bonds, r.removed_nodes, r.status, serde_json::to_value(r.stopped_by).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default(), r.psi0, r.dt_s, r.dt_crit_s, r.steps, r.broken_bonds, r.off_crack_broken, r.max_ledger_closure, r.wall_s
         );
         for m in &r.measurements {
-            println!("  {}", measurement_line(m));
+            println!("  {}", measurement_line(m, r.c2_m_s, Some(r.c2_lattice_m_s)));
         }
     }
     Ok(if r.status.is_failure() { 1 } else { 0 })
