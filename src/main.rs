@@ -112,7 +112,7 @@ enum Command {
     },
     /// The lattice's own elastic constants and wave speeds, from static tests of periodic cells.
     Properties {
-        /// A strip scene or study file.
+        /// A strip scene, specimen or strip study file (a specimen study's lattice is its specimen file's: give that).
         file: PathBuf,
         /// Print the table as one JSON object.
         #[arg(long)]
@@ -478,7 +478,8 @@ fn check(path: &Path) -> Result<u8, Failure> {
             Some(k) => format!("{} levels of {k}, {} realisations each", s.levels.len(), s.realisations),
             None => format!("{} levels, {} realisations each, level 0 once", s.levels.len(), s.realisations),
         };
-        println!("{p}: specimen study of {} — {} runs ({} sweep points over {} × {levels}), seed {}; --quick: {} runs", s.specimen, runs.len(), axes.len(), if axes.is_empty() { "nothing".into() } else { axes.names().join(" × ") }, s.seed, quick.len());
+        let sweep = if axes.is_empty() { String::new() } else { format!("{} over {} × ", plural(axes.len(), "sweep point"), axes.names().join(" × ")) };
+        println!("{p}: specimen study of {} — {} ({sweep}{levels}), seed {}; --quick: {}", s.specimen, plural(runs.len(), "run"), s.seed, plural(quick.len(), "run"));
     } else if study_cmd::kind_is(&text, "kalthoff-winkler") {
         let s = brittle_ensemble::kalthoff_file::KalthoffStudy::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
         let runs = s.plan(&p).map_err(|e| Failure::input(e.to_string()))?;
@@ -490,9 +491,9 @@ fn check(path: &Path) -> Result<u8, Failure> {
         let plan = study.plan(&p).map_err(|e| Failure::input(e.to_string()))?;
         let work: f64 = plan.runs.iter().map(|r| r.cost).sum();
         println!(
-            "{p}: study {} — {} runs ({}{} levels × {} realisations × {} crack lengths, level 0 once), {} lattice, seed {}, relative work {:.3e} bond-cracks",
+            "{p}: study {} — {} ({}{} levels × {} realisations × {} crack lengths, level 0 once), {} lattice, seed {}, relative work {:.3e} bond-cracks",
             study.name,
-            plan.runs.len(),
+            plural(plan.runs.len(), "run"),
             if plan.sweep.is_empty() { String::new() } else { format!("{} sweep points × ", plan.sweep.len()) },
             study.levels.len(),
             if let Some(a) = plan.adaptive { format!("{}…{} adaptive", a.min_realisations, a.max_realisations) } else { study.realisations.to_string() },
@@ -517,7 +518,7 @@ fn check(path: &Path) -> Result<u8, Failure> {
             adaptive_check(&study, &plan, &a, threads, secs);
         }
         let q = study.quick().plan(&p).map_err(|e| Failure::input(e.to_string()))?;
-        println!("  --quick: {} runs", q.runs.len());
+        println!("  --quick: {}", plural(q.runs.len(), "run"));
     } else if scene_kind(&text, &p)? == SceneKind::Specimen {
         return specimen_cmd::check(&text, &p);
     } else if scene_kind(&text, &p)? == SceneKind::KalthoffWinkler {
@@ -562,4 +563,13 @@ fn check(path: &Path) -> Result<u8, Failure> {
         );
     }
     Ok(0)
+}
+
+/// `n` with `word`, plural unless `n` is 1: "1 run", "24 runs".
+pub fn plural(n: usize, word: &str) -> String {
+    if n == 1 {
+        format!("1 {word}")
+    } else {
+        format!("{n} {word}s")
+    }
 }

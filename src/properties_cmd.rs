@@ -124,7 +124,13 @@ fn print_block(p: &str, req: &Request, labels: &[String], rows: &[Row], forms: &
 
 fn print_row(r: &Row) {
     let (m, s) = (&r.mean, &r.sd);
-    let pm = |v: f64, d: f64, scale: f64, prec: usize| if r.realisations > 1 { format!("{:.*}±{:.*}", prec, v * scale, prec, d * scale) } else { format!("{:.*}", prec, v * scale) };
+    // A value that rounds to zero prints as 0, not "-0.000" (the square grid's ν12 is 0 to
+    // round-off, either sign).
+    let fixed = |v: f64, prec: usize| {
+        let t = format!("{v:.prec$}");
+        if t.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') { t.trim_start_matches('-').to_string() } else { t }
+    };
+    let pm = |v: f64, d: f64, scale: f64, prec: usize| if r.realisations > 1 { format!("{}±{}", fixed(v * scale, prec), fixed(d * scale, prec)) } else { fixed(v * scale, prec) };
     println!(
         "{:>6} {:>5} {:>3} {:>9} {:>9} {:>7} {:>7} {:>9} {:>7.4} {:>7.0} {:>7.0} {:>7.0} {:>7.0} {:>7.0} {:>7.0}",
         r.level,

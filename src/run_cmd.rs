@@ -107,7 +107,7 @@ pub fn replay(out: &Path, id: &str, frames: FramePlan) -> Result<u8, Failure> {
     }
     if let Some(kind) = m["study"]["kind"].as_str() {
         return Err(Failure::input(format!(
-            "{}: study.kind: a {kind} study's manifest; replay re-runs the runs of a strip study's journal, and a {kind} study writes its own pictures (crack.svg) when it runs: `brittle study {}`",
+            "{}: study.kind: a {kind} study's manifest; replay re-runs the runs of a strip or specimen study's journal, and a {kind} study writes its own pictures (crack.svg) when it runs: `brittle study {}`",
             manifest_path.display(),
             m["study_file"].as_str().unwrap_or("FILE")
         )));

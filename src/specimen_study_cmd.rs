@@ -292,7 +292,7 @@ fn write_study(dir: &Path, pr: &Prepared, all: &[Done], started: f64, from_journ
     manifest["specimen_as_run"] = serde_json::json!(pr.def);
     manifest["summary"] = serde_json::json!(cells);
     write_atomic(&dir.join("manifest.json"), serde_json::to_string_pretty(&manifest).unwrap_or_default().as_bytes()).map_err(|e| fail(e.to_string()))?;
-    println!("{name}: {} runs ({from_journal} from the journal) → {}", all.len(), dir.display());
+    println!("{name}: {} ({from_journal} from the journal) → {}", crate::plural(all.len(), "run"), dir.display());
     for c in &cells {
         let shown: Vec<String> = c.quantities.iter().filter(|q| q.0.ends_with("mean_velocity_m_s") || q.0.ends_with("window_v_over_c2") || q.0.ends_with("peak_force_n")).filter_map(|q| Some(format!("{} {:.4e}", q.0, q.2?))).collect();
         println!("  {} {} = {}: {} of {} propagated; {}", if c.sweep.is_empty() { String::new() } else { c.sweep.join(", ") }, pr.st.level_name(), c.level, c.propagated, c.runs, shown.join(", "));

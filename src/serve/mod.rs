@@ -160,10 +160,16 @@ pub fn serve(a: ServeArgs) -> Result<u8, Failure> {
     rt.spawn(web::publish_progress(app.clone(), progress_tx));
     let router = web::router(app.clone());
     let stop = shutdown.clone();
+    let watched = app.clone();
     let served = rt.block_on(async move {
         axum::serve(listener, router).with_graceful_shutdown(async move {
             wait_for_signal().await;
-            eprintln!("brittle serve: stopping: the running study finishes its runs in flight and goes back to the queue");
+            let running = watched.store.jobs(1000).map(|j| j.iter().any(|j| j.state == store::JobState::Running)).unwrap_or(true);
+            if running {
+                eprintln!("brittle serve: stopping: the running study finishes its runs in flight and goes back to the queue");
+            } else {
+                eprintln!("brittle serve: stopping (no study was running)");
+            }
             stop.store(true, Ordering::SeqCst);
         })
         .await

@@ -38,6 +38,15 @@ impl EnsembleError {
         EnsembleError::Bad { path: one_line(path), key: one_line(key), reason: one_line(&reason.into()) }
     }
 
+    /// A core refusal in file `path`: its own key when it names one (so the key is not said
+    /// twice, "lattice: lattice: …"), else `fallback`.
+    pub fn of_core(path: &str, fallback: &str, e: brittle_core::CoreError) -> Self {
+        match e {
+            brittle_core::CoreError::Bad { key, reason } => EnsembleError::bad(path, &key, reason),
+            other => EnsembleError::bad(path, fallback, other.to_string()),
+        }
+    }
+
     /// An I/O failure.
     pub fn io(path: &str, e: impl std::fmt::Display) -> Self {
         EnsembleError::Io { path: one_line(path), reason: one_line(&e.to_string()) }

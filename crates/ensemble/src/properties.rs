@@ -273,14 +273,14 @@ pub fn measure(req: &Request, path: &str) -> Result<Vec<Row>, EnsembleError> {
     let mut rows = Vec::new();
     for &level in &req.levels {
         for &n in &req.cells {
-            let base = req.cell(n).map_err(|e| EnsembleError::bad(path, "lattice", e.to_string()))?;
+            let base = req.cell(n).map_err(|e| EnsembleError::of_core(path, "lattice", e))?;
             let count = if level == 0.0 { 1 } else { req.realisations };
             let each: Vec<Result<(Measured, f64), EnsembleError>> = (0..count)
                 .into_par_iter()
                 .map(|k| {
                     let key = RealisationKey { study_seed: req.seed, kind: req.kind, level, index: k };
                     let (cell, realised) = perturb_cell(&base, level, &key).map_err(|e| EnsembleError::bad(path, "perturbation", e))?;
-                    let m = measure_cell(req, &cell).map_err(|e| EnsembleError::bad(path, "lattice", e.to_string()))?;
+                    let m = measure_cell(req, &cell).map_err(|e| EnsembleError::of_core(path, "lattice", e))?;
                     Ok((m, realised))
                 })
                 .collect();
@@ -312,7 +312,7 @@ fn measure_foam(req: &Request, spec: &brittle_core::lattice::voronoi::VoronoiSpe
                 let s = brittle_core::lattice::voronoi::VoronoiSpec { seed: spec.seed.wrapping_add(k as u64), ..spec.clone() };
                 let width = req.wall_width_over_l * req.spacing_m;
                 let cell = brittle_core::lattice::voronoi::voronoi_cell(&s, n, rows_n, req.spacing_m, width).map_err(|e| EnsembleError::bad(path, "lattice.voronoi", e.to_string()))?;
-                Ok((measure_cell(req, &cell).map_err(|e| EnsembleError::bad(path, "lattice", e.to_string()))?, cell.len()))
+                Ok((measure_cell(req, &cell).map_err(|e| EnsembleError::of_core(path, "lattice", e))?, cell.len()))
             })
             .collect();
         let each: Vec<(Measured, usize)> = each.into_iter().collect::<Result<_, _>>()?;

@@ -443,7 +443,7 @@ impl SceneKeys {
                 honeycomb_grid(nx, m.w_m, m.height_m, n, self.wall_width_over_l)
             }
         }
-        .map_err(|e| EnsembleError::bad(path, "lattice", e.to_string()))?;
+        .map_err(|e| EnsembleError::of_core(path, "lattice", e))?;
         // A foam's disorder is its seeds': its nodes are not jittered again.
         let jitter = if kind == LatticeKind::Voronoi { 0.0 } else { self.perturbation };
         let p = perturb(&grid, jitter, &key).map_err(|e| EnsembleError::bad(path, "perturbation", e))?;
