@@ -394,7 +394,7 @@ pub fn core_error_line(path: &str, keys: &SceneKeys, e: &brittle_core::CoreError
 }
 
 /// Seconds as a person reads them: "0.4 s", "12 s", "7 min".
-fn human_seconds(secs: f64) -> String {
+pub fn human_seconds(secs: f64) -> String {
     if secs < 10.0 {
         format!("{secs:.1} s")
     } else if secs < 120.0 {
@@ -480,12 +480,27 @@ fn check(path: &Path) -> Result<u8, Failure> {
         };
         let sweep = if axes.is_empty() { String::new() } else { format!("{} over {} × ", plural(axes.len(), "sweep point"), axes.names().join(" × ")) };
         println!("{p}: specimen study of {} — {} ({sweep}{levels}), seed {}; --quick: {}", s.specimen, plural(runs.len(), "run"), s.seed, plural(quick.len(), "run"));
+        // The specimen as its file gives it stands for every run (a sweep may change its size).
+        let sp = std::path::Path::new(&p).parent().unwrap_or(std::path::Path::new(".")).join(&s.specimen);
+        let spp = sp.display().to_string();
+        let stext = std::fs::read_to_string(&sp).map_err(|e| Failure::input(format!("{p}: specimen: {spp}: {e}")))?;
+        let per_run = specimen_cmd::estimated_seconds(&stext, &spp)?;
+        let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+        println!("  estimated {} on {threads} threads ({} a run, at {:.0e} bond-steps/s per core to its time limit: a rough guess; a run that stops early takes less)", human_seconds(per_run * runs.len() as f64 / threads as f64), human_seconds(per_run), brittle_ensemble::estimate::BOND_STEPS_PER_S);
     } else if study_cmd::kind_is(&text, "kalthoff-winkler") {
         let s = brittle_ensemble::kalthoff_file::KalthoffStudy::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
         let runs = s.plan(&p).map_err(|e| Failure::input(e.to_string()))?;
         let quick = s.quick().plan(&p).map_err(|e| Failure::input(e.to_string()))?;
         let lattices: Vec<&str> = s.lattices.iter().map(|k| k.name()).collect();
-        println!("{p}: Kalthoff–Winkler study — {} plates ({} lattices × {} levels, {} realisations each, level 0 once), seed {}; --quick: {} plates", runs.len(), lattices.join(" and "), s.levels.len(), s.realisations, s.seed, quick.len());
+        println!("{p}: Kalthoff–Winkler study — {} ({} lattices × {} levels, {} realisations each, level 0 once), seed {}; --quick: {}", plural(runs.len(), "plate"), lattices.join(" and "), s.levels.len(), s.realisations, s.seed, plural(quick.len(), "plate"));
+        // Each lattice's regular plate stands for its realisations (the same bonds and steps).
+        let mut secs = 0.0;
+        for run in &runs {
+            let b = run.keys.build(&p, None).map_err(|e| Failure::input(e.to_string()))?;
+            secs += brittle_ensemble::estimate::kalthoff_seconds(&b.scene);
+        }
+        let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+        println!("  estimated {} on {threads} threads (at {:.0e} bond-steps/s per core, to each plate's time limit: a rough guess)", human_seconds(secs / threads as f64), brittle_ensemble::estimate::BOND_STEPS_PER_S);
     } else if is_study {
         let study = Study::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
         let plan = study.plan(&p).map_err(|e| Failure::input(e.to_string()))?;

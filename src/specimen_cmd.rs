@@ -196,5 +196,17 @@ pub fn check(text: &str, p: &str) -> Result<u8, Failure> {
     }
     let names: Vec<&str> = b.def.measurements.iter().map(|m| m.name.as_str()).collect();
     println!("  measurements: {}", if names.is_empty() { "none (the ledger is always kept)".into() } else { names.join(", ") });
+    let secs = b.lattice.bonds() as f64 * (b.def.stop.time_s / dt).ceil() / brittle_ensemble::estimate::BOND_STEPS_PER_S;
+    println!("  estimated at most {} on one core (its steps at {:.0e} bond-steps/s; a crack or arrest that stops it sooner takes less)", crate::human_seconds(secs), brittle_ensemble::estimate::BOND_STEPS_PER_S);
     Ok(0)
+}
+
+/// A rough wall time of one run of the specimen file `text` on one core, to its time limit, s:
+/// its bonds times its steps at the step's measured rate.
+pub fn estimated_seconds(text: &str, p: &str) -> Result<f64, Failure> {
+    let b = load(text, p)?;
+    let exp = SpecimenRun::new(&b, false).map_err(|e| Failure::input(format!("{p}: {e}")))?;
+    let dt_crit = brittle_core::pipeline::critical_time_step(&exp);
+    let dt = brittle_core::pipeline::choose_time_step(b.time_step, dt_crit).map_err(|e| Failure::input(format!("{p}: numerics.dt_fraction: {e}")))?;
+    Ok(b.lattice.bonds() as f64 * (b.def.stop.time_s / dt).ceil() / brittle_ensemble::estimate::BOND_STEPS_PER_S)
 }

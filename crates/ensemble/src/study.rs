@@ -183,9 +183,24 @@ impl Study {
         for sp in 0..sweep.len() {
             for &level in &self.levels {
                 let n_real = if level == 0.0 { 1 } else { first };
+                let mut first_costs = Vec::with_capacity(self.cracks.len());
                 for r in 0..n_real {
-                    for &crack in &self.cracks {
-                        runs.push(self.planned_run(&sweep, kind, sp, level, r, crack, path)?);
+                    for (c, &crack) in self.cracks.iter().enumerate() {
+                        // A foam is tessellated when it is built: the plan builds the first
+                        // realisation of each point, level and crack (every key checked) and
+                        // gives the others its cost (it orders the runs, nothing else); each
+                        // foam is built when its run starts, and a foam that cannot be cut is
+                        // that run's failure.
+                        if kind == LatticeKind::Voronoi && r > 0 {
+                            let key = RealisationKey { study_seed: self.seed, kind, level, index: r };
+                            runs.push(PlannedRun { id: run_id(sweep.is_empty(), sp, level, r, crack), sweep: sp, level, realisation: r, crack, key, cost: first_costs[c] });
+                            continue;
+                        }
+                        let run = self.planned_run(&sweep, kind, sp, level, r, crack, path)?;
+                        if r == 0 {
+                            first_costs.push(run.cost);
+                        }
+                        runs.push(run);
                     }
                 }
             }
