@@ -98,6 +98,21 @@ pub fn run(text: &str, p: &str, json: bool, out: Option<PathBuf>, frames: FrameP
         for m in &r.measurements {
             println!("  {}", measurement_line(m, r.c2_m_s, Some(r.c2_lattice_m_s)));
         }
+        // A reaction's load-line compliance before the first break, fitted over a stated window.
+        let first_break = r.measurements.iter().filter_map(|m| match m {
+            Measured::Crack { crack, .. } => crack.path.initiation_s,
+            _ => None,
+        }).fold(r.breaks.as_ref().and_then(|v| v.first()).map_or(f64::INFINITY, |b| b.t_s), f64::min);
+        for m in &r.measurements {
+            if let Measured::Reaction { name, series } = m {
+                if let Some(f) = series.stiffness_before(first_break) {
+                    println!(
+                        "  reaction {name}: load-line secant stiffness {:.4e} N/m, E·B·u/F = {:.2} (F = k·u by least squares over its {} samples from {:.1} to {:.1} µs, the second half of the time before the first break)",
+                        f.n_per_m, b.material.e_pa * b.def.material.thickness_m / f.n_per_m, f.samples, f.from_s * 1e6, f.to_s * 1e6
+                    );
+                }
+            }
+        }
     }
     Ok(if r.status.is_failure() { 1 } else { 0 })
 }

@@ -147,6 +147,37 @@ pub struct ReactionSeries {
     pub impulse_n_s: f64,
 }
 
+/// The part of the time before the first break a load-line stiffness is fitted over: its
+/// second half (the first carries the loading's first transits).
+pub const STIFFNESS_FIT_FROM: f64 = 0.5;
+
+/// A load-line stiffness: the least-squares secant F = k·u over a window of a reaction's samples.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StiffnessFit {
+    /// k, N/m.
+    pub n_per_m: f64,
+    /// Samples fitted.
+    pub samples: usize,
+    /// The window, s.
+    pub from_s: f64,
+    /// See `from_s`.
+    pub to_s: f64,
+}
+
+impl ReactionSeries {
+    /// The least-squares secant stiffness k = Σ F·u / Σ u² over the samples from
+    /// [`STIFFNESS_FIT_FROM`] of `before_s` up to it: a line through the origin, so the force's
+    /// oscillation in a dynamic test averages out instead of tilting a free slope (on the C(T)
+    /// specimen the windows from 0, 0.25 and 0.5 of the time agree to 0.1 %). None with fewer
+    /// than three samples.
+    pub fn stiffness_before(&self, before_s: f64) -> Option<StiffnessFit> {
+        let from = STIFFNESS_FIT_FROM * before_s;
+        let idx: Vec<usize> = (0..self.t_s.len()).filter(|&k| self.t_s[k] >= from && self.t_s[k] < before_s).collect();
+        let (fu, uu) = idx.iter().fold((0.0, 0.0), |(a, b), &k| (a + self.force_n[k] * self.u_m[k], b + self.u_m[k] * self.u_m[k]));
+        (idx.len() >= 3 && uu > 0.0).then(|| StiffnessFit { n_per_m: fu / uu, samples: idx.len(), from_s: from, to_s: before_s })
+    }
+}
+
 /// Records a region's reaction each step (before any hold clears the forces).
 pub struct Probe {
     /// Particles.
@@ -188,5 +219,29 @@ impl Effect for Probe {
             o.u_m.push(mean);
         }
         self.step += 1;
+    }
+}
+
+#[cfg(test)]
+mod stiffness_tests {
+    use super::ReactionSeries;
+
+    #[test]
+    fn the_secant_fit_recovers_a_stiffness_through_an_oscillating_load() {
+        // u = v·t, F = k·u·(1 + 0.3·sin(ωt)) over 20 periods before the break at T = 1 ms: the
+        // oscillation's share of Σ F·u / Σ u² over [T/2, T] is 0.3·∫t² sin ωt/∫t², whose
+        // boundary terms bound it by 0.3·(5/4)T²/ω / (7T³/24) = 0.3·(30/7)/(ωT) = 1.02 %;
+        // without it the fit is exact to round-off.
+        let (k, v, w) = (1.26e8, 2.0, 2.0 * std::f64::consts::PI * 20.0 / 1e-3);
+        for amp in [0.0, 0.3] {
+            let t: Vec<f64> = (0..1000).map(|i| i as f64 * 1.2e-6).collect();
+            let u: Vec<f64> = t.iter().map(|t| v * t).collect();
+            let f: Vec<f64> = t.iter().zip(&u).map(|(t, u)| k * u * (1.0 + amp * (w * t).sin())).collect();
+            let s = ReactionSeries { t_s: t, force_n: f, u_m: u, ..ReactionSeries::default() };
+            let fit = s.stiffness_before(1e-3).unwrap();
+            let tol = if amp == 0.0 { 1e-12 } else { 0.0102 };
+            assert!(((fit.n_per_m - k) / k).abs() < tol, "amplitude {amp}: k = {:e}", fit.n_per_m);
+            assert_eq!(fit.samples, (0..1000).filter(|i| (0.5e-3..1e-3).contains(&(*i as f64 * 1.2e-6))).count());
+        }
     }
 }
