@@ -2,6 +2,7 @@
 //! (0 success, 1 a study finished with failed or unstable runs, 2 bad input).
 
 mod export_cmd;
+mod toughness_cmd;
 mod file_kind;
 mod guard;
 mod hammer_cmd;
@@ -158,6 +159,20 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// A lattice's own fracture toughness K_IC by the boundary-layer (K-field) test on a disc of a specimen file's lattice
+    Toughness {
+        /// Specimen file: its lattice, material and threshold (break_rule = "stress" with strength_pa, or psi0_from = "value").
+        file: PathBuf,
+        /// Print the result as one JSON object.
+        #[arg(long)]
+        json: bool,
+        /// The disc's radius in spacings (default 40).
+        #[arg(long)]
+        radius_cells: Option<f64>,
+        /// Radii of 20, 40 and 80 spacings: the table converging.
+        #[arg(long)]
+        convergence: bool,
+    },
     /// Validate a study or scene file and print the plan.
     Check {
         /// Study or scene file.
@@ -213,6 +228,7 @@ fn main() -> ExitCode {
         Command::Run { scene, json, out, frames, frame_every_s } => frame_plan(frames, frame_every_s).and_then(|f| run(&scene, json, out, f)),
         Command::Replay { out, run_id, frames } => frame_plan(frames, None).and_then(|f| run_cmd::replay(&out, &run_id, f)),
         Command::Check { file } => check(&file),
+        Command::Toughness { file, json, radius_cells, convergence } => toughness_cmd::toughness(&toughness_cmd::ToughnessArgs { file: &file, json, radius_cells, convergence }),
         Command::Export { specimen, out } => export_cmd::export(&specimen, &out),
         Command::Serve { root, listen, token_file, executor } => serve::serve(serve::ServeArgs {
             root,

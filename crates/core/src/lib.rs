@@ -46,6 +46,7 @@ pub mod striker;
 pub mod system;
 pub mod tangent;
 pub mod tiles;
+pub mod toughness;
 
 pub use error::CoreError;
 pub use lattice::{honeycomb::honeycomb_grid, square::square_grid, Alpha, Grid, Lattice, LatticeKind, MassRule};

@@ -134,6 +134,12 @@ enum GridFrom {
     Given,
 }
 
+/// Every value of `d` checked as [`build`] checks them, with the material and α they give:
+/// for commands that build their own lattice from a specimen file's (the K-field test).
+pub fn checked_values(d: &SpecimenDef) -> Result<(Material, Alpha), CoreError> {
+    check_values(d, GridFrom::Generator).map(|(m, a, _)| (m, a))
+}
+
 fn check_values(d: &SpecimenDef, from: GridFrom) -> Result<(Material, Alpha, TimeStep), CoreError> {
     if d.scene != "specimen" {
         return Err(CoreError::bad("scene", format!("{:?}: a specimen file says scene = \"specimen\"", d.scene)));
@@ -315,6 +321,13 @@ fn foam_of_given_seeds(l: &LatticeDef, sites: &[[f64; 2]], [x0, y0, x1, y1]: [f6
     let wall_length_m = crate::lattice::voronoi::wall_length_of_seeds(sites.len(), w, h / stretch);
     let shifted = VoronoiDef { sites_m: Some(sites.iter().map(|&[x, y]| [x - x0, y - y0]).collect()), ..v.clone() };
     voronoi_over(l, &shifted, w, h, wall_length_m)
+}
+
+/// The lattice `l` generated over the box `[x0, y0, x1, y1]` by the built-in generators (its
+/// width, element and seeds as a specimen file gives them), uncarved: the K-field test's disc
+/// is cut from it.
+pub fn generate_over(l: &LatticeDef, bbox: [f64; 4]) -> Result<Grid, CoreError> {
+    generate(l, bbox)
 }
 
 /// The regular grid over the bounding box, by the built-in generators.
