@@ -8,6 +8,14 @@ study NAME *ARGS:
 brittle *ARGS:
     cargo run --release --quiet -- {{ARGS}}
 
+# A lattice's own fracture toughness by the K-field test (a specimen file; extra args to `brittle toughness`).
+toughness FILE *ARGS:
+    cargo run --release --quiet -- toughness {{FILE}} {{ARGS}}
+
+# K_IC against density for the triangular lattice and the honeycomb into results/lattice-toughness/.
+lattice-toughness *ARGS:
+    cargo run --release --quiet -- toughness studies/toughness/triangular-frame.toml studies/toughness/honeycomb-frame.toml studies/toughness/honeycomb-paper.toml --widths 0.01,0.02,0.05,0.1,0.15,0.2,0.25 --out results/lattice-toughness {{ARGS}}
+
 # Put `brittle` on the PATH (~/.cargo/bin), built in release.
 install:
     cargo install --locked --path .

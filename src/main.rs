@@ -161,8 +161,15 @@ enum Command {
     },
     /// A lattice's own fracture toughness K_IC by the boundary-layer (K-field) test on a disc of a specimen file's lattice
     Toughness {
-        /// Specimen file: its lattice, material and threshold (break_rule = "stress" with strength_pa, or psi0_from = "value").
-        file: PathBuf,
+        /// Specimen files: each one's lattice, material and threshold (break_rule = "stress" with strength_pa, or psi0_from = "value").
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Wall widths over the spacing to sweep, comma-separated: a density study of every file.
+        #[arg(long, value_delimiter = ',')]
+        widths: Vec<f64>,
+        /// With --widths: write toughness.{parquet,csv} and toughness.svg into this folder.
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// Print the result as one JSON object.
         #[arg(long)]
         json: bool,
@@ -228,7 +235,7 @@ fn main() -> ExitCode {
         Command::Run { scene, json, out, frames, frame_every_s } => frame_plan(frames, frame_every_s).and_then(|f| run(&scene, json, out, f)),
         Command::Replay { out, run_id, frames } => frame_plan(frames, None).and_then(|f| run_cmd::replay(&out, &run_id, f)),
         Command::Check { file } => check(&file),
-        Command::Toughness { file, json, radius_cells, convergence } => toughness_cmd::toughness(&toughness_cmd::ToughnessArgs { file: &file, json, radius_cells, convergence }),
+        Command::Toughness { files, json, radius_cells, convergence, widths, out } => toughness_cmd::toughness(&toughness_cmd::ToughnessArgs { files: &files, json, radius_cells, convergence, widths: &widths, out: out.as_deref() }),
         Command::Export { specimen, out } => export_cmd::export(&specimen, &out),
         Command::Serve { root, listen, token_file, executor } => serve::serve(serve::ServeArgs {
             root,

@@ -12,108 +12,217 @@ use std::path::Path;
 
 /// The disc radius unless `--radius-cells` says, in spacings.
 pub const DEFAULT_RADIUS_CELLS: f64 = 40.0;
+/// A first break within this many spacings of the tip is at the tip.
+pub const TIP_SPACINGS: f64 = 3.0;
 /// The radii of `--convergence`, in spacings.
 pub const CONVERGENCE_RADII: [f64; 3] = [20.0, 40.0, 80.0];
 
 /// The command's arguments.
 pub struct ToughnessArgs<'a> {
-    pub file: &'a Path,
+    pub files: &'a [std::path::PathBuf],
     pub json: bool,
     pub radius_cells: Option<f64>,
     pub convergence: bool,
+    /// Wall widths over the spacing to sweep (each file's own when empty).
+    pub widths: &'a [f64],
+    /// Write toughness.{parquet,csv} and toughness.svg here.
+    pub out: Option<&'a Path>,
 }
 
-/// One row: a radius and what the test gave there.
-#[derive(serde::Serialize)]
-struct Row {
-    radius_over_l: f64,
-    k_ic_pa_sqrt_m: f64,
-    gamma_c_j_m2: f64,
-    k_ic_over_sigma_f_sqrt_l: Option<f64>,
-    first_break: [f64; 2],
-    runner_up_ratio: f64,
-    particles: usize,
-    ring_nodes: usize,
+/// The literature's density exponent d of K_IC = D·ρ^d·σ_f·√l for a topology with walls that
+/// bend where they must (Fleck & Qiu 2007): 2 for the hexagonal honeycomb, 1 for the
+/// triangular lattice. The paper's one-beam honeycomb carries no moment in a wall's S-shape.
+pub fn literature_exponent(kind: LatticeKind) -> Option<f64> {
+    match kind {
+        LatticeKind::Honeycomb => Some(2.0),
+        LatticeKind::Triangular => Some(1.0),
+        _ => None,
+    }
 }
 
 pub fn toughness(a: &ToughnessArgs) -> Result<u8, Failure> {
-    let p = a.file.display().to_string();
-    let text = std::fs::read_to_string(a.file).map_err(|e| Failure::input(format!("{p}: {e}")))?;
+    if a.files.len() > 1 && (a.widths.is_empty() || a.out.is_none()) && !a.json {
+        // Several files are a density study: one table and one figure for all of them.
+        return Err(Failure::input("--widths: several files make one density study: give --widths and --out"));
+    }
+    if let Some(&w) = a.widths.iter().find(|w| !(w.is_finite() && **w > 0.0)) {
+        return Err(Failure::input(format!("--widths: {w} must be a positive wall width over the spacing")));
+    }
+    if a.widths.is_empty() {
+        let mut code = 0;
+        for f in a.files {
+            code = code.max(one_file(a, f)?);
+        }
+        return Ok(code);
+    }
+    sweep(a)
+}
+
+/// Every file at every width of `--widths`: the table, the fits and the figure.
+fn sweep(a: &ToughnessArgs) -> Result<u8, Failure> {
+    let r = a.radius_cells.unwrap_or(DEFAULT_RADIUS_CELLS);
+    let mut rows = Vec::new();
+    let mut series = Vec::new();
+    for f in a.files {
+        let p = f.display().to_string();
+        let text = std::fs::read_to_string(f).map_err(|e| Failure::input(format!("{p}: {e}")))?;
+        let mut def = brittle_ensemble::specimen_file::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
+        let name = f.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| p.clone());
+        let mut pts = Vec::new();
+        for &w in a.widths {
+            def.lattice.wall_width_over_l = Some(w);
+            let t = Test::of(&def, &p)?;
+            let k = t.at(r).map_err(|e| Failure::input(format!("{p}: wall_width_over_l = {w}: {e}")))?;
+            let row = t.row(&name, w, r, &k);
+            // Only a first break at the tip measures the lattice's toughness: one by the ring
+            // (a nearly incompressible lattice, ν* → 1, whose field the ring overstresses
+            // walls next to it) is kept in the table and left out of the fit.
+            let at_tip = row.first_break_x.hypot(row.first_break_y) <= TIP_SPACINGS;
+            if let (Some(y), true) = (row.k_ic_over_sigma_f_sqrt_l, at_tip) {
+                pts.push((row.relative_density, y));
+            } else if !at_tip {
+                println!("{name}: t/l = {w}: the first wall breaks at ({:.1}, {:.1}) l from the tip, by the ring: left out of the fit", row.first_break_x, row.first_break_y);
+            }
+            rows.push(row);
+        }
+        if pts.len() >= 2 {
+            let fit = brittle_report::toughness::power_fit(&pts);
+            println!("{name}: K_IC/(σ_f√l) = {:.4}·ρ^{:.4} over ρ = {:.4} … {:.4} ({} widths, R = {r} l)", fit.0, fit.1, pts[0].0, pts[pts.len() - 1].0, pts.len());
+            series.push(brittle_report::toughness::ToughnessSeries { name, points: pts, fit, literature_d: literature_exponent(def.lattice.kind).filter(|_| def.lattice.element == brittle_core::lattice::Element::Frame) });
+        }
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&rows).unwrap_or_default());
+    }
+    if let Some(out) = a.out {
+        std::fs::create_dir_all(out).map_err(|e| Failure::input(format!("{}: {e}", out.display())))?;
+        brittle_report::toughness::write_toughness(out, &rows).map_err(|e| Failure { code: 1, message: e.to_string() })?;
+        let svg = brittle_report::toughness::toughness_svg(&series, "A lattice's own toughness against its density (K-field test, stress rule)").map_err(|e| Failure { code: 1, message: e })?;
+        brittle_report::write_atomic(&out.join("toughness.svg"), svg.as_bytes()).map_err(|e| Failure { code: 1, message: e.to_string() })?;
+        println!("→ {}/toughness.csv, toughness.parquet, toughness.svg", out.display());
+    }
+    Ok(0)
+}
+
+/// A file's K-field test: its lattice, moduli and threshold, checked.
+struct Test<'d> {
+    def: &'d brittle_core::specimen::SpecimenDef,
+    material: brittle_core::Material,
+    alpha: brittle_core::Alpha,
+    l: f64,
+    width: f64,
+    moduli: Moduli,
+    threshold: Threshold,
+}
+
+impl<'d> Test<'d> {
+    fn of(d: &'d brittle_core::specimen::SpecimenDef, p: &str) -> Result<Test<'d>, Failure> {
+        let (material, alpha) = brittle_core::specimen::build::checked_values(d).map_err(|e| Failure::input(brittle_ensemble::specimen_file::core_error(p, e).to_string()))?;
+        let bad = |key: &str, why: &str| Failure::input(format!("{p}: {key}: {why}"));
+        let threshold = match (d.fracture.break_rule, d.fracture.strength_pa, d.fracture.psi0_from(), d.fracture.psi0_j_m3) {
+            (BreakRule::Stress, Some(s), _, _) => Threshold::Strength(s),
+            (BreakRule::Energy | BreakRule::EnergyInTension, _, Psi0From::Value, Some(v)) => Threshold::Psi0(v),
+            _ => return Err(bad("fracture", "the test needs the walls' threshold as a material constant: break_rule = \"stress\" with strength_pa, or psi0_from = \"value\" with psi0_j_m3")),
+        };
+        let l = d.lattice.spacing_m.ok_or_else(|| bad("lattice.spacing_m", "the K-field test builds its own disc: give the lattice's spacing_m (its nx counts cells across a domain the test does not use)"))?;
+        let width = match d.lattice.kind {
+            LatticeKind::Triangular => d.lattice.wall_width_over_l.unwrap_or(brittle_core::lattice::triangular::ROW_PITCH_OVER_L0) * l,
+            _ => d.lattice.width_over_l() * l,
+        };
+        let moduli = regular_moduli(d.lattice.kind, l, width, d.lattice.element_spec(), &material, d.material.thickness_m).map_err(|e| Failure::input(format!("{p}: {e}")))?;
+        Ok(Test { def: d, material, alpha, l, width, moduli, threshold })
+    }
+
+    fn at(&self, r: f64) -> Result<KField, brittle_core::CoreError> {
+        one(self.def, (&self.material, self.alpha), self.l, r, self.moduli, self.threshold)
+    }
+
+    fn row(&self, name: &str, w: f64, r: f64, k: &KField) -> brittle_report::toughness::ToughnessRow {
+        let sigma_f = match self.threshold {
+            Threshold::Strength(s) => Some(s),
+            Threshold::Psi0(_) => None,
+        };
+        brittle_report::toughness::ToughnessRow {
+            lattice: name.to_string(),
+            kind: self.def.lattice.kind.name().to_string(),
+            element: self.def.lattice.element.name().to_string(),
+            t_over_l: w,
+            relative_density: self.moduli.relative_density,
+            e_star_pa: self.moduli.e_pa,
+            nu_star: self.moduli.nu,
+            radius_over_l: r,
+            k_ic_pa_sqrt_m: k.k_ic_pa_sqrt_m,
+            gamma_c_j_m2: energy_release_j_m2(self.moduli, k.k_ic_pa_sqrt_m),
+            k_ic_over_sigma_f_sqrt_l: sigma_f.map(|s| k.k_ic_pa_sqrt_m / (s * self.l.sqrt())),
+            first_break_x: k.first_break[0],
+            first_break_y: k.first_break[1],
+        }
+    }
+}
+
+
+fn one_file(a: &ToughnessArgs, file: &Path) -> Result<u8, Failure> {
+    let p = file.display().to_string();
+    let text = std::fs::read_to_string(file).map_err(|e| Failure::input(format!("{p}: {e}")))?;
     let def = brittle_ensemble::specimen_file::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
-    let (material, alpha) = brittle_core::specimen::build::checked_values(&def).map_err(|e| Failure::input(brittle_ensemble::specimen_file::core_error(&p, e).to_string()))?;
-    let d = &def;
-    let bad = |key: &str, why: String| Failure::input(format!("{p}: {key}: {why}"));
-    let threshold = match (d.fracture.break_rule, d.fracture.strength_pa, d.fracture.psi0_from(), d.fracture.psi0_j_m3) {
-        (BreakRule::Stress, Some(s), _, _) => Threshold::Strength(s),
-        (BreakRule::Energy | BreakRule::EnergyInTension, _, Psi0From::Value, Some(v)) => Threshold::Psi0(v),
-        _ => return Err(bad("fracture", "the test needs the walls' threshold as a material constant: break_rule = \"stress\" with strength_pa, or psi0_from = \"value\" with psi0_j_m3".into())),
-    };
-    let l = d.lattice.spacing_m.ok_or_else(|| bad("lattice.spacing_m", "the K-field test builds its own disc: give the lattice's spacing_m (its nx counts cells across a domain the test does not use)".into()))?;
-    let width = match d.lattice.kind {
-        LatticeKind::Triangular => d.lattice.wall_width_over_l.unwrap_or(brittle_core::lattice::triangular::ROW_PITCH_OVER_L0) * l,
-        _ => d.lattice.width_over_l() * l,
-    };
-    let element = d.lattice.element_spec();
-    let moduli = regular_moduli(d.lattice.kind, l, width, element, &material, d.material.thickness_m).map_err(|e| Failure::input(format!("{p}: {e}")))?;
+    let t = Test::of(&def, &p)?;
     let radii: Vec<f64> = if a.convergence { CONVERGENCE_RADII.to_vec() } else { vec![a.radius_cells.unwrap_or(DEFAULT_RADIUS_CELLS)] };
     if let Some(&r) = radii.iter().find(|&&r| !(r.is_finite() && r >= brittle_core::toughness::MIN_RADIUS_SPACINGS)) {
         return Err(Failure::input(format!("--radius-cells: {r}: the disc must be at least {} spacings across its radius", brittle_core::toughness::MIN_RADIUS_SPACINGS)));
     }
+    let name = file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| p.clone());
+    let w = t.width / t.l;
     let mut rows = Vec::new();
     for &r in &radii {
-        let k = one(d, (&material, alpha), l, r, moduli, threshold).map_err(|e| Failure::input(format!("{p}: {e}")))?;
-        let sigma_f = match threshold {
-            Threshold::Strength(s) => Some(s),
-            Threshold::Psi0(_) => None,
-        };
-        rows.push(Row {
-            radius_over_l: r,
-            k_ic_pa_sqrt_m: k.k_ic_pa_sqrt_m,
-            gamma_c_j_m2: energy_release_j_m2(moduli, k.k_ic_pa_sqrt_m),
-            k_ic_over_sigma_f_sqrt_l: sigma_f.map(|s| k.k_ic_pa_sqrt_m / (s * l.sqrt())),
-            first_break: k.first_break,
-            runner_up_ratio: k.runner_up_ratio,
-            particles: k.particles,
-            ring_nodes: k.ring_nodes,
-        });
+        let k = t.at(r).map_err(|e| Failure::input(format!("{p}: {e}")))?;
+        rows.push((t.row(&name, w, r, &k), k.runner_up_ratio, k.particles));
     }
+    let m = t.moduli;
     if a.json {
         let j = serde_json::json!({
             "file": p,
-            "lattice": d.lattice.kind.name(),
-            "element": element.element.name(),
-            "spacing_m": l,
-            "wall_width_m": width,
-            "relative_density": moduli.relative_density,
-            "e_star_pa": moduli.e_pa,
-            "nu_star": moduli.nu,
-            "rows": rows,
+            "lattice": def.lattice.kind.name(),
+            "element": def.lattice.element.name(),
+            "spacing_m": t.l,
+            "wall_width_m": t.width,
+            "relative_density": m.relative_density,
+            "e_star_pa": m.e_pa,
+            "nu_star": m.nu,
+            "rows": rows.iter().map(|(r, next, particles)| serde_json::json!({
+                "radius_over_l": r.radius_over_l,
+                "k_ic_pa_sqrt_m": r.k_ic_pa_sqrt_m,
+                "gamma_c_j_m2": r.gamma_c_j_m2,
+                "k_ic_over_sigma_f_sqrt_l": r.k_ic_over_sigma_f_sqrt_l,
+                "first_break": [r.first_break_x, r.first_break_y],
+                "runner_up_ratio": next,
+                "particles": particles,
+            })).collect::<Vec<_>>(),
         });
         println!("{}", serde_json::to_string_pretty(&j).unwrap_or_default());
         return Ok(0);
     }
     println!(
         "{p}: {} lattice, {} walls {:.4} of the spacing wide, spacing {:.4e} m, relative density {:.4}; E* = {:.4e} Pa, ν* = {:.4} (periodic cell); the K-field on the outer {} spacings, rotations free",
-        d.lattice.kind.name(),
-        element.element.name(),
-        width / l,
-        l,
-        moduli.relative_density,
-        moduli.e_pa,
-        moduli.nu,
+        def.lattice.kind.name(),
+        def.lattice.element.name(),
+        w,
+        t.l,
+        m.relative_density,
+        m.e_pa,
+        m.nu,
         brittle_core::toughness::RING_SPACINGS
     );
-    println!("{:>6} {:>12} {:>12} {:>12} {:>16} {:>9} {:>9}", "R/l", "K_IC Pa√m", "Γc J/m²", "K/(σf√l)", "first break (l)", "next/first", "particles");
-    for r in &rows {
+    println!("{:>6} {:>12} {:>12} {:>12} {:>16} {:>10} {:>9}", "R/l", "K_IC Pa√m", "Γc J/m²", "K/(σf√l)", "first break (l)", "next/first", "particles");
+    for (r, next, particles) in &rows {
         println!(
-            "{:>6} {:>12.5e} {:>12.5e} {:>12} {:>16} {:>9.4} {:>9}",
+            "{:>6} {:>12.5e} {:>12.5e} {:>12} {:>16} {:>10.4} {:>9}",
             r.radius_over_l,
             r.k_ic_pa_sqrt_m,
             r.gamma_c_j_m2,
             r.k_ic_over_sigma_f_sqrt_l.map_or("—".to_string(), |v| format!("{v:.5}")),
-            format!("({:.2}, {:.2})", r.first_break[0], r.first_break[1]),
-            r.runner_up_ratio,
-            r.particles
+            format!("({:.2}, {:.2})", r.first_break_x, r.first_break_y),
+            next,
+            particles
         );
     }
     Ok(0)

@@ -12,6 +12,7 @@ pub mod kalthoff;
 pub mod plot;
 pub mod release;
 pub mod run_plots;
+pub mod toughness;
 pub mod specimen;
 pub mod tables;
 pub mod vtk;
