@@ -28,22 +28,29 @@ run SCENE *ARGS:
 properties FILE *ARGS:
     cargo run --release --quiet -- properties {{FILE}} {{ARGS}}
 
-# Two kinds of test are ignored (counted as skipped) unless what they need is present: the Slurm
-# tests need SLURM_CONF naming a running Slurm, the browser test needs chromedriver on the PATH.
-# The test suite in release (nextest when installed); the Slurm and browser tests run when what they need is here.
+# Tests that need what not every machine has are ignored (counted as skipped) unless it is here,
+# each need by its own name prefix: slurm_ (SLURM_CONF naming a running Slurm), browser_
+# (chromedriver on the PATH), root_ (root, for a tmpfs), loopfs_ (root, mkfs.ext4, a loop device).
+# The test suite in release (nextest when installed); the tests whose needs are here run too.
 test:
     #!/usr/bin/env bash
     set -euo pipefail
-    slurm=${SLURM_CONF:+yes}
-    browser=$(command -v chromedriver >/dev/null 2>&1 && echo yes || true)
+    skip=()
+    [ -n "${SLURM_CONF:-}" ] || skip+=("test(/^slurm_/)")
+    command -v chromedriver >/dev/null 2>&1 || skip+=("test(/^browser_/)")
+    [ "$(id -u)" = 0 ] || skip+=("test(/^root_/)")
+    { [ "$(id -u)" = 0 ] && command -v mkfs.ext4 >/dev/null 2>&1; } || skip+=("test(/^loopfs_/)")
     if cargo nextest --version >/dev/null 2>&1; then
-        extra=()
-        if [ -n "$slurm" ] && [ -n "$browser" ]; then extra=(--run-ignored all)
-        elif [ -n "$slurm" ]; then extra=(--run-ignored all -E 'not test(/^browser_/)')
-        elif [ -n "$browser" ]; then extra=(--run-ignored all -E 'not test(/^slurm_/)'); fi
-        cargo nextest run --workspace --release "${extra[@]}"
+        filter=()
+        if [ ${#skip[@]} -gt 0 ]; then
+            joined=$(IFS='|'; echo "${skip[*]}" | sed 's/|/ | /g')
+            filter=(-E "not ($joined)")
+        fi
+        cargo nextest run --workspace --release --run-ignored all "${filter[@]}"
     else
-        if [ -n "$slurm" ] || [ -n "$browser" ]; then extra=(-- --include-ignored); else extra=(); fi
+        # cargo test has no per-test filter for ignored tests: the ignored ones run only when
+        # every need is here.
+        if [ ${#skip[@]} -eq 0 ]; then extra=(-- --include-ignored); else extra=(); fi
         cargo test --workspace --release "${extra[@]}"
     fi
 

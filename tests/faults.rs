@@ -93,18 +93,13 @@ impl Drop for Mounted {
     }
 }
 
-/// A tmpfs of `bytes` at `dir`, or None (and why) where this machine cannot mount one.
-fn tmpfs(dir: &Path, bytes: u64) -> Option<Mounted> {
-    if !is_root() {
-        eprintln!("skipped: mounting a tmpfs needs root");
-        return None;
-    }
+/// A tmpfs of `bytes` at `dir`. These tests are ignored unless asked for (`just test` asks as
+/// root), so a machine that cannot mount one fails them: a fault test never passes untested.
+fn tmpfs(dir: &Path, bytes: u64) -> Mounted {
+    assert!(is_root(), "mounting a tmpfs needs root: this test is ignored unless run as root");
     std::fs::create_dir_all(dir).unwrap();
-    if !sh(&format!("mount -t tmpfs -o size={bytes} tmpfs '{}'", dir.display())) {
-        eprintln!("skipped: mount -t tmpfs failed here");
-        return None;
-    }
-    Some(Mounted(dir.to_path_buf()))
+    assert!(sh(&format!("mount -t tmpfs -o size={bytes} tmpfs '{}'", dir.display())), "mount -t tmpfs failed here");
+    Mounted(dir.to_path_buf())
 }
 
 fn page_round(n: u64) -> u64 {
@@ -112,12 +107,13 @@ fn page_round(n: u64) -> u64 {
 }
 
 #[test]
-fn a_disk_that_fills_at_the_journal_loses_no_finished_run() {
+#[ignore = "needs root (mount -t tmpfs); just test runs it as root"]
+fn root_a_disk_that_fills_at_the_journal_loses_no_finished_run() {
     let (d, s, r) = setup("full-journal");
     let journal = std::fs::metadata(r.join("journal.jsonl")).unwrap().len();
     let out = d.join("small");
     // The lock and the progress log take a page each; the journal gets half its size.
-    let Some(_m) = tmpfs(&out, 2 * 4096 + page_round(journal / 2)) else { return };
+    let _m = tmpfs(&out, 2 * 4096 + page_round(journal / 2));
     let o = study(&s, &out, &["--threads", "1"]).output().unwrap();
     error_line(&o, 1, "journal.jsonl", "No space left on device");
     let kept = journal_lines(&out, "journal.jsonl");
@@ -134,14 +130,15 @@ fn a_disk_that_fills_at_the_journal_loses_no_finished_run() {
 }
 
 #[test]
-fn a_disk_that_fills_at_the_tables_leaves_no_half_table() {
+#[ignore = "needs root (mount -t tmpfs); just test runs it as root"]
+fn root_a_disk_that_fills_at_the_tables_leaves_no_half_table() {
     let (d, s, r) = setup("full-tables");
     let journal = std::fs::metadata(r.join("journal.jsonl")).unwrap().len();
     let progress = std::fs::metadata(r.join("progress.log")).unwrap().len();
     let out = d.join("small");
     // Room for the lock, the progress log and the whole journal, and one page more: every run
     // lands, the tables do not.
-    let Some(_m) = tmpfs(&out, 4096 + page_round(progress) + page_round(journal) + 4096) else { return };
+    let _m = tmpfs(&out, 4096 + page_round(progress) + page_round(journal) + 4096);
     let o = study(&s, &out, &["--threads", "1"]).output().unwrap();
     error_line(&o, 1, out.to_str().unwrap(), "No space left on device");
     assert_eq!(journal_lines(&out, "journal.jsonl").len(), RUNS, "every run in the journal");
@@ -158,26 +155,18 @@ fn a_disk_that_fills_at_the_tables_leaves_no_half_table() {
 }
 
 #[test]
-fn a_file_system_gone_read_only_mid_study_keeps_the_journal() {
+#[ignore = "needs root, mkfs.ext4 and a loop device with ext4's trigger_fs_error; just test runs it when they are here"]
+fn loopfs_a_file_system_gone_read_only_mid_study_keeps_the_journal() {
     let (d, s, r) = setup("read-only");
-    if !is_root() {
-        eprintln!("skipped: a loop-mounted ext4 needs root");
-        return;
-    }
+    assert!(is_root(), "a loop-mounted ext4 needs root: this test is ignored unless asked for");
     let (img, out) = (d.join("disk.img"), d.join("ext4"));
     std::fs::create_dir_all(&out).unwrap();
     let mount = format!("mount -o loop,errors=remount-ro '{}' '{}'", img.display(), out.display());
-    if !(sh(&format!("truncate -s 16M '{}' && mkfs.ext4 -q '{}'", img.display(), img.display())) && sh(&mount)) {
-        eprintln!("skipped: no mkfs.ext4 or loop device here");
-        return;
-    }
+    assert!(sh(&format!("truncate -s 16M '{}' && mkfs.ext4 -q '{}'", img.display(), img.display())) && sh(&mount), "no mkfs.ext4 or loop device here");
     let m = Mounted(out.clone());
     let dev = std::fs::read_to_string("/proc/mounts").unwrap().lines().find(|l| l.contains(out.to_str().unwrap())).and_then(|l| l.split_whitespace().next()).unwrap().trim_start_matches("/dev/").to_string();
     let trigger = format!("/sys/fs/ext4/{dev}/trigger_fs_error");
-    if !Path::new(&trigger).exists() {
-        eprintln!("skipped: this kernel has no {trigger} to fail the file system with");
-        return;
-    }
+    assert!(Path::new(&trigger).exists(), "this kernel has no {trigger} to fail the file system with");
     // Two runs in, the study pauses; the file system is made to fail as a disk error would
     // (ext4 then turns read-only under the open journal), and the study goes on into it.
     let child = study(&s, &out, &["--threads", "1"]).env("BRITTLE_TEST_PAUSE_AFTER_RUNS", "2").stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
