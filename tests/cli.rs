@@ -178,7 +178,12 @@ fn run_json_has_the_documented_fields() {
     let f = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k} is not a number: {}", v[k]));
     assert_eq!(v["status"], "propagated");
     let (vc2, vms, c2) = (f("v_over_c2"), f("v_m_s"), f("c2_m_s"));
-    assert!(vc2 > 0.0 && vc2 < 1.0, "v/c2 {vc2}");
+    // Two measures of one straight front: the cluster front's fit and the straight band's tip,
+    // which agree to 1e-4 on this crack (one bond a cell, no branch); and the value itself,
+    // 0.75006, pinned to the 1e-3 the accuracy study's 0.1 Δt_crit leaves on a running crack.
+    let band = f("band_v_over_c2");
+    assert!((vc2 - band).abs() < 1e-4, "front fit v/c2 {vc2}, band tip {band}");
+    assert!((vc2 - 0.75006).abs() < 1e-3, "v/c2 {vc2}, not the 0.750 of this crack");
     assert!((vms - vc2 * c2).abs() <= 1e-12 * vms, "v_m_s {vms} against v/c2·c2 {}", vc2 * c2);
     assert!((c2 - (196e9 / 2.6 / 7900.0f64).sqrt()).abs() < 1e-9 * c2, "c2 {c2} is the bulk's");
     assert!(f("dt_s") <= f("dt_crit_s") && (f("dt_s") / f("dt_crit_s") - 0.1).abs() < 1e-12, "the default 0.1 dt_crit");

@@ -61,13 +61,10 @@ fn missing_walls_leave_one_piece_and_too_many_are_refused() {
     let (e, v) = (plain.grid.walls.len(), plain.grid.len());
     let b = with("seed = 1\nmissing_walls = 0.2");
     assert_eq!(b.grid.walls.len(), e - (0.2 * e as f64).round() as usize);
-    // The load found the specimen one piece (check_one_body) and every node kept a wall.
-    let mut deg = vec![0; b.grid.len()];
-    for w in &b.grid.walls {
-        deg[w.i as usize] += 1;
-        deg[w.j as usize] += 1;
-    }
-    assert!(deg.iter().all(|&d| d > 0));
+    // One piece: every node joined to every other through the walls that stay (a union-find
+    // over them, not the weaker "every node kept a wall", which two loose pieces pass).
+    let pieces = brittle_core::lattice::Pieces::of_uncut_walls(&b.grid);
+    assert!((0..b.grid.len()).all(|p| pieces.in_largest(p)), "missing walls split the specimen");
     // A honeycomb has E − V + 1 ≈ E/3 walls beyond a spanning tree: 0.4 of them cannot go.
     let spare = e - v + 1;
     assert!(spare < (0.4 * e as f64) as usize);

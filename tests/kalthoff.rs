@@ -48,6 +48,10 @@ fn kalthoff_scene_runs_and_reports_both_angles() {
     // The plate is its own mirror image: the two cracks turn by the same angle.
     let (u, l) = (angles[0].as_f64().expect("upper angle"), angles[1].as_f64().expect("lower angle"));
     assert!((u - l).abs() < 1e-9, "{u} vs {l}");
+    // And the angle itself: on this coarse plate (41 particles across, 60 µs) the cracks leave
+    // at 66.3° (the 101-particle plate of the shipped study: 72.5°; the experiment about 70°),
+    // pinned to 0.5°, about what moving one of the fit's bonds by a spacing turns it.
+    assert!((u - 66.30).abs() < 0.5, "upper crack at {u}°, not 66.3°");
     assert_eq!(v["status"], "propagated");
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let o = brittle().arg("check").arg(root.join("studies/scenes/kalthoff-winkler.toml")).output().unwrap();

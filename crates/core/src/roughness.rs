@@ -110,5 +110,18 @@ mod tests {
             let mean = est.iter().sum::<f64>() / est.len() as f64;
             assert!((mean - truth).abs() < 0.05, "H = {truth}: estimated {mean:.3} ({est:?})");
         }
+        // The scale: the noise's increments have unit variance, so on paths scaled to metres
+        // (heights × 2.5 mm, a pitch of 1 mm) Δh at one pitch is 2.5 mm. One path's rms over
+        // 399 increments scatters by 1/√(2·399) = 3.5 %, the mean of 40 by 0.56 %: 2 % asked
+        // (a 2× error in Δh, or a pitch taken as two bins, is far outside).
+        let (s, pitch) = (2.5e-3, 1e-3);
+        let dh: Vec<f64> = (0..40)
+            .map(|k| {
+                let h = fbm(400, 0.7, 300 + k);
+                roughness(h.iter().enumerate().map(|(i, &y)| ((i as f64 + 0.5) * pitch, s * y)), 0.0, 400.0 * pitch, pitch).dh_one_pitch_m
+            })
+            .collect();
+        let mean = dh.iter().sum::<f64>() / dh.len() as f64;
+        assert!((mean / s - 1.0).abs() < 0.02, "Δh at one pitch {mean:e} m, the paths' {s:e} m");
     }
 }
