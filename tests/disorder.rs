@@ -81,11 +81,26 @@ fn weibull_factors_have_their_modulus_and_mean_one() {
     assert!((mean - 1.0).abs() < 4.0 * 0.2291 / n.sqrt(), "mean {mean} over {n} beams");
     // The sample CV's standard error is about 0.003 over 3279 beams: three of them.
     assert!((cv - 0.2291).abs() < 0.01, "CV {cv}");
-    // With the length scaling the factor goes as (l/l̄)^(−1/m): on a regular honeycomb every
-    // beam is L long, so the scaling changes nothing.
+    // With the length scaling the factor goes as (l/l̄)^(−1/m). On the regular honeycomb every
+    // beam is L long and the scaling changes nothing; on the same grid with its nodes moved
+    // (a smooth, deterministic jitter of up to 0.1 L) each beam's factor is the unscaled one
+    // times (l/l̄)^(−1/5) of its own length, to round-off (a wrong exponent or a wrong mean
+    // length fails by far more than 1e-12).
     let scaled = with("seed = 2\nweibull_modulus = 5.0\nweibull_length_scaling = true");
     let worst = b.psi0_factor.iter().zip(&scaled.psi0_factor).map(|(a, c)| (a / c - 1.0).abs()).fold(0.0, f64::max);
     assert!(worst < 1e-12, "{worst}");
+    let g = &b.grid;
+    let l0 = g.spacing_m;
+    let x: Vec<f64> = (0..g.len()).map(|p| g.x[p] + 0.1 * l0 * (7.0 * g.y[p] / l0).sin()).collect();
+    let y: Vec<f64> = (0..g.len()).map(|p| g.y[p] + 0.1 * l0 * (5.0 * g.x[p] / l0).cos()).collect();
+    let moved = g.with_positions(x, y).unwrap();
+    let (plain, sized) = (brittle_core::specimen::with_grid(&b, moved.clone()).unwrap(), brittle_core::specimen::with_grid(&scaled, moved).unwrap());
+    let lat = &plain.lattice;
+    let len: Vec<f64> = (0..lat.bonds()).map(|k| (lat.x[lat.bj[k] as usize] - lat.x[lat.bi[k] as usize]).hypot(lat.y[lat.bj[k] as usize] - lat.y[lat.bi[k] as usize])).collect();
+    let mean = len.iter().sum::<f64>() / len.len() as f64;
+    assert!(len.iter().any(|l| (l / mean - 1.0).abs() > 0.05), "the moved beams are not of different lengths");
+    let worst = (0..lat.bonds()).map(|k| (sized.psi0_factor[k] / plain.psi0_factor[k] / (len[k] / mean).powf(-0.2) - 1.0).abs()).fold(0.0, f64::max);
+    assert!(worst < 1e-12, "length scaling off (l/l̄)^(−1/m) by {worst:e}");
 }
 
 #[test]
