@@ -1,5 +1,6 @@
-//! Generated input for every parser: study files, strip scene files, hammer and
-//! Kalthoff–Winkler files, and journal lines. Files come two ways: built from the keys the
+//! Generated input for the parsers: study files, strip scene files, hammer and
+//! Kalthoff–Winkler files, specimen files (mutations of the small shipped ones, and values that
+//! must be refused asserted refused), and journal lines. Files come two ways: built from the keys the
 //! formats know with values of every type and edge (negative, zero, huge, NaN, wrong types,
 //! arrays, tables), and mutated from the shipped files by random cuts, insertions and
 //! duplications. Each file goes through `brittle check`, which must end with status 0 or with
@@ -222,4 +223,57 @@ fn fuzz_regression_a_newline_echoed_by_the_parser_stays_escaped() {
     let o = brittle().arg("check").arg(&s).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!((o.status.code(), err.lines().count()), (Some(2), 1), "{err}");
+}
+
+#[test]
+fn fuzz_specimen_files() {
+    // Mutations of the small shipped specimen files (the larger ones build tens of thousands of
+    // particles per case) and of a network's specimen beside its CSVs.
+    for f in ["studies/scenes/frame-honeycomb-pull.toml", "studies/toughness/honeycomb-frame.toml", "studies/scenes/strip-honeycomb-specimen.toml"] {
+        fuzz(&format!("specimen-{}", Path::new(f).file_stem().unwrap().to_string_lossy()), mutated(shipped(f)), check_once);
+    }
+}
+
+/// A specimen key set to a value that must be refused: `brittle check` gives status 2 and one
+/// line naming the file and the key (never status 0: a wrongly accepted value is a failure).
+fn refused_once(dir: &Path, n: usize, text: &str, key: &str) -> Result<(), String> {
+    let path: PathBuf = dir.join(format!("case-{n}.toml"));
+    std::fs::write(&path, text).unwrap();
+    let o = brittle().arg("check").arg(&path).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    match o.status.code() {
+        Some(2) if err.trim().lines().count() == 1 && err.contains(path.to_str().unwrap()) && err.contains(key) => Ok(()),
+        other => Err(format!("{key}: status {other:?}, not a refusal naming it: {err}\n{text}")),
+    }
+}
+
+#[test]
+fn fuzz_specimen_values_that_must_be_refused_are() {
+    let base = shipped("studies/scenes/frame-honeycomb-pull.toml");
+    let bad_number = prop::sample::select(vec!["0.0", "-1.0", "-1e-300", "nan", "inf", "-inf"]);
+    let cases = prop_oneof![
+        bad_number.clone().prop_map(|v| ("fracture.strength_pa", format!("strength_pa = {v}"))),
+        prop::sample::select(vec!["0.0", "-0.5", "1.5", "nan", "inf"]).prop_map(|v| ("lattice.kappa", format!("element = \"frame\"\nkappa = {v}"))),
+        bad_number.clone().prop_map(|v| ("lattice.wall_width_over_l", format!("wall_width_over_l = {v}"))),
+        prop::sample::select(vec!["\"frmae\"", "\"Frame\"", "1", "true", "[\"frame\"]"]).prop_map(|v| ("element", format!("element = {v}"))),
+        prop::sample::select(vec!["2", "3", "8"]).prop_map(|v| ("lattice.wall_segments", format!("element = \"frame\"\nwall_segments = {v}"))),
+    ];
+    let dir = tmp("fuzz", "specimen-refusals");
+    let counter = std::cell::Cell::new(0usize);
+    let config = Config { cases: CASES, failure_persistence: None, max_shrink_iters: 50, ..Config::default() };
+    let mut runner = TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &[7u8; 32]));
+    runner
+        .run(&cases, |(key, line)| {
+            let n = counter.get();
+            counter.set(n + 1);
+            let text = if key == "fracture.strength_pa" {
+                base.replace("strength_pa = 400e6", &line)
+            } else if key == "lattice.wall_width_over_l" {
+                base.replace("wall_width_over_l = 0.1", &line)
+            } else {
+                base.replace("\nelement = \"frame\"\n", &format!("\n{line}\n"))
+            };
+            refused_once(&dir, n, &text, key).map_err(TestCaseError::fail)
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
 }
