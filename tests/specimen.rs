@@ -11,6 +11,12 @@ use brittle_ensemble::kalthoff_file::KalthoffKeys;
 use brittle_ensemble::specimen_file;
 use common::*;
 
+// The built-in scenes run as specimens themselves (strip, Kalthoff–Winkler, hammer), so a
+// "file against built-in" test compares what the file builds — nodes, walls, regions, loads,
+// pre-cracks — with what the generator builds, through one experiment: it checks construction,
+// and is named for it. The measurements themselves are pinned to independent numbers
+// elsewhere (the reaction E·B·W·u/H, the ledger's closure, Lekhnitskii's concentration, the
+// strip's G against γf, the committed tables rerun in tests/committed.rs).
 fn shipped(name: &str) -> String {
     std::fs::read_to_string(shipped_path(name)).unwrap()
 }
@@ -91,7 +97,7 @@ fn on_grid_of(k: &KalthoffScene, lattice: &str, nx: usize, time_s: f64) -> Built
 }
 
 #[test]
-fn the_shipped_kalthoff_winkler_specimen_file_gives_the_builtin_bits() {
+fn the_shipped_kalthoff_winkler_file_builds_the_generators_plate_and_runs_it_to_the_same_bits() {
     // Both shipped files as they are: 201 particles across, 90 µs (about 20 s each).
     let b = load(&kw_table());
     let k = kw_builtin("square", 201, 90e-6);
@@ -101,13 +107,13 @@ fn the_shipped_kalthoff_winkler_specimen_file_gives_the_builtin_bits() {
 }
 
 #[test]
-fn kalthoff_winkler_specimen_file_gives_the_builtin_bits_on_a_small_square_plate() {
+fn a_kalthoff_winkler_file_builds_the_generators_small_square_plate() {
     let k = kw_builtin("square", 41, 60e-6);
     assert_same_run(&on_grid_of(&k, "square", 41, 60e-6), &k);
 }
 
 #[test]
-fn kalthoff_winkler_specimen_file_gives_the_builtin_bits_on_a_honeycomb_plate() {
+fn a_kalthoff_winkler_file_builds_the_generators_honeycomb_plate() {
     let k = kw_builtin("honeycomb", 24, 60e-6);
     assert_same_run(&on_grid_of(&k, "honeycomb", 24, 60e-6), &k);
 }
@@ -450,7 +456,7 @@ fn assert_same_strip(b: &Built, sc: &brittle_core::Scene) {
 }
 
 #[test]
-fn the_shipped_strip_specimen_file_gives_the_builtin_strip() {
+fn the_shipped_strip_file_builds_the_generators_strip() {
     // The shipped square file as it is (200 across, 2 spacings: 2.5 s each) and the honeycomb
     // the strip-honeycomb scene runs (46 cells, a pre-crack of 5).
     assert_same_strip(&strip_specimen("square", 200, 2, None), &strip_builtin("square", 200, 2, None));
@@ -459,7 +465,7 @@ fn the_shipped_strip_specimen_file_gives_the_builtin_strip() {
 }
 
 #[test]
-fn strip_specimen_files_give_the_builtin_strip_on_perturbed_grids_and_other_crack_lengths() {
+fn strip_files_build_the_generators_strip_on_perturbed_grids_and_other_crack_lengths() {
     use brittle_ensemble::perturb::RealisationKey;
     let key = |kind, level, index| Some(RealisationKey { study_seed: 7, kind, level, index });
     let (sq, hc) = (brittle_core::LatticeKind::Square, brittle_core::LatticeKind::Honeycomb);
@@ -475,7 +481,7 @@ fn strip_specimen_files_give_the_builtin_strip_on_perturbed_grids_and_other_crac
 /// files, bit for bit against the built-in strip, as a move of those studies onto the files
 /// needs.
 #[test]
-fn strip_specimen_files_give_the_builtin_strip_under_the_studies_other_conventions() {
+fn strip_files_build_the_generators_strip_under_the_studies_other_conventions() {
     let builtin = |text: &str| brittle_ensemble::scene_file::SceneKeys::parse(text, "strip.toml").unwrap().build("strip.toml", None).unwrap().scene;
     let w = 0.305;
     let mut t: toml::Table = shipped("strip-honeycomb-specimen.toml").parse().unwrap();
@@ -525,7 +531,7 @@ fn a_logged_strip_specimen_measures_the_strips_g_and_roughness() {
 /// double), so the same bits of Ψ0, Δt, the steps, every break and the status; the ledger's
 /// terms to their rounding.
 #[test]
-fn the_shipped_hammer_specimen_file_gives_the_builtin_hammer() {
+fn the_shipped_hammer_file_builds_the_generators_beam() {
     let b = specimen_file::load(&shipped("hammer-specimen.toml"), "hammer-specimen.toml").unwrap();
     let sc = brittle_core::hammer::HammerScene::default();
     let r = brittle_core::hammer::run_hammer(&sc).unwrap();
