@@ -296,3 +296,53 @@ fn issue_44_a_swept_study_shipped_without_its_journal_shows_every_run_under_the_
     let (c, b) = get(&s.base, &format!("/studies/swept/runs/{}", ids[5]));
     assert_eq!(c, 200, "{b}");
 }
+
+/// A form POST with `cookie` (or none) and `origin` (or none): status.
+fn post_form(base: &str, path: &str, cookie: Option<&str>, origin: Option<&str>, body: &str) -> u16 {
+    let mut req = agent().post(&format!("{base}{path}")).header("content-type", "application/x-www-form-urlencoded");
+    if let Some(c) = cookie {
+        req = req.header("cookie", c);
+    }
+    if let Some(o) = origin {
+        req = req.header("origin", o);
+    }
+    req.send(body).unwrap().status().as_u16()
+}
+
+/// GET with a session cookie: status and body.
+fn get_with(base: &str, path: &str, cookie: &str) -> (u16, String) {
+    let mut r = agent().get(&format!("{base}{path}")).header("cookie", cookie).call().unwrap();
+    (r.status().as_u16(), r.body_mut().read_to_string().unwrap())
+}
+
+#[test]
+fn a_session_page_is_never_cached_for_another_reader_and_forms_need_cookie_csrf_and_origin() {
+    let (root, token) = root("serve", "sessions", &[("small", SMALL)]);
+    let s = start(&root, &["--token-file", root.join("tokens").to_str().unwrap()], &[]);
+    // Log in: the session's cookie.
+    let r = agent().post(&format!("{}/login", s.base)).header("content-type", "application/x-www-form-urlencoded").send(format!("token={token}")).unwrap();
+    assert_eq!(r.status().as_u16(), 303);
+    let set = r.headers().get("set-cookie").unwrap().to_str().unwrap().to_string();
+    let cookie = set.split(';').next().unwrap().to_string();
+    // An anonymous reader first (the page cached for a moment), then the session, then another
+    // anonymous reader within the cache's second: the session sees its own page with its CSRF
+    // value, and neither anonymous page carries it.
+    let (_, anon1) = get(&s.base, "/");
+    let (c, mine) = get_with(&s.base, "/", &cookie);
+    assert_eq!(c, 200);
+    let csrf = mine.split("name=\"csrf\" value=\"").nth(1).and_then(|t| t.split('"').next()).expect("the session's page has its CSRF value").to_string();
+    assert!(csrf.len() >= 32, "{csrf}");
+    let (_, anon2) = get(&s.base, "/");
+    assert!(!anon1.contains(&csrf) && !anon2.contains(&csrf), "an anonymous reader got the session's page");
+    assert!(!anon2.contains("log out"), "an anonymous reader got a logged-in page from the cache");
+    // Forms: no cookie → 401; a wrong CSRF → 403; another site's Origin → 403; the session's
+    // own with no Origin header (a same-site form may send none) → the logout goes through.
+    assert_eq!(post_form(&s.base, "/logout", None, None, &format!("csrf={csrf}")), 401);
+    assert_eq!(post_form(&s.base, "/logout", Some(&cookie), None, "csrf=0000"), 403);
+    assert_eq!(post_form(&s.base, "/logout", Some(&cookie), Some("http://evil.example"), &format!("csrf={csrf}")), 403);
+    assert_eq!(post_form(&s.base, "/logout", Some(&cookie), None, &format!("csrf={csrf}")), 303);
+    // Logged out: the old cookie is no session any more.
+    let (_, after) = get_with(&s.base, "/", &cookie);
+    assert!(!after.contains(&csrf) && !after.contains("log out"), "the session outlived its logout");
+    assert_eq!(post_form(&s.base, "/logout", Some(&cookie), None, &format!("csrf={csrf}")), 401);
+}
