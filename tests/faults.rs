@@ -220,7 +220,13 @@ fn a_merge_killed_half_way_merges_again_to_the_same_tables() {
     let o = merge(&sh).env("BRITTLE_TEST_HALT_IN_MERGE", "before-tables").output().unwrap();
     assert_eq!(o.status.code(), Some(137));
     let mut child = merge(&sh).env("BRITTLE_TEST_PAUSE_IN_MERGE", "before-journal").spawn().unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(500));
+    // Killed once it holds the folder (its lock file is there), not after a guessed delay that
+    // a loaded machine may not have reached.
+    let t0 = std::time::Instant::now();
+    while !sh.join(".brittle.lock").exists() {
+        assert!(t0.elapsed().as_secs() < 30, "the merge never took the folder");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
     child.kill().unwrap();
     use std::os::unix::process::ExitStatusExt;
     assert_eq!(child.wait().unwrap().signal(), Some(9));
