@@ -179,6 +179,9 @@ enum Command {
         /// Radii of 20, 40 and 80 spacings: the table converging.
         #[arg(long)]
         convergence: bool,
+        /// Follow the quasi-static growth for N breaks: the R-curve.
+        #[arg(long, default_value_t = 0)]
+        grow: usize,
     },
     /// Validate a study or scene file and print the plan.
     Check {
@@ -235,7 +238,7 @@ fn main() -> ExitCode {
         Command::Run { scene, json, out, frames, frame_every_s } => frame_plan(frames, frame_every_s).and_then(|f| run(&scene, json, out, f)),
         Command::Replay { out, run_id, frames } => frame_plan(frames, None).and_then(|f| run_cmd::replay(&out, &run_id, f)),
         Command::Check { file } => check(&file),
-        Command::Toughness { files, json, radius_cells, convergence, widths, out } => toughness_cmd::toughness(&toughness_cmd::ToughnessArgs { files: &files, json, radius_cells, convergence, widths: &widths, out: out.as_deref() }),
+        Command::Toughness { files, json, radius_cells, convergence, widths, out, grow } => toughness_cmd::toughness(&toughness_cmd::ToughnessArgs { files: &files, json, radius_cells, convergence, widths: &widths, out: out.as_deref(), grow }),
         Command::Export { specimen, out } => export_cmd::export(&specimen, &out),
         Command::Serve { root, listen, token_file, executor } => serve::serve(serve::ServeArgs {
             root,

@@ -27,6 +27,8 @@ pub struct ToughnessArgs<'a> {
     pub widths: &'a [f64],
     /// Write toughness.{parquet,csv} and toughness.svg here.
     pub out: Option<&'a Path>,
+    /// Follow the quasi-static growth for this many breaks (the R-curve).
+    pub grow: usize,
 }
 
 /// The literature's density exponent d of K_IC = D·ρ^d·σ_f·√l for a topology with walls that
@@ -133,6 +135,11 @@ impl<'d> Test<'d> {
         Ok(Test { def: d, material, alpha, l, width, moduli, threshold })
     }
 
+    fn grow(&self, r: f64, n: usize) -> Result<Vec<brittle_core::toughness::GrowthStep>, brittle_core::CoreError> {
+        let (lat, dk) = disc_lattice(self.def, (&self.material, self.alpha), self.l, r)?;
+        brittle_core::toughness::grow(&lat, &dk, &self.material, self.def.material.thickness_m, self.moduli, self.threshold, n)
+    }
+
     fn at(&self, r: f64) -> Result<KField, brittle_core::CoreError> {
         one(self.def, (&self.material, self.alpha), self.l, r, self.moduli, self.threshold)
     }
@@ -178,6 +185,7 @@ fn one_file(a: &ToughnessArgs, file: &Path) -> Result<u8, Failure> {
         rows.push((t.row(&name, w, r, &k), k.runner_up_ratio, k.particles));
     }
     let m = t.moduli;
+    let growth = if a.grow > 0 { Some(t.grow(radii[0], a.grow).map_err(|e| Failure::input(format!("{p}: --grow: {e}")))?) } else { None };
     if a.json {
         let j = serde_json::json!({
             "file": p,
@@ -197,6 +205,7 @@ fn one_file(a: &ToughnessArgs, file: &Path) -> Result<u8, Failure> {
                 "runner_up_ratio": next,
                 "particles": particles,
             })).collect::<Vec<_>>(),
+            "growth": growth,
         });
         println!("{}", serde_json::to_string_pretty(&j).unwrap_or_default());
         return Ok(0);
@@ -225,11 +234,27 @@ fn one_file(a: &ToughnessArgs, file: &Path) -> Result<u8, Failure> {
             particles
         );
     }
+    if let Some(g) = &growth {
+        println!("quasi-static growth at R = {} l (each wall broken at the least K that breaks one, solved again):", radii[0]);
+        println!("{:>6} {:>12} {:>12} {:>16} {:>12}", "break", "K Pa√m", "K_R Pa√m", "wall (l)", "Γ_R J/m²");
+        for (i, st) in g.iter().enumerate() {
+            println!("{:>6} {:>12.5e} {:>12.5e} {:>16} {:>12.5e}", i + 1, st.k_pa_sqrt_m, st.k_r_pa_sqrt_m, format!("({:.2}, {:.2})", st.at[0], st.at[1]), energy_release_j_m2(m, st.k_r_pa_sqrt_m));
+        }
+        if let (Some(first), Some(last)) = (g.first(), g.last()) {
+            println!("K_R rises from {:.5e} to {:.5e} Pa√m over {} breaks ({:.3}×)", first.k_r_pa_sqrt_m, last.k_r_pa_sqrt_m, g.len(), last.k_r_pa_sqrt_m / first.k_r_pa_sqrt_m);
+        }
+    }
     Ok(0)
 }
 
 /// The test at radius `r` spacings.
 fn one(d: &brittle_core::specimen::SpecimenDef, (material, alpha): (&brittle_core::Material, brittle_core::Alpha), l: f64, r: f64, moduli: Moduli, threshold: Threshold) -> Result<KField, brittle_core::CoreError> {
+    let (lat, dk) = disc_lattice(d, (material, alpha), l, r)?;
+    k_field(&lat, &dk, material, d.material.thickness_m, moduli, threshold)
+}
+
+/// The disc of radius `r` spacings of the file's lattice, and its lattice.
+fn disc_lattice(d: &brittle_core::specimen::SpecimenDef, (material, alpha): (&brittle_core::Material, brittle_core::Alpha), l: f64, r: f64) -> Result<(Lattice, brittle_core::toughness::Disc), brittle_core::CoreError> {
     let mut ld = d.lattice.clone();
     ld.nx = None;
     ld.spacing_m = Some(l);
@@ -238,5 +263,5 @@ fn one(d: &brittle_core::specimen::SpecimenDef, (material, alpha): (&brittle_cor
     let grid = brittle_core::specimen::build::generate_over(&ld, [-half, -half, half, half])?;
     let dk = disc(&grid, r * l)?;
     let lat = Lattice::from_grid_with(&dk.grid, ld.segments(), d.material.thickness_m, material.rho_kg_m3, d.numerics.mass_rule, alpha, ld.element_spec())?;
-    k_field(&lat, &dk, material, d.material.thickness_m, moduli, threshold)
+    Ok((lat, dk))
 }

@@ -177,6 +177,72 @@ pub fn k_field(lat: &Lattice, d: &Disc, material: &Material, thickness_m: f64, m
     })
 }
 
+/// One break of the quasi-static growth: the K that broke it and where it was.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct GrowthStep {
+    /// The K at which this wall reached its threshold with every earlier one broken, Pa·√m.
+    pub k_pa_sqrt_m: f64,
+    /// The resistance so far: the largest K any break up to this one needed, Pa·√m (a crack
+    /// under a rising K grows only once K passes every earlier value).
+    pub k_r_pa_sqrt_m: f64,
+    /// The wall's midpoint from the tip, in spacings.
+    pub at: [f64; 2],
+}
+
+/// The quasi-static R-curve: the disc solved, its weakest wall (the least K at threshold)
+/// broken, solved again, `n` times. The lattice is linear between breaks, so each solve at the
+/// reference K gives every wall's K at threshold. The ring's field follows the crack: its origin
+/// moves along x with the front (the farthest broken wall's midpoint past the first), as a
+/// K-field test's boundary layer must — held at the first tip, a fixed ring displacement
+/// unloads a growing crack (on the triangular lattice by 1.2 % a break in K at R = 40 l), which
+/// would read as a rising resistance the lattice does not have.
+pub fn grow(lat: &Lattice, d: &Disc, material: &Material, thickness_m: f64, moduli: Moduli, threshold: Threshold, n: usize) -> Result<Vec<GrowthStep>, CoreError> {
+    let (mut s, _) = solved(lat, d, material, thickness_m, moduli)?;
+    let k_ref = reference_k(moduli, lat.spacing_m);
+    let held: Vec<usize> = held_ring(lat, d);
+    let (e, g) = (material.e_pa, material.g_pa());
+    let mut out: Vec<GrowthStep> = Vec::with_capacity(n);
+    let (mut first_x, mut front_x): (Option<f64>, f64) = (None, f64::NEG_INFINITY);
+    for _ in 0..n {
+        let mut best: Option<(f64, usize)> = None;
+        for k in s.intact() {
+            let ratio = match threshold {
+                Threshold::Strength(sf) => sf / s.fibre_stress_pa(k),
+                Threshold::Psi0(p0) => {
+                    let (i, j) = s.ends(k);
+                    let st = crate::bond::bond_strains(&s.frame(k), &s.dof(i), &s.dof(j));
+                    (p0 / crate::bond::bond_psi(e, s.psi_shear_modulus(k, e, g), lat.bh[s.bid[k] as usize], &st)).sqrt()
+                }
+            };
+            if ratio > 0.0 && best.is_none_or(|(r, _)| ratio < r) {
+                best = Some((ratio, k));
+            }
+        }
+        let Some((ratio, slot)) = best else { break };
+        let (mx, my) = lat.bond_midpoint(s.bid[slot] as usize);
+        let k_now = k_ref * ratio;
+        let k_r = out.last().map_or(k_now, |p| p.k_r_pa_sqrt_m.max(k_now));
+        out.push(GrowthStep { k_pa_sqrt_m: k_now, k_r_pa_sqrt_m: k_r, at: [(mx - d.tip_m[0]) / lat.spacing_m, (my - d.tip_m[1]) / lat.spacing_m] });
+        s.break_bond(slot);
+        first_x.get_or_insert(mx);
+        front_x = front_x.max(mx);
+        let tip = [d.tip_m[0] + (front_x - first_x.unwrap_or(mx)), d.tip_m[1]];
+        for p in held.iter().step_by(2).map(|&dof| dof / 3) {
+            let [ux, uy] = williams_mode_i(moduli, k_ref, lat.x[p] - tip[0], lat.y[p] - tip[1]);
+            s.ux[p] = ux;
+            s.uy[p] = uy;
+        }
+        crate::statics::solve_static_held(&mut s, &[], &held, STATIC_TOL, crate::strip::STATIC_MAX_ITERATIONS)?;
+    }
+    Ok(out)
+}
+
+/// The held dofs of the ring (its nodes' u_x and u_y).
+fn held_ring(lat: &Lattice, d: &Disc) -> Vec<usize> {
+    let inner = d.radius_m - RING_SPACINGS * lat.spacing_m;
+    (0..lat.particles()).filter(|&p| (lat.x[p] - d.tip_m[0]).hypot(lat.y[p] - d.tip_m[1]) >= inner).flat_map(|p| [3 * p, 3 * p + 1]).collect()
+}
+
 /// The reference K of the solve: [`REFERENCE_STRAIN`]·E*·√l.
 pub fn reference_k(moduli: Moduli, spacing_m: f64) -> f64 {
     REFERENCE_STRAIN * moduli.e_pa * spacing_m.sqrt()

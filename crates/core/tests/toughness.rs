@@ -105,3 +105,20 @@ fn toughness_scales_as_rho_squared_for_frame_honeycombs_and_rho_for_triangular_l
         assert!((d - d_want).abs() < 0.15, "{kind:?}: d = {d:.3} between t/l = {w0} and {w1}");
     }
 }
+
+#[test]
+fn a_regular_triangular_crack_grows_straight_under_a_flat_resistance() {
+    // The ring's field follows the front, so a regular lattice's growth is periodic: every
+    // break on the crack line, half a spacing apart, the K of each the same after the first
+    // two (the tip's two diagonals) to 1e-4, the plateau 1.2 % above initiation (1.5 % asked).
+    let (lat, d, m) = disc_of(LatticeKind::Triangular, 0.1, Element::Frame, 40.0);
+    let g = brittle_core::toughness::grow(&lat, &d, &STEEL, B, m, Threshold::Strength(400e6), 12).unwrap();
+    assert_eq!(g.len(), 12);
+    for (i, st) in g.iter().enumerate() {
+        assert!(st.at[1].abs() < 1e-9 && (st.at[0] - (0.25 + 0.5 * i as f64)).abs() < 1e-9, "break {i} at {:?}", st.at);
+    }
+    let plateau = g[2].k_pa_sqrt_m;
+    assert!(g[2..].iter().all(|st| (st.k_pa_sqrt_m / plateau - 1.0).abs() < 1e-4), "{g:?}");
+    let rise = g[11].k_r_pa_sqrt_m / g[0].k_pa_sqrt_m - 1.0;
+    assert!(rise > 0.0 && rise < 0.015, "plateau {rise:.4} above initiation");
+}
