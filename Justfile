@@ -16,6 +16,11 @@ toughness FILE *ARGS:
 lattice-toughness *ARGS:
     cargo run --release --quiet -- toughness studies/toughness/triangular-frame.toml studies/toughness/honeycomb-frame.toml studies/toughness/honeycomb-paper.toml --widths 0.01,0.02,0.05,0.1,0.15,0.2,0.25 --out results/lattice-toughness {{ARGS}}
 
+# K_IC and the resistance after 10 breaks against node perturbation, 10 realisations a level, into results/toughness-disorder/.
+toughness-disorder *ARGS:
+    cargo run --release --quiet -- toughness studies/toughness/honeycomb-frame.toml --levels 0,0.04,0.08,0.12,0.16 --realisations 10 --grow 10 --out results/toughness-disorder {{ARGS}}
+    cargo run --release --quiet -- toughness studies/toughness/triangular-frame.toml --levels 0,0.04,0.08,0.12,0.16,0.2 --realisations 10 --grow 10 --out results/toughness-disorder {{ARGS}}
+
 # Put `brittle` on the PATH (~/.cargo/bin), built in release.
 install:
     cargo install --locked --path .

@@ -182,6 +182,15 @@ enum Command {
         /// Follow the quasi-static growth for N breaks: the R-curve.
         #[arg(long, default_value_t = 0)]
         grow: usize,
+        /// Node jitter levels r̃Δ/l0, comma-separated: the test on perturbed lattices (one file).
+        #[arg(long, value_delimiter = ',')]
+        levels: Vec<f64>,
+        /// With --levels: realisations a perturbed level.
+        #[arg(long, default_value_t = 10)]
+        realisations: u32,
+        /// With --levels: the seed the realisations are drawn from.
+        #[arg(long, default_value_t = 2015)]
+        seed: u64,
     },
     /// Validate a study or scene file and print the plan.
     Check {
@@ -238,7 +247,16 @@ fn main() -> ExitCode {
         Command::Run { scene, json, out, frames, frame_every_s } => frame_plan(frames, frame_every_s).and_then(|f| run(&scene, json, out, f)),
         Command::Replay { out, run_id, frames } => frame_plan(frames, None).and_then(|f| run_cmd::replay(&out, &run_id, f)),
         Command::Check { file } => check(&file),
-        Command::Toughness { files, json, radius_cells, convergence, widths, out, grow } => toughness_cmd::toughness(&toughness_cmd::ToughnessArgs { files: &files, json, radius_cells, convergence, widths: &widths, out: out.as_deref(), grow }),
+        Command::Toughness { files, json, radius_cells, convergence, widths, out, grow, levels, realisations, seed } => toughness_cmd::toughness(&toughness_cmd::ToughnessArgs {
+            files: &files,
+            json,
+            radius_cells,
+            convergence,
+            widths: &widths,
+            out: out.as_deref(),
+            grow,
+            levels: (!levels.is_empty()).then_some(toughness_cmd::LevelArgs { levels: &levels, realisations, seed }),
+        }),
         Command::Export { specimen, out } => export_cmd::export(&specimen, &out),
         Command::Serve { root, listen, token_file, executor } => serve::serve(serve::ServeArgs {
             root,

@@ -29,6 +29,8 @@ pub struct ToughnessArgs<'a> {
     pub out: Option<&'a Path>,
     /// Follow the quasi-static growth for this many breaks (the R-curve).
     pub grow: usize,
+    /// `--levels`: the test on perturbed lattices.
+    pub levels: Option<LevelArgs<'a>>,
 }
 
 /// The literature's density exponent d of K_IC = D·ρ^d·σ_f·√l for a topology with walls that
@@ -46,6 +48,9 @@ pub fn toughness(a: &ToughnessArgs) -> Result<u8, Failure> {
     if a.files.len() > 1 && (a.widths.is_empty() || a.out.is_none()) && !a.json {
         // Several files are a density study: one table and one figure for all of them.
         return Err(Failure::input("--widths: several files make one density study: give --widths and --out"));
+    }
+    if let Some(l) = &a.levels {
+        return levels(a, l);
     }
     if let Some(&w) = a.widths.iter().find(|w| !(w.is_finite() && **w > 0.0)) {
         return Err(Failure::input(format!("--widths: {w} must be a positive wall width over the spacing")));
@@ -264,4 +269,156 @@ fn disc_lattice(d: &brittle_core::specimen::SpecimenDef, (material, alpha): (&br
     let dk = disc(&grid, r * l)?;
     let lat = Lattice::from_grid_with(&dk.grid, ld.segments(), d.material.thickness_m, material.rho_kg_m3, d.numerics.mass_rule, alpha, ld.element_spec())?;
     Ok((lat, dk))
+}
+
+/// `--levels`: the K-field test on perturbed lattices, `realisations` discs a level (node
+/// jitter r̃Δ/l0 drawn from the study seed's stream of each (level, realisation), as every
+/// study draws it), the ring's field of the level's mean moduli (`brittle properties`' periodic
+/// cells of the same jitter, 8 repeat units, the same number of realisations).
+pub struct LevelArgs<'a> {
+    pub levels: &'a [f64],
+    pub realisations: u32,
+    pub seed: u64,
+}
+
+/// One level's initiation (and, with `--grow`, resistance) over its realisations.
+#[derive(serde::Serialize)]
+pub struct LevelRow {
+    pub level: f64,
+    pub realisations: usize,
+    pub e_star_pa: f64,
+    pub nu_star: f64,
+    pub k_ic_mean_pa_sqrt_m: f64,
+    pub k_ic_sd_pa_sqrt_m: f64,
+    pub k_ic_weakest_pa_sqrt_m: f64,
+    pub first_break_at_tip: usize,
+    pub k_r_mean_pa_sqrt_m: Option<f64>,
+    pub k_r_sd_pa_sqrt_m: Option<f64>,
+    pub welch_p_vs_regular: Option<f64>,
+    pub k_r_welch_p_vs_regular: Option<f64>,
+}
+
+/// The levels of one file.
+pub fn levels(a: &ToughnessArgs, l: &LevelArgs) -> Result<u8, Failure> {
+    let [file] = a.files else { return Err(Failure::input("--levels: give one specimen file")) };
+    let p = file.display().to_string();
+    let text = std::fs::read_to_string(file).map_err(|e| Failure::input(format!("{p}: {e}")))?;
+    let def = brittle_ensemble::specimen_file::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
+    let t = Test::of(&def, &p)?;
+    if l.levels.iter().any(|v| !(v.is_finite() && *v >= 0.0)) || l.realisations == 0 {
+        return Err(Failure::input("--levels: levels are node jitters r̃Δ/l0 ≥ 0, with at least one realisation"));
+    }
+    let r = a.radius_cells.unwrap_or(DEFAULT_RADIUS_CELLS);
+    let d = &def;
+    let mut ld = d.lattice.clone();
+    ld.nx = None;
+    ld.spacing_m = Some(t.l);
+    let half = (r + 3.0) * t.l;
+    let regular = brittle_core::specimen::build::generate_over(&ld, [-half, -half, half, half]).map_err(|e| Failure::input(format!("{p}: {e}")))?;
+    let mut rows: Vec<LevelRow> = Vec::new();
+    let mut regular_ks: Vec<f64> = Vec::new();
+    let mut regular_krs: Vec<f64> = Vec::new();
+    for &level in l.levels {
+        let n = if level == 0.0 { 1 } else { l.realisations };
+        let moduli = if level == 0.0 { t.moduli } else { level_moduli(&t, d, level, l, &p)? };
+        let (mut ks, mut krs, mut at_tip) = (Vec::new(), Vec::new(), 0);
+        for index in 0..n {
+            let key = brittle_ensemble::perturb::RealisationKey { study_seed: l.seed, kind: d.lattice.kind, level, index };
+            let grid = brittle_ensemble::perturb::perturb(&regular, level, &key).map_err(|e| Failure::input(format!("{p}: --levels: {e}")))?.grid;
+            let dk = disc(&grid, r * t.l).map_err(|e| Failure::input(format!("{p}: {e}")))?;
+            let lat = Lattice::from_grid_with(&dk.grid, ld.segments(), d.material.thickness_m, t.material.rho_kg_m3, d.numerics.mass_rule, t.alpha, ld.element_spec()).map_err(|e| Failure::input(format!("{p}: {e}")))?;
+            let k = k_field(&lat, &dk, &t.material, d.material.thickness_m, moduli, t.threshold).map_err(|e| Failure::input(format!("{p}: level {level}, realisation {index}: {e}")))?;
+            if k.first_break[0].hypot(k.first_break[1]) <= TIP_SPACINGS {
+                at_tip += 1;
+            }
+            ks.push(k.k_ic_pa_sqrt_m);
+            if a.grow > 0 {
+                let g = brittle_core::toughness::grow(&lat, &dk, &t.material, d.material.thickness_m, moduli, t.threshold, a.grow).map_err(|e| Failure::input(format!("{p}: level {level}: --grow: {e}")))?;
+                if let Some(last) = g.last() {
+                    krs.push(last.k_r_pa_sqrt_m);
+                }
+            }
+        }
+        let mean = ks.iter().sum::<f64>() / ks.len() as f64;
+        let sd = if ks.len() > 1 { (ks.iter().map(|k| (k - mean).powi(2)).sum::<f64>() / (ks.len() - 1) as f64).sqrt() } else { 0.0 };
+        if level == 0.0 {
+            regular_ks = ks.clone();
+            regular_krs = krs.clone();
+        }
+        // The regular lattice is one exact value: a level's mean against it (Welch's test
+        // against a known value, as the strip studies test a perturbed level against a regular grid).
+        let welch = (level != 0.0 && regular_ks.len() == 1).then(|| brittle_ensemble::aggregate::welch_p_vs_exact(&ks, regular_ks[0])).flatten();
+        let kr_welch = (level != 0.0 && regular_krs.len() == 1).then(|| brittle_ensemble::aggregate::welch_p_vs_exact(&krs, regular_krs[0])).flatten();
+        let kr_mean = (!krs.is_empty()).then(|| krs.iter().sum::<f64>() / krs.len() as f64);
+        let kr_sd = kr_mean.filter(|_| krs.len() > 1).map(|m| (krs.iter().map(|k| (k - m).powi(2)).sum::<f64>() / (krs.len() - 1) as f64).sqrt());
+        rows.push(LevelRow {
+            level,
+            realisations: ks.len(),
+            e_star_pa: moduli.e_pa,
+            nu_star: moduli.nu,
+            k_ic_mean_pa_sqrt_m: mean,
+            k_ic_sd_pa_sqrt_m: sd,
+            k_ic_weakest_pa_sqrt_m: ks.iter().copied().fold(f64::INFINITY, f64::min),
+            first_break_at_tip: at_tip,
+            k_r_mean_pa_sqrt_m: kr_mean,
+            k_r_sd_pa_sqrt_m: kr_sd,
+            welch_p_vs_regular: welch,
+            k_r_welch_p_vs_regular: kr_welch,
+        });
+    }
+    let j = serde_json::json!({ "file": p, "radius_over_l": r, "grow_breaks": a.grow, "seed": l.seed, "levels": rows });
+    if let Some(out) = a.out {
+        std::fs::create_dir_all(out).map_err(|e| Failure::input(format!("{}: {e}", out.display())))?;
+        let name = format!("{}.json", file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default());
+        brittle_report::write_atomic(&out.join(&name), serde_json::to_string_pretty(&j).unwrap_or_default().as_bytes()).map_err(|e| Failure { code: 1, message: e.to_string() })?;
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&j).unwrap_or_default());
+        return Ok(0);
+    }
+    println!("{p}: {} lattice, {} walls {:.4} of the spacing wide; K-field at R = {r} l, the ring's field of each level's mean moduli; seed {}", d.lattice.kind.name(), d.lattice.element.name(), t.width / t.l, l.seed);
+    println!("{:>6} {:>4} {:>11} {:>7} {:>12} {:>11} {:>12} {:>8} {:>9} {:>12} {:>11} {:>9}", "level", "N", "E* Pa", "ν*", "K_IC mean", "sd", "weakest", "at tip", "Welch p", "K_R mean", "sd", "Welch p");
+    for row in &rows {
+        let opt = |v: Option<f64>, f: &dyn Fn(f64) -> String| v.map_or("—".to_string(), f);
+        println!(
+            "{:>6} {:>4} {:>11.4e} {:>7.4} {:>12.5e} {:>11.3e} {:>12.5e} {:>8} {:>9} {:>12} {:>11} {:>9}",
+            row.level,
+            row.realisations,
+            row.e_star_pa,
+            row.nu_star,
+            row.k_ic_mean_pa_sqrt_m,
+            row.k_ic_sd_pa_sqrt_m,
+            row.k_ic_weakest_pa_sqrt_m,
+            format!("{}/{}", row.first_break_at_tip, row.realisations),
+            opt(row.welch_p_vs_regular, &|v| format!("{v:.3}")),
+            opt(row.k_r_mean_pa_sqrt_m, &|v| format!("{v:.5e}")),
+            opt(row.k_r_sd_pa_sqrt_m, &|v| format!("{v:.3e}")),
+            opt(row.k_r_welch_p_vs_regular, &|v| format!("{v:.3}"))
+        );
+    }
+    Ok(0)
+}
+
+/// The mean isotropic moduli of `level`'s perturbed periodic cells (8 repeat units).
+fn level_moduli(t: &Test, d: &brittle_core::specimen::SpecimenDef, level: f64, l: &LevelArgs, p: &str) -> Result<Moduli, Failure> {
+    let req = brittle_ensemble::properties::Request {
+        kind: d.lattice.kind,
+        spacing_m: t.l,
+        wall_width_over_l: t.width / t.l,
+        wall_segments: 1,
+        element: d.lattice.element_spec(),
+        beam_width_over_l: matches!(d.lattice.kind, LatticeKind::Triangular).then_some(t.width / t.l),
+        material: t.material,
+        thickness_m: d.material.thickness_m,
+        mass_rule: d.numerics.mass_rule,
+        levels: vec![level],
+        realisations: l.realisations,
+        seed: l.seed,
+        cells: vec![8],
+        voronoi: None,
+    };
+    let rows = brittle_ensemble::properties::measure(&req, p).map_err(|e| Failure::input(e.to_string()))?;
+    let m = &rows.last().ok_or_else(|| Failure::input(format!("{p}: --levels: no periodic cell measured")))?.mean;
+    // The perturbed cells are isotropic on average: E* and ν* the means of both directions.
+    Ok(Moduli { e_pa: 0.5 * (m.e1_pa + m.e2_pa), nu: 0.5 * (m.nu12 + m.nu21), relative_density: m.relative_density })
 }

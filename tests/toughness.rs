@@ -46,3 +46,26 @@ fn toughness_bad_input_is_refused_in_one_line() {
         assert!(err.contains(key), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn the_committed_disorder_table_is_what_the_command_gives_and_a_realisation_is_the_seeds() {
+    // The triangular lattice's level 0.08 rerun (10 realisations, 10 breaks each): the same
+    // means as results/toughness-disorder/, to round-off — the realisations are the study
+    // seed's draws, the same on every run.
+    let root = env!("CARGO_MANIFEST_DIR");
+    let o = brittle().current_dir(root).args(["toughness", "studies/toughness/triangular-frame.toml", "--levels", "0,0.08", "--realisations", "10", "--grow", "10", "--json"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let got: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let committed: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(format!("{root}/results/toughness-disorder/triangular-frame.json")).unwrap()).unwrap();
+    let level = |j: &serde_json::Value, l: f64| j["levels"].as_array().unwrap().iter().find(|r| r["level"].as_f64() == Some(l)).unwrap().clone();
+    for l in [0.0, 0.08] {
+        let (a, b) = (level(&got, l), level(&committed, l));
+        for k in ["k_ic_mean_pa_sqrt_m", "k_r_mean_pa_sqrt_m", "e_star_pa"] {
+            let (x, y) = (a[k].as_f64().unwrap(), b[k].as_f64().unwrap());
+            assert!((x - y).abs() <= 1e-12 * y, "level {l}: {k} {x} against the committed {y}");
+        }
+    }
+    // The finding the book quotes: disorder raises the triangular lattice's resistance.
+    let (r0, r8) = (level(&committed, 0.0)["k_r_mean_pa_sqrt_m"].as_f64().unwrap(), level(&committed, 0.08)["k_r_mean_pa_sqrt_m"].as_f64().unwrap());
+    assert!(r8 > 1.05 * r0 && level(&committed, 0.08)["k_r_welch_p_vs_regular"].as_f64().unwrap() < 0.01);
+}
