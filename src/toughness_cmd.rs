@@ -145,6 +145,11 @@ impl<'d> Test<'d> {
         brittle_core::toughness::grow(&lat, &dk, &self.material, self.def.material.thickness_m, self.moduli, self.threshold, n)
     }
 
+    fn griffith(&self, r: f64) -> Result<f64, brittle_core::CoreError> {
+        let (_, dk) = disc_lattice(self.def, (&self.material, self.alpha), self.l, r)?;
+        Ok(brittle_core::toughness::griffith_energy_j_m2(&dk, &self.material, self.def.material.thickness_m, self.threshold))
+    }
+
     fn at(&self, r: f64) -> Result<KField, brittle_core::CoreError> {
         one(self.def, (&self.material, self.alpha), self.l, r, self.moduli, self.threshold)
     }
@@ -190,6 +195,7 @@ fn one_file(a: &ToughnessArgs, file: &Path) -> Result<u8, Failure> {
         rows.push((t.row(&name, w, r, &k), k.runner_up_ratio, k.particles));
     }
     let m = t.moduli;
+    let gamma_g = t.griffith(radii[0]).map_err(|e| Failure::input(format!("{p}: {e}")))?;
     let growth = if a.grow > 0 { Some(t.grow(radii[0], a.grow).map_err(|e| Failure::input(format!("{p}: --grow: {e}")))?) } else { None };
     if a.json {
         let j = serde_json::json!({
@@ -211,6 +217,7 @@ fn one_file(a: &ToughnessArgs, file: &Path) -> Result<u8, Failure> {
                 "particles": particles,
             })).collect::<Vec<_>>(),
             "growth": growth,
+            "gamma_griffith_j_m2": gamma_g,
         });
         println!("{}", serde_json::to_string_pretty(&j).unwrap_or_default());
         return Ok(0);
@@ -239,6 +246,8 @@ fn one_file(a: &ToughnessArgs, file: &Path) -> Result<u8, Failure> {
             particles
         );
     }
+    let g_init = rows[0].0.gamma_c_j_m2;
+    println!("Griffith energy Γ_G = {gamma_g:.5e} J/m² (the walls a straight crack breaks, at threshold, per unit area); Γ_init/Γ_G = {:.3} (lattice trapping)", g_init / gamma_g);
     if let Some(g) = &growth {
         println!("quasi-static growth at R = {} l (each wall broken at the least K that breaks one, solved again):", radii[0]);
         println!("{:>6} {:>12} {:>12} {:>16} {:>12}", "break", "K Pa√m", "K_R Pa√m", "wall (l)", "Γ_R J/m²");

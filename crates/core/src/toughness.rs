@@ -243,6 +243,31 @@ fn held_ring(lat: &Lattice, d: &Disc) -> Vec<usize> {
     (0..lat.particles()).filter(|&p| (lat.x[p] - d.tip_m[0]).hypot(lat.y[p] - d.tip_m[1]) >= inner).flat_map(|p| [3 * p, 3 * p + 1]).collect()
 }
 
+/// The Griffith energy Γ_G of a straight crack along the disc's line: the energy per unit crack
+/// area stored at threshold in the walls it breaks, J/m² — the walls crossing the line within
+/// the disc's middle half (away from the ring), each at the energy its threshold puts in it in
+/// pure tension (the stress rule: Φ = L·A·σ_f²/(2E); the energy rule: Φ = Ψ0·A·L), summed and
+/// divided by that length times the thickness. Γ_G is the lower bound of the lattice's fracture
+/// energy; Γ_init = K_IC²/E* lies above it by the lattice's trapping.
+pub fn griffith_energy_j_m2(d: &Disc, material: &Material, thickness_m: f64, threshold: Threshold) -> f64 {
+    let half = 0.5 * d.radius_m;
+    let mut phi = 0.0;
+    for w in d.grid.walls.iter().filter(|w| w.crosses_crack_line) {
+        let (xi, yi, xj, yj) = (d.grid.x[w.i as usize], d.grid.y[w.i as usize], d.grid.x[w.j as usize], d.grid.y[w.j as usize]);
+        let (ya, yb) = (yi - d.tip_m[1], yj - d.tip_m[1]);
+        let x = xi + ya / (ya - yb) * (xj - xi);
+        if (x - d.tip_m[0]).abs() < half {
+            let l = (xj - xi).hypot(yj - yi);
+            let a = w.width_m * thickness_m;
+            phi += match threshold {
+                Threshold::Strength(sf) => l * a * sf * sf / (2.0 * material.e_pa),
+                Threshold::Psi0(p0) => p0 * a * l,
+            };
+        }
+    }
+    phi / (2.0 * half * thickness_m)
+}
+
 /// The reference K of the solve: [`REFERENCE_STRAIN`]·E*·√l.
 pub fn reference_k(moduli: Moduli, spacing_m: f64) -> f64 {
     REFERENCE_STRAIN * moduli.e_pa * spacing_m.sqrt()
