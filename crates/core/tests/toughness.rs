@@ -122,3 +122,16 @@ fn a_regular_triangular_crack_grows_straight_under_a_flat_resistance() {
     let rise = g[11].k_r_pa_sqrt_m / g[0].k_pa_sqrt_m - 1.0;
     assert!(rise > 0.0 && rise < 0.015, "plateau {rise:.4} above initiation");
 }
+
+#[test]
+fn the_griffith_energy_is_the_walls_a_straight_crack_breaks() {
+    // Triangular lattice, crack between two rows: two diagonals cross the line every spacing,
+    // each l long and A = t·B, at σ_f in pure tension holding l·A·σ_f²/(2E): Γ_G =
+    // 2·l·A·σ_f²/(2E)/(l·B) = t·σ_f²/E per unit area, to the count of walls in the window (two a
+    // spacing exactly over its 40 spacings).
+    let (_, d, _) = disc_of(LatticeKind::Triangular, 0.1, Element::Frame, 40.0);
+    let sf = 400e6;
+    let g = brittle_core::toughness::griffith_energy_j_m2(&d, &STEEL, B, Threshold::Strength(sf));
+    let want = 0.1 * L * sf * sf / STEEL.e_pa;
+    assert!((g / want - 1.0).abs() < 1e-9, "Γ_G = {g}, by hand {want}");
+}
