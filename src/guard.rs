@@ -81,7 +81,8 @@ static FINISHED_IN_PROCESS: AtomicUsize = AtomicUsize::new(0);
 /// The test suite's stand-in for a kill or a Ctrl-C at a known point, instead of racing the
 /// study with a poll: `BRITTLE_TEST_HALT_AFTER_RUNS=N` ends the process abruptly (no cleanup,
 /// exit 137, as SIGKILL would), `BRITTLE_TEST_SIGINT_AFTER_RUNS=N` sends it SIGINT and
-/// `BRITTLE_TEST_PAUSE_AFTER_RUNS=N` sleeps three seconds, each right after the N-th run of
+/// `BRITTLE_TEST_PAUSE_AFTER_RUNS=N` pauses (three seconds, or until the file
+/// `BRITTLE_TEST_PAUSE_UNTIL` names exists), each right after the N-th run of
 /// this invocation is in the journal. Unset, it costs one lookup per run.
 fn test_hook(_finished_in_call: usize) {
     let finished = FINISHED_IN_PROCESS.fetch_add(1, Ordering::SeqCst) + 1;
@@ -90,8 +91,18 @@ fn test_hook(_finished_in_call: usize) {
         std::process::exit(137);
     }
     if at("BRITTLE_TEST_PAUSE_AFTER_RUNS") == Some(finished) {
-        // A known quiet moment for a test to break the file system under the study.
-        std::thread::sleep(std::time::Duration::from_secs(3));
+        // A known quiet moment for a test to act under the study (break its file system, stop
+        // its server): until the file `BRITTLE_TEST_PAUSE_UNTIL` names exists (the test's
+        // "done"; at most a minute), or three seconds without one.
+        match std::env::var_os("BRITTLE_TEST_PAUSE_UNTIL") {
+            Some(release) => {
+                let t0 = std::time::Instant::now();
+                while !std::path::Path::new(&release).exists() && t0.elapsed() < std::time::Duration::from_secs(60) {
+                    std::thread::sleep(std::time::Duration::from_millis(10));
+                }
+            }
+            None => std::thread::sleep(std::time::Duration::from_secs(3)),
+        }
     }
     if at("BRITTLE_TEST_SIGINT_AFTER_RUNS") == Some(finished) {
         // SAFETY: raise only delivers a signal to this process; the handler runs on its own

@@ -169,16 +169,19 @@ fn loopfs_a_file_system_gone_read_only_mid_study_keeps_the_journal() {
     assert!(Path::new(&trigger).exists(), "this kernel has no {trigger} to fail the file system with");
     // Two runs in, the study pauses; the file system is made to fail as a disk error would
     // (ext4 then turns read-only under the open journal), and the study goes on into it.
-    let child = study(&s, &out, &["--threads", "1"]).env("BRITTLE_TEST_PAUSE_AFTER_RUNS", "2").stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+    // It pauses after its second run until the test has broken the file system (the release
+    // file lies outside the failing one), not for a fixed time a loaded machine may overrun.
+    let release = d.join("release");
+    let child = study(&s, &out, &["--threads", "1"]).env("BRITTLE_TEST_PAUSE_AFTER_RUNS", "2").env("BRITTLE_TEST_PAUSE_UNTIL", &release).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
     let t0 = std::time::Instant::now();
     while journal_lines(&out, "journal.jsonl").len() < 2 {
         assert!(t0.elapsed().as_secs() < 60, "the study did not get two runs in");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    // A line is readable once written and kept once synced: the failure lands in the pause
-    // that follows the second run's sync (three seconds), not between its write and its sync.
-    std::thread::sleep(std::time::Duration::from_millis(500));
+    // A line is readable once written and kept once synced: the pause comes after the second
+    // run's sync, so the failure lands there, not between its write and its sync.
     std::fs::write(&trigger, "test: read-only mid-study\n").unwrap();
+    std::fs::write(&release, "").unwrap();
     let o = child.wait_with_output().unwrap();
     error_line(&o, 1, out.to_str().unwrap(), "Read-only file system");
     // Writable again (checked and mounted afresh): the two runs are there, and the same

@@ -184,7 +184,10 @@ fn kill_9_of_the_server_mid_study_then_a_restart_loses_no_run_and_repeats_none()
 fn sigterm_lets_the_runs_in_flight_finish_and_queues_the_study_again() {
     let (root, token) = root("serve", "sigterm", &[("small", SMALL)]);
     let tokens = root.join("tokens");
-    let s = start(&root, &["--token-file", tokens.to_str().unwrap()], &[("BRITTLE_TEST_PAUSE_AFTER_RUNS", "4")]);
+    // The study pauses after its fourth run until the test says it has acted (no race with a
+    // timed pause on a loaded machine).
+    let release = root.join("release");
+    let s = start(&root, &["--token-file", tokens.to_str().unwrap()], &[("BRITTLE_TEST_PAUSE_AFTER_RUNS", "4"), ("BRITTLE_TEST_PAUSE_UNTIL", release.to_str().unwrap())]);
     let (_, body) = post_json(&s.base, "/api/jobs", Some(&token), json!({ "study": "small", "threads": 1 }));
     let id = serde_json::from_str::<serde_json::Value>(&body).unwrap()["id"].as_i64().unwrap();
     wait_job(&s.base, id, 60, |j| j["progress"]["done"].as_i64() >= Some(4));
@@ -193,6 +196,14 @@ fn sigterm_lets_the_runs_in_flight_finish_and_queues_the_study_again() {
     unsafe {
         libc::kill(s.child.id() as i32, libc::SIGTERM);
     }
+    // The stop has reached the study (its log says so) before the paused run goes on.
+    let log = root.join(format!(".brittle-serve/logs/job-{id}.log"));
+    let t0 = std::time::Instant::now();
+    while !std::fs::read_to_string(&log).unwrap_or_default().contains("stopping") {
+        assert!(t0.elapsed() < Duration::from_secs(30), "the study never took the stop: {}", std::fs::read_to_string(&log).unwrap_or_default());
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    std::fs::write(&release, "").unwrap();
     let status = s.child.wait().unwrap();
     assert_eq!(status.code(), Some(0));
     // The run in flight (the fourth, paused) finished; no other started.
@@ -206,7 +217,8 @@ fn sigterm_lets_the_runs_in_flight_finish_and_queues_the_study_again() {
 #[test]
 fn cancel_stops_a_running_study_and_a_changed_study_file_is_refused() {
     let (root, token) = root("serve", "cancel", &[("small", SMALL), ("other", &SMALL.replace("seed = 7", "seed = 8"))]);
-    let s = start(&root, &["--token-file", root.join("tokens").to_str().unwrap()], &[("BRITTLE_TEST_PAUSE_AFTER_RUNS", "2")]);
+    let release = root.join("release");
+    let s = start(&root, &["--token-file", root.join("tokens").to_str().unwrap()], &[("BRITTLE_TEST_PAUSE_AFTER_RUNS", "2"), ("BRITTLE_TEST_PAUSE_UNTIL", release.to_str().unwrap())]);
     let id_of = |b: &str| serde_json::from_str::<serde_json::Value>(b).unwrap()["id"].as_i64().unwrap();
     let a = id_of(&post_json(&s.base, "/api/jobs", Some(&token), json!({ "study": "small", "threads": 1 })).1);
     let b = id_of(&post_json(&s.base, "/api/jobs", Some(&token), json!({ "study": "other" })).1);
@@ -217,6 +229,14 @@ fn cancel_stops_a_running_study_and_a_changed_study_file_is_refused() {
     std::fs::write(root.join("studies/other.toml"), SMALL.replace("seed = 7", "seed = 9")).unwrap();
     let (c, body) = post_json(&s.base, &format!("/api/jobs/{a}/cancel"), Some(&token), json!({}));
     assert_eq!(c, 200, "{body}");
+    // The study took the stop (its log says so) while it waits in its pause; then it goes on.
+    let log = root.join(format!(".brittle-serve/logs/job-{a}.log"));
+    let t0 = std::time::Instant::now();
+    while !std::fs::read_to_string(&log).unwrap_or_default().contains("stopping") {
+        assert!(t0.elapsed() < Duration::from_secs(30), "the study never took the stop: {}", std::fs::read_to_string(&log).unwrap_or_default());
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    std::fs::write(&release, "").unwrap();
     let j = wait_job(&s.base, a, 60, |j| !matches!(state(j), "queued" | "running"));
     assert_eq!(state(&j), "cancelled", "{j}");
     assert_eq!(journal_ids(&root.join("results/small")).len(), 2);
