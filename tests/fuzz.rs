@@ -277,3 +277,54 @@ fn fuzz_specimen_values_that_must_be_refused_are() {
         })
         .unwrap_or_else(|e| panic!("{e}"));
 }
+
+/// A small network's files (a 4 × 4 square grid written by hand), the specimen reading them.
+fn network_files() -> (String, String, String) {
+    let mut nodes = String::from("id,x_m,y_m\n");
+    let mut beams = String::from("i,j,thickness_m,E_pa\n");
+    for r in 0..4 {
+        for c in 0..4 {
+            let id = r * 4 + c;
+            nodes.push_str(&format!("{id},{},{}\n", c as f64 * 1e-3, r as f64 * 1e-3));
+            if c < 3 {
+                beams.push_str(&format!("{id},{},1e-4,\n", id + 1));
+            }
+            if r < 3 {
+                beams.push_str(&format!("{id},{},1e-4,3e11\n", id + 4));
+            }
+        }
+    }
+    let specimen = "scene = \"specimen\"\n[lattice]\nkind = \"file\"\n[lattice.file]\nnodes = \"nodes.csv\"\nbeams = \"beams.csv\"\n[material]\nE_pa = 196e9\nnu = 0.3\nrho_kg_m3 = 7900.0\nkc_pa_sqrt_m = 106e6\nthickness_m = 1e-4\n[[regions]]\nname = \"bottom\"\nedge = \"bottom\"\n[[supports]]\nregion = \"bottom\"\ndofs = [\"ux\", \"uy\", \"phi\"]\n[fracture]\npsi0_from = \"value\"\npsi0_j_m3 = 1e5\n[stop]\ntime_s = 1e-6\n".to_string();
+    (nodes, beams, specimen)
+}
+
+/// `brittle check` of the network specimen with `nodes` and `beams` as its files: status 0, or
+/// status 2 with one error line naming the file at fault (the specimen or one of its CSVs).
+fn check_network(dir: &Path, n: usize, nodes: &str, beams: &str) -> Result<(), String> {
+    let case = dir.join(format!("net-{n}"));
+    std::fs::create_dir_all(&case).unwrap();
+    let (_, _, specimen) = network_files();
+    std::fs::write(case.join("nodes.csv"), nodes).unwrap();
+    std::fs::write(case.join("beams.csv"), beams).unwrap();
+    std::fs::write(case.join("specimen.toml"), specimen).unwrap();
+    let o = brittle().arg("check").arg(case.join("specimen.toml")).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    let lines: Vec<&str> = err.lines().collect();
+    match o.status.code() {
+        Some(0) => Ok(()),
+        Some(2) if lines.len() == 1 && lines[0].starts_with("error: ") && lines[0].contains(case.to_str().unwrap()) => Ok(()),
+        other => Err(format!("status {other:?}, not one line naming the file: {err}")),
+    }
+}
+
+#[test]
+fn fuzz_network_csv_files() {
+    // The network's own CSVs mutated, each on its own: the checked specimen passes or is
+    // refused in one line (the line names the specimen, which names the CSV and line).
+    let (nodes, beams, _) = network_files();
+    let dir = tmp("fuzz", "network");
+    assert!(check_network(&dir, 0, &nodes, &beams).is_ok(), "the unmutated network must pass");
+    let b = beams.clone();
+    fuzz("network-nodes", mutated(nodes.clone()), move |d, n, t| check_network(d, n, t, &b));
+    fuzz("network-beams", mutated(beams), move |d, n, t| check_network(d, n, &nodes, t));
+}
