@@ -494,6 +494,14 @@ fn check(path: &Path) -> Result<u8, Failure> {
             s.wall_segments.len(),
             s.ensemble_sizes.iter().max().unwrap_or(&0)
         );
+        let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+        let secs = s.estimated_seconds(&p, threads).map_err(|e| Failure::input(e.to_string()))?;
+        println!(
+            "  estimated {} on {threads} threads (at {:.0e} bond-steps/s per core, fronts at {}·c2: a rough guess; the paper's Δt rows are extrapolated, not run)",
+            human_seconds(secs),
+            brittle_ensemble::estimate::BOND_STEPS_PER_S,
+            brittle_ensemble::estimate::ASSUMED_SPEED_OVER_C2
+        );
     } else if study_cmd::kind_is(&text, "hammer") {
         let k = brittle_ensemble::hammer_file::HammerKeys::parse(&text, &p).map_err(|e| Failure::input(e.to_string()))?;
         println!(

@@ -127,9 +127,17 @@ impl AccuracyStudy {
         q
     }
 
-    /// Run every sweep on the current rayon pool, calling `done` after each run.
-    pub fn run(&self, path: &str, done: &(dyn Fn() + Sync)) -> Result<Vec<AccuracyRow>, EnsembleError> {
-        // Every independent run of the study, as (sweep, case, parameter, scene keys, key).
+    /// A rough wall time of the study on `threads` cores, s: each run's estimate
+    /// ([`crate::estimate::run_seconds`]) summed (the paper's Δt rows are extrapolated, not run).
+    pub fn estimated_seconds(&self, path: &str, threads: usize) -> Result<f64, EnsembleError> {
+        let jobs = self.jobs(path)?;
+        let total = jobs.iter().map(|j| crate::estimate::run_seconds(&j.3, path)).sum::<Result<f64, EnsembleError>>()?;
+        Ok(total / threads.max(1) as f64)
+    }
+
+    /// Every independent run of the study, as (sweep, case, parameter, scene keys, key).
+    #[allow(clippy::type_complexity)]
+    fn jobs(&self, path: &str) -> Result<Vec<(String, String, f64, SceneKeys, Option<RealisationKey>)>, EnsembleError> {
         let mut jobs: Vec<(String, String, f64, SceneKeys, Option<RealisationKey>)> = Vec::new();
         for c in &self.dt_cases {
             for &f in &self.dt_fractions {
@@ -158,6 +166,12 @@ impl AccuracyStudy {
             let key = RealisationKey { study_seed: self.seed, kind: LatticeKind::Honeycomb, level: self.ensemble_level, index };
             jobs.push(("ensemble".into(), format!("honeycomb {} cells at {}", self.ensemble_cells, self.ensemble_level), index as f64, k, Some(key)));
         }
+        Ok(jobs)
+    }
+
+    /// Run every sweep on the current rayon pool, calling `done` after each run.
+    pub fn run(&self, path: &str, done: &(dyn Fn() + Sync)) -> Result<Vec<AccuracyRow>, EnsembleError> {
+        let jobs = self.jobs(path)?;
         // Longest first: fine time steps and large grids.
         let cost = |j: &(String, String, f64, SceneKeys, Option<RealisationKey>)| match j.0.as_str() {
             "dt" => 1.0 / j.2 * if j.3.lattice == "square" { 10.0 } else { 1.0 },
