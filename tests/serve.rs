@@ -197,12 +197,7 @@ fn sigterm_lets_the_runs_in_flight_finish_and_queues_the_study_again() {
         libc::kill(s.child.id() as i32, libc::SIGTERM);
     }
     // The stop has reached the study (its log says so) before the paused run goes on.
-    let log = root.join(format!(".brittle-serve/logs/job-{id}.log"));
-    let t0 = std::time::Instant::now();
-    while !std::fs::read_to_string(&log).unwrap_or_default().contains("stopping") {
-        assert!(t0.elapsed() < Duration::from_secs(30), "the study never took the stop: {}", std::fs::read_to_string(&log).unwrap_or_default());
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    wait_for_stop(&root, id);
     std::fs::write(&release, "").unwrap();
     let status = s.child.wait().unwrap();
     assert_eq!(status.code(), Some(0));
@@ -230,12 +225,7 @@ fn cancel_stops_a_running_study_and_a_changed_study_file_is_refused() {
     let (c, body) = post_json(&s.base, &format!("/api/jobs/{a}/cancel"), Some(&token), json!({}));
     assert_eq!(c, 200, "{body}");
     // The study took the stop (its log says so) while it waits in its pause; then it goes on.
-    let log = root.join(format!(".brittle-serve/logs/job-{a}.log"));
-    let t0 = std::time::Instant::now();
-    while !std::fs::read_to_string(&log).unwrap_or_default().contains("stopping") {
-        assert!(t0.elapsed() < Duration::from_secs(30), "the study never took the stop: {}", std::fs::read_to_string(&log).unwrap_or_default());
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    wait_for_stop(&root, a);
     std::fs::write(&release, "").unwrap();
     let j = wait_job(&s.base, a, 60, |j| !matches!(state(j), "queued" | "running"));
     assert_eq!(state(&j), "cancelled", "{j}");
@@ -365,4 +355,14 @@ fn a_session_page_is_never_cached_for_another_reader_and_forms_need_cookie_csrf_
     let (_, after) = get_with(&s.base, "/", &cookie);
     assert!(!after.contains(&csrf) && !after.contains("log out"), "the session outlived its logout");
     assert_eq!(post_form(&s.base, "/logout", Some(&cookie), None, &format!("csrf={csrf}")), 401);
+}
+
+/// Wait until job `id`'s study has taken a stop (its log says "stopping").
+fn wait_for_stop(root: &std::path::Path, id: i64) {
+    let log = root.join(format!(".brittle-serve/logs/job-{id}.log"));
+    let t0 = std::time::Instant::now();
+    while !std::fs::read_to_string(&log).unwrap_or_default().contains("stopping") {
+        assert!(t0.elapsed() < Duration::from_secs(30), "the study never took the stop: {}", std::fs::read_to_string(&log).unwrap_or_default());
+        std::thread::sleep(Duration::from_millis(10));
+    }
 }

@@ -144,19 +144,11 @@ pub struct KField {
 pub fn k_field(lat: &Lattice, d: &Disc, material: &Material, thickness_m: f64, moduli: Moduli, threshold: Threshold) -> Result<KField, CoreError> {
     let (s, ring) = solved(lat, d, material, thickness_m, moduli)?;
     let k_ref = reference_k(moduli, lat.spacing_m);
-    let (e, g) = (material.e_pa, material.g_pa());
     // Each wall's K at threshold: the response is linear in K.
     let mut ks: Vec<(f64, usize)> = s
         .intact()
         .map(|k| {
-            let ratio = match threshold {
-                Threshold::Strength(sf) => sf / s.fibre_stress_pa(k),
-                Threshold::Psi0(p0) => {
-                    let (i, j) = s.ends(k);
-                    let st = crate::bond::bond_strains(&s.frame(k), &s.dof(i), &s.dof(j));
-                    (p0 / crate::bond::bond_psi(e, s.psi_shear_modulus(k, e, g), lat.bh[s.bid[k] as usize], &st)).sqrt()
-                }
-            };
+            let ratio = threshold_ratio(&s, lat, k, material, threshold);
             (if ratio > 0.0 { k_ref * ratio } else { f64::INFINITY }, k)
         })
         .collect();
@@ -200,20 +192,12 @@ pub fn grow(lat: &Lattice, d: &Disc, material: &Material, thickness_m: f64, modu
     let (mut s, _) = solved(lat, d, material, thickness_m, moduli)?;
     let k_ref = reference_k(moduli, lat.spacing_m);
     let held: Vec<usize> = held_ring(lat, d);
-    let (e, g) = (material.e_pa, material.g_pa());
     let mut out: Vec<GrowthStep> = Vec::with_capacity(n);
     let (mut first_x, mut front_x): (Option<f64>, f64) = (None, f64::NEG_INFINITY);
     for _ in 0..n {
         let mut best: Option<(f64, usize)> = None;
         for k in s.intact() {
-            let ratio = match threshold {
-                Threshold::Strength(sf) => sf / s.fibre_stress_pa(k),
-                Threshold::Psi0(p0) => {
-                    let (i, j) = s.ends(k);
-                    let st = crate::bond::bond_strains(&s.frame(k), &s.dof(i), &s.dof(j));
-                    (p0 / crate::bond::bond_psi(e, s.psi_shear_modulus(k, e, g), lat.bh[s.bid[k] as usize], &st)).sqrt()
-                }
-            };
+            let ratio = threshold_ratio(&s, lat, k, material, threshold);
             if ratio > 0.0 && best.is_none_or(|(r, _)| ratio < r) {
                 best = Some((ratio, k));
             }
@@ -235,6 +219,22 @@ pub fn grow(lat: &Lattice, d: &Disc, material: &Material, thickness_m: f64, modu
         crate::statics::solve_static_held(&mut s, &[], &held, STATIC_TOL, crate::strip::STATIC_MAX_ITERATIONS)?;
     }
     Ok(out)
+}
+
+/// How many times the present load wall `k` of `s` can take before it reaches `threshold`:
+/// σ_f/σ_max under the stress rule, √(Ψ0/Ψ) under the energy rule (the response is linear, so
+/// the K at threshold is this times the solve's K); negative or infinite for a wall the field
+/// does not load towards it.
+fn threshold_ratio(s: &System, lat: &Lattice, k: usize, material: &Material, threshold: Threshold) -> f64 {
+    match threshold {
+        Threshold::Strength(sf) => sf / s.fibre_stress_pa(k),
+        Threshold::Psi0(p0) => {
+            let (e, g) = (material.e_pa, material.g_pa());
+            let (i, j) = s.ends(k);
+            let st = crate::bond::bond_strains(&s.frame(k), &s.dof(i), &s.dof(j));
+            (p0 / crate::bond::bond_psi(e, s.psi_shear_modulus(k, e, g), lat.bh[s.bid[k] as usize], &st)).sqrt()
+        }
+    }
 }
 
 /// The held dofs of the ring (its nodes' u_x and u_y).
