@@ -35,7 +35,7 @@ properties FILE *ARGS:
 
 # Tests that need what not every machine has are ignored (counted as skipped) unless it is here,
 # each need by its own name prefix: slurm_ (SLURM_CONF naming a running Slurm), browser_
-# (chromedriver on the PATH), root_ (root, for a tmpfs), loopfs_ (root, mkfs.ext4, a loop device).
+# (chromedriver on the PATH), root_ (root, for a tmpfs), loopfs_ (root, mkfs.ext4, a free loop device).
 # The test suite in release (nextest when installed); the tests whose needs are here run too.
 test:
     #!/usr/bin/env bash
@@ -44,7 +44,7 @@ test:
     [ -n "${SLURM_CONF:-}" ] || skip+=("test(/^slurm_/)")
     command -v chromedriver >/dev/null 2>&1 || skip+=("test(/^browser_/)")
     [ "$(id -u)" = 0 ] || skip+=("test(/^root_/)")
-    { [ "$(id -u)" = 0 ] && command -v mkfs.ext4 >/dev/null 2>&1; } || skip+=("test(/^loopfs_/)")
+    { [ "$(id -u)" = 0 ] && command -v mkfs.ext4 >/dev/null 2>&1 && losetup -f >/dev/null 2>&1; } || skip+=("test(/^loopfs_/)")
     if cargo nextest --version >/dev/null 2>&1; then
         filter=()
         if [ ${#skip[@]} -gt 0 ]; then
