@@ -188,9 +188,7 @@ fn write_outputs(b: &Built, r: &SpecimenResult, p: &str, dir: &std::path::Path) 
 /// `brittle check` of a specimen file: what it builds, and the step it will take.
 pub fn check(text: &str, p: &str) -> Result<u8, Failure> {
     let b = load(text, p)?;
-    let exp = SpecimenRun::new(&b, false).map_err(|e| Failure::input(format!("{p}: {e}")))?;
-    let dt_crit = brittle_core::pipeline::critical_time_step(&exp);
-    let dt = brittle_core::pipeline::choose_time_step(b.time_step, dt_crit).map_err(|e| Failure::input(format!("{p}: numerics.dt_fraction: {e}")))?;
+    let (dt_crit, dt) = time_step(&b, p)?;
     println!(
         "{p}: specimen {} on a {} grid, {} particles, {} bonds, spacing {:.4e} m, {} grid nodes cut away; dt = {:.3e} s (dt_crit {:.3e} s), {} steps to {:.3e} s",
         b.def.name,
@@ -211,7 +209,7 @@ pub fn check(text: &str, p: &str) -> Result<u8, Failure> {
     }
     let names: Vec<&str> = b.def.measurements.iter().map(|m| m.name.as_str()).collect();
     println!("  measurements: {}", if names.is_empty() { "none (the ledger is always kept)".into() } else { names.join(", ") });
-    let secs = b.lattice.bonds() as f64 * (b.def.stop.time_s / dt).ceil() / brittle_ensemble::estimate::BOND_STEPS_PER_S;
+    let secs = run_seconds(&b, dt);
     println!("  estimated at most {} on one core (its steps at {:.0e} bond-steps/s; a crack or arrest that stops it sooner takes less)", crate::human_seconds(secs), brittle_ensemble::estimate::BOND_STEPS_PER_S);
     Ok(0)
 }
@@ -220,8 +218,19 @@ pub fn check(text: &str, p: &str) -> Result<u8, Failure> {
 /// its bonds times its steps at the step's measured rate.
 pub fn estimated_seconds(text: &str, p: &str) -> Result<f64, Failure> {
     let b = load(text, p)?;
-    let exp = SpecimenRun::new(&b, false).map_err(|e| Failure::input(format!("{p}: {e}")))?;
+    let (_, dt) = time_step(&b, p)?;
+    Ok(run_seconds(&b, dt))
+}
+
+/// The specimen's Δt_crit and the run's Δt, s.
+fn time_step(b: &Built, p: &str) -> Result<(f64, f64), Failure> {
+    let exp = SpecimenRun::new(b, false).map_err(|e| Failure::input(format!("{p}: {e}")))?;
     let dt_crit = brittle_core::pipeline::critical_time_step(&exp);
     let dt = brittle_core::pipeline::choose_time_step(b.time_step, dt_crit).map_err(|e| Failure::input(format!("{p}: numerics.dt_fraction: {e}")))?;
-    Ok(b.lattice.bonds() as f64 * (b.def.stop.time_s / dt).ceil() / brittle_ensemble::estimate::BOND_STEPS_PER_S)
+    Ok((dt_crit, dt))
+}
+
+/// One run's bonds times its steps to the time limit at the step's measured rate, s.
+fn run_seconds(b: &Built, dt: f64) -> f64 {
+    b.lattice.bonds() as f64 * (b.def.stop.time_s / dt).ceil() / brittle_ensemble::estimate::BOND_STEPS_PER_S
 }

@@ -528,11 +528,7 @@ struct Beam {
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn beam(dux: f64, duy: f64, t1: f64, t2: f64, dphi: f64, bl: f64, il: f64, c: f64, sn: f64, ea: f64, ei: f64, ga: f64) -> Beam {
-    let chi = dux.mul_add(c, duy * sn) * il;
-    let eta = duy.mul_add(c, -(dux * sn)) * il;
-    let a = 1.0 + chi;
-    let eps = a.mul_add(t2, eta.mul_add(t1, -1.0));
-    let zeta = eta.mul_add(t2, -(a * t1));
+    let (eps, zeta) = chord_strains(dux, duy, t1, t2, c, sn, il);
     let kappa = dphi * il;
     let nn = ea * eps;
     let qq = ga * zeta;
@@ -542,6 +538,16 @@ fn beam(dux: f64, duy: f64, t1: f64, t2: f64, dphi: f64, bl: f64, il: f64, c: f6
     let gy = nn.mul_add(t1, qq * t2);
     let mt = 0.5 * bl * nn.mul_add(zeta, -(qq * (1.0 + eps)));
     Beam { e, gx: gx.mul_add(c, -(gy * sn)), gy: gx.mul_add(sn, gy * c), mi: m - mt, mj: m + mt }
+}
+
+/// The stretch ε and shear ζ of a bond (paper eq. (1)) from its state's operands: the one place
+/// these operations are written, for the step's beams and the stress rule's rare check alike.
+#[inline(always)]
+fn chord_strains(dux: f64, duy: f64, t1: f64, t2: f64, c: f64, sn: f64, il: f64) -> (f64, f64) {
+    let chi = dux.mul_add(c, duy * sn) * il;
+    let eta = duy.mul_add(c, -(dux * sn)) * il;
+    let a = 1.0 + chi;
+    (a.mul_add(t2, eta.mul_add(t1, -1.0)), eta.mul_add(t2, -(a * t1)))
 }
 
 /// The beams of the block's first `n` rows (slots from `k0`): contiguous, branch-free,
@@ -571,12 +577,8 @@ fn breaks_by_rule(b: &Bonds, k: usize, dux: f64, duy: f64, t1: f64, t2: f64, dph
         BreakRule::Energy => true,
         BreakRule::EnergyInTension => stretched_state(dux, duy, t1, t2, b.bc[k], b.bs[k], b.bil[k]),
         BreakRule::Stress => {
-            let (c, sn, il) = (b.bc[k], b.bs[k], b.bil[k]);
-            let chi = dux.mul_add(c, duy * sn) * il;
-            let eta = duy.mul_add(c, -(dux * sn)) * il;
-            let a = 1.0 + chi;
-            let eps = a.mul_add(t2, eta.mul_add(t1, -1.0));
-            let zeta = eta.mul_add(t2, -(a * t1));
+            let il = b.bil[k];
+            let (eps, zeta) = chord_strains(dux, duy, t1, t2, b.bc[k], b.bs[k], il);
             crate::system::fibre_stress_area(eps, zeta, dphi * il, b.bea[k], b.bga[k], b.bei[k], b.bl[k], b.bsix_t[k]) >= b.bsig[k]
         }
     }

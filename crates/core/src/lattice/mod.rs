@@ -440,8 +440,7 @@ impl Lattice {
         let mut mass = vec![0.0; n];
         let frame = element.element == Element::Frame;
         match (grid.kind, mass_rule) {
-            _ if frame => lump_walls(&all_segments, &x, &y, thickness_m, rho_kg_m3, &mut mass),
-            (LatticeKind::Triangular, MassRule::Cell) => {
+            (LatticeKind::Triangular, MassRule::Cell) if !frame => {
                 // A third of each triangle's area to each corner (the specimen's mass exactly).
                 for c in 0..grid.cells() {
                     let third = grid.cell_area(c) * thickness_m * rho_kg_m3 / 3.0;
@@ -450,7 +449,7 @@ impl Lattice {
                     }
                 }
             }
-            (LatticeKind::Square, MassRule::Cell) => {
+            (LatticeKind::Square, MassRule::Cell) if !frame => {
                 for c in 0..grid.cells() {
                     let quarter = 0.25 * grid.cell_area(c) * thickness_m * rho_kg_m3;
                     for &p in grid.cell(c) {
@@ -458,16 +457,8 @@ impl Lattice {
                     }
                 }
             }
-            _ => {
-                // Eq. (6): each beam gives half its mass to each end. Cut beams still carry
-                // their material (the mass of the specimen does not change with the crack).
-                for &(p, q, h) in &all_segments {
-                    let l = (x[q as usize] - x[p as usize]).hypot(y[q as usize] - y[p as usize]);
-                    let half = 0.5 * rho_kg_m3 * h * thickness_m * l;
-                    mass[p as usize] += half;
-                    mass[q as usize] += half;
-                }
-            }
+            // Eq. (6), and every frame wall: half of each beam's mass to each end.
+            _ => lump_walls(&all_segments, &x, &y, thickness_m, rho_kg_m3, &mut mass),
         }
         if let Some(p) = mass.iter().position(|&m| !(m > 0.0)) {
             return Err(CoreError::Topology(format!("particle {p} has no mass (it is not connected)")));
@@ -539,7 +530,8 @@ impl Lattice {
     }
 }
 
-/// Half of each wall's mass to each of its ends (cut walls too: they still carry material).
+/// Half of each wall's mass to each of its ends (paper eq. (6)); cut walls too: they still
+/// carry their material, so the specimen's mass does not change with the crack.
 fn lump_walls(walls: &[(u32, u32, f64)], x: &[f64], y: &[f64], thickness_m: f64, rho_kg_m3: f64, mass: &mut [f64]) {
     for &(p, q, h) in walls {
         let l = (x[q as usize] - x[p as usize]).hypot(y[q as usize] - y[p as usize]);
