@@ -185,12 +185,12 @@ enum Command {
         /// Node jitter levels r̃Δ/l0, comma-separated: the test on perturbed lattices (one file).
         #[arg(long, value_delimiter = ',')]
         levels: Vec<f64>,
-        /// With --levels: realisations a perturbed level.
-        #[arg(long, default_value_t = 10)]
-        realisations: u32,
-        /// With --levels: the seed the realisations are drawn from.
-        #[arg(long, default_value_t = 2015)]
-        seed: u64,
+        /// With --levels: realisations a perturbed level (default 10).
+        #[arg(long)]
+        realisations: Option<u32>,
+        /// With --levels: the seed the realisations are drawn from (default 2015).
+        #[arg(long)]
+        seed: Option<u64>,
     },
     /// Validate a study or scene file and print the plan.
     Check {
@@ -255,7 +255,8 @@ fn main() -> ExitCode {
             widths: &widths,
             out: out.as_deref(),
             grow,
-            levels: (!levels.is_empty()).then_some(toughness_cmd::LevelArgs { levels: &levels, realisations, seed }),
+            levels: (!levels.is_empty()).then_some(toughness_cmd::LevelArgs { levels: &levels, realisations: realisations.unwrap_or(toughness_cmd::DEFAULT_REALISATIONS), seed: seed.unwrap_or(toughness_cmd::DEFAULT_SEED) }),
+            level_keys_alone: levels.is_empty() && (realisations.is_some() || seed.is_some()),
         }),
         Command::Export { specimen, out } => export_cmd::export(&specimen, &out),
         Command::Serve { root, listen, token_file, executor } => serve::serve(serve::ServeArgs {

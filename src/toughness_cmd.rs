@@ -31,7 +31,14 @@ pub struct ToughnessArgs<'a> {
     pub grow: usize,
     /// `--levels`: the test on perturbed lattices.
     pub levels: Option<LevelArgs<'a>>,
+    /// `--realisations` or `--seed` given without `--levels`.
+    pub level_keys_alone: bool,
 }
+
+/// Realisations a perturbed level unless `--realisations` says.
+pub const DEFAULT_REALISATIONS: u32 = 10;
+/// The level study's seed unless `--seed` says.
+pub const DEFAULT_SEED: u64 = 2015;
 
 /// The literature's density exponent d of K_IC = D·ρ^d·σ_f·√l for a topology with walls that
 /// bend where they must (Fleck & Qiu 2007): 2 for the hexagonal honeycomb, 1 for the
@@ -45,6 +52,20 @@ pub fn literature_exponent(kind: LatticeKind) -> Option<f64> {
 }
 
 pub fn toughness(a: &ToughnessArgs) -> Result<u8, Failure> {
+    // Each mode takes its own flags; one given to another mode is refused, not ignored.
+    let sweeping = !a.widths.is_empty();
+    if let Some((flag, mode)) = [
+        (sweeping && a.levels.is_some(), "--widths", "--levels (a level study runs the file's own width)"),
+        (sweeping && a.grow > 0, "--grow", "--widths (a width sweep measures initiation)"),
+        (sweeping && a.convergence, "--convergence", "--widths (a width sweep runs one radius)"),
+        (a.levels.is_some() && a.convergence, "--convergence", "--levels (a level study runs one radius)"),
+        (a.level_keys_alone, "--realisations", "a test without --levels (it draws no realisations; --seed the same)"),
+    ]
+    .into_iter()
+    .find_map(|(bad, flag, mode)| bad.then_some((flag, mode)))
+    {
+        return Err(Failure::input(format!("{flag}: does not go with {mode}")));
+    }
     if a.files.len() > 1 && (a.widths.is_empty() || a.out.is_none()) && !a.json {
         // Several files are a density study: one table and one figure for all of them.
         return Err(Failure::input("--widths: several files make one density study: give --widths and --out"));

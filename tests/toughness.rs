@@ -38,6 +38,8 @@ fn toughness_bad_input_is_refused_in_one_line() {
         (vec![nx.to_str().unwrap()], "lattice.spacing_m"),
         (vec![good.to_str().unwrap(), good.to_str().unwrap()], "--widths"),
         (vec![good.to_str().unwrap(), "--widths", "0.1,-1"], "--widths"),
+        (vec![good.to_str().unwrap(), "--widths", "0.1", "--grow", "3", "--out", d.to_str().unwrap()], "--grow"),
+        (vec![good.to_str().unwrap(), "--levels", "0,0.1", "--convergence"], "--convergence"),
     ] {
         let o = brittle().arg("toughness").args(&args).output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
