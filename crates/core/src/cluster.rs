@@ -275,6 +275,11 @@ impl ArrestWatch {
         self.base_s.max(self.pace_factor * self.longest_gap_s)
     }
 
+    /// True when the front has not advanced for longer than `base_s` or the pace window.
+    pub fn still_for(&self, t_s: f64, base_s: f64) -> bool {
+        t_s - self.last_advance_s > base_s.max(self.pace_factor * self.longest_gap_s)
+    }
+
     /// True when the front has not advanced for longer than the window.
     pub fn arrested(&self, t_s: f64) -> bool {
         t_s - self.last_advance_s > self.window_s()

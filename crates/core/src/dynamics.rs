@@ -19,6 +19,9 @@ pub struct StepInfo<'a> {
     /// Their strain energies Φ when they broke and their thresholds Φ_crit = Ψ0·A·l, J, in
     /// the same order.
     pub broken_phi: &'a [(f64, f64)],
+    /// The instants they broke at, s, in the same order: `t_s` under the step's break
+    /// instant, the resolved crossing t* ≤ `t_s` under [`crate::system::BreakInstant::Resolved`].
+    pub broken_at_s: &'a [f64],
     /// The ledger after this step.
     pub ledger: &'a Ledger,
     /// The system after this step.
@@ -107,6 +110,12 @@ fn run_loop<const FRACTURE: bool, const DAMPING: bool>(
     let mut broken = Vec::with_capacity(256);
     let mut broken_ids = Vec::with_capacity(256);
     let mut broken_phi: Vec<(f64, f64)> = Vec::with_capacity(256);
+    let mut broken_at_s: Vec<f64> = Vec::with_capacity(256);
+    // Let-go forces of this step's breaks, for the booking that needs u_n, and that booking
+    // carried to the next step's ledger, where the scheme's energy takes it in (see
+    // `kernel::instant`).
+    let mut let_go: Vec<(usize, crate::kernel::LetGo)> = Vec::new();
+    let mut late_j = 0.0;
     let mut ledger = Ledger::default();
     let mut max_closure: f64 = 0.0;
     let mut closure = 0.0;
@@ -123,8 +132,12 @@ fn run_loop<const FRACTURE: bool, const DAMPING: bool>(
         }
         broken_ids.clear();
         broken_phi.clear();
+        broken_at_s.clear();
+        let_go.clear();
         if FRACTURE && !broken.is_empty() {
-            let mut events: Vec<(u32, f64, f64)> = broken.iter().enumerate().map(|(n, &k)| (s.bid[k as usize], scratch.broken_phi_j.get(n).copied().unwrap_or(f64::NAN), s.bphi_crit[k as usize])).collect();
+            let at = |n: usize| scratch.broken_at.get(n).copied().unwrap_or_default();
+            let mut events: Vec<(u32, f64, f64, f64)> = broken.iter().enumerate().map(|(n, &k)| (s.bid[k as usize], scratch.broken_phi_j.get(n).copied().unwrap_or(f64::NAN), s.bphi_crit[k as usize], t - at(n).lag_s)).collect();
+            let_go.extend(broken.iter().enumerate().map(|(n, &k)| (k as usize, at(n))).filter(|(_, g)| g.weight != 0.0));
             for &k in &broken {
                 s.break_bond(k as usize);
             }
@@ -132,6 +145,7 @@ fn run_loop<const FRACTURE: bool, const DAMPING: bool>(
             events.sort_unstable_by_key(|e| e.0);
             broken_ids.extend(events.iter().map(|e| e.0));
             broken_phi.extend(events.iter().map(|e| (e.1, e.2)));
+            broken_at_s.extend(events.iter().map(|e| e.3));
         }
         if !fused {
             for e in extra.iter_mut() {
@@ -144,7 +158,11 @@ fn run_loop<const FRACTURE: bool, const DAMPING: bool>(
         }
         ledger.strain_j = v;
         ledger.kinetic_j = ke;
-        ledger.broken_j += eb;
+        ledger.broken_j += eb + late_j;
+        late_j = let_go.iter().map(|&(k, g)| {
+            let (i, j) = s.ends(k);
+            g.late_work_j(dt, [s.vx[i], s.vy[i], s.vphi[i]], [s.vx[j], s.vy[j], s.vphi[j]])
+        }).sum();
         ledger.external_j = extra.iter().map(|e| e.external_work_j()).sum();
         if step == 0 {
             ledger.initial_j = v + ke + eb - ledger.external_j;
@@ -159,7 +177,7 @@ fn run_loop<const FRACTURE: bool, const DAMPING: bool>(
             return Outcome { steps: step + 1, ledger, closure, max_closure, unstable: Some(what), stopped: true };
         }
         ledger.damped_j += loss;
-        let info = StepInfo { step, t_s: t, broken: &broken_ids, broken_phi: &broken_phi, ledger: &ledger, system: s };
+        let info = StepInfo { step, t_s: t, broken: &broken_ids, broken_phi: &broken_phi, broken_at_s: &broken_at_s, ledger: &ledger, system: s };
         if observer(&info) == Control::Stop {
             let unstable = non_finite_at_end(s, step);
             return Outcome { steps: step + 1, ledger, closure, max_closure, unstable, stopped: true };

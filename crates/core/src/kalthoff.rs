@@ -367,6 +367,7 @@ pub fn specimen_of(sc: &KalthoffScene) -> Result<SpecimenDef, CoreError> {
             preload_start: crate::specimen::model::PreloadStart::Affine,
             stability_lattice: StabilityLattice::AsRun,
             log_breaks: false,
+            break_instant: crate::system::BreakInstant::Step,
         },
         disorder: None,
     })

@@ -27,9 +27,11 @@ use crate::system::System;
 use multiversion::multiversion;
 use crate::tiles::{PairRun, Tiles};
 pub(crate) use rows::RunBonds;
+pub use instant::LetGo;
 use rows::RunOut;
 use std::sync::Mutex;
 
+mod instant;
 mod rows;
 
 /// Bonds or particles per block: the stack arrays of a block stay in L1.
@@ -60,6 +62,8 @@ struct TileOut {
     broken: Vec<u32>,
     /// Each broken bond's strain energy Φ when it broke, J (beside `broken`).
     broken_phi: Vec<f64>,
+    /// Each broken bond's resolved let-go (beside `broken`).
+    broken_at: Vec<instant::LetGo>,
     kinetic_j: f64,
     damped_j: f64,
 }
@@ -73,6 +77,9 @@ pub struct Scratch {
     /// The last step's broken bonds' strain energies Φ when they broke, J, in the order of
     /// its `broken` slots.
     pub broken_phi_j: Vec<f64>,
+    /// The last step's broken bonds' let-go (crossing instant and the force left on), in the
+    /// same order.
+    pub broken_at: Vec<instant::LetGo>,
 }
 
 impl Scratch {
@@ -158,6 +165,7 @@ struct Bonds<'a> {
     bsig: &'a [f64],
     bsix_t: &'a [f64],
     rule: crate::system::BreakRule,
+    instant: crate::system::BreakInstant,
     pair_start: &'a [u32],
     pairs: &'a [PairRun],
 }
@@ -187,6 +195,7 @@ fn step_data(s: &mut System) -> StepData<'_> {
         bsig: &s.bsig_crit,
         bsix_t: &s.bsix_t,
         rule: s.break_rule,
+        instant: s.break_instant,
         pair_start: &s.tiles().pair_start,
         pairs: &s.tiles().pairs,
     };
@@ -222,6 +231,8 @@ pub fn forces<const FRACTURE: bool>(
     }
     let (mut energy, mut broken_energy) = (0.0, 0.0);
     let mut phi = std::mem::take(&mut scratch.broken_phi_j);
+    let mut at = std::mem::take(&mut scratch.broken_at);
+    at.clear();
     phi.clear();
     for o in scratch.ensure(nt) {
         let o = lock(o);
@@ -229,8 +240,10 @@ pub fn forces<const FRACTURE: bool>(
         broken_energy += o.broken_energy_j;
         broken.extend_from_slice(&o.broken);
         phi.extend_from_slice(&o.broken_phi);
+        at.extend_from_slice(&o.broken_at);
     }
     scratch.broken_phi_j = phi;
+    scratch.broken_at = at;
     (energy, broken_energy)
 }
 
@@ -288,12 +301,15 @@ pub fn step_fused<const FRACTURE: bool, const DAMPING: bool>(
     }
     // Summed in the same order as `forces` and `integrate` sum them.
     let mut phi = std::mem::take(&mut scratch.broken_phi_j);
+    let mut at = std::mem::take(&mut scratch.broken_at);
+    at.clear();
     phi.clear();
     let outs = scratch.ensure(nt);
     for o in outs {
         let o = lock(o);
         broken.extend_from_slice(&o.broken);
         phi.extend_from_slice(&o.broken_phi);
+        at.extend_from_slice(&o.broken_at);
         sums[0] += o.energy_j;
         sums[1] += o.broken_energy_j;
     }
@@ -303,6 +319,7 @@ pub fn step_fused<const FRACTURE: bool, const DAMPING: bool>(
         sums[3] += o.damped_j;
     }
     scratch.broken_phi_j = phi;
+    scratch.broken_at = at;
     scratch.forces_clear = true;
     sums
 }
@@ -317,6 +334,7 @@ fn bond_tile<const FRACTURE: bool>(d: &StepData, t: usize, dt_s: f64, kernel: Ke
     let slots = (d.tiles.bond_start[t], d.tiles.bond_start[t + 1]);
     out.broken.clear();
     out.broken_phi.clear();
+    out.broken_at.clear();
     match kernel {
         Kernel::Dispatched => bond_task_fast::<FRACTURE>(&d.b, d.rb, d.p, t, slots, dt_s, out),
         Kernel::Portable => bond_task::<FRACTURE>(&d.b, d.rb, d.p, t, slots, dt_s, out),
@@ -593,32 +611,27 @@ fn stretched_state(dux: f64, duy: f64, t1: f64, t2: f64, c: f64, sn: f64, il: f6
 }
 
 /// The rare path: the bond in slot `k` (row `q` of the block) reached its break energy. It
-/// exerts no force in this step. The scheme conserves the trapezoid of the forces at x_{n−1}
-/// and x_n; a bond dropped at x_n leaves out half its force over the last step, ½·Δx·f_b.
-/// Booking it with the bond keeps the ledger closed through any number of breaks.
+/// exerts no force in this step, or under the resolved break instant its force with the
+/// weight that ends its impulse at the crossing ([`instant`]). The scheme conserves the
+/// trapezoid of the forces at x_{n−1} and x_n; a bond dropped at x_n leaves out half its
+/// force over the last step, ½·Δx·f_b. Booking it with the bond keeps the ledger closed
+/// through any number of breaks.
 #[inline(never)]
 fn broken_bond(b: &Bonds, p: Particles, k: usize, dt_s: f64, o: &mut BlockOut, q: usize, out: &mut TileOut) {
     let (i, j) = (b.bi[k] as usize, b.bj[k] as usize);
-    out.broken_energy_j += book_break(p, i, j, dt_s, o.e[q], o.gx[q], o.gy[q], o.mi[q], o.mj[q]);
-    out.broken.push(k as u32);
-    out.broken_phi.push(o.e[q]);
+    let w = instant::let_go(b, p, k, i, j, dt_s, o.e[q], [o.gx[q], o.gy[q], o.mi[q], o.mj[q]], out);
     o.e[q] = 0.0;
-    o.gx[q] = 0.0;
-    o.gy[q] = 0.0;
-    o.mi[q] = 0.0;
-    o.mj[q] = 0.0;
-}
-
-/// What a bond between particles `i` and `j` with energy `e`, force (`gx`, `gy`) and end
-/// moments `mi`, `mj` books when it breaks: its energy and the half of its work over the last
-/// step that the scheme leaves out.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn book_break(p: Particles, i: usize, j: usize, dt_s: f64, e: f64, gx: f64, gy: f64, mi: f64, mj: f64) -> f64 {
-    // SAFETY: indices below `np` (see `gather`); velocities are not written in the bond pass.
-    let (vxi, vyi, vpi, vxj, vyj, vpj) = unsafe { (*p.vx.add(i), *p.vy.add(i), *p.vphi.add(i), *p.vx.add(j), *p.vy.add(j), *p.vphi.add(j)) };
-    let half_work = 0.5 * dt_s * (vxi * gx + vyi * gy + vpi * mi - vxj * gx - vyj * gy - vpj * mj);
-    e + half_work
+    if w == 0.0 {
+        o.gx[q] = 0.0;
+        o.gy[q] = 0.0;
+        o.mi[q] = 0.0;
+        o.mj[q] = 0.0;
+    } else {
+        o.gx[q] *= w;
+        o.gy[q] *= w;
+        o.mi[q] *= w;
+        o.mj[q] *= w;
+    }
 }
 
 #[multiversion(targets("x86_64+avx2+avx+fma"))]

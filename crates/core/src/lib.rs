@@ -17,6 +17,7 @@
 
 pub mod bond;
 pub mod breaks;
+pub mod certify;
 pub mod cluster;
 pub mod crack;
 pub mod dynamics;

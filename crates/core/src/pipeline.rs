@@ -187,15 +187,15 @@ pub fn run_memo<E: Experiment>(mut exp: E, mut sink: Option<&mut dyn FrameSink>,
     let mut history = st.keep_history.then(History::new);
     let mut frames = FrameClock::default();
     let outcome = simulate_in(&mut s, &cfg, pool, &mut effects, &mut |info| {
-        for &b in info.broken {
-            exp.record_break(info.t_s, b as usize);
+        for (&b, &at_s) in info.broken.iter().zip(info.broken_at_s) {
+            exp.record_break(at_s, b as usize);
             broken_ids.push(b);
         }
         if let Some(log) = breaks.as_mut() {
             let lat = exp.lattice();
-            for (&b, &(phi, crit)) in info.broken.iter().zip(info.broken_phi) {
+            for ((&b, &(phi, crit)), &at_s) in info.broken.iter().zip(info.broken_phi).zip(info.broken_at_s) {
                 let (x_m, y_m) = lat.bond_midpoint(b as usize);
-                log.push(BreakEvent { t_s: info.t_s, bond: b, x_m, y_m, psi_over_psi0: phi / crit, energy_j: phi });
+                log.push(BreakEvent { t_s: at_s, bond: b, x_m, y_m, psi_over_psi0: phi / crit, energy_j: phi });
             }
         }
         if let Some(h) = history.as_mut() {

@@ -157,6 +157,12 @@ pub struct RunResult {
     pub crack_bonds: u32,
     /// The arrest window in force at the end, s (it grows with the crack's pace).
     pub arrest_window_s: f64,
+    /// Arrest certificates tried (`stop.arrested_after = "certified"`), and whether one
+    /// ended the run.
+    #[serde(default)]
+    pub arrest_certificates: u32,
+    #[serde(default)]
+    pub arrest_certified: bool,
     /// Slowest relaxation time of the damped lattice, s (what the arrest window's base waits
     /// for; infinite without damping, written as null and read back as infinite).
     #[serde(default, deserialize_with = "null_as_infinity")]

@@ -46,6 +46,9 @@ pub struct StopRules {
     /// max(this, 3 × its longest gap so far). `None`: the larger of 2·(2h)/c2 and three slowest
     /// relaxation times of the damped lattice.
     pub arrest_window_s: Option<f64>,
+    /// Or a named arrest rule: "relaxation" (wait out that window) or "certified" (end as soon
+    /// as no bond can break again, see [`crate::certify`]). `None`: [`strip_arrest`].
+    pub arrested_after: Option<crate::specimen::model::ArrestRule>,
     /// Simulated time limit, s. `None`: 100·w/c2.
     pub max_time_s: Option<f64>,
     /// Join a broken bond to the crack when its midpoint is within this distance of a crack
@@ -58,7 +61,20 @@ pub struct StopRules {
 
 impl Default for StopRules {
     fn default() -> Self {
-        StopRules { window_from: 0.3, window_to: 0.7, stop_at: 0.75, arrest_window_s: None, max_time_s: None, join_distance_m: None, band_rows: 3.0 }
+        StopRules { window_from: 0.3, window_to: 0.7, stop_at: 0.75, arrest_window_s: None, arrested_after: None, max_time_s: None, join_distance_m: None, band_rows: 3.0 }
+    }
+}
+
+/// The strip's arrest rule when its `[stop]` names neither a window nor a rule (undamped
+/// strips wait out the transit window: nothing there settles for a forecast to certify).
+pub const STRIP_ARREST: crate::specimen::model::ArrestRule = crate::specimen::model::ArrestRule::Relaxation;
+
+/// [`STRIP_ARREST`] for a strip damped at `damping_rate_per_s`.
+pub fn strip_arrest(damping_rate_per_s: f64) -> crate::specimen::model::ArrestRule {
+    if damping_rate_per_s > 0.0 {
+        STRIP_ARREST
+    } else {
+        crate::specimen::model::ArrestRule::Relaxation
     }
 }
 
@@ -121,6 +137,8 @@ pub struct Scene {
     pub keep_history: bool,
     /// Keep every break (time, beam, place, Ψ/Ψ0, energy) and the bursts they form.
     pub log_breaks: bool,
+    /// When within its step a breaking bond lets go.
+    pub break_instant: crate::system::BreakInstant,
 }
 
 impl Scene {

@@ -230,6 +230,41 @@ pub fn solve_static_factoring(s: &mut System, f_ext: &[f64], held: &[usize], tol
     )))
 }
 
+/// A tangent (or a tangent with a diagonal added) factorised once by Cholesky, for repeated
+/// solves: the certified arrest's forecast of a lattice's relaxation ([`crate::certify`]).
+pub struct Factored {
+    n: usize,
+    factor: Factor,
+}
+
+/// The symbolic analysis (ordering and pattern of the factor) shared by every matrix of one
+/// pattern that [`Factored::cholesky`] factorises.
+#[derive(Default)]
+pub struct SymbolicCache(Option<Symbolic>);
+
+impl Factored {
+    /// Factorise `k` (its symbolic analysis kept in `cache` for the next matrix of its
+    /// pattern); refused when it is not positive definite (no LU fallback here: the
+    /// forecast's matrices are positive definite by construction, and anything else is a
+    /// state no energy bound covers).
+    pub fn cholesky(k: &Tangent, cache: &mut SymbolicCache) -> Result<Factored, CoreError> {
+        let factor = factorise(k, &mut cache.0, false, Factoring::DEFAULT)?;
+        if matches!(factor, Factor::Lu(_)) {
+            return Err(CoreError::Static("the matrix is not positive definite".into()));
+        }
+        Ok(Factored { n: k.dim(), factor })
+    }
+
+    /// x ← K⁻¹·x over the free dofs.
+    pub fn solve(&self, x: &mut [f64]) {
+        let mut rhs = Mat::<f64>::from_fn(self.n, 1, |i, _| x[i]);
+        self.factor.solve(&mut rhs);
+        for (i, v) in x.iter_mut().enumerate() {
+            *v = rhs[(i, 0)];
+        }
+    }
+}
+
 enum Symbolic {
     Llt(SymbolicLlt<u32>),
     Dissected(std::sync::Arc<SymbolicCholesky<u32>>),

@@ -98,6 +98,8 @@ pub struct System {
     pub(crate) bsix_t: Vec<f64>,
     /// Which bonds at their break energy break.
     pub break_rule: BreakRule,
+    /// When within its step a breaking bond lets go.
+    pub break_instant: BreakInstant,
     /// Cross-section area A, m².
     pub barea: Vec<f64>,
     /// Index in the lattice of the bond in each slot.
@@ -119,6 +121,22 @@ pub enum BreakRule {
     /// (tension positive) and |M_end| = |M_mid| + |Q|·L/2, reaching the wall's strength σ_f:
     /// what a brittle wall does at its joints.
     Stress,
+}
+
+/// When a bond that reaches its break criterion in step n lets go of its particles.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BreakInstant {
+    /// At the step's force evaluation x_n: the bond's impulse stops at the middle of the
+    /// step before, whenever in that interval it crossed (an error of up to ±Δt/2 in its
+    /// break time, first order in Δt). The scheme every study before this choice ran.
+    #[default]
+    Step,
+    /// At the crossing: the criterion is evaluated at x_{n−1} = x_n − Δt·v_{n−½} too, the
+    /// instant t* = t_{n−1} + θ·Δt interpolated between the two, and the bond's force at x_n
+    /// applied with weight θ − ½ in step n so that its impulse ends at t* (to O(Δt²)); the
+    /// break is reported at t*.
+    Resolved,
 }
 
 /// Numerical slack on the stress rule's energy filter: the filter is a bound, made a little
@@ -165,6 +183,7 @@ impl System {
             g_over_e: g / material.e_pa,
             element: lattice.element,
             break_rule: BreakRule::Energy,
+            break_instant: BreakInstant::Step,
             bei: Vec::with_capacity(nb),
             bga: Vec::with_capacity(nb),
             bgr: Vec::with_capacity(nb),

@@ -110,6 +110,14 @@ impl Tangent {
         }
     }
 
+    /// Adds `d[f]` to the diagonal entry of every free dof f (a mass matrix's, say).
+    pub fn add_diagonal(&mut self, d: &[f64]) {
+        for (f, &v) in d.iter().enumerate().take(self.n) {
+            let at = self.position(f as u32, f as u32);
+            self.values[at] += v;
+        }
+    }
+
     /// The tangent of `s` at its current state (the intact bonds the pattern was built for).
     pub fn assemble(&mut self, s: &System, map: &[u32]) {
         self.values.iter_mut().for_each(|v| *v = 0.0);

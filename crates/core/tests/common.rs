@@ -54,5 +54,6 @@ pub fn small_strip(kind: LatticeKind, n: usize, crack: usize, dt_fraction: f64, 
         keep_final_state: false,
         keep_history: false,
         log_breaks: false,
+        break_instant: brittle_core::system::BreakInstant::Step,
     }
 }

@@ -43,21 +43,60 @@ pub struct AccuracyStudy {
     pub dt_fractions: Vec<f64>,
     /// Cases of the time-step sweep.
     pub dt_cases: Vec<DtCase>,
-    /// Square grids (particles across) of the grid sweep.
+    /// The break instants every time-step case runs under (each a case of its own, named
+    /// with it); none: the scene's own.
+    #[serde(default)]
+    pub break_instants: Vec<brittle_core::system::BreakInstant>,
+    /// Square grids (particles across) of the grid sweep (none: no grid sweep).
+    #[serde(default)]
     pub grid_nx: Vec<usize>,
     /// Pre-crack of the grid sweep in spacings of the first (coarsest) grid.
+    #[serde(default = "two")]
     pub grid_a0_coarse_spacings: usize,
-    /// Beams per wall of the wall sweep.
+    /// Beams per wall of the wall sweep (none: no wall sweep).
+    #[serde(default)]
     pub wall_segments: Vec<u32>,
     /// Honeycomb pre-crack (cells) of the wall sweep.
+    #[serde(default = "five")]
     pub honeycomb_cells: usize,
     /// Honeycomb pre-crack (cells) of the ensemble sweep: a length where most grids propagate,
     /// since only propagated runs have a velocity.
+    #[serde(default = "twelve")]
     pub ensemble_cells: usize,
-    /// Ensemble sizes.
+    /// Ensemble sizes (none: no ensemble sweep).
+    #[serde(default)]
     pub ensemble_sizes: Vec<u32>,
     /// Perturbation level of the ensemble sweep.
+    #[serde(default)]
     pub ensemble_level: f64,
+}
+
+fn two() -> usize {
+    2
+}
+fn five() -> usize {
+    5
+}
+fn twelve() -> usize {
+    12
+}
+
+/// The order a break instant's Δt error is designed to have: the Richardson extrapolation of
+/// its cases assumes it (the observed order is reported beside it).
+fn design_order(i: Option<brittle_core::system::BreakInstant>) -> f64 {
+    match i {
+        Some(brittle_core::system::BreakInstant::Resolved) => 2.0,
+        _ => 1.0,
+    }
+}
+
+/// A time-step case's name under break instant `i` (the file's name when it lists none).
+fn case_name(c: &DtCase, i: Option<brittle_core::system::BreakInstant>) -> String {
+    match i {
+        None => c.name.clone(),
+        Some(brittle_core::system::BreakInstant::Step) => format!("{} [step]", c.name),
+        Some(brittle_core::system::BreakInstant::Resolved) => format!("{} [resolved]", c.name),
+    }
 }
 
 /// One row of `accuracy.csv`.
@@ -139,12 +178,15 @@ impl AccuracyStudy {
     #[allow(clippy::type_complexity)]
     fn jobs(&self, path: &str) -> Result<Vec<(String, String, f64, SceneKeys, Option<RealisationKey>)>, EnsembleError> {
         let mut jobs: Vec<(String, String, f64, SceneKeys, Option<RealisationKey>)> = Vec::new();
-        for c in &self.dt_cases {
+        for (c, i) in self.dt_case_instants() {
             for &f in &self.dt_fractions {
                 let mut k = c.scene.clone();
                 k.dt_fraction = Some(f);
                 k.dt_s = None;
-                jobs.push(("dt".into(), c.name.clone(), f, k, None));
+                if let Some(i) = i {
+                    k.break_instant = Some(i);
+                }
+                jobs.push(("dt".into(), case_name(c, i), f, k, None));
             }
         }
         let coarse = *self.grid_nx.first().unwrap_or(&51);
@@ -167,6 +209,12 @@ impl AccuracyStudy {
             jobs.push(("ensemble".into(), format!("honeycomb {} cells at {}", self.ensemble_cells, self.ensemble_level), index as f64, k, Some(key)));
         }
         Ok(jobs)
+    }
+
+    /// Every time-step case with the break instant it runs under.
+    fn dt_case_instants(&self) -> Vec<(&DtCase, Option<brittle_core::system::BreakInstant>)> {
+        let instants: Vec<Option<brittle_core::system::BreakInstant>> = if self.break_instants.is_empty() { vec![None] } else { self.break_instants.iter().copied().map(Some).collect() };
+        self.dt_cases.iter().flat_map(|c| instants.iter().map(move |&i| (c, i))).collect()
     }
 
     /// Run every sweep on the current rayon pool, calling `done` after each run.
@@ -232,15 +280,19 @@ impl AccuracyStudy {
             }
         };
         let mut rows = Vec::new();
-        // dt: Richardson (first order) from the two finest, observed order from the three finest.
-        for c in &self.dt_cases {
-            let mut rs: Vec<AccuracyRow> = jobs.iter().enumerate().filter(|(_, j)| j.0 == "dt" && j.1 == c.name).map(|(i, j)| row(i, j)).collect();
+        // dt: Richardson from the two finest at the break instant's design order (first for the
+        // step's instant, second for the resolved one), observed order from the three finest.
+        for (c, instant) in self.dt_case_instants() {
+            let name = case_name(c, instant);
+            let p = design_order(instant.or(c.scene.break_instant));
+            let mut rs: Vec<AccuracyRow> = jobs.iter().enumerate().filter(|(_, j)| j.0 == "dt" && j.1 == name).map(|(i, j)| row(i, j)).collect();
             rs.sort_by(|a, b| b.parameter.total_cmp(&a.parameter));
             let n = rs.len();
             let (f1, f2) = (rs[n - 2].parameter, rs[n - 1].parameter);
             let vals: Vec<Option<f64>> = rs.iter().map(|r| r.v_over_c2).collect();
             if let (Some(a), Some(b)) = (vals[n - 2], vals[n - 1]) {
-                let reference = b + (b - a) * f2 / (f1 - f2);
+                // v(f) = v0 + C·f^p through the two finest: v0 = b + (b − a)·f2^p/(f1^p − f2^p).
+                let reference = b + (b - a) * f2.powf(p) / (f1.powf(p) - f2.powf(p));
                 let order = match vals[n - 3] {
                     Some(c0) if (a - b).abs() > 0.0 && (c0 - a).abs() > 0.0 => Some(((c0 - a).abs() / (a - b).abs()).ln() / (rs[n - 3].parameter / f1).ln()),
                     _ => None,
@@ -264,7 +316,7 @@ impl AccuracyStudy {
                 let at_default = rs.iter().find(|r| (r.parameter - default_f).abs() < 1e-12).and_then(|r| r.error);
                 rows.push(AccuracyRow {
                     sweep: "dt-paper".into(),
-                    case: c.name.clone(),
+                    case: name.clone(),
                     parameter: paper_dt * fine.parameter / fine.dt_s,
                     v_over_c2: None,
                     error: None,

@@ -114,6 +114,9 @@ pub struct SceneKeys {
     pub unchecked_dt: bool,
     /// Keep every break (time, beam, place, Ψ/Ψ0, energy) and the bursts they form.
     pub log_breaks: bool,
+    /// When within its step a breaking bond lets go: "step" or "resolved" (see
+    /// [`brittle_core::system::BreakInstant`]); the strip's default when absent.
+    pub break_instant: Option<brittle_core::system::BreakInstant>,
     /// Damping rate, 1/s.
     pub damping_rate_per_s: Option<f64>,
     /// The paper's per-step λ (with `paper_dt_s`).
@@ -168,6 +171,7 @@ impl Default for SceneKeys {
             dt_s: None,
             unchecked_dt: false,
             log_breaks: false,
+            break_instant: None,
             damping_rate_per_s: None,
             paper_lambda: None,
             paper_dt_s: None,
@@ -238,6 +242,10 @@ pub fn default_dt_fraction(kind: LatticeKind) -> f64 {
         LatticeKind::Honeycomb | LatticeKind::Voronoi | LatticeKind::Triangular | LatticeKind::File => 0.1,
     }
 }
+
+/// The strip's break instant when a file names none (see
+/// [`brittle_core::system::BreakInstant`]).
+pub const DEFAULT_BREAK_INSTANT: brittle_core::system::BreakInstant = brittle_core::system::BreakInstant::Step;
 
 /// Beams per wall within 1..=[`MAX_WALL_SEGMENTS`].
 fn check_segments(path: &str, segments: u32) -> Result<(), EnsembleError> {
@@ -485,6 +493,9 @@ impl SceneKeys {
             other => return Err(EnsembleError::bad(path, "mass_rule", format!("\"{other}\" is not one of cell, paper"))),
         };
         let st = &self.stop;
+        if st.arrest_window_s.is_some() && st.arrested_after.is_some() {
+            return Err(EnsembleError::bad(path, "stop.arrested_after", "give arrest_window_s or arrested_after, not both"));
+        }
         for (k, v) in [("stop.arrest_window_s", st.arrest_window_s), ("stop.max_time_s", st.max_time_s)] {
             if let Some(v) = v {
                 if !(v.is_finite() && v > 0.0) {
@@ -513,6 +524,7 @@ impl SceneKeys {
             keep_final_state: false,
             keep_history: false,
             log_breaks: self.log_breaks,
+            break_instant: self.break_instant.unwrap_or(DEFAULT_BREAK_INSTANT),
         };
         Ok(BuiltScene { scene, mean_displacement: p.mean_displacement, rejected_draws: p.rejected_draws })
     }

@@ -148,6 +148,7 @@ fn specimen_of(sc: &HammerScene, beam: &Beam) -> Result<SpecimenDef, CoreError> 
             preload_start: crate::specimen::model::PreloadStart::Affine,
             stability_lattice: StabilityLattice::AsRun,
             log_breaks: true,
+            break_instant: crate::system::BreakInstant::Step,
         },
         disorder: None,
     })

@@ -13,7 +13,7 @@
 //! particle's additions come in slot order, a run's energies go to the tile's lanes at their
 //! slot positions, and breaks are booked in slot order.
 
-use super::{beam, book_break, breaks_by_rule, Bonds, Lanes, Particles, TileOut};
+use super::{beam, breaks_by_rule, Bonds, Lanes, Particles, TileOut};
 use crate::system::System;
 use crate::tiles::PairRun;
 
@@ -183,14 +183,19 @@ fn breaks(b: &Bonds, p: Particles, r: &PairRun, dt_s: f64, ro: &mut RunOut, out:
                     continue;
                 }
             }
-            out.broken_energy_j += book_break(p, i, j, dt_s, ro.e[side][q], ro.gx[side][q], ro.gy[side][q], ro.mi[side][q], ro.mj[side][q]);
-            out.broken.push(k as u32);
-            out.broken_phi.push(ro.e[side][q]);
+            let w = super::instant::let_go(b, p, k, i, j, dt_s, ro.e[side][q], [ro.gx[side][q], ro.gy[side][q], ro.mi[side][q], ro.mj[side][q]], out);
             ro.e[side][q] = 0.0;
-            ro.gx[side][q] = 0.0;
-            ro.gy[side][q] = 0.0;
-            ro.mi[side][q] = 0.0;
-            ro.mj[side][q] = 0.0;
+            if w == 0.0 {
+                ro.gx[side][q] = 0.0;
+                ro.gy[side][q] = 0.0;
+                ro.mi[side][q] = 0.0;
+                ro.mj[side][q] = 0.0;
+            } else {
+                ro.gx[side][q] *= w;
+                ro.gy[side][q] *= w;
+                ro.mi[side][q] *= w;
+                ro.mj[side][q] *= w;
+            }
         }
     }
 }

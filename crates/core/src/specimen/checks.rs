@@ -3,7 +3,7 @@
 //! is one body held somewhere (a piece nothing holds, loads or strikes would fly off).
 
 use super::build::Built;
-use super::model::{CriticalOpeningDef, Dof, LoadDef, MeasureKind, Psi0From};
+use super::model::{ArrestRule, CriticalOpeningDef, Dof, LoadDef, MeasureKind, Psi0From};
 use crate::error::CoreError;
 use std::collections::HashMap;
 
@@ -290,6 +290,18 @@ pub fn check_references(b: &Built) -> Result<(), CoreError> {
     }
     if (stop.arrested_after_s.is_some() || stop.arrested_after.is_some()) && !d.measurements.iter().any(|m| m.kind == MeasureKind::Crack) {
         return Err(CoreError::bad("stop.arrested_after_s", "needs a crack measurement to watch"));
+    }
+    if stop.arrested_after == Some(ArrestRule::Certified) {
+        // The forecast relaxes the lattice under a boundary held still, with damping.
+        if let Some(l) = d.loads.iter().find(|l| l.rate_m_per_s.is_some() || l.t_s.is_some() || l.u_m.is_some()) {
+            return Err(CoreError::bad("stop.arrested_after", format!("\"certified\" needs the boundary held still; the load on {:?} moves", l.region)));
+        }
+        if !d.strikers.is_empty() {
+            return Err(CoreError::bad("stop.arrested_after", "\"certified\" needs the boundary held still; a striker moves it"));
+        }
+        if !(d.numerics.damping_rate_per_s > 0.0) {
+            return Err(CoreError::bad("stop.arrested_after", "\"certified\" needs damping (numerics.damping_rate_per_s > 0): without it nothing settles"));
+        }
     }
     if let Some(c) = &d.stop.crack_reaches {
         let is_crack = d.measurements.iter().any(|m| m.name == c.crack && m.kind == MeasureKind::Crack);

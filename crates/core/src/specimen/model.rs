@@ -808,6 +808,13 @@ pub struct StopDef {
 pub enum ArrestRule {
     /// See [`StopDef::arrested_after`].
     Relaxation,
+    /// Once every crack has been still for
+    /// [`crate::specimen::run::CERTIFY_STILL_TRANSITS`] transits of the height (and the pace
+    /// window), a forecast of the lattice's relaxation ([`crate::certify`]) that no intact
+    /// bond comes near its threshold again ends the run; tried again every such window while
+    /// it fails, the relaxation window staying the last word. Needs the boundary held still
+    /// and damping.
+    Certified,
 }
 
 /// See [`StopDef::crack_reaches`]: give `length_m` or `ligament_fraction`.
@@ -844,6 +851,9 @@ pub struct NumericsDef {
     pub stability_lattice: StabilityLattice,
     /// Keep every break (time, beam, place, Ψ/Ψ0, energy) and the bursts they form.
     pub log_breaks: bool,
+    /// When within its step a breaking bond lets go: "step" (at the step's force evaluation)
+    /// or "resolved" (at the interpolated crossing, a second-order break time).
+    pub break_instant: crate::system::BreakInstant,
 }
 
 /// Where the static pre-load's Newton iteration starts.
@@ -897,6 +907,6 @@ impl From<crate::lattice::Alpha> for AlphaDef {
 
 impl Default for NumericsDef {
     fn default() -> Self {
-        NumericsDef { dt_fraction: 0.1, damping_rate_per_s: 0.0, ledger_bound: 1e-3, alpha: AlphaDef::Name("physical".into()), mass_rule: MassRule::Cell, preload: false, preload_start: PreloadStart::Affine, stability_lattice: StabilityLattice::AsRun, log_breaks: false }
+        NumericsDef { dt_fraction: 0.1, damping_rate_per_s: 0.0, ledger_bound: 1e-3, alpha: AlphaDef::Name("physical".into()), mass_rule: MassRule::Cell, preload: false, preload_start: PreloadStart::Affine, stability_lattice: StabilityLattice::AsRun, log_breaks: false, break_instant: crate::system::BreakInstant::Step }
     }
 }

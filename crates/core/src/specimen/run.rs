@@ -298,6 +298,12 @@ pub struct SpecimenResult {
     /// The arrest window the crack measurements waited, s (none without an arrest rule).
     #[serde(default)]
     pub arrest_window_s: Option<f64>,
+    /// Arrest certificates tried (`stop.arrested_after = "certified"`).
+    #[serde(default)]
+    pub arrest_certificates: u32,
+    /// The certificate that ended the run, when one did.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub certificate: Option<crate::certify::Certificate>,
     /// Wall seconds.
     pub wall_s: f64,
     /// Each measurement, in file order.
@@ -487,7 +493,22 @@ pub struct SpecimenRun<'b> {
     /// Also measure the slowest relaxation time when the arrest rule does not need it (the
     /// strip's record reports it always).
     pub(crate) always_relaxation: bool,
+    /// Under the certified arrest: how long every crack must be still before a check, s, and
+    /// the time of the next check.
+    certify_after_s: f64,
+    next_certify_s: f64,
+    /// Certificates tried, and the one that ended the run.
+    certificates: u32,
+    certificate: Option<crate::certify::Certificate>,
 }
+
+/// A failed arrest certificate is tried again after this fraction of the stillness window,
+/// doubled after every failure (a check costs a few thousand steps of the 46-cell strip).
+pub const CERTIFY_RECHECK: f64 = 1.0;
+/// The certified arrest's stillness window, in transits of the lattice's height at c2: by
+/// then the damped lattice's underdamped motion has decayed by e^(−r·t) (e^(−36) on the
+/// paper's strip), and reflections from the grips have crossed the crack line.
+pub const CERTIFY_STILL_TRANSITS: f64 = 1.0;
 
 /// Run a built specimen with the step's tasks on `pool`, Δt_crit remembered in `memo`.
 pub fn run_specimen(b: &Built, keep_final_state: bool, pool: &dyn Pool, memo: &dyn StabilityMemo) -> Result<SpecimenResult, CoreError> {
@@ -555,7 +576,7 @@ impl<'b> SpecimenRun<'b> {
             None
         };
         let load_values = vec![None; d.loads.len()];
-        Ok(SpecimenRun { b, keep_final_state, uncut, full, partial, struck, load_values, opening_m: None, keep_history: false, cracks: Vec::new(), probes: Vec::new(), strikers: Vec::new(), strains: Vec::new(), dt_s: 0.0, arrest_s: f64::INFINITY, stopped_by: StopReason::Time, preload_report: None, relaxation_s: None, always_relaxation: false })
+        Ok(SpecimenRun { b, keep_final_state, uncut, full, partial, struck, load_values, opening_m: None, keep_history: false, cracks: Vec::new(), probes: Vec::new(), strikers: Vec::new(), strains: Vec::new(), dt_s: 0.0, arrest_s: f64::INFINITY, stopped_by: StopReason::Time, preload_report: None, relaxation_s: None, always_relaxation: false, certify_after_s: f64::INFINITY, next_certify_s: 0.0, certificates: 0, certificate: None })
     }
 
     /// Fully held particles and strikers: prescribed; a striker's contact particles' mass is
@@ -912,6 +933,29 @@ impl<'b> SpecimenRun<'b> {
     }
 }
 
+impl SpecimenRun<'_> {
+    /// Whether the certified arrest rule may end the run now: every crack has stood still for
+    /// the certification time and the forecast proves no intact bond can still break. A failed
+    /// check doubles the wait before the next, so a run that is still moving pays for few checks.
+    fn certified_at_rest(&mut self, info: &StepInfo<'_>) -> bool {
+        let still = !self.cracks.is_empty()
+            && self.cracks.iter().all(|c| c.may_arrest() && c.watch.still_for(info.t_s, self.certify_after_s));
+        if !still || info.t_s < self.next_certify_s {
+            return false;
+        }
+        let held: Vec<usize> = self.partial.iter().map(|&(p, dof)| 3 * p + dof.index()).collect();
+        let relaxation_s = self.relaxation_s.unwrap_or(f64::INFINITY);
+        let cert = crate::certify::forecast(info.system, &held, self.b.def.numerics.damping_rate_per_s, relaxation_s);
+        self.certificates += 1;
+        self.next_certify_s = info.t_s + CERTIFY_RECHECK * self.certify_after_s * f64::from(1u32 << self.certificates.min(16));
+        let certified = cert.certified;
+        if certified {
+            self.certificate = Some(cert);
+        }
+        certified
+    }
+}
+
 impl Experiment for SpecimenRun<'_> {
     type Output = SpecimenResult;
 
@@ -982,6 +1026,7 @@ impl Experiment for SpecimenRun<'_> {
             .map(|m| self.beam_strain(s, m.region.as_deref().unwrap_or_default(), m.direction.unwrap_or([0.0, 1.0])))
             .collect();
         s.break_rule = d.fracture.break_rule;
+        s.break_instant = d.numerics.break_instant;
         for k in 0..s.slots() {
             let factor = self.b.psi0_factor[s.bid[k] as usize];
             match strength {
@@ -1011,7 +1056,10 @@ impl Experiment for SpecimenRun<'_> {
                 }
             }
         }
-        let relaxed = d.stop.arrested_after_s.is_none() && d.stop.arrested_after == Some(ArrestRule::Relaxation);
+        let relaxed = d.stop.arrested_after_s.is_none() && matches!(d.stop.arrested_after, Some(ArrestRule::Relaxation | ArrestRule::Certified));
+        if d.stop.arrested_after == Some(ArrestRule::Certified) {
+            self.certify_after_s = CERTIFY_STILL_TRANSITS * lat.height_m / self.b.material.c2_m_s();
+        }
         if relaxed || self.always_relaxation {
             self.relaxation_s = Some(relaxation_time_s(lowest_ritz_omega_sq(s, &crate::strip::strip_trials(lat)), d.numerics.damping_rate_per_s));
         }
@@ -1108,6 +1156,10 @@ impl Experiment for SpecimenRun<'_> {
                 return Control::Stop;
             }
         }
+        if stop.arrested_after == Some(ArrestRule::Certified) && self.certified_at_rest(info) {
+            self.stopped_by = StopReason::Arrested;
+            return Control::Stop;
+        }
         if (stop.arrested_after_s.is_some() || stop.arrested_after.is_some()) && !self.cracks.is_empty() && self.cracks.iter().all(|c| c.may_arrest() && c.watch.arrested(info.t_s)) {
             self.stopped_by = StopReason::Arrested;
             return Control::Stop;
@@ -1176,6 +1228,8 @@ impl Experiment for SpecimenRun<'_> {
             relaxation_time_s: self.relaxation_s,
             momentum_n_s: [(0..run.system.particles()).map(|p| run.system.mass[p] * run.system.vx[p]).sum(), (0..run.system.particles()).map(|p| run.system.mass[p] * run.system.vy[p]).sum()],
             arrest_window_s: self.arrest_s.is_finite().then_some(self.arrest_s),
+            arrest_certificates: self.certificates,
+            certificate: self.certificate,
             wall_s: run.wall_s,
             measurements,
             frames_error: run.frames_error,

@@ -57,6 +57,7 @@ pub fn calibration_strip_of(kind: LatticeKind, d: f64, width_over_l: f64, wall_s
         keep_final_state: false,
         keep_history: false,
         log_breaks: false,
+        break_instant: crate::system::BreakInstant::Step,
     })
 }
 

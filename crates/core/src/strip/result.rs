@@ -131,6 +131,8 @@ pub(super) fn strip_result(sc: &Scene, lat: &Lattice, r: SpecimenResult, x: Stri
         crack_y_extent_m: crack.across_extent_m,
         crack_bonds: crack.path.bonds,
         arrest_window_s: x.arrest_window_s,
+        arrest_certificates: r.arrest_certificates,
+        arrest_certified: r.certificate.is_some_and(|c| c.certified),
         relaxation_time_s: r.relaxation_time_s.unwrap_or(f64::NAN),
         window_from_m: window.from_m,
         window_to_m: window.to_m,

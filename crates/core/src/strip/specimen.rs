@@ -85,7 +85,7 @@ pub fn specimen_of(sc: &Scene) -> Result<SpecimenDef, CoreError> {
             time_s: st.max_time_s.unwrap_or(MAX_TIME_TRANSITS * g.width_m / m.c2_m_s()),
             crack_reaches: Some(CrackReachesDef { crack: CRACK.into(), length_m: None, ligament_fraction: Some(st.stop_at) }),
             arrested_after_s: st.arrest_window_s,
-            arrested_after: st.arrest_window_s.is_none().then_some(ArrestRule::Relaxation),
+            arrested_after: st.arrest_window_s.is_none().then_some(st.arrested_after.unwrap_or(crate::scene::strip_arrest(sc.damping_rate_per_s))),
         },
         numerics: NumericsDef {
             dt_fraction: match sc.time_step {
@@ -101,6 +101,7 @@ pub fn specimen_of(sc: &Scene) -> Result<SpecimenDef, CoreError> {
             preload_start: PreloadStart::Stretch,
             stability_lattice: StabilityLattice::Uncut,
             log_breaks: sc.log_breaks,
+            break_instant: sc.break_instant,
         },
         disorder: None,
     })

@@ -28,5 +28,6 @@ pub fn strip_scene(kind: LatticeKind, nx: usize, crack: usize) -> Scene {
         keep_final_state: false,
         keep_history: false,
         log_breaks: false,
+        break_instant: brittle_core::system::BreakInstant::Step,
     }
 }
