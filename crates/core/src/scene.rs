@@ -65,9 +65,12 @@ impl Default for StopRules {
     }
 }
 
-/// The strip's arrest rule when its `[stop]` names neither a window nor a rule (undamped
-/// strips wait out the transit window: nothing there settles for a forecast to certify).
-pub const STRIP_ARREST: crate::specimen::model::ArrestRule = crate::specimen::model::ArrestRule::Relaxation;
+/// The strip's arrest rule when its `[stop]` names neither a window nor a rule: end an
+/// arrested run once the forecast proves nothing more breaks (validated against the relaxation
+/// rule on every arrested run of the shipped strip studies: no status or broken-bond count
+/// moved). Undamped strips wait out the transit window: nothing there settles for a forecast
+/// to certify.
+pub const STRIP_ARREST: crate::specimen::model::ArrestRule = crate::specimen::model::ArrestRule::Certified;
 
 /// [`STRIP_ARREST`] for a strip damped at `damping_rate_per_s`.
 pub fn strip_arrest(damping_rate_per_s: f64) -> crate::specimen::model::ArrestRule {

@@ -1,8 +1,9 @@
 //! A rough wall-time estimate of a plan before anything runs, from the measured cost per
 //! bond-step of the step loop and a guess at each run's simulated time.
 //!
-//! The guess: the front crosses 75 % of the ligament at a quarter of c2, plus two transits of
-//! the height for the arrest window. Slow or arrested cracks can take several times longer;
+//! The guess: the front crosses 75 % of the ligament at a quarter of c2, plus the transits of
+//! the height the arrest rule waits (one before the certified rule's first check, two for the
+//! relaxation window). Slow or arrested cracks can take several times longer;
 //! the figure is for planning, and says so.
 
 use crate::study::Plan;
@@ -63,8 +64,21 @@ pub fn run_seconds(keys: &crate::scene_file::SceneKeys, path: &str) -> Result<f6
     let bonds = g.walls.len() as f64 * sc.wall_segments as f64;
     let dt = estimated_dt_s(g, sc.wall_segments, &sc.material, sc.time_step);
     let c2 = sc.material.c2_m_s();
-    let t = 0.75 * (g.width_m - g.tip0_x_m) / (ASSUMED_SPEED_OVER_C2 * c2) + 2.0 * g.height_m / c2;
+    let t = 0.75 * (g.width_m - g.tip0_x_m) / (ASSUMED_SPEED_OVER_C2 * c2) + arrest_transits(sc) * g.height_m / c2;
     Ok(bonds * (t / dt) / BOND_STEPS_PER_S)
+}
+
+/// The transits of the height an arrested run waits after its front stops: the certified rule
+/// checks after [`brittle_core::specimen::run::CERTIFY_STILL_TRANSITS`]; the relaxation rule
+/// waits at least two (more where three relaxation times are longer, which the estimate does not
+/// know before the lattice is built).
+fn arrest_transits(sc: &brittle_core::Scene) -> f64 {
+    use brittle_core::specimen::model::ArrestRule;
+    let rule = sc.stop.arrested_after.unwrap_or(brittle_core::scene::strip_arrest(sc.damping_rate_per_s));
+    match (sc.stop.arrest_window_s, rule) {
+        (None, ArrestRule::Certified) => brittle_core::specimen::run::CERTIFY_STILL_TRANSITS,
+        _ => 2.0,
+    }
 }
 
 /// Estimated wall seconds of one hammer run on one core, up to its time limit (it stops earlier

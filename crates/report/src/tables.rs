@@ -97,6 +97,9 @@ pub fn runs_frame(records: &[RunRecord], axes: &[String]) -> PolarsResult<DataFr
         opt("run_distance_m", g(&|x| x.run_distance_m)),
         opt("mean_speed_m_s", g(&|x| x.mean_speed_m_s)),
         opt("arrest_window_s", g(&|x| x.arrest_window_s)),
+        // Whether the certified arrest's forecast ended the run (false: the front ran out, or
+        // the relaxation window was waited out).
+        Column::new("arrest_certified".into(), rs.iter().map(|r| r.result.as_ref().map(|x| x.arrest_certified)).collect::<Vec<Option<bool>>>()),
         opt("wall_s", g(&|x| x.wall_s)),
         Column::new("code_version".into(), rs.iter().map(|r| r.code_version.clone()).collect::<Vec<_>>()),
         Column::new("error".into(), rs.iter().map(|r| r.error.clone()).collect::<Vec<Option<String>>>()),
