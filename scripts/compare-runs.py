@@ -12,7 +12,8 @@ MUST_MATCH = ["status", "broken_bonds", "branch_broken", "off_crack_broken", "cr
 
 
 def key(r):
-    return (r.get("level"), r.get("realisation"), r.get("crack"), r.get("sweep", ""), r.get("lattice"))
+    sweep = tuple((c, v) for c, v in sorted(r.items()) if c.startswith("sweep."))
+    return (r.get("level"), r.get("realisation"), r.get("crack"), sweep, r.get("lattice"))
 
 
 def main():

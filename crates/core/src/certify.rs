@@ -58,10 +58,22 @@ pub struct Certificate {
     /// The largest Φ/Φ_crit of any breakable bond on the forecast path (the static state
     /// included).
     pub max_ratio: f64,
+    /// The largest Φ/Φ_crit of any breakable bond at the static state itself. Above
+    /// [`FORECAST_MAX_RATIO`] no later forecast can pass until a bond breaks and moves the
+    /// static state (see [`Certificate::futile`]).
+    pub static_ratio: f64,
     /// Forecast steps taken.
     pub steps: u32,
     /// No bond can reach its threshold again.
     pub certified: bool,
+}
+
+impl Certificate {
+    /// The static state itself stands too near a threshold: every forecast from this lattice
+    /// ends there, so the run need not try again before its intact bonds change.
+    pub fn futile(&self) -> bool {
+        self.static_ratio > FORECAST_MAX_RATIO
+    }
 }
 
 /// Forecast the relaxation of `s` (dofs in `held`, 3·p + c, fixed besides its prescribed
@@ -122,7 +134,8 @@ pub fn forecast(s: &System, held: &[usize], rate_per_s: f64, relaxation_s: f64) 
     out.least_margin_j = margin;
     // The path from the state now (its bonds may stand nearer their thresholds than the
     // static state's) to the static state.
-    out.max_ratio = ratio_at(s).max(ratio_at(&st));
+    out.static_ratio = ratio_at(&st);
+    out.max_ratio = ratio_at(s).max(out.static_ratio);
     if out.max_ratio > FORECAST_MAX_RATIO {
         return out;
     }

@@ -334,3 +334,73 @@ fn issue_22_removing_beams_never_raises_omega_max() {
     }
     assert_eq!(checked, 2 * (9 + 4 + 2));
 }
+
+/// One horizontal bond of a square grid left intact, its left end held, its right end sent off
+/// along it at `v0` (every other bond broken): a mass on a linear spring, x(t) = (v0/ω)·sin ωt,
+/// which breaks at the stretch `x_c`. Returns the break instant the step reports, the flying
+/// particle's speed after it, the exact values of both and Δt.
+fn pull_apart(instant: brittle_core::system::BreakInstant, steps_before: f64, refine: f64) -> [f64; 5] {
+    use brittle_core::bond::bond_energy;
+    let l = small_square(5, 0);
+    let mut s = system(&l);
+    let k = (0..s.slots()).find(|&k| {
+        let (i, j) = s.ends(k);
+        (l.y[i] - l.y[j]).abs() < 1e-12 && !s.is_prescribed(i) && l.x[j] > l.x[i]
+    });
+    let k = k.unwrap();
+    let (i, j) = s.ends(k);
+    for q in 0..s.slots() {
+        if q != k {
+            s.break_bond(q);
+        }
+    }
+    s.prescribe(i);
+    s.break_instant = instant;
+    // ω from the bond's own energy: axial stretch along the bond is exactly quadratic.
+    let probe = 1e-7;
+    s.ux[j] = probe;
+    let e = bond_energy(&s.frame(k), &s.section(k), &s.dof(i), &s.dof(j));
+    s.ux[j] = 0.0;
+    let omega = (2.0 * e / probe.powi(2) / s.mass[j]).sqrt();
+    // Δt = 0.02/ω: far inside the limit 2/ω. The break falls `steps_before` steps in (the
+    // fraction says where inside its step), at ωt_c ≈ 1 rad.
+    let dt = 0.02 / omega / refine;
+    let t_c = steps_before * 0.02 / omega;
+    let v0 = 1.0;
+    let x_c = v0 / omega * (omega * t_c).sin();
+    s.bphi_crit[k] = e * (x_c / probe).powi(2);
+    s.vx[j] = v0;
+    // Energy conservation: ½·m·v0² = ½·m·v² + Φ_crit once the bond has let go.
+    let v_exact = (v0 * v0 - 2.0 * s.bphi_crit[k] / s.mass[j]).sqrt();
+    let mut at = f64::NAN;
+    let out = simulate(&mut s, &cfg(dt, (3.0 * steps_before * refine) as u64, true, 1e-3), &mut [], &mut |info| {
+        if let Some(&t) = info.broken_at_s.first() {
+            at = t;
+        }
+        Control::Continue
+    });
+    assert!(out.unstable.is_none() && at.is_finite(), "{:?}", out.unstable);
+    [at, s.vx[j], t_c, v_exact, dt]
+}
+
+#[test]
+fn stability_issue_41_a_bond_that_breaks_early_or_late_in_a_step_lets_go_at_its_crossing_instant() {
+    // The step's break instant drops the bond's impulse at t_n − Δt/2 wherever in the step it
+    // crossed: the break time errs by up to Δt and the speed the flying end keeps by f·(θ − ½)·Δt/m,
+    // first order in Δt. The resolved instant lets go at the crossing itself: both errors second
+    // order, so they fall 4× when Δt halves (allow 3×: the interpolated crossing's own error
+    // is of that order), and they are far below the step's.
+    use brittle_core::system::BreakInstant::{Resolved, Step};
+    for theta in [0.1, 0.9] {
+        let n = 50.0 + theta;
+        let [t_s, v_s, t_c, v_c, dt] = pull_apart(Step, n, 1.0);
+        let [t_r, v_r, ..] = pull_apart(Resolved, n, 1.0);
+        let [t_r2, v_r2, _, _, dt2] = pull_apart(Resolved, n, 2.0);
+        // The step reports t_n, (1 − θ)·Δt after the crossing (to the trajectory's O(Δt²)).
+        assert!((t_s - t_c - (1.0 - theta) * dt).abs() < 0.05 * dt, "θ {theta}: step reports {t_s:e}, crossing {t_c:e}, Δt {dt:e}");
+        let (et, et2) = ((t_r - t_c).abs(), (t_r2 - t_c).abs());
+        assert!(et < 0.01 * dt && et2 < et / 3.0, "θ {theta}: resolved break time off by {et:e} at Δt {dt:e}, {et2:e} at {dt2:e}");
+        let (es, er, er2) = ((v_s - v_c).abs(), (v_r - v_c).abs(), (v_r2 - v_c).abs());
+        assert!(er < es / 10.0 && er2 < er / 3.0, "θ {theta}: speed after the break off by {es:e} (step), {er:e} and {er2:e} (resolved, Δt and Δt/2)");
+    }
+}

@@ -69,14 +69,17 @@ pub fn run_seconds(keys: &crate::scene_file::SceneKeys, path: &str) -> Result<f6
 }
 
 /// The transits of the height an arrested run waits after its front stops: the certified rule
-/// checks after [`brittle_core::specimen::run::CERTIFY_STILL_TRANSITS`]; the relaxation rule
+/// checks after [`brittle_core::specimen::run::certify_after_s`]; the relaxation rule
 /// waits at least two (more where three relaxation times are longer, which the estimate does not
 /// know before the lattice is built).
 fn arrest_transits(sc: &brittle_core::Scene) -> f64 {
     use brittle_core::specimen::model::ArrestRule;
     let rule = sc.stop.arrested_after.unwrap_or(brittle_core::scene::strip_arrest(sc.damping_rate_per_s));
     match (sc.stop.arrest_window_s, rule) {
-        (None, ArrestRule::Certified) => brittle_core::specimen::run::CERTIFY_STILL_TRANSITS,
+        (None, ArrestRule::Certified) => {
+            let wait_s = brittle_core::specimen::run::certify_after_s(sc.grid.height_m, sc.material.c2_m_s(), sc.damping_rate_per_s);
+            (wait_s * sc.material.c2_m_s() / sc.grid.height_m).min(2.0)
+        }
         _ => 2.0,
     }
 }

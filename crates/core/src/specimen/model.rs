@@ -808,9 +808,9 @@ pub struct StopDef {
 pub enum ArrestRule {
     /// See [`StopDef::arrested_after`].
     Relaxation,
-    /// Once every crack has been still for
-    /// [`crate::specimen::run::CERTIFY_STILL_TRANSITS`] transits of the height (and the pace
-    /// window), a forecast of the lattice's relaxation ([`crate::certify`]) that no intact
+    /// Once every crack has been still for [`crate::specimen::run::certify_after_s`] (a
+    /// transit of the height, and long enough for the damping to have stilled the ringing; and
+    /// the pace window), a forecast of the lattice's relaxation ([`crate::certify`]) that no intact
     /// bond comes near its threshold again ends the run; tried again every such window while
     /// it fails, the relaxation window staying the last word. Needs the boundary held still
     /// and damping.

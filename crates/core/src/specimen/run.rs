@@ -499,6 +499,9 @@ pub struct SpecimenRun<'b> {
     next_certify_s: f64,
     /// Certificates tried, and the one that ended the run.
     certificates: u32,
+    /// The last forecast found the static state itself too near a threshold: no check until
+    /// a bond breaks.
+    futile: bool,
     certificate: Option<crate::certify::Certificate>,
 }
 
@@ -506,9 +509,23 @@ pub struct SpecimenRun<'b> {
 /// doubled after every failure (a check costs a few thousand steps of the 46-cell strip).
 pub const CERTIFY_RECHECK: f64 = 1.0;
 /// The certified arrest's stillness window, in transits of the lattice's height at c2: by
-/// then the damped lattice's underdamped motion has decayed by e^(−r·t) (e^(−36) on the
-/// paper's strip), and reflections from the grips have crossed the crack line.
+/// then reflections from the grips have crossed the crack line.
 pub const CERTIFY_STILL_TRANSITS: f64 = 1.0;
+/// And at least this many e-folds of an underdamped mode's amplitude, which mass-proportional
+/// damping decays as e^(−r·t/2): the forecast's backward Euler step of a relaxation time
+/// represents the slow overdamped creep faithfully but damps oscillations away numerically, so
+/// it may start only once they have decayed physically (e^(−10) in amplitude, e^(−20) in
+/// energy). On the paper's strip (r = 3e5 1/s) that is 67 µs, inside the transit (74 µs); at
+/// 3e4 1/s it is 0.67 ms, longer than the relaxation window itself, which then ends the run.
+/// Regression (issue 41): with one transit only, 15 arrested runs of `honeycomb-conventions`
+/// at 3e4 1/s (physical α, whose fast rotations are underdamped) ended before a wall their
+/// ringing still broke under the relaxation rule.
+pub const CERTIFY_AMPLITUDE_EFOLDS: f64 = 10.0;
+
+/// How long every crack must stand still before the certified arrest is first checked, s.
+pub fn certify_after_s(height_m: f64, c2_m_s: f64, damping_rate_per_s: f64) -> f64 {
+    (CERTIFY_STILL_TRANSITS * height_m / c2_m_s).max(2.0 * CERTIFY_AMPLITUDE_EFOLDS / damping_rate_per_s)
+}
 
 /// Run a built specimen with the step's tasks on `pool`, Δt_crit remembered in `memo`.
 pub fn run_specimen(b: &Built, keep_final_state: bool, pool: &dyn Pool, memo: &dyn StabilityMemo) -> Result<SpecimenResult, CoreError> {
@@ -576,7 +593,7 @@ impl<'b> SpecimenRun<'b> {
             None
         };
         let load_values = vec![None; d.loads.len()];
-        Ok(SpecimenRun { b, keep_final_state, uncut, full, partial, struck, load_values, opening_m: None, keep_history: false, cracks: Vec::new(), probes: Vec::new(), strikers: Vec::new(), strains: Vec::new(), dt_s: 0.0, arrest_s: f64::INFINITY, stopped_by: StopReason::Time, preload_report: None, relaxation_s: None, always_relaxation: false, certify_after_s: f64::INFINITY, next_certify_s: 0.0, certificates: 0, certificate: None })
+        Ok(SpecimenRun { b, keep_final_state, uncut, full, partial, struck, load_values, opening_m: None, keep_history: false, cracks: Vec::new(), probes: Vec::new(), strikers: Vec::new(), strains: Vec::new(), dt_s: 0.0, arrest_s: f64::INFINITY, stopped_by: StopReason::Time, preload_report: None, relaxation_s: None, always_relaxation: false, certify_after_s: f64::INFINITY, next_certify_s: 0.0, certificates: 0, futile: false, certificate: None })
     }
 
     /// Fully held particles and strikers: prescribed; a striker's contact particles' mass is
@@ -940,7 +957,10 @@ impl SpecimenRun<'_> {
     fn certified_at_rest(&mut self, info: &StepInfo<'_>) -> bool {
         let still = !self.cracks.is_empty()
             && self.cracks.iter().all(|c| c.may_arrest() && c.watch.still_for(info.t_s, self.certify_after_s));
-        if !still || info.t_s < self.next_certify_s {
+        if !info.broken.is_empty() {
+            self.futile = false;
+        }
+        if !still || self.futile || info.t_s < self.next_certify_s {
             return false;
         }
         let held: Vec<usize> = self.partial.iter().map(|&(p, dof)| 3 * p + dof.index()).collect();
@@ -948,6 +968,7 @@ impl SpecimenRun<'_> {
         let cert = crate::certify::forecast(info.system, &held, self.b.def.numerics.damping_rate_per_s, relaxation_s);
         self.certificates += 1;
         self.next_certify_s = info.t_s + CERTIFY_RECHECK * self.certify_after_s * f64::from(1u32 << self.certificates.min(16));
+        self.futile = cert.futile();
         let certified = cert.certified;
         if certified {
             self.certificate = Some(cert);
@@ -1058,7 +1079,7 @@ impl Experiment for SpecimenRun<'_> {
         }
         let relaxed = d.stop.arrested_after_s.is_none() && matches!(d.stop.arrested_after, Some(ArrestRule::Relaxation | ArrestRule::Certified));
         if d.stop.arrested_after == Some(ArrestRule::Certified) {
-            self.certify_after_s = CERTIFY_STILL_TRANSITS * lat.height_m / self.b.material.c2_m_s();
+            self.certify_after_s = certify_after_s(lat.height_m, self.b.material.c2_m_s(), d.numerics.damping_rate_per_s);
         }
         if relaxed || self.always_relaxation {
             self.relaxation_s = Some(relaxation_time_s(lowest_ritz_omega_sq(s, &crate::strip::strip_trials(lat)), d.numerics.damping_rate_per_s));
