@@ -400,7 +400,9 @@ fn the_readme_example_is_the_shipped_compact_tension_file() {
 fn strip_builtin(lattice: &str, nx: usize, cracks: usize, key: Option<brittle_ensemble::perturb::RealisationKey>) -> brittle_core::Scene {
     let crack = if lattice == "square" { format!("a0_over_l0 = {cracks}.0") } else { format!("crack_cells = {cracks}") };
     let level = key.map_or(0.0, |k| k.level);
-    let text = format!("lattice = \"{lattice}\"\nnx = {nx}\n{crack}\nperturbation = {level}\n");
+    // The shipped strip specimen files name the relaxation window (the strip-specimen study's
+    // tables were made with it); the built-in strip, certified by default, is asked for it too.
+    let text = format!("lattice = \"{lattice}\"\nnx = {nx}\n{crack}\nperturbation = {level}\n[stop]\narrested_after = \"relaxation\"\n");
     brittle_ensemble::scene_file::SceneKeys::parse(&text, "strip.toml").unwrap().build("strip.toml", key).unwrap().scene
 }
 
