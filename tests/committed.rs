@@ -6,8 +6,8 @@
 //! scene now runs as a specimen on the one specimen experiment, and its record is read off that
 //! run. The tables were made by the strip's own experiment; this test is what says the move
 //! changed no number. Each study contributes, per sweep point and level, its cheapest run and its
-//! cheapest run that did not propagate (by the committed wall time, up to a budget), so every
-//! convention the studies sweep (walls of one and two beams, the physical α, three dampings,
+//! cheapest run that did not propagate and its cheapest that did (by the committed wall time,
+//! up to a budget), so every convention the studies sweep (walls of one and two beams, the physical α, three dampings,
 //! the bulk and the lattice's γf, foams) and every status is in the sample.
 
 use brittle_ensemble::study::Study;
@@ -34,7 +34,8 @@ fn key(head: &[String], r: &Row) -> String {
     k.join("|")
 }
 
-/// Per sweep point and level, the cheapest row and the cheapest that did not propagate, within budget.
+/// Per sweep point and level, the cheapest row, the cheapest that did not propagate and the
+/// cheapest that did, within budget.
 fn sample(head: &[String], rows: &[Row]) -> Vec<String> {
     let mut groups: HashMap<String, Vec<&Row>> = HashMap::new();
     for r in rows {
@@ -48,7 +49,10 @@ fn sample(head: &[String], rows: &[Row]) -> Vec<String> {
         g.sort_by(|a, b| wall(a).total_cmp(&wall(b)).then_with(|| key(head, a).cmp(&key(head, b))));
         let cheapest = g.first().copied();
         let stopped = g.iter().copied().find(|r| r["status"] != "propagated");
-        for r in [cheapest, stopped].into_iter().flatten() {
+        // Where a stopped run is the cheapest (the certified arrest ends many early), the
+        // cheapest that ran through too, so both outcomes stay in the sample.
+        let ran = g.iter().copied().find(|r| r["status"] == "propagated");
+        for r in [cheapest, stopped, ran].into_iter().flatten() {
             if wall(r) <= SAMPLE_BUDGET_S && !out.contains(&key(head, r)) {
                 out.push(key(head, r));
             }
