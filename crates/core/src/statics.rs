@@ -113,6 +113,14 @@ fn residual_norm(g: &[f64], map: &[u32], arm: f64) -> f64 {
 /// contract quadratically, so this only switches chord steps back to Newton steps when the
 /// state has moved far from where the factor was made.
 pub const REFACTOR_CONTRACTION: f64 = 0.1;
+/// A residual below this fraction of the largest bond force that no longer falls is accepted
+/// as the round-off floor ([`STALL_CONTRACTION`], [`STALL_ITERATIONS`]): a thousandth of a
+/// part in ten million of the force, far below any threshold's resolution.
+pub const ROUNDOFF_TOL: f64 = 1e-8;
+/// A Newton step that leaves more than this fraction of the residual has stalled.
+pub const STALL_CONTRACTION: f64 = 0.5;
+/// Stalled steps in a row that end the iteration at the round-off floor.
+pub const STALL_ITERATIONS: u32 = 2;
 
 /// Bring the free dofs of `s` to equilibrium with the prescribed ones held, starting from the
 /// current state. Converges when the residual is below `tol` × the largest bond force.
@@ -169,6 +177,7 @@ pub fn solve_static_factoring(s: &mut System, f_ext: &[f64], held: &[usize], tol
     let mut factorisations = 0;
     let mut contraction = 1.0;
     let (mut single, mut singles) = (true, 0);
+    let mut stalled = 0;
     for it in 0..max_iterations {
         if fmax > 0.0 && res <= tol * fmax || fmax == 0.0 && res == 0.0 {
             s.sync_half_angles();
@@ -219,6 +228,15 @@ pub fn solve_static_factoring(s: &mut System, f_ext: &[f64], held: &[usize], tol
             return Err(CoreError::Static("the residual became non-finite".into()));
         }
         contraction = res / before;
+        // The round-off floor: a double-precision Newton step that no longer halves a residual
+        // already below ROUNDOFF_TOL twice running is at the sums' round-off (a bending
+        // honeycomb's walls stall near 1e-10 of the largest force, their axial and bending
+        // stiffnesses 12·(L/t)² apart); the state is as static as double precision makes it.
+        stalled = if contraction > STALL_CONTRACTION && !factor.as_ref().is_some_and(Factor::is_single) && fmax > 0.0 && res <= ROUNDOFF_TOL * fmax { stalled + 1 } else { 0 };
+        if stalled >= STALL_ITERATIONS {
+            s.sync_half_angles();
+            return Ok(StaticReport { iterations: it + 1, factorisations, single_factorisations: singles, residual: res / fmax, max_bond_force_n: fmax });
+        }
     }
     s.sync_half_angles();
     if fmax > 0.0 && res <= tol * fmax {

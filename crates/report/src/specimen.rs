@@ -37,6 +37,18 @@ pub fn quantities(r: &SpecimenResult) -> Vec<(String, Option<f64>)> {
                     // The uncut specimen at its pre-load (`far_field`): Ψ0/Ψ_far and the lattice's own γf.
                     out.push((format!("{n}.psi0_over_psi_far"), Some(r.psi0 / f.psi_far_j_m3)));
                     out.push((format!("{n}.gamma_f_lattice_j_m2"), Some(f.gamma_f_j_m2)));
+                    if let Some(delta) = f.delta() {
+                        // A crack-speed run (`delta_opening`): the load as held, its Γ and the
+                        // line's Γ_G, the speed against the lattice's own c_R, and whether the
+                        // specimen broke first at the tip (1) or elsewhere (0).
+                        out.push((format!("{n}.delta"), Some(delta)));
+                        out.push((format!("{n}.g_static_j_m2"), Some(f.g_static_j_m2())));
+                        out.push((format!("{n}.griffith_j_m2"), f.griffith_j_m2));
+                        out.push((format!("{n}.first_break_at_tip"), crack.first_break.map(|b| if b.at_tip { 1.0 } else { 0.0 })));
+                        out.push((format!("{n}.first_break_along_m"), crack.first_break.map(|b| b.along_m)));
+                        out.push((format!("{n}.first_break_across_m"), crack.first_break.map(|b| b.across_m)));
+                        out.push((format!("{n}.delta_initiation"), crack.static_tip.map(|t| t.delta_initiation)));
+                    }
                 }
             }
             Measured::Reaction { series, .. } => {

@@ -3,7 +3,7 @@
 //! is one body held somewhere (a piece nothing holds, loads or strikes would fly off).
 
 use super::build::Built;
-use super::model::{ArrestRule, CriticalOpeningDef, Dof, LoadDef, MeasureKind, Psi0From};
+use super::model::{ArrestRule, CriticalOpeningDef, DeltaOpeningDef, Dof, LoadDef, MeasureKind, Psi0From};
 use crate::error::CoreError;
 use std::collections::HashMap;
 
@@ -55,11 +55,21 @@ impl TimeFn {
 pub fn time_fn(k: usize, l: &LoadDef, opening: impl Fn(&str, &CriticalOpeningDef) -> Result<f64, CoreError>) -> Result<TimeFn, CoreError> {
     let key = format!("loads[{k}]");
     let finite = |n: &str, v: f64| if v.is_finite() { Ok(v) } else { Err(CoreError::bad(&format!("{key}.{n}"), format!("{v} must be finite"))) };
+    let others = l.value_m.is_some() || l.rate_m_per_s.is_some() || l.hold_after_s.is_some() || l.t_s.is_some() || l.u_m.is_some();
     if let Some(c) = &l.critical_opening {
-        if l.value_m.is_some() || l.rate_m_per_s.is_some() || l.hold_after_s.is_some() || l.t_s.is_some() || l.u_m.is_some() {
-            return Err(CoreError::bad(&key, "give one of value_m; rate_m_per_s (and hold_after_s); t_s with u_m; or critical_opening"));
+        if others || l.delta_opening.is_some() {
+            return Err(CoreError::bad(&key, ONE_OF));
         }
         return Ok(TimeFn::Constant(opening(&format!("{key}.critical_opening"), c)?));
+    }
+    if let Some(c) = &l.delta_opening {
+        if others {
+            return Err(CoreError::bad(&key, ONE_OF));
+        }
+        check_delta_opening(&format!("{key}.delta_opening"), c)?;
+        // The run finds the opening from the lattice's own static state before it steps
+        // (`SpecimenRun::calibrate_opening`); until then the load holds its edge in place.
+        return Ok(TimeFn::Constant(0.0));
     }
     match (l.value_m, l.rate_m_per_s, &l.t_s, &l.u_m) {
         (Some(u), None, None, None) if l.hold_after_s.is_none() => Ok(TimeFn::Constant(finite("value_m", u)?)),
@@ -83,8 +93,25 @@ pub fn time_fn(k: usize, l: &LoadDef, opening: impl Fn(&str, &CriticalOpeningDef
             }
             Ok(TimeFn::Table { t_s: t.clone(), u: u.clone() })
         }
-        _ => Err(CoreError::bad(&key, "give one of value_m; rate_m_per_s (and hold_after_s); t_s with u_m; or critical_opening")),
+        _ => Err(CoreError::bad(&key, ONE_OF)),
     }
+}
+
+/// What a load may give, one of.
+const ONE_OF: &str = "give one of value_m; rate_m_per_s (and hold_after_s); t_s with u_m; critical_opening; or delta_opening";
+
+/// A `delta_opening`'s own numbers: Δ and the factor finite, Δ > 0, Γ (when given) positive.
+fn check_delta_opening(key: &str, c: &DeltaOpeningDef) -> Result<(), CoreError> {
+    if !(c.delta.is_finite() && c.delta > 0.0) {
+        return Err(CoreError::bad(&format!("{key}.delta"), format!("{} must be a positive finite number (Δ = √(G/Γ))", c.delta)));
+    }
+    if !(c.factor.is_finite() && c.factor != 0.0) {
+        return Err(CoreError::bad(&format!("{key}.factor"), format!("{} must be a finite non-zero number", c.factor)));
+    }
+    if let Some(g) = c.gamma_j_m2.filter(|g| !(g.is_finite() && *g > 0.0)) {
+        return Err(CoreError::bad(&format!("{key}.gamma_j_m2"), format!("{g} must be a positive finite number")));
+    }
+    Ok(())
 }
 
 /// Every name refers to something that exists, and no dof is prescribed twice.

@@ -16,6 +16,7 @@ pub mod build;
 pub mod checks;
 pub mod disorder;
 pub mod geometry;
+pub mod griffith;
 pub mod guess;
 pub mod model;
 pub mod regions;

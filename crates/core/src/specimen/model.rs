@@ -475,7 +475,8 @@ pub struct SupportDef {
 /// A prescribed displacement u(t) of a region's degree of freedom: `value_m` (constant),
 /// `rate_m_per_s` (a ramp, a prescribed velocity; held from `hold_after_s` on, if given), or a
 /// piecewise-linear table `t_s`, `u_m` (held at its last value after it ends), or a constant
-/// `critical_opening` (the Nilsson strip's). m, or rad for φ.
+/// `critical_opening` (the Nilsson strip's) or `delta_opening` (a stored energy G = Δ²·Γ).
+/// m, or rad for φ.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LoadDef {
@@ -496,6 +497,35 @@ pub struct LoadDef {
     /// A constant displacement: `factor` times the opening at which a pre-crack is critical in
     /// a Nilsson strip of this specimen's height (the strip experiment's load).
     pub critical_opening: Option<CriticalOpeningDef>,
+    /// A constant displacement: `factor` times the opening at which the uncut specimen stores
+    /// G = Δ²·Γ per unit crack advance in the far field of a pre-crack's crack measurement
+    /// (the lattice-dynamics load of a crack-speed curve).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delta_opening: Option<DeltaOpeningDef>,
+}
+
+/// `factor` × the opening v at which the uncut specimen, statically pre-loaded, stores
+/// G = Δ²·Γ per unit crack advance: twice the lattice's own γf over the `far_field` band of
+/// the crack measurement of `precrack` (the energy per unit length of the crack's line across
+/// the whole specimen, per unit thickness). With grips held at a fixed opening, the energy a
+/// long steady crack releases per unit advance is exactly this stored energy, whatever its
+/// speed. Γ is `gamma_j_m2` when given, otherwise the Griffith energy Γ_G of the pre-crack's
+/// line: the energy per unit crack area the walls crossing the line beyond the pre-crack hold
+/// at their threshold in pure tension ([`crate::specimen::griffith`]), the lower bound of the
+/// lattice's fracture energy, as Marder & Gross define Δ. The threshold must be a material
+/// constant (`psi0_from = "value"` or `"strip"`, or the stress rule's `strength_pa`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DeltaOpeningDef {
+    /// The pre-crack.
+    pub precrack: String,
+    /// Multiple of v (signed: −1 for the lower edge).
+    pub factor: f64,
+    /// Δ = √(G/Γ), > 0.
+    pub delta: f64,
+    /// Γ, J/m² (default: the line's Griffith energy Γ_G).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gamma_j_m2: Option<f64>,
 }
 
 /// `factor` × v_c, v_c = h·K_c(1 − ν²)/(E·√(π·a)): h half the lattice's height, a the named

@@ -72,6 +72,12 @@ pub struct CrackMeasure {
     /// The far field, when the file asks (`far_field`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub far_field: Option<FarField>,
+    /// The specimen's first break seen from this crack's front start (none without a break).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_break: Option<FirstBreak>,
+    /// Under a `delta_opening`: the static state's most loaded wall and the initiation Δ.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub static_tip: Option<StaticTip>,
 }
 
 /// A crack front's advances.
@@ -351,6 +357,48 @@ struct Crack {
     band: Option<crate::crack::TipTracker>,
     /// Arrested once its window passes even if it never grew (`arrest_before_growth`).
     arrest_before_growth: bool,
+    /// The specimen's first break, in this crack's frame.
+    first_break: Option<FirstBreak>,
+    /// Under a `delta_opening`: the static state's most loaded wall.
+    static_tip: Option<StaticTip>,
+}
+
+/// The specimen's first breaks (every break of the first step that breaks any), seen from a
+/// crack's front start: whether the crack started at its tip, or the lattice broke first
+/// somewhere else (a grip, a corner, the far field).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FirstBreak {
+    /// When, s.
+    pub t_s: f64,
+    /// Breaks in that step.
+    pub bonds: u32,
+    /// The midpoint of the one farthest from the front's start, along the crack's line from
+    /// it, m.
+    pub along_m: f64,
+    /// And across the line, m.
+    pub across_m: f64,
+    /// Every one within [`FIRST_BREAK_TIP_PITCHES`] cell pitches of the front's start.
+    pub at_tip: bool,
+}
+
+/// A first break counts as at the tip within this many cell pitches of the front's start:
+/// the tip's own cell and its neighbours (a released tip over its threshold breaks a few walls
+/// in its first step), not the next cell but one.
+pub const FIRST_BREAK_TIP_PITCHES: f64 = 2.5;
+
+/// The cracked specimen's static state under a `delta_opening`: its most loaded breakable wall,
+/// how near its threshold, and the Δ at which it reaches it (the linear lattice's initiation).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StaticTip {
+    /// The wall's load over its threshold, as an amplitude (σ/σ_f under the stress rule,
+    /// √(Φ/Φ0) under an energy rule): linear in the opening.
+    pub ratio: f64,
+    /// Δ/ratio: the load at which the static crack starts.
+    pub delta_initiation: f64,
+    /// The wall's midpoint along the crack's line from the front's start, m.
+    pub along_m: f64,
+    /// And across, m.
+    pub across_m: f64,
 }
 
 /// What the strip's record reads off its crack beyond a [`CrackMeasure`] (the built-in strip
@@ -420,6 +468,8 @@ impl Crack {
             g_running: c.release.as_ref().map(|r| r.running(crate::release::RUNNING_WINDOW_CELLS * pitch, thickness_m)),
             roughness: c.release.is_some().then(|| crate::roughness::roughness(c.cluster.crack_breaks().map(|b| (b.along_m, b.across_m)), c.tip, c.cluster.front_m, pitch)),
             far_field: c.far_field,
+            first_break: c.first_break,
+            static_tip: c.static_tip,
         }
     }
 }
@@ -443,12 +493,45 @@ pub struct FarField {
     pub gamma_f_j_m2: f64,
     /// The band along the crack, m.
     pub band_m: [f64; 2],
+    /// Under a `delta_opening` load: the Γ its Δ is counted against, J/m², and the line's
+    /// Griffith energy Γ_G over the band ([`crate::specimen::griffith`]), J/m².
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delta_gamma_j_m2: Option<f64>,
+    /// See `delta_gamma_j_m2`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub griffith_j_m2: Option<f64>,
 }
+
+impl FarField {
+    /// The static energy release a long steady crack receives per unit advance under fixed
+    /// grips, G = 2γf (the stored energy per unit length per unit thickness), J/m².
+    pub fn g_static_j_m2(&self) -> f64 {
+        2.0 * self.gamma_f_j_m2
+    }
+
+    /// Δ = √(G/Γ) as held, under a `delta_opening` load.
+    pub fn delta(&self) -> Option<f64> {
+        self.delta_gamma_j_m2.map(|g| (self.g_static_j_m2() / g).sqrt())
+    }
+}
+
+/// The factor of a load whose constant opening the run sets itself from the lattice's static
+/// state (`critical_opening.energy_from = "lattice"`, `delta_opening`), none for others.
+fn self_set_factor(l: &super::model::LoadDef) -> Option<f64> {
+    match (&l.delta_opening, &l.critical_opening) {
+        (Some(c), _) => Some(c.factor),
+        (None, Some(c)) if c.energy_from == crate::scene::EnergyFrom::Lattice => Some(c.factor),
+        _ => None,
+    }
+}
+
+/// A `delta_opening`'s first opening tried, as a stretch of the specimen's height.
+pub const DELTA_FIRST_STRAIN: f64 = 1e-4;
 
 /// The far field of the uncut state `s` (of `lat`) over the band `(lo, hi)` along `frame`.
 fn far_field_of(s: &System, lat: &Lattice, frame: &CrackFrame, (lo, hi): (f64, f64), psi_far_j_m3: f64, thickness_m: f64) -> FarField {
     let gamma_f_j_m2 = crate::strip::band_gamma_j_m2(s, lat, |p| frame.coords(p).0, (lo, hi), thickness_m);
-    FarField { psi_far_j_m3, gamma_f_j_m2, band_m: [lo, hi] }
+    FarField { psi_far_j_m3, gamma_f_j_m2, band_m: [lo, hi], delta_gamma_j_m2: None, griffith_j_m2: None }
 }
 
 /// A striker measurement in progress.
@@ -477,6 +560,8 @@ pub struct SpecimenRun<'b> {
     load_values: Vec<Option<f64>>,
     /// The critical opening the run settled on, when it set one, m.
     opening_m: Option<f64>,
+    /// Under a `delta_opening`: (Γ its Δ counts against, the line's Γ_G), J/m².
+    delta_against: Option<(f64, f64)>,
     /// Keep the ledger against time (the run's energy picture).
     pub keep_history: bool,
     cracks: Vec<Crack>,
@@ -593,7 +678,7 @@ impl<'b> SpecimenRun<'b> {
             None
         };
         let load_values = vec![None; d.loads.len()];
-        Ok(SpecimenRun { b, keep_final_state, uncut, full, partial, struck, load_values, opening_m: None, keep_history: false, cracks: Vec::new(), probes: Vec::new(), strikers: Vec::new(), strains: Vec::new(), dt_s: 0.0, arrest_s: f64::INFINITY, stopped_by: StopReason::Time, preload_report: None, relaxation_s: None, always_relaxation: false, certify_after_s: f64::INFINITY, next_certify_s: 0.0, certificates: 0, futile: false, certificate: None })
+        Ok(SpecimenRun { b, keep_final_state, uncut, full, partial, struck, load_values, opening_m: None, delta_against: None, keep_history: false, cracks: Vec::new(), probes: Vec::new(), strikers: Vec::new(), strains: Vec::new(), dt_s: 0.0, arrest_s: f64::INFINITY, stopped_by: StopReason::Time, preload_report: None, relaxation_s: None, always_relaxation: false, certify_after_s: f64::INFINITY, next_certify_s: 0.0, certificates: 0, futile: false, certificate: None })
     }
 
     /// Fully held particles and strikers: prescribed; a striker's contact particles' mass is
@@ -795,7 +880,11 @@ impl<'b> SpecimenRun<'b> {
             let stop_at_m = d.stop.crack_reaches.as_ref().filter(|r| r.crack == m.name).and_then(|r| r.ligament_fraction).map(|f| front0 + f * lig);
             let release = d.numerics.log_breaks.then(|| crate::release::ReleaseSampler::new(front0, crate::release::SAMPLE_CELLS * cell_pitch_m(lat), window));
             let far_field = match (m.far_band_m(front0, lig), &far_state) {
-                (Some(band), Some((fs, psi_far))) => Some(far_field_of(fs, self.uncut.as_ref().expect("built with the far state"), &frame, band, *psi_far, d.material.thickness_m)),
+                (Some(band), Some((fs, psi_far))) => Some(FarField {
+                    delta_gamma_j_m2: self.delta_against.map(|g| g.0),
+                    griffith_j_m2: self.delta_against.map(|g| g.1),
+                    ..far_field_of(fs, self.uncut.as_ref().expect("built with the far state"), &frame, band, *psi_far, d.material.thickness_m)
+                }),
                 _ => None,
             };
             let band = m.band_rows.map(|rows| {
@@ -803,7 +892,7 @@ impl<'b> SpecimenRun<'b> {
                 t.max_jump_m = rows * lat.row_pitch_m;
                 t
             });
-            out.push(Crack { name: m.name.clone(), frame, tip: front0, cluster, watch, window, stop_at_m, history: m.front_history, release, far_field, band, arrest_before_growth: m.arrest_before_growth });
+            out.push(Crack { name: m.name.clone(), frame, tip: front0, cluster, watch, window, stop_at_m, history: m.front_history, release, far_field, band, arrest_before_growth: m.arrest_before_growth, first_break: None, static_tip: None });
         }
         Ok(out)
     }
@@ -848,8 +937,8 @@ impl<'b> SpecimenRun<'b> {
     fn set_opening(&mut self, v_m: f64) {
         let d = &self.b.def;
         for (k, l) in d.loads.iter().enumerate() {
-            let Some(c) = l.critical_opening.as_ref().filter(|c| c.energy_from == crate::scene::EnergyFrom::Lattice) else { continue };
-            let u = c.factor * v_m;
+            let Some(factor) = self_set_factor(l) else { continue };
+            let u = factor * v_m;
             self.load_values[k] = Some(u);
             let nodes: std::collections::HashSet<usize> = self.region_particles(&l.region).into_iter().collect();
             for (p, vals) in self.full.iter_mut() {
@@ -867,16 +956,35 @@ impl<'b> SpecimenRun<'b> {
     /// the bulk opening, v ← v·√(target/held) until within [`crate::strip::LATTICE_ENERGY_TOL`].
     fn calibrate_opening(&mut self) -> Result<Option<(System, f64)>, CoreError> {
         let d = &self.b.def;
-        let Some((k, c)) = d.loads.iter().enumerate().find_map(|(k, l)| l.critical_opening.as_ref().filter(|c| c.energy_from == crate::scene::EnergyFrom::Lattice).map(|c| (k, c.clone()))) else { return Ok(None) };
-        let key = format!("loads[{k}].critical_opening.energy_from");
-        let m = d.measurements.iter().find(|m| m.kind == MeasureKind::Crack && m.precrack.as_deref() == Some(c.precrack.as_str()) && m.has_far_field()).ok_or_else(|| CoreError::bad(&key, format!("\"lattice\" needs a crack measurement of pre-crack {:?} with a far_field band", c.precrack)))?;
+        let mut set = d.loads.iter().enumerate().filter(|(_, l)| self_set_factor(l).is_some());
+        let Some((k, load)) = set.next() else { return Ok(None) };
+        if let Some((k2, _)) = set.find(|(_, l)| l.delta_opening.is_some() != load.delta_opening.is_some()) {
+            return Err(CoreError::bad(&format!("loads[{k2}]"), format!("loads[{k}] and loads[{k2}] set their opening by different rules: give delta_opening or critical_opening.energy_from = \"lattice\", not both")));
+        }
+        let (key, precrack) = match (&load.delta_opening, &load.critical_opening) {
+            (Some(c), _) => (format!("loads[{k}].delta_opening"), c.precrack.clone()),
+            (None, Some(c)) => (format!("loads[{k}].critical_opening.energy_from"), c.precrack.clone()),
+            (None, None) => unreachable!("a load the run sets has one of the two"),
+        };
+        let m = d.measurements.iter().find(|m| m.kind == MeasureKind::Crack && m.precrack.as_deref() == Some(precrack.as_str()) && m.has_far_field()).ok_or_else(|| CoreError::bad(&key, format!("needs a crack measurement of pre-crack {precrack:?} with a far_field band")))?;
         let (frame, _, _, front0, lig) = self.crack_geometry(m).ok_or_else(|| CoreError::bad(&key, "its crack measurement has no start"))?;
         let band = m.far_band_m(front0, lig).expect("found with one");
         let b = self.b;
         let (lat, mat) = (&b.lattice, &b.material);
-        let pc = b.precracks.iter().find(|p| p.name == c.precrack).ok_or_else(|| CoreError::bad(&key, "no such pre-crack"))?;
-        let v_bulk = crate::strip::nilsson_opening_m(lat.height_m, pc.length_m, mat);
-        let target = crate::strip::bulk_gamma_f_of(v_bulk, lat.height_m, mat);
+        let pc = b.precracks.iter().find(|p| p.name == precrack).ok_or_else(|| CoreError::bad(&key, "no such pre-crack"))?;
+        let (v_bulk, target) = match &load.delta_opening {
+            Some(c) => {
+                let (gamma, griffith) = self.delta_gamma(&key, c, &frame, band)?;
+                self.delta_against = Some((gamma, griffith));
+                // The first opening tried: a 1e-4 stretch of the height; the stored energy is
+                // quadratic in it, so the rule's first correction lands within its tolerance.
+                (DELTA_FIRST_STRAIN * 0.5 * lat.height_m, 0.5 * c.delta * c.delta * gamma)
+            }
+            None => {
+                let v_bulk = crate::strip::nilsson_opening_m(lat.height_m, pc.length_m, mat);
+                (v_bulk, crate::strip::bulk_gamma_f_of(v_bulk, lat.height_m, mat))
+            }
+        };
         // The uncut state at the opening tried last: the one the run settles on, kept for the
         // far-field measurement rather than solved again.
         let mut last: Option<(System, f64)> = None;
@@ -890,6 +998,49 @@ impl<'b> SpecimenRun<'b> {
         let held_bulk = held_at(v_bulk)?;
         crate::strip::lattice_opening(v_bulk, held_bulk, target, &key, held_at)?;
         Ok(last)
+    }
+
+    /// A `delta_opening`'s Γ and the line's Griffith energy Γ_G over `band` (the Γ unless the
+    /// file gives `gamma_j_m2`), J/m². Refused when the threshold is read off the pre-load.
+    fn delta_gamma(&self, key: &str, c: &super::model::DeltaOpeningDef, frame: &CrackFrame, band: (f64, f64)) -> Result<(f64, f64), CoreError> {
+        let d = &self.b.def;
+        let threshold = match (d.fracture.break_rule, d.fracture.strength_pa) {
+            (BreakRule::Stress, Some(sf)) => crate::toughness::Threshold::Strength(sf),
+            _ if d.fracture.psi0_from() == Psi0From::Preload => {
+                return Err(CoreError::bad(key, "needs a strength that is a material constant: fracture.psi0_from = \"value\" or \"strip\", or break_rule = \"stress\" with strength_pa (\"preload\" reads Ψ0 off the very load Δ sets)"));
+            }
+            _ => crate::toughness::Threshold::Psi0(self.psi0()?),
+        };
+        let uncut = self.uncut.as_ref().expect("built for the far field");
+        let line = super::griffith::line_energy(uncut, frame, band, d.lattice.segments(), d.material.thickness_m, threshold, self.b.material.e_pa);
+        if !line.gamma_j_m2.is_finite() {
+            return Err(CoreError::bad(key, format!("the pre-crack's line crosses {} walls in the far_field band: Γ_G cannot be measured (widen the band)", line.walls)));
+        }
+        Ok((c.gamma_j_m2.unwrap_or(line.gamma_j_m2), line.gamma_j_m2))
+    }
+
+    /// Under a `delta_opening`: the pre-loaded state's most loaded breakable wall, its load
+    /// over its threshold as an amplitude, and the Δ at which it would break, for every crack.
+    fn mark_static_tip(&mut self, s: &System) {
+        let (stress, in_tension) = (self.b.def.fracture.break_rule == BreakRule::Stress, self.b.def.fracture.break_rule == BreakRule::EnergyInTension);
+        let ratio = |k: usize| -> f64 {
+            let (i, j) = s.ends(k);
+            let st = crate::bond::bond_strains(&s.frame(k), &s.dof(i), &s.dof(j));
+            if stress {
+                s.fibre_stress_pa(k) * s.barea[k] / s.bsig_crit[k]
+            } else if in_tension && st.eps <= 0.0 {
+                0.0
+            } else {
+                (crate::bond::bond_energy(&s.frame(k), &s.section(k), &s.dof(i), &s.dof(j)) / s.bphi_crit[k]).sqrt()
+            }
+        };
+        let Some((k, r)) = s.intact().filter(|&k| s.bphi_crit[k].is_finite()).map(|k| (k, ratio(k))).max_by(|a, b| a.1.total_cmp(&b.1)) else { return };
+        let delta = self.b.def.loads.iter().find_map(|l| l.delta_opening.as_ref()).map_or(f64::NAN, |c| c.delta);
+        let mid = self.b.lattice.bond_midpoint(s.bid[k] as usize);
+        for c in &mut self.cracks {
+            let (along, across_m) = c.frame.coords(mid);
+            c.static_tip = Some(StaticTip { ratio: r, delta_initiation: delta / r, along_m: along - c.tip, across_m });
+        }
     }
 
     /// The Ψ0 at which the most strained beam of the specimen's static pre-load is critical,
@@ -1091,6 +1242,9 @@ impl Experiment for SpecimenRun<'_> {
         };
         self.arrest_s = arrest_s;
         self.cracks = self.crack_measures(arrest_s, far)?;
+        if self.delta_against.is_some() {
+            self.mark_static_tip(s);
+        }
         let steps = (d.stop.time_s / dt_s).ceil() as u64;
         for m in d.measurements.iter().filter(|m| m.kind == MeasureKind::Striker) {
             let Some(st) = m.striker.and_then(|k| d.strikers.get(k)) else { continue };
@@ -1136,7 +1290,21 @@ impl Experiment for SpecimenRun<'_> {
     }
 
     fn record_break(&mut self, t_s: f64, b: usize) {
+        let pitch = cell_pitch_m(&self.b.lattice);
         for c in &mut self.cracks {
+            if c.first_break.is_none_or(|f| f.t_s == t_s) {
+                let (along, across_m) = c.frame.coords(self.b.lattice.bond_midpoint(b));
+                let along_m = along - c.tip;
+                let r = along_m.hypot(across_m);
+                let near = r <= FIRST_BREAK_TIP_PITCHES * pitch;
+                c.first_break = Some(match c.first_break {
+                    None => FirstBreak { t_s, bonds: 1, along_m, across_m, at_tip: near },
+                    Some(f) => {
+                        let farther = r > f.along_m.hypot(f.across_m);
+                        FirstBreak { bonds: f.bonds + 1, at_tip: f.at_tip && near, along_m: if farther { along_m } else { f.along_m }, across_m: if farther { across_m } else { f.across_m }, ..f }
+                    }
+                });
+            }
             if c.cluster.record(c.frame.break_of(&self.b.lattice, t_s, b)) {
                 c.watch.advanced(t_s);
             }

@@ -53,6 +53,7 @@ pub fn specimen_of(sc: &Scene) -> Result<SpecimenDef, CoreError> {
         t_s: None,
         u_m: None,
         critical_opening: Some(CriticalOpeningDef { precrack: CRACK.into(), factor, energy_from: sc.energy_from }),
+        delta_opening: None,
     };
     let st = sc.stop;
     let crack = MeasurementDef {
