@@ -68,3 +68,33 @@ pub fn freund_a_i(v_m_s: f64, m: &Material) -> f64 {
     }
     (1.0 + m.nu) * x * ad / (cs2 * d)
 }
+
+/// c_R/c2 of an isotropic plane-stress solid of Poisson's ratio `nu` (−1 < ν ≤ 1, a lattice's
+/// ν* up to 1 included): the root ξ in (0, 1) of the Rayleigh equation
+/// (2 − ξ²)² = 4·√(1 − ξ²)·√(1 − ξ²·c2²/c1²), c1²/c2² = 2/(1 − ν) (c1 the plate's
+/// longitudinal speed), by bisection to round-off. At ν = 1/3 (the plane-strain Poisson solid,
+/// λ = μ) ξ² = 2 − 2/√3, ξ = 0.9194; at ν = 1 (c2/c1 → 0) ξ = 0.9553. NaN outside the range.
+pub fn rayleigh_over_c2_plane_stress(nu: f64) -> f64 {
+    if !(nu > -1.0 && nu <= 1.0) {
+        return f64::NAN;
+    }
+    let k = 0.5 * (1.0 - nu); // c2²/c1²
+    let f = |x: f64| {
+        let x2 = x * x;
+        (2.0 - x2).powi(2) - 4.0 * (1.0 - x2).sqrt() * (1.0 - x2 * k).sqrt()
+    };
+    // f > 0 near 1 (1 − 0 > 0) and f < 0 just above 0 (its expansion is −2(1 − k)·ξ² there).
+    let (mut lo, mut hi) = (1e-6, 1.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) < 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo <= f64::EPSILON {
+            break;
+        }
+    }
+    0.5 * (lo + hi)
+}

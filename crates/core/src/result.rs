@@ -243,6 +243,11 @@ pub struct RunResult {
     pub final_state: Option<FinalState>,
 }
 
+/// NaN: the serde default of a speed a record written before it existed does not hold.
+pub fn nan() -> f64 {
+    f64::NAN
+}
+
 /// An f64 that JSON may hold as null: serde_json writes a NaN as null, so a journal keeps a
 /// missing value as null, and reading it back gives the NaN again (regression: a foam strip's
 /// `c2_lattice_m_s`, NaN, made its own study journal unreadable on resume).

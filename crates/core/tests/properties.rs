@@ -98,3 +98,23 @@ fn honeycomb_density_and_isotropic_wave_speeds() {
         assert!(rel(got, want) < 1e-9, "{got} against {want}");
     }
 }
+
+#[test]
+fn the_rayleigh_speed_is_the_poisson_solids_closed_form_and_the_incompressible_limits_root() {
+    use brittle_core::material::rayleigh_over_c2_plane_stress as r;
+    // Plane stress at ν = 1/3 is the plane-strain Poisson solid (λ = μ): ξ² = 2 − 2/√3 exactly.
+    let poisson = (2.0 - 2.0 / 3f64.sqrt()).sqrt();
+    assert!((r(1.0 / 3.0) - poisson).abs() < 1e-14, "{}", r(1.0 / 3.0));
+    // At ν = 1 (c2/c1 = 0) y = ξ² solves (2 − y)⁴ = 16(1 − y): the quartic's root in (0, 1) by
+    // Newton from 0.9, independent of the bisection.
+    let mut y: f64 = 0.9;
+    for _ in 0..50 {
+        let f = (2.0 - y).powi(4) - 16.0 * (1.0 - y);
+        let df = -4.0 * (2.0 - y).powi(3) + 16.0;
+        y -= f / df;
+    }
+    assert!((r(1.0) - y.sqrt()).abs() < 1e-14, "{} against {}", r(1.0), y.sqrt());
+    // c_R/c2 rises with ν, and ν outside (−1, 1] is refused as NaN.
+    assert!(r(0.0) < r(0.3) && r(0.3) < r(0.96));
+    assert!(r(1.2).is_nan() && r(-1.0).is_nan());
+}

@@ -42,6 +42,7 @@ pub fn quantities(r: &SpecimenResult) -> Vec<(String, Option<f64>)> {
                         // line's Γ_G, the speed against the lattice's own c_R, and whether the
                         // specimen broke first at the tip (1) or elsewhere (0).
                         out.push((format!("{n}.delta"), Some(delta)));
+                        out.push((format!("{n}.window_v_over_c_r_lattice"), w_speed(crack).map(|v| v / r.c_r_lattice_m_s).filter(|x| x.is_finite())));
                         out.push((format!("{n}.g_static_j_m2"), Some(f.g_static_j_m2())));
                         out.push((format!("{n}.griffith_j_m2"), f.griffith_j_m2));
                         out.push((format!("{n}.first_break_at_tip"), crack.first_break.map(|b| if b.at_tip { 1.0 } else { 0.0 })));
@@ -66,6 +67,11 @@ pub fn quantities(r: &SpecimenResult) -> Vec<(String, Option<f64>)> {
         }
     }
     out
+}
+
+/// A crack's speed over its velocity window, m/s.
+fn w_speed(c: &brittle_core::specimen::run::CrackMeasure) -> Option<f64> {
+    c.window.as_ref().and_then(|w| w.velocity_m_s)
 }
 
 /// A stop reason's name as files write it (its serde name, kebab-case).
@@ -243,4 +249,55 @@ pub fn quantity_vs_axis_svg(cells: &[SpecimenCell], axis: &str, q: &str, level_n
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(svg)
+}
+
+/// Per sweep point and level past the first: quantity `q` against the first level at the same
+/// sweep point — its n and mean on each side, Welch's two-sided p (the one-sample t-test when
+/// the first level is one deterministic run), Holm-adjusted over the table — and the
+/// propagated fraction by Fisher's exact test. The crack-speed studies' level tests.
+pub fn level_tests_frame(rows: &[&SpecimenRecord], axes: &[String], q: &str) -> PolarsResult<DataFrame> {
+    use brittle_ensemble::aggregate::{welch_p, welch_p_vs_exact};
+    let rs = sorted(rows);
+    let value = |r: &SpecimenRecord| quantities(&r.result).into_iter().find(|x| x.0 == q).and_then(|x| x.1);
+    let propagated = |r: &&SpecimenRecord| r.result.status == brittle_core::Status::Propagated;
+    let mut points: Vec<usize> = rs.iter().map(|r| r.sweep_index).collect();
+    points.dedup();
+    struct Row { sweep: Vec<String>, level: f64, n0: usize, m0: Option<f64>, n: usize, m: Option<f64>, p: Option<f64>, prop: String, fisher: Option<f64> }
+    let mut out: Vec<Row> = Vec::new();
+    for k in points {
+        let at: Vec<&&SpecimenRecord> = rs.iter().filter(|r| r.sweep_index == k).collect();
+        let mut levels: Vec<f64> = at.iter().map(|r| r.level).collect();
+        levels.dedup();
+        let Some((&first, rest)) = levels.split_first() else { continue };
+        let base: Vec<&&SpecimenRecord> = at.iter().copied().filter(|r| r.level == first).collect();
+        let b: Vec<f64> = base.iter().filter_map(|r| value(r)).collect();
+        let bp = base.iter().filter(|r| propagated(r)).count() as u64;
+        for &l in rest {
+            let these: Vec<&&SpecimenRecord> = at.iter().copied().filter(|r| r.level == l).collect();
+            let a: Vec<f64> = these.iter().filter_map(|r| value(r)).collect();
+            let p = match b.len() {
+                0 => None,
+                1 => welch_p_vs_exact(&a, b[0]),
+                _ => welch_p(&a, &b),
+            };
+            let ap = these.iter().filter(|r| propagated(r)).count() as u64;
+            let fisher = brittle_ensemble::stats::fisher_exact(ap, these.len() as u64 - ap, bp, base.len() as u64 - bp);
+            let mean = |v: &[f64]| (!v.is_empty()).then(|| mean_sd(v).0);
+            out.push(Row { sweep: these[0].sweep.clone(), level: l, n0: b.len(), m0: mean(&b), n: a.len(), m: mean(&a), p, prop: format!("{ap}/{} vs {bp}/{}", these.len(), base.len()), fisher });
+        }
+    }
+    let holm = brittle_ensemble::stats::holm(&out.iter().map(|r| r.p).collect::<Vec<_>>());
+    let mut cols = crate::tables::sweep_columns(axes, &out.iter().map(|r| &r.sweep).collect::<Vec<_>>());
+    cols.push(Column::new("level".into(), out.iter().map(|r| r.level).collect::<Vec<f64>>()));
+    cols.push(Column::new("quantity".into(), out.iter().map(|_| q.to_string()).collect::<Vec<_>>()));
+    cols.push(Column::new("reference_n".into(), out.iter().map(|r| r.n0 as u64).collect::<Vec<u64>>()));
+    cols.push(Column::new("reference_mean".into(), out.iter().map(|r| r.m0).collect::<Vec<Option<f64>>>()));
+    cols.push(Column::new("n".into(), out.iter().map(|r| r.n as u64).collect::<Vec<u64>>()));
+    cols.push(Column::new("mean".into(), out.iter().map(|r| r.m).collect::<Vec<Option<f64>>>()));
+    cols.push(Column::new("difference".into(), out.iter().map(|r| r.m.zip(r.m0).map(|(a, b)| a - b)).collect::<Vec<Option<f64>>>()));
+    cols.push(Column::new("welch_p".into(), out.iter().map(|r| r.p).collect::<Vec<Option<f64>>>()));
+    cols.push(Column::new("welch_p_holm".into(), holm));
+    cols.push(Column::new("propagated".into(), out.iter().map(|r| r.prop.clone()).collect::<Vec<_>>()));
+    cols.push(Column::new("fisher_p".into(), out.iter().map(|r| r.fisher).collect::<Vec<Option<f64>>>()));
+    DataFrame::new_infer_height(cols)
 }

@@ -268,6 +268,11 @@ pub struct SpecimenResult {
     /// strip's `c2_lattice_m_s`), m/s; NaN (null in JSON) on a foam.
     #[serde(default, deserialize_with = "crate::result::null_as_nan")]
     pub c2_lattice_m_s: f64,
+    /// The regular lattice's own Rayleigh speed (isotropic lattices: the plane-stress Rayleigh
+    /// equation at its cell's ν*, times c2), m/s; a foam of a given relative density: its
+    /// regular honeycomb's; NaN (null) on the orthotropic square grid and other foams.
+    #[serde(default = "crate::result::nan", deserialize_with = "crate::result::null_as_nan")]
+    pub c_r_lattice_m_s: f64,
     /// Ψ0, J/m³.
     pub psi0: f64,
     /// Time step, s.
@@ -1385,6 +1390,16 @@ impl Experiment for SpecimenRun<'_> {
         } else {
             Status::Propagated
         };
+        let (c2_lattice_m_s, c_r_lattice_m_s) = {
+            let l = &self.b.def.lattice;
+            let speeds = |kind, t_over_l| crate::strip::regular_lattice_speeds(kind, self.b.grid.spacing_m, t_over_l, l.segments(), &self.b.material, self.b.def.material.thickness_m, self.b.def.numerics.mass_rule, l.element_spec(), l.wall_width_over_l);
+            match (l.kind, l.voronoi.as_ref().and_then(|v| v.relative_density)) {
+                // A foam's c_R: its regular honeycomb's, of its density (ρ = (2/√3)·t/L) and
+                // walls; its c2 stays unmeasured, as the strip tables have it.
+                (crate::LatticeKind::Voronoi, Some(rho)) => (f64::NAN, speeds(crate::LatticeKind::Honeycomb, 0.5 * 3f64.sqrt() * rho).1),
+                _ => speeds(l.kind, l.width_over_l()),
+            }
+        };
         let in_crack = (0..run.broken_pairs.len()).filter(|&i| self.cracks.iter().any(|c| c.cluster.in_crack[i])).count() as u32;
         SpecimenResult {
             name: self.b.def.name.clone(),
@@ -1399,10 +1414,8 @@ impl Experiment for SpecimenRun<'_> {
             c2_m_s: self.b.material.c2_m_s(),
             critical_opening_m: self.opening_m,
             history: run.history.clone(),
-            c2_lattice_m_s: {
-                let l = &self.b.def.lattice;
-                crate::strip::regular_lattice_c2_m_s(l.kind, self.b.grid.spacing_m, l.width_over_l(), l.segments(), &self.b.material, self.b.def.material.thickness_m, self.b.def.numerics.mass_rule, l.element_spec(), l.wall_width_over_l)
-            },
+            c2_lattice_m_s,
+            c_r_lattice_m_s,
             psi0: run.psi0,
             dt_s: run.dt_s,
             dt_crit_s: run.dt_crit_s,

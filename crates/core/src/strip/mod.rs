@@ -24,7 +24,7 @@ mod calibration;
 mod result;
 pub mod specimen;
 pub use calibration::*;
-pub use result::regular_lattice_c2_m_s;
+pub use result::{regular_lattice_c2_m_s, regular_lattice_speeds};
 
 pub use crate::pipeline::LANCZOS_STEPS;
 

@@ -25,12 +25,21 @@ pub fn lattice_c2_m_s(sc: &Scene, lat: &Lattice) -> f64 {
 /// rotations free, m/s (NaN where its periodic cell cannot be built).
 #[allow(clippy::too_many_arguments)]
 pub fn regular_lattice_c2_m_s(kind: crate::LatticeKind, spacing_m: f64, wall_width_over_l: f64, segments: u32, material: &crate::material::Material, thickness_m: f64, mass_rule: crate::lattice::MassRule, element: crate::lattice::ElementSpec, beam_width_over_l: Option<f64>) -> f64 {
-    use crate::properties::{gradient_stiffness_with, homogenize::effective_density_with, honeycomb_cell, square_cell, Rotations, WaveSpeeds};
+    regular_lattice_speeds(kind, spacing_m, wall_width_over_l, segments, material, thickness_m, mass_rule, element, beam_width_over_l).0
+}
+
+/// [`regular_lattice_c2_m_s`] and the lattice's own Rayleigh speed, m/s: for the elastically
+/// isotropic lattices (triangular, honeycomb) c_R from the plane-stress Rayleigh equation at the
+/// cell's ν* ([`crate::material::rayleigh_over_c2_plane_stress`]) times c2; NaN for the
+/// orthotropic square grid (its surface wave is not the isotropic one) and for a foam.
+#[allow(clippy::too_many_arguments)]
+pub fn regular_lattice_speeds(kind: crate::LatticeKind, spacing_m: f64, wall_width_over_l: f64, segments: u32, material: &crate::material::Material, thickness_m: f64, mass_rule: crate::lattice::MassRule, element: crate::lattice::ElementSpec, beam_width_over_l: Option<f64>) -> (f64, f64) {
+    use crate::properties::{gradient_stiffness_with, homogenize::effective_density_with, honeycomb_cell, square_cell, Constants, Rotations, WaveSpeeds};
     let cell = match kind {
         crate::LatticeKind::Square => square_cell(2, 2, spacing_m),
         crate::LatticeKind::Honeycomb => honeycomb_cell(1, 2, spacing_m, wall_width_over_l),
         crate::LatticeKind::Triangular => crate::properties::cell::triangular_cell(2, 2, spacing_m),
-        crate::LatticeKind::Voronoi | crate::LatticeKind::File => return f64::NAN,
+        crate::LatticeKind::Voronoi | crate::LatticeKind::File => return (f64::NAN, f64::NAN),
     };
     let cell = cell.map(|mut c| {
         if let (Some(w), crate::LatticeKind::Square | crate::LatticeKind::Triangular) = (beam_width_over_l, kind) {
@@ -40,8 +49,15 @@ pub fn regular_lattice_c2_m_s(kind: crate::LatticeKind, spacing_m: f64, wall_wid
     });
     let a = cell.and_then(|c| gradient_stiffness_with(&c, segments, element, material, thickness_m, Rotations::Free).map(|a| (c, a)));
     match a {
-        Ok((c, a)) => WaveSpeeds::from_stiffness(&a, effective_density_with(&c, material, mass_rule, element.element)).c2_x_m_s,
-        Err(_) => f64::NAN,
+        Ok((c, a)) => {
+            let c2 = WaveSpeeds::from_stiffness(&a, effective_density_with(&c, material, mass_rule, element.element)).c2_x_m_s;
+            let c_r = match (kind, Constants::from_stiffness(&a)) {
+                (crate::LatticeKind::Square, _) | (_, Err(_)) => f64::NAN,
+                (_, Ok(k)) => c2 * crate::material::rayleigh_over_c2_plane_stress(k.nu12),
+            };
+            (c2, c_r)
+        }
+        Err(_) => (f64::NAN, f64::NAN),
     }
 }
 
