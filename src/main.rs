@@ -13,6 +13,7 @@ mod serve;
 mod slurm_cmd;
 mod specimen_cmd;
 mod specimen_study_cmd;
+mod speed_cmd;
 mod study_cmd;
 
 brittle_ensemble::huge_page_allocator!();
@@ -192,6 +193,15 @@ enum Command {
         #[arg(long)]
         seed: Option<u64>,
     },
+    /// Draw the crack-speed studies' curves on one plot: v/c_R of each lattice against Δ, from each study's written summary
+    SpeedCurves {
+        /// Result folders of crack-speed studies (a sweep over delta_opening.delta).
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output folder for speed-curves.svg and speed-curves.{parquet,csv}.
+        #[arg(long, default_value = "results/speed-curves")]
+        out: PathBuf,
+    },
     /// Validate a study or scene file and print the plan.
     Check {
         /// Study or scene file.
@@ -259,6 +269,7 @@ fn main() -> ExitCode {
             level_keys_alone: levels.is_empty() && (realisations.is_some() || seed.is_some()),
         }),
         Command::Export { specimen, out } => export_cmd::export(&specimen, &out),
+        Command::SpeedCurves { dirs, out } => speed_cmd::speed_curves(&dirs, &out),
         Command::Serve { root, listen, token_file, executor } => serve::serve(serve::ServeArgs {
             root,
             listen,

@@ -265,14 +265,19 @@ fn write_study(dir: &Path, pr: &Prepared, all: &[Done], started: f64, from_journ
     write_frame(dir, "summary", &mut sf).map_err(|e| fail(e.to_string()))?;
     if let Some(q) = cells.first().and_then(|c| c.quantities.iter().find(|q| q.0.ends_with(".delta"))) {
         // A crack-speed study: each level's speed against the first level's at every Δ.
-        let speed = q.0.replace(".delta", ".window_v_over_c2_lattice");
+        // v/c_R of the runs that broke first at the tip; v/c2 of the lattice on the square grid,
+        // whose orthotropy has no isotropic c_R.
+        let name = q.0.trim_end_matches(".delta");
+        let c_r = format!("{name}.v_over_c_r_from_tip");
+        let has_c_r = cells.iter().any(|c| c.quantities.iter().any(|x| x.0 == c_r && x.1 > 0));
+        let speed = if has_c_r { c_r } else { format!("{name}.v_over_c2_lattice_from_tip") };
         let mut tf = brittle_report::specimen::level_tests_frame(&rows, axes, &speed).map_err(|e| fail(e.to_string()))?;
         write_frame(dir, "level-tests", &mut tf).map_err(|e| fail(e.to_string()))?;
     }
     if let (Some(axis), Some(first)) = (axes.first(), cells.first()) {
         // A crack-speed study (`delta_opening`) plots its speed against the lattice's own c2 too.
         let speed_study = first.quantities.iter().any(|q| q.0.ends_with(".delta"));
-        for (q, ..) in first.quantities.iter().filter(|q| q.0.ends_with("mean_velocity_m_s") || q.0.ends_with("window_v_over_c2") || q.0.ends_with("peak_force_n") || q.0.ends_with(".max") || (speed_study && (q.0.ends_with("window_v_over_c2_lattice") || q.0.ends_with("first_break_at_tip")))) {
+        for (q, ..) in first.quantities.iter().filter(|q| q.0.ends_with("mean_velocity_m_s") || q.0.ends_with("window_v_over_c2") || q.0.ends_with("peak_force_n") || q.0.ends_with(".max") || (speed_study && (q.0.ends_with("_from_tip") || q.0.ends_with("first_break_at_tip")))) {
             if let Ok(svg) = quantity_vs_axis_svg(&cells, axis, q, &pr.st.level_name(), &format!("{name}: {q} against {axis}")) {
                 write_atomic(&dir.join(format!("{q}.svg")), svg.as_bytes()).map_err(|e| fail(e.to_string()))?;
             }

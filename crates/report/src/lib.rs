@@ -14,6 +14,7 @@ pub mod release;
 pub mod run_plots;
 pub mod toughness;
 pub mod specimen;
+pub mod speed_curves;
 pub mod tables;
 pub mod vtk;
 

@@ -43,6 +43,13 @@ pub fn quantities(r: &SpecimenResult) -> Vec<(String, Option<f64>)> {
                         // specimen broke first at the tip (1) or elsewhere (0).
                         out.push((format!("{n}.delta"), Some(delta)));
                         out.push((format!("{n}.window_v_over_c_r_lattice"), w_speed(crack).map(|v| v / r.c_r_lattice_m_s).filter(|x| x.is_finite())));
+                        // The same speeds of the runs whose first breaks were all at the tip: a
+                        // crack that ran from it, not a front joined by damage breaking
+                        // elsewhere first (whose "speed" can exceed any wave's).
+                        let from_tip = crack.first_break.is_some_and(|b| b.at_tip);
+                        let tip = |c: f64| w_speed(crack).map(|v| v / c).filter(|x| from_tip && x.is_finite());
+                        out.push((format!("{n}.v_over_c_r_from_tip"), tip(r.c_r_lattice_m_s)));
+                        out.push((format!("{n}.v_over_c2_lattice_from_tip"), tip(r.c2_lattice_m_s)));
                         out.push((format!("{n}.g_static_j_m2"), Some(f.g_static_j_m2())));
                         out.push((format!("{n}.griffith_j_m2"), f.griffith_j_m2));
                         out.push((format!("{n}.first_break_at_tip"), crack.first_break.map(|b| if b.at_tip { 1.0 } else { 0.0 })));
