@@ -21,6 +21,19 @@ toughness-disorder *ARGS:
     cargo run --release --quiet -- toughness studies/toughness/honeycomb-frame.toml --levels 0,0.04,0.08,0.12,0.16 --realisations 10 --grow 10 --out results/toughness-disorder {{ARGS}}
     cargo run --release --quiet -- toughness studies/toughness/triangular-frame.toml --levels 0,0.04,0.08,0.12,0.16,0.2 --realisations 10 --grow 10 --out results/toughness-disorder {{ARGS}}
 
+# Every lattice's crack-speed curve v(Δ) (studies/speed-curves-*.toml) and their plot in results/speed-curves/ (--quick: the reduced variants).
+speed-curves *ARGS:
+    #!/usr/bin/env bash
+    set -euo pipefail
+    cargo build --release --quiet
+    quick=""; for a in {{ARGS}}; do [ "$a" = "--quick" ] && quick="-quick"; done
+    dirs=()
+    for s in square triangular honeycomb-paper honeycomb-frame honeycomb-frame-damped foam; do
+        target/release/brittle study speed-curves-$s {{ARGS}}
+        dirs+=("results/speed-curves-$s$quick")
+    done
+    target/release/brittle speed-curves "${dirs[@]}" --out "results/speed-curves$quick"
+
 # Put `brittle` on the PATH (~/.cargo/bin), built in release.
 install:
     cargo install --locked --path .

@@ -130,14 +130,18 @@ fn delta_opening_bad_input_is_refused_in_one_line() {
         ("preload", text.replace("psi0_from = \"value\"\npsi0_j_m3 = 98e3", "psi0_from = \"preload\""), "loads[0].delta_opening"),
         ("no-far-field", text.replace("far_field = [0.25, 0.75]\n", ""), "loads[0].delta_opening"),
         ("two-loads", text.replace("delta = 1.5 }", "delta = 1.5 }\nvalue_m = 1e-5"), "loads[0]"),
+        ("no-precrack", text.replace("precrack = \"crack\", factor", "precrack = \"crak\", factor"), "loads[0].delta_opening.precrack"),
     ];
     for (name, t, key) in cases {
         assert_ne!(t, text, "{name}: the replacement did not apply");
         let p = write(&d, &format!("{name}.toml"), &t);
-        let o = brittle().args(["run", p.to_str().unwrap()]).output().unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
-        assert_eq!(err.trim().lines().count(), 1, "{name}: {err}");
-        assert!(err.contains(key) && err.contains(&format!("{name}.toml")), "{name}: {err}");
+        // `check` refuses what `run` would, with the same line.
+        for cmd in ["check", "run"] {
+            let o = brittle().args([cmd, p.to_str().unwrap()]).output().unwrap();
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{cmd} {name}: {err}");
+            assert_eq!(err.trim().lines().count(), 1, "{cmd} {name}: {err}");
+            assert!(err.contains(key) && err.contains(&format!("{name}.toml")), "{cmd} {name}: {err}");
+        }
     }
 }

@@ -116,6 +116,7 @@ fn check_delta_opening(key: &str, c: &DeltaOpeningDef) -> Result<(), CoreError> 
 
 /// Every name refers to something that exists, and no dof is prescribed twice.
 pub fn check_references(b: &Built) -> Result<(), CoreError> {
+    check_delta_loads(b)?;
     let d = &b.def;
     let region = |key: &str, name: &str| b.region(name).ok_or_else(|| CoreError::bad(key, format!("{name:?} is not a region")));
     // (particle, dof) → who prescribes it.
@@ -404,6 +405,31 @@ fn check_stress_rule(f: &super::model::FractureDef) -> Result<(), CoreError> {
         }
         if f.psi0_j_m3.is_some() {
             return Err(CoreError::bad("fracture.psi0_j_m3", "break_rule = \"stress\" breaks walls at strength_pa, not at a Ψ0: leave psi0_j_m3 out"));
+        }
+    }
+    Ok(())
+}
+
+/// A `delta_opening` can be set from the lattice before anything runs: its pre-crack exists and
+/// has a crack measurement with a far-field band, its strength is a material constant, and no
+/// other load sets its opening by the bulk-γf rule (the run checks the same when it calibrates;
+/// `check` says it first).
+fn check_delta_loads(b: &Built) -> Result<(), CoreError> {
+    let d = &b.def;
+    let delta = d.loads.iter().enumerate().filter_map(|(k, l)| l.delta_opening.as_ref().map(|c| (k, c)));
+    for (k, c) in delta {
+        let key = format!("loads[{k}].delta_opening");
+        if !b.precracks.iter().any(|p| p.name == c.precrack) {
+            return Err(CoreError::bad(&format!("{key}.precrack"), format!("{:?} is not a pre-crack", c.precrack)));
+        }
+        if !d.measurements.iter().any(|m| m.kind == MeasureKind::Crack && m.precrack.as_deref() == Some(c.precrack.as_str()) && m.has_far_field()) {
+            return Err(CoreError::bad(&key, format!("needs a crack measurement of pre-crack {:?} with a far_field band", c.precrack)));
+        }
+        if d.fracture.break_rule != crate::system::BreakRule::Stress && d.fracture.psi0_from() == Psi0From::Preload {
+            return Err(CoreError::bad(&key, "needs a strength that is a material constant: fracture.psi0_from = \"value\" or \"strip\", or break_rule = \"stress\" with strength_pa (\"preload\" reads Ψ0 off the very load Δ sets)"));
+        }
+        if let Some(k2) = d.loads.iter().position(|l| l.critical_opening.as_ref().is_some_and(|c| c.energy_from == crate::scene::EnergyFrom::Lattice)) {
+            return Err(CoreError::bad(&format!("loads[{k2}]"), format!("loads[{k}] and loads[{k2}] set their opening by different rules: give delta_opening or critical_opening.energy_from = \"lattice\", not both")));
         }
     }
     Ok(())
