@@ -36,6 +36,8 @@ pub struct SpeedSeries {
     pub study: String,
     /// The level (r̃Δ/l0, or the study's `level_of` value).
     pub level: f64,
+    /// The study's other sweep axes at this curve, `key = value` (none for a sweep over Δ alone).
+    pub other: String,
     /// What the speed is over: `c_R` or `c2`.
     pub over: &'static str,
     /// Its points by Δ.
@@ -66,13 +68,21 @@ pub fn read_series(dir: &Path) -> Result<Vec<SpeedSeries>, String> {
     let init = f(&format!("{prefix}.delta_initiation.mean"))?;
     let tip = f(&format!("{prefix}.first_break_at_tip.mean"))?;
     let study = dir.file_name().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
+    // Other sweep axes (a damping rate, say): each of their values is a curve of its own.
+    let others: Vec<(String, StringChunked)> = df
+        .get_column_names()
+        .into_iter()
+        .filter(|c| c.starts_with("sweep.") && c.as_str() != delta_col)
+        .filter_map(|c| Some((c.trim_start_matches("sweep.").to_string(), df.column(c).ok()?.str().ok()?.clone())))
+        .collect();
     let mut out: Vec<SpeedSeries> = Vec::new();
     for i in 0..df.height() {
         let level = levels[i].unwrap_or(f64::NAN);
+        let other = others.iter().map(|(k, v)| format!("{k} = {}", v.get(i).unwrap_or_default())).collect::<Vec<_>>().join(", ");
         let p = SpeedPoint { delta: deltas[i], mean: mean[i], sd: sd[i], n: n[i].unwrap_or(0.0) as u64, runs: runs[i].unwrap_or(0.0) as u64, delta_initiation: init[i], at_tip: tip[i] };
-        match out.iter_mut().find(|s| s.level == level) {
+        match out.iter_mut().find(|s| s.level == level && s.other == other) {
             Some(s) => s.points.push(p),
-            None => out.push(SpeedSeries { study: study.clone(), level, over, points: vec![p] }),
+            None => out.push(SpeedSeries { study: study.clone(), level, other, over, points: vec![p] }),
         }
     }
     out.iter_mut().for_each(|s| s.points.sort_by(|a, b| a.delta.total_cmp(&b.delta)));
@@ -89,7 +99,7 @@ pub fn speed_curves_svg(series: &[SpeedSeries], title: &str) -> Result<String, S
     }
     let (x0, x1) = pts.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
     let y1 = pts.iter().map(|p| p.1 + p.2).fold(0.0, f64::max).min(2.0);
-    let colours = [BLUE, RED, GREEN, MAGENTA, BLACK, CYAN, RGBColor(255, 140, 0), RGBColor(128, 0, 128), RGBColor(139, 69, 19), RGBColor(0, 128, 128)];
+    let colours = [BLUE, RED, GREEN, MAGENTA, BLACK, CYAN, RGBColor(255, 140, 0), RGBColor(128, 0, 128), RGBColor(139, 69, 19), RGBColor(0, 128, 128), RGBColor(128, 128, 0), RGBColor(110, 110, 110), RGBColor(0, 0, 128), RGBColor(255, 105, 180), RGBColor(0, 190, 120), RGBColor(200, 0, 0)];
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (980, 620)).into_drawing_area();
@@ -118,7 +128,7 @@ pub fn speed_curves_svg(series: &[SpeedSeries], title: &str) -> Result<String, S
             chart
                 .draw_series(LineSeries::new(drawn.iter().map(|&(x, m, _)| (x, m)), style))
                 .map_err(|e| e.to_string())?
-                .label(format!("{} level {} (v/{})", s.study.trim_start_matches("speed-curves-"), s.level, s.over))
+                .label(format!("{} level {}{} (v/{})", s.study.trim_start_matches("speed-curves-"), s.level, if s.other.is_empty() { String::new() } else { format!(", {}", s.other.trim_start_matches("numerics.")) }, s.over))
                 .legend(move |(x, y)| Circle::new((x + 10, y), 4, ShapeStyle::from(&colour).filled()));
             chart.draw_series(drawn.iter().map(|&(x, m, _)| Circle::new((x, m), 3, ShapeStyle::from(&colour).filled()))).map_err(|e| e.to_string())?;
             // n/N where not every run at the point ran from the tip.
@@ -137,6 +147,7 @@ pub fn speed_curves_frame(series: &[SpeedSeries]) -> PolarsResult<DataFrame> {
     DataFrame::new_infer_height(vec![
         Column::new("study".into(), rows.iter().map(|(s, _)| s.study.clone()).collect::<Vec<_>>()),
         Column::new("level".into(), rows.iter().map(|(s, _)| s.level).collect::<Vec<f64>>()),
+        Column::new("other_axes".into(), rows.iter().map(|(s, _)| s.other.clone()).collect::<Vec<_>>()),
         Column::new("delta".into(), rows.iter().map(|(_, p)| p.delta).collect::<Vec<f64>>()),
         Column::new("over".into(), rows.iter().map(|(s, _)| s.over.to_string()).collect::<Vec<_>>()),
         Column::new("v_over_mean".into(), rows.iter().map(|(_, p)| p.mean).collect::<Vec<Option<f64>>>()),
