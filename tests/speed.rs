@@ -85,6 +85,14 @@ fn released_above_initiation_the_square_strip_runs_from_its_tip_alike_on_one_and
     // Faster than the grid's long-wave shear speed, as the paper's square-grid strip runs.
     let v = crack(&one)["window"]["velocity_m_s"].as_f64().unwrap();
     assert!(v > one["c2_lattice_m_s"].as_f64().unwrap(), "{v}");
+    // And the committed study's regular run at Δ = 2.5 is this run: results/ are current.
+    let table = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/results/speed-curves-square/runs.csv")).unwrap();
+    let mut lines = table.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| head.iter().position(|h| *h == n).unwrap_or_else(|| panic!("no column {n}"));
+    let row: Vec<&str> = lines.map(|l| l.split(',').collect::<Vec<_>>()).find(|r| r[col("sweep.loads[0].delta_opening.delta")] == "2.5" && r[col("level")] == "0.0").unwrap();
+    let committed: f64 = row[col("crack.window_velocity_m_s")].parse().unwrap();
+    assert!((v / committed - 1.0).abs() < 1e-12, "{v} against the committed {committed}");
 }
 
 #[test]
