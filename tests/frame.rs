@@ -51,19 +51,9 @@ fn frame_walls_break_where_and_when_eight_beams_a_wall_do() {
 fn a_frame_plate_is_the_same_on_one_and_two_threads() {
     // The step's tiles on a serial pool and on two rayon threads: every field of the record
     // but the wall clock, and every break, bit for bit.
-    let text = plate();
-    let b = brittle_ensemble::specimen_file::load(&text, "frame-honeycomb-pull.toml").unwrap();
-    let memo = brittle_core::stability::NoMemo;
-    let one = brittle_core::specimen::run_specimen(&b, true, &brittle_core::pool::Serial, &memo).unwrap();
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-    let two = pool.install(|| brittle_core::specimen::run_specimen(&b, true, &brittle_ensemble::pool::RayonPool, &memo).unwrap());
-    let strip = |r: &brittle_core::specimen::SpecimenResult| {
-        let mut j = serde_json::to_value(r).unwrap();
-        j.as_object_mut().unwrap().remove("wall_s");
-        j
-    };
-    assert!(one.broken_bonds > 0, "the plate broke no wall");
-    assert_eq!(strip(&one), strip(&two));
+    let (one, two) = common::specimen_on_one_and_two_threads(&plate(), "frame-honeycomb-pull.toml", true);
+    assert!(one["broken_bonds"].as_u64().unwrap() > 0, "the plate broke no wall");
+    assert_eq!(one, two);
 }
 
 #[test]

@@ -65,18 +65,8 @@ fn the_square_strip_holds_its_closed_form_g_and_griffith_energy_and_traps_a_crac
 #[test]
 fn released_above_initiation_the_square_strip_runs_from_its_tip_alike_on_one_and_two_threads() {
     let text = scene("speed-strip-square").replace("delta = 1.5", "delta = 2.5");
-    let b = brittle_ensemble::specimen_file::load(&text, "speed-strip-square.toml").unwrap();
-    let memo = brittle_core::stability::NoMemo;
-    let one = brittle_core::specimen::run_specimen(&b, false, &brittle_core::pool::Serial, &memo).unwrap();
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-    let two = pool.install(|| brittle_core::specimen::run_specimen(&b, false, &brittle_ensemble::pool::RayonPool, &memo).unwrap());
-    let json = |r: &brittle_core::specimen::SpecimenResult| {
-        let mut j = serde_json::to_value(r).unwrap();
-        j.as_object_mut().unwrap().remove("wall_s");
-        j
-    };
-    let one = json(&one);
-    assert_eq!(one, json(&two));
+    let (one, two) = common::specimen_on_one_and_two_threads(&text, "speed-strip-square.toml", false);
+    assert_eq!(one, two);
     assert_eq!(one["status"], "propagated");
     assert_eq!(one["off_crack_broken"], 0);
     let first = &crack(&one)["first_break"];

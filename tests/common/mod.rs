@@ -77,3 +77,19 @@ preload = true
 "#;
 
 pub mod server;
+
+/// A specimen file's run on a serial pool and on two rayon threads, each record as JSON without
+/// its wall clock: the two must be equal bit for bit.
+pub fn specimen_on_one_and_two_threads(text: &str, name: &str, keep_final_state: bool) -> (serde_json::Value, serde_json::Value) {
+    let b = brittle_ensemble::specimen_file::load(text, name).unwrap();
+    let memo = brittle_core::stability::NoMemo;
+    let one = brittle_core::specimen::run_specimen(&b, keep_final_state, &brittle_core::pool::Serial, &memo).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let two = pool.install(|| brittle_core::specimen::run_specimen(&b, keep_final_state, &brittle_ensemble::pool::RayonPool, &memo).unwrap());
+    let json = |r: &brittle_core::specimen::SpecimenResult| {
+        let mut j = serde_json::to_value(r).unwrap();
+        j.as_object_mut().unwrap().remove("wall_s");
+        j
+    };
+    (json(&one), json(&two))
+}
