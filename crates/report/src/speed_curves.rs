@@ -89,6 +89,9 @@ pub fn read_series(dir: &Path) -> Result<Vec<SpeedSeries>, String> {
     Ok(out)
 }
 
+/// The y axis runs to this multiple of the highest point: the legend sits above the curves.
+const LEGEND_ROOM: f64 = 1.8;
+
 /// Every curve on one plot: v over the lattice's own speed against Δ, mean ± 1 sd where n ≥ 1,
 /// each point labelled n/N when not every run broke first at the tip; a vertical tick at each
 /// regular curve's initiation Δ.
@@ -99,17 +102,17 @@ pub fn speed_curves_svg(series: &[SpeedSeries], title: &str) -> Result<String, S
     }
     let (x0, x1) = pts.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
     let y1 = pts.iter().map(|p| p.1 + p.2).fold(0.0, f64::max).min(2.0);
-    let colours = [BLUE, RED, GREEN, MAGENTA, BLACK, CYAN, RGBColor(255, 140, 0), RGBColor(128, 0, 128), RGBColor(139, 69, 19), RGBColor(0, 128, 128), RGBColor(128, 128, 0), RGBColor(110, 110, 110), RGBColor(0, 0, 128), RGBColor(255, 105, 180), RGBColor(0, 190, 120), RGBColor(200, 0, 0)];
+    let colours = [BLUE, RED, GREEN, MAGENTA, BLACK, CYAN, RGBColor(255, 140, 0), RGBColor(128, 0, 128), RGBColor(139, 69, 19), RGBColor(0, 128, 128), RGBColor(128, 128, 0), RGBColor(110, 110, 110), RGBColor(0, 0, 128), RGBColor(255, 105, 180), RGBColor(0, 190, 120), RGBColor(200, 0, 0), RGBColor(70, 130, 180), RGBColor(218, 165, 32)];
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (980, 620)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (1100, 760)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 18))
             .margin(12)
             .x_label_area_size(45)
             .y_label_area_size(70)
-            .build_cartesian_2d((x0 - 0.05 * (x1 - x0) - 0.05)..(x1 + 0.05 * (x1 - x0) + 0.05), 0.0..(1.25 * y1))
+            .build_cartesian_2d((x0 - 0.05 * (x1 - x0) - 0.05)..(x1 + 0.05 * (x1 - x0) + 0.05), 0.0..(LEGEND_ROOM * y1))
             .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
@@ -135,7 +138,7 @@ pub fn speed_curves_svg(series: &[SpeedSeries], title: &str) -> Result<String, S
             let partial: Vec<(f64, f64, String)> = s.points.iter().filter(|p| p.mean.is_some() && p.n < p.runs).map(|p| (p.delta, p.mean.unwrap_or(0.0), format!("{}/{}", p.n, p.runs))).collect();
             chart.draw_series(partial.into_iter().map(|(x, m, t)| Text::new(t, (x, m), ("sans-serif", 11).into_font().color(&colour)))).map_err(|e| e.to_string())?;
         }
-        crate::plot::draw_legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+        crate::plot::draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(svg)
