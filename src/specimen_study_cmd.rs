@@ -335,7 +335,10 @@ pub fn replay(out: &Path, id: &str, frames: crate::run_cmd::FramePlan, manifest:
     let r = crate::specimen_cmd::run_with_outputs(&b, &dir, &identity, frames)?;
     let lean = |r: &SpecimenResult| SpecimenResult { wall_s: 0.0, final_state: None, frames_error: None, history: None, ..r.clone() };
     println!("{id}: replayed {}, {} steps, {} broken | journal {}, {} steps, {} broken → {}", r.status, r.steps, r.broken_bonds, want.result.status, want.result.steps, want.result.broken_bonds, dir.display());
-    if lean(&r) != lean(&want.result) {
+    // Compared as written (JSON): a speed no periodic cell gives (a square grid's c_R, a
+    // foam's c2) is NaN, which equals nothing, and null in the journal.
+    let written = |r: &SpecimenResult| serde_json::to_value(lean(r)).ok();
+    if written(&r) != written(&want.result) {
         return Err(Failure { code: 1, message: format!("{id}: the replay differs from the journal entry") });
     }
     println!("identical to the journal entry, bit for bit");
