@@ -271,7 +271,7 @@ fn write_study(dir: &Path, pr: &Prepared, all: &[Done], started: f64, from_journ
         let c_r = format!("{name}.v_over_c_r_from_tip");
         let has_c_r = cells.iter().any(|c| c.quantities.iter().any(|x| x.0 == c_r && x.1 > 0));
         let speed = if has_c_r { c_r } else { format!("{name}.v_over_c2_lattice_from_tip") };
-        let mut tf = brittle_report::specimen::level_tests_frame(&rows, axes, &speed).map_err(|e| fail(e.to_string()))?;
+        let mut tf = brittle_report::specimen::level_tests_frame(&rows, axes, &speed, pr.st.levels.first().copied()).map_err(|e| fail(e.to_string()))?;
         write_frame(dir, "level-tests", &mut tf).map_err(|e| fail(e.to_string()))?;
     }
     if let (Some(axis), Some(first)) = (axes.first(), cells.first()) {

@@ -328,3 +328,51 @@ fn fuzz_network_csv_files() {
     fuzz("network-nodes", mutated(nodes.clone()), move |d, n, t| check_network(d, n, t, &b));
     fuzz("network-beams", mutated(beams), move |d, n, t| check_network(d, n, &nodes, t));
 }
+
+/// A foam plate of the user's own seeds (`seeds = "file"`), a small hexagonal seed lattice
+/// written as the seeds CSV: (specimen, seeds).
+fn seeded_files() -> (String, String) {
+    let (l, cols, rows) = (1e-3, 6usize, 5usize);
+    let (px, py) = (3f64.sqrt() * l, 1.5 * l);
+    let mut seeds = String::from("x_m,y_m\n");
+    for r in 0..rows {
+        for c in 0..cols {
+            let shift = if r % 2 == 1 { 0.5 } else { 0.0 };
+            seeds.push_str(&format!("{},{}\n", (c as f64 + 0.25 + shift) * px, (r as f64 + 0.5) * py));
+        }
+    }
+    let specimen = format!(
+        "scene = \"specimen\"\n[lattice]\nkind = \"voronoi\"\nwall_segments = 1\n[lattice.voronoi]\nseeds = \"file\"\nseeds_file = \"seeds.csv\"\nseed = 0\n[material]\nthickness_m = 0.001\n[domain]\nrectangle_m = [[0.0, 0.0], [{}, {}]]\n[[regions]]\nname = \"bottom\"\nedge = \"bottom\"\n[[supports]]\nregion = \"bottom\"\ndofs = [\"ux\", \"uy\", \"phi\"]\n[fracture]\npsi0_from = \"value\"\npsi0_j_m3 = 1e5\n[stop]\ntime_s = 1e-6\n",
+        cols as f64 * px,
+        rows as f64 * py
+    );
+    (specimen, seeds)
+}
+
+/// `brittle check` of the seeded foam with `seeds` as its seeds CSV: status 0, or status 2 with
+/// one error line naming the file at fault.
+fn check_seeds(dir: &Path, n: usize, seeds: &str) -> Result<(), String> {
+    let case = dir.join(format!("seeds-{n}"));
+    std::fs::create_dir_all(&case).unwrap();
+    let (specimen, _) = seeded_files();
+    std::fs::write(case.join("seeds.csv"), seeds).unwrap();
+    std::fs::write(case.join("specimen.toml"), specimen).unwrap();
+    let o = brittle().arg("check").arg(case.join("specimen.toml")).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    let lines: Vec<&str> = err.lines().collect();
+    match o.status.code() {
+        Some(0) => Ok(()),
+        Some(2) if lines.len() == 1 && lines[0].starts_with("error: ") && lines[0].contains(case.to_str().unwrap()) => Ok(()),
+        other => Err(format!("status {other:?}, not one line naming the file: {err}\n{seeds}")),
+    }
+}
+
+#[test]
+fn fuzz_seed_csv_files() {
+    // A foam's own seeds file mutated: the checked specimen passes or is refused in one line
+    // (never a panic, a hang or a second line).
+    let (_, seeds) = seeded_files();
+    let dir = tmp("fuzz", "seeds");
+    assert!(check_seeds(&dir, usize::MAX, &seeds).is_ok(), "the unmutated seeds must pass");
+    fuzz("seeds-csv", mutated(seeds), check_seeds);
+}

@@ -258,11 +258,12 @@ pub fn quantity_vs_axis_svg(cells: &[SpecimenCell], axis: &str, q: &str, level_n
     Ok(svg)
 }
 
-/// Per sweep point and level past the first: quantity `q` against the first level at the same
-/// sweep point — its n and mean on each side, Welch's two-sided p (the one-sample t-test when
+/// Per sweep point and level other than the reference (`reference`, the study's first listed
+/// level — the regular lattice, or the regular foam under `level_of` — else the smallest):
+/// quantity `q` against the reference level at the same sweep point — its n and mean on each side, Welch's two-sided p (the one-sample t-test when
 /// the first level is one deterministic run), Holm-adjusted over the table — and the
 /// propagated fraction by Fisher's exact test. The crack-speed studies' level tests.
-pub fn level_tests_frame(rows: &[&SpecimenRecord], axes: &[String], q: &str) -> PolarsResult<DataFrame> {
+pub fn level_tests_frame(rows: &[&SpecimenRecord], axes: &[String], q: &str, reference: Option<f64>) -> PolarsResult<DataFrame> {
     use brittle_ensemble::aggregate::{welch_p, welch_p_vs_exact};
     let rs = sorted(rows);
     let value = |r: &SpecimenRecord| quantities(&r.result).into_iter().find(|x| x.0 == q).and_then(|x| x.1);
@@ -275,11 +276,12 @@ pub fn level_tests_frame(rows: &[&SpecimenRecord], axes: &[String], q: &str) -> 
         let at: Vec<&&SpecimenRecord> = rs.iter().filter(|r| r.sweep_index == k).collect();
         let mut levels: Vec<f64> = at.iter().map(|r| r.level).collect();
         levels.dedup();
-        let Some((&first, rest)) = levels.split_first() else { continue };
+        let Some(&first) = reference.filter(|r| levels.contains(r)).as_ref().or(levels.first()) else { continue };
+        let rest: Vec<f64> = levels.iter().copied().filter(|&l| l != first).collect();
         let base: Vec<&&SpecimenRecord> = at.iter().copied().filter(|r| r.level == first).collect();
         let b: Vec<f64> = base.iter().filter_map(|r| value(r)).collect();
         let bp = base.iter().filter(|r| propagated(r)).count() as u64;
-        for &l in rest {
+        for &l in &rest {
             let these: Vec<&&SpecimenRecord> = at.iter().copied().filter(|r| r.level == l).collect();
             let a: Vec<f64> = these.iter().filter_map(|r| value(r)).collect();
             let p = match b.len() {
