@@ -128,6 +128,7 @@ fn delta_opening_bad_input_is_refused_in_one_line() {
         ("preload", text.replace("psi0_from = \"value\"\npsi0_j_m3 = 98e3", "psi0_from = \"preload\""), "loads[0].delta_opening"),
         ("no-far-field", text.replace("far_field = [0.25, 0.75]\n", ""), "loads[0].delta_opening"),
         ("two-loads", text.replace("delta = 1.5 }", "delta = 1.5 }\nvalue_m = 1e-5"), "loads[0]"),
+        ("short", text.replace("to_m = [0.063, 0.03075]", "to_m = [0.03, 0.03075]"), "loads[0].delta_opening.precrack"),
         ("no-precrack", text.replace("precrack = \"crack\", factor", "precrack = \"crak\", factor"), "loads[0].delta_opening.precrack"),
     ];
     for (name, t, key) in cases {

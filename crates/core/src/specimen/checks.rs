@@ -419,8 +419,14 @@ fn check_delta_loads(b: &Built) -> Result<(), CoreError> {
     let delta = d.loads.iter().enumerate().filter_map(|(k, l)| l.delta_opening.as_ref().map(|c| (k, c)));
     for (k, c) in delta {
         let key = format!("loads[{k}].delta_opening");
-        if !b.precracks.iter().any(|p| p.name == c.precrack) {
+        let Some(pc) = b.precracks.iter().find(|p| p.name == c.precrack) else {
             return Err(CoreError::bad(&format!("{key}.precrack"), format!("{:?} is not a pre-crack", c.precrack)));
+        };
+        // A steady crack needs its tip out of the open end's reach: at least the strip's height
+        // of pre-crack (the stored energy G reaches a tip that far in).
+        let length = pc.frame.coords((pc.to_m[0], pc.to_m[1])).0 - pc.frame.coords((pc.from_m[0], pc.from_m[1])).0;
+        if length < b.lattice.height_m {
+            return Err(CoreError::bad(&format!("{key}.precrack"), format!("{:?} is {:.4} m long, shorter than the strip's height {:.4} m: a crack-speed strip's pre-crack must be at least that long", c.precrack, length, b.lattice.height_m)));
         }
         if !d.measurements.iter().any(|m| m.kind == MeasureKind::Crack && m.precrack.as_deref() == Some(c.precrack.as_str()) && m.has_far_field()) {
             return Err(CoreError::bad(&key, format!("needs a crack measurement of pre-crack {:?} with a far_field band", c.precrack)));
