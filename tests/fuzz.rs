@@ -307,6 +307,12 @@ fn check_network(dir: &Path, n: usize, nodes: &str, beams: &str) -> Result<(), S
     std::fs::write(case.join("nodes.csv"), nodes).unwrap();
     std::fs::write(case.join("beams.csv"), beams).unwrap();
     std::fs::write(case.join("specimen.toml"), specimen).unwrap();
+    checked_case(&case).map_err(|e| e.to_string())
+}
+
+/// `brittle check CASE/specimen.toml`: status 0, or status 2 with one error line naming the
+/// case's folder (the specimen or a file beside it).
+fn checked_case(case: &Path) -> Result<(), String> {
     let o = brittle().arg("check").arg(case.join("specimen.toml")).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     let lines: Vec<&str> = err.lines().collect();
@@ -357,14 +363,7 @@ fn check_seeds(dir: &Path, n: usize, seeds: &str) -> Result<(), String> {
     let (specimen, _) = seeded_files();
     std::fs::write(case.join("seeds.csv"), seeds).unwrap();
     std::fs::write(case.join("specimen.toml"), specimen).unwrap();
-    let o = brittle().arg("check").arg(case.join("specimen.toml")).output().unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    let lines: Vec<&str> = err.lines().collect();
-    match o.status.code() {
-        Some(0) => Ok(()),
-        Some(2) if lines.len() == 1 && lines[0].starts_with("error: ") && lines[0].contains(case.to_str().unwrap()) => Ok(()),
-        other => Err(format!("status {other:?}, not one line naming the file: {err}\n{seeds}")),
-    }
+    checked_case(&case).map_err(|e| format!("{e}\n{seeds}"))
 }
 
 #[test]
