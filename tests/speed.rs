@@ -144,3 +144,23 @@ fn delta_opening_bad_input_is_refused_in_one_line() {
         }
     }
 }
+
+#[test]
+fn the_committed_speed_curves_table_is_what_the_committed_studies_give() {
+    // `brittle speed-curves` over the shipped crack-speed studies' summaries rewrites
+    // results/speed-curves/speed-curves.csv as committed: the combined view is current.
+    let root = env!("CARGO_MANIFEST_DIR");
+    let d = tmp("speed", "curves");
+    let studies = ["square", "triangular", "honeycomb-paper", "honeycomb-frame", "honeycomb-frame-damped", "foam"];
+    let dirs: Vec<String> = studies.iter().map(|s| format!("{root}/results/speed-curves-{s}")).collect();
+    let o = brittle().arg("speed-curves").args(&dirs).arg("--out").arg(&d).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let got = std::fs::read_to_string(d.join("speed-curves.csv")).unwrap();
+    let want = std::fs::read_to_string(format!("{root}/results/speed-curves/speed-curves.csv")).unwrap();
+    assert_eq!(got.replace(&format!("{root}/results/"), ""), want);
+    // A folder that is not a crack-speed study is refused in one line naming it.
+    let o = brittle().arg("speed-curves").arg(format!("{root}/results/regular-square")).arg("--out").arg(&d).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.trim().lines().count() == 1 && err.contains("regular-square"), "{err}");
+}
