@@ -56,6 +56,8 @@ pub fn quantities(r: &SpecimenResult) -> Vec<(String, Option<f64>)> {
                         out.push((format!("{n}.first_break_along_m"), crack.first_break.map(|b| b.along_m)));
                         out.push((format!("{n}.first_break_across_m"), crack.first_break.map(|b| b.across_m)));
                         out.push((format!("{n}.delta_initiation"), crack.static_tip.map(|t| t.delta_initiation)));
+                        // The path's roughness (with the break log): Δh at one cell pitch.
+                        out.push((format!("{n}.roughness_dh_one_pitch_m"), crack.roughness.as_ref().map(|r| r.dh_one_pitch_m)));
                     }
                 }
             }
