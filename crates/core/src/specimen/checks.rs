@@ -412,8 +412,8 @@ fn check_stress_rule(f: &super::model::FractureDef) -> Result<(), CoreError> {
 
 /// A `delta_opening` can be set from the lattice before anything runs: its pre-crack exists and
 /// has a crack measurement with a far-field band, its strength is a material constant, and no
-/// other load sets its opening by the bulk-γf rule (the run checks the same when it calibrates;
-/// `check` says it first).
+/// other load sets its opening by the bulk-γf rule. Every built specimen passes here, so the
+/// run's calibration relies on it.
 fn check_delta_loads(b: &Built) -> Result<(), CoreError> {
     let d = &b.def;
     let delta = d.loads.iter().enumerate().filter_map(|(k, l)| l.delta_opening.as_ref().map(|c| (k, c)));
@@ -424,7 +424,7 @@ fn check_delta_loads(b: &Built) -> Result<(), CoreError> {
         };
         // A steady crack needs its tip out of the open end's reach: at least the strip's height
         // of pre-crack (the stored energy G reaches a tip that far in).
-        let length = pc.frame.coords((pc.to_m[0], pc.to_m[1])).0 - pc.frame.coords((pc.from_m[0], pc.from_m[1])).0;
+        let length = pc.tip_along_m;
         if length < b.lattice.height_m {
             return Err(CoreError::bad(&format!("{key}.precrack"), format!("{:?} is {:.4} m long, shorter than the strip's height {:.4} m: a crack-speed strip's pre-crack must be at least that long", c.precrack, length, b.lattice.height_m)));
         }

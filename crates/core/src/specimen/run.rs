@@ -530,7 +530,7 @@ fn self_set_factor(l: &super::model::LoadDef) -> Option<f64> {
     }
 }
 
-/// A `delta_opening`'s first opening tried, as a stretch of the specimen's height.
+/// A `delta_opening`'s first opening tried, as a fraction of half the specimen's height.
 pub const DELTA_FIRST_STRAIN: f64 = 1e-4;
 
 /// The far field of the uncut state `s` (of `lat`) over the band `(lo, hi)` along `frame`.
@@ -961,11 +961,9 @@ impl<'b> SpecimenRun<'b> {
     /// the bulk opening, v ← v·√(target/held) until within [`crate::strip::LATTICE_ENERGY_TOL`].
     fn calibrate_opening(&mut self) -> Result<Option<(System, f64)>, CoreError> {
         let d = &self.b.def;
-        let mut set = d.loads.iter().enumerate().filter(|(_, l)| self_set_factor(l).is_some());
-        let Some((k, load)) = set.next() else { return Ok(None) };
-        if let Some((k2, _)) = set.find(|(_, l)| l.delta_opening.is_some() != load.delta_opening.is_some()) {
-            return Err(CoreError::bad(&format!("loads[{k2}]"), format!("loads[{k}] and loads[{k2}] set their opening by different rules: give delta_opening or critical_opening.energy_from = \"lattice\", not both")));
-        }
+        // One rule sets every such load: the build refuses a delta_opening beside a
+        // critical_opening.energy_from = "lattice" (`checks::check_delta_loads`).
+        let Some((k, load)) = d.loads.iter().enumerate().find(|(_, l)| self_set_factor(l).is_some()) else { return Ok(None) };
         let (key, precrack) = match (&load.delta_opening, &load.critical_opening) {
             (Some(c), _) => (format!("loads[{k}].delta_opening"), c.precrack.clone()),
             (None, Some(c)) => (format!("loads[{k}].critical_opening.energy_from"), c.precrack.clone()),
@@ -981,8 +979,9 @@ impl<'b> SpecimenRun<'b> {
             Some(c) => {
                 let (gamma, griffith) = self.delta_gamma(&key, c, &frame, band)?;
                 self.delta_against = Some((gamma, griffith));
-                // The first opening tried: a 1e-4 stretch of the height; the stored energy is
-                // quadratic in it, so the rule's first correction lands within its tolerance.
+                // The first opening tried: DELTA_FIRST_STRAIN of half the height; the stored
+                // energy is quadratic in it, so the rule's first correction lands within its
+                // tolerance.
                 (DELTA_FIRST_STRAIN * 0.5 * lat.height_m, 0.5 * c.delta * c.delta * gamma)
             }
             None => {
@@ -1006,14 +1005,12 @@ impl<'b> SpecimenRun<'b> {
     }
 
     /// A `delta_opening`'s Γ and the line's Griffith energy Γ_G over `band` (the Γ unless the
-    /// file gives `gamma_j_m2`), J/m². Refused when the threshold is read off the pre-load.
+    /// file gives `gamma_j_m2`), J/m². The threshold is a material constant: the build refuses
+    /// a Ψ0 read off the pre-load (`checks::check_delta_loads`).
     fn delta_gamma(&self, key: &str, c: &super::model::DeltaOpeningDef, frame: &CrackFrame, band: (f64, f64)) -> Result<(f64, f64), CoreError> {
         let d = &self.b.def;
         let threshold = match (d.fracture.break_rule, d.fracture.strength_pa) {
             (BreakRule::Stress, Some(sf)) => crate::toughness::Threshold::Strength(sf),
-            _ if d.fracture.psi0_from() == Psi0From::Preload => {
-                return Err(CoreError::bad(key, "needs a strength that is a material constant: fracture.psi0_from = \"value\" or \"strip\", or break_rule = \"stress\" with strength_pa (\"preload\" reads Ψ0 off the very load Δ sets)"));
-            }
             _ => crate::toughness::Threshold::Psi0(self.psi0()?),
         };
         let uncut = self.uncut.as_ref().expect("built for the far field");
