@@ -89,6 +89,10 @@ pub fn read_series(dir: &Path) -> Result<Vec<SpeedSeries>, String> {
     Ok(out)
 }
 
+/// One colour a curve: six lattices' levels and the damped curves make 17, more than
+/// [`crate::plot`]'s six-colour palette tells apart.
+const CURVE_COLOURS: [RGBColor; 18] = [RGBColor(0, 0, 255), RGBColor(255, 0, 0), RGBColor(0, 255, 0), RGBColor(255, 0, 255), RGBColor(0, 0, 0), RGBColor(0, 255, 255), RGBColor(255, 140, 0), RGBColor(128, 0, 128), RGBColor(139, 69, 19), RGBColor(0, 128, 128), RGBColor(128, 128, 0), RGBColor(110, 110, 110), RGBColor(0, 0, 128), RGBColor(255, 105, 180), RGBColor(0, 190, 120), RGBColor(200, 0, 0), RGBColor(70, 130, 180), RGBColor(218, 165, 32)];
+
 /// The y axis runs to this multiple of the highest point: the legend sits above the curves.
 const LEGEND_ROOM: f64 = 1.8;
 
@@ -102,7 +106,7 @@ pub fn speed_curves_svg(series: &[SpeedSeries], title: &str) -> Result<String, S
     }
     let (x0, x1) = pts.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
     let y1 = pts.iter().map(|p| p.1 + p.2).fold(0.0, f64::max).min(2.0);
-    let colours = [BLUE, RED, GREEN, MAGENTA, BLACK, CYAN, RGBColor(255, 140, 0), RGBColor(128, 0, 128), RGBColor(139, 69, 19), RGBColor(0, 128, 128), RGBColor(128, 128, 0), RGBColor(110, 110, 110), RGBColor(0, 0, 128), RGBColor(255, 105, 180), RGBColor(0, 190, 120), RGBColor(200, 0, 0), RGBColor(70, 130, 180), RGBColor(218, 165, 32)];
+    let colours = CURVE_COLOURS;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (1100, 760)).into_drawing_area();
